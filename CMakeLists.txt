@@ -1,0 +1,42 @@
+# vesicle: phase-field vesicle energies, relaxation and transition paths on mirror-walled grids.
+cmake_minimum_required(VERSION 3.18)
+project(vesicle C)
+
+set(CMAKE_C_STANDARD 17)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(VESICLE_WERROR "Treat warnings as errors" OFF)
+option(VESICLE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+find_package(MPI REQUIRED COMPONENTS C)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(PETSC REQUIRED IMPORTED_TARGET petsc)
+pkg_check_modules(HDF5MPI REQUIRED IMPORTED_TARGET hdf5-openmpi)
+pkg_check_modules(FFTW REQUIRED IMPORTED_TARGET fftw3)
+find_library(MATH_LIB m)
+
+add_compile_definitions(_POSIX_C_SOURCE=200809L)
+add_compile_options(-Wall -Wextra)
+if(VESICLE_WERROR)
+  add_compile_options(-Werror)
+endif()
+if(VESICLE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+file(GLOB CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.c)
+list(REMOVE_ITEM CORE_SOURCES ${CMAKE_SOURCE_DIR}/src/main.c)
+add_library(vesicle_core STATIC ${CORE_SOURCES})
+target_include_directories(vesicle_core PUBLIC ${CMAKE_SOURCE_DIR}/include)
+target_link_libraries(vesicle_core PUBLIC PkgConfig::PETSC PkgConfig::HDF5MPI PkgConfig::FFTW MPI::MPI_C ${MATH_LIB})
+
+add_executable(vesicle src/main.c)
+target_link_libraries(vesicle PRIVATE vesicle_core)
+
+enable_testing()
+add_subdirectory(tests)

@@ -1,0 +1,5 @@
+/* The commands of the program; each reads its keys from the options database. */
+#pragma once
+#include "petsc_compat.h"
+
+PetscErrorCode DriverEnergy(MPI_Comm comm);

@@ -1,0 +1,26 @@
+/* The phase-field energy of the paper: bending E_B (with spontaneous curvature m), Gaussian E_G
+ * (Psi_G = 2 g^T adj(H) g), area A and volume V, in units of 8 pi k and eps. */
+#pragma once
+#include "scene.h"
+#include "grid.h"
+#include "differences.h"
+
+typedef struct {
+  PetscReal EB, EG, E, A, V, v;
+} Energies;
+
+/* The derivatives of phi the model needs, kept so later stages (residuals) can reuse them. */
+typedef struct {
+  Grid      *grid;
+  Diff      *diff;
+  PetscReal  kG, m, symfactor;
+  Quadrature quadrature;
+  PetscReal *wr;      /* quadrature weights along direction 0 (r in axisymmetric runs) */
+  Vec        d1[3], d2[3], mixed[3]; /* phi_d; phi_dd; phi_01, phi_02, phi_12 */
+} EnergyModel;
+
+PetscErrorCode EnergyModelCreate(Grid *g, Diff *D, const Scene *s, EnergyModel *em);
+PetscErrorCode EnergyModelDestroy(EnergyModel *em);
+PetscErrorCode EnergyEvaluate(EnergyModel *em, Vec phi, Energies *e);
+/* Reduced volume v = 6 sqrt(pi) V / A^(3/2). */
+PetscReal ReducedVolume(PetscReal A, PetscReal V);

@@ -1,0 +1,45 @@
+/* A scene: everything the options say about the domain, the grid, the scheme, the model
+ * parameters and the initial field. Filled once from the options database, then read-only. */
+#pragma once
+#include "petsc_compat.h"
+
+#define VESICLE_MAX_SHAPES 64
+
+typedef enum { GEOM_AXISYMMETRIC, GEOM_CARTESIAN } Geometry;
+typedef enum { FD_C4, FD_E2, FD_SPECTRAL } FDScheme;
+typedef enum { QUAD_MIDPOINT, QUAD_CORRECTED } Quadrature;
+typedef enum { SHAPE_SPHERE, SHAPE_TORUS, SHAPE_CYLINDER, SHAPE_CAPSULE } ShapeType;
+
+extern const char *const GeometryNames[];
+extern const char *const FDSchemeNames[];
+extern const char *const QuadratureNames[];
+extern const char *const ShapeTypeNames[];
+
+typedef struct {
+  ShapeType type;
+  PetscReal center[3]; /* axisymmetric: (0, z); cartesian: (x, y, z) */
+  PetscReal radius[2]; /* sphere, cylinder, capsule: radius[0]; torus: major, minor */
+  PetscReal length;    /* capsule: length of the straight part */
+  PetscInt  key;       /* N of its -shape<N>_ keys */
+  PetscInt  axis;      /* torus, cylinder, capsule: 0, 1, 2 = x, y, z (axisymmetric: the z axis) */
+} Shape;
+
+typedef struct {
+  Geometry   geometry;
+  PetscInt   dim;       /* number of grid directions: 2 (r, z) or 3 (x, y, z) */
+  PetscInt   cells[3];  /* unused directions hold 1 */
+  PetscReal  domain[3];
+  FDScheme   fd;
+  Quadrature quadrature;
+  PetscReal  kG;        /* k_G / k */
+  PetscReal  m;         /* spontaneous curvature m* = m eps */
+  PetscBool  symmetry[3]; /* lower wall of this grid direction is a symmetry plane */
+  PetscInt   nshapes;
+  Shape      shapes[VESICLE_MAX_SHAPES];
+  char       init[PETSC_MAX_PATH_LEN]; /* -init file, or empty */
+} Scene;
+
+/* Read and check the scene keys; any bad value is a one-line user-input error. */
+PetscErrorCode SceneFromOptions(MPI_Comm comm, Scene *s);
+/* 2^(number of declared symmetry planes): reported integrals are those of the whole vesicle. */
+PetscReal SceneSymmetryFactor(const Scene *s);

@@ -1,0 +1,9 @@
+/* Initial fields from shapes: exact signed distances (positive inside), combined as a union
+ * (the largest distance), and phi = tanh(d / sqrt 2) with lengths in units of eps. */
+#pragma once
+#include "scene.h"
+#include "grid.h"
+
+PetscReal ShapeDistance(const Shape *s, PetscBool axisymmetric, const PetscReal x[3]);
+/* Fill phi from the scene's shapes; a shape with no cell centre inside the domain is an error. */
+PetscErrorCode ShapesFillField(const Scene *sc, Grid *g, Vec phi);

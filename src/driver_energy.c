@@ -1,0 +1,113 @@
+/* `vesicle energy`: build the scene's field and report E_B, E_G, E, A, V and v, as a table or as
+ * one JSON object on stdout. -repeat N times N evaluations and keeps the fastest (benchmarks). */
+#include "drivers.h"
+#include "options.h"
+#include "scene.h"
+#include "grid.h"
+#include "differences.h"
+#include "energy.h"
+#include "shapes.h"
+#include "field_io.h"
+#include <stdio.h>
+#include <unistd.h>
+
+/* A -save path must be writable before any work starts: nothing is half-written. */
+static PetscErrorCode CheckWritable(MPI_Comm comm, const char *path)
+{
+  PetscMPIInt rank;
+  int         ok = 1;
+
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  if (!rank) {
+    char  tmp[PETSC_MAX_PATH_LEN + 8];
+    FILE *fp;
+    snprintf(tmp, sizeof tmp, "%s.tmp", path);
+    fp = fopen(tmp, "wb");
+    ok = fp != NULL;
+    if (fp) fclose(fp), remove(tmp);
+  }
+  PetscCallMPI(MPI_Bcast(&ok, 1, MPI_INT, 0, comm));
+  PetscCheck(ok, comm, PETSC_ERR_USER_INPUT, "-save: cannot write '%s'", path);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode Report(MPI_Comm comm, const Scene *s, const Energies *e, PetscBool json, double wall, PetscInt ncells)
+{
+  PetscMPIInt size;
+  const char *ax[2][3] = {{"r", "z", ""}, {"x", "y", "z"}};
+
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_size(comm, &size));
+  if (json) {
+    char cells[128] = "", dom[128] = "", sym[64] = "";
+    for (int d = 0; d < s->dim; d++) {
+      char b[64];
+      PetscCall(PetscSNPrintf(b, sizeof b, "%s%" PetscInt_FMT, d ? ", " : "", s->cells[d]));
+      PetscCall(PetscStrlcat(cells, b, sizeof cells));
+      PetscCall(PetscSNPrintf(b, sizeof b, "%s%.17g", d ? ", " : "", (double)s->domain[d]));
+      PetscCall(PetscStrlcat(dom, b, sizeof dom));
+      if (s->symmetry[d]) {
+        PetscCall(PetscSNPrintf(b, sizeof b, "%s\"%s\"", sym[0] ? ", " : "", ax[s->geometry][d]));
+        PetscCall(PetscStrlcat(sym, b, sizeof sym));
+      }
+    }
+    PetscCall(PetscPrintf(comm,
+                          "{\"command\": \"energy\", \"geometry\": \"%s\", \"fd\": \"%s\", \"quadrature\": \"%s\", \"kG\": %.17g, \"m\": %.17g, "
+                          "\"cells\": [%s], \"domain\": [%s], \"symmetry\": [%s], \"ranks\": %d, "
+                          "\"E_B\": %.17g, \"E_G\": %.17g, \"E\": %.17g, \"A\": %.17g, \"V\": %.17g, \"v\": %.17g, \"wall_s\": %.6g, \"cells_per_s\": %.6g}\n",
+                          GeometryNames[s->geometry], FDSchemeNames[s->fd], QuadratureNames[s->quadrature], (double)s->kG, (double)s->m, cells, dom, sym, size, (double)e->EB, (double)e->EG, (double)e->E, (double)e->A, (double)e->V,
+                          (double)e->v, wall, ncells / wall));
+  } else {
+    PetscCall(PetscPrintf(comm, "vesicle energy: %s, %s, %" PetscInt_FMT " cells, %d rank%s, fd %s, quadrature %s\n", GeometryNames[s->geometry], s->dim == 2 ? "r-z" : "x-y-z", ncells, size, size > 1 ? "s" : "", FDSchemeNames[s->fd], QuadratureNames[s->quadrature]));
+    PetscCall(PetscPrintf(comm, "  E_B  %.10g  (8 pi k)\n  E_G  %.10g  (8 pi k, k_G/k = %g)\n  E    %.10g  (8 pi k)\n", (double)e->EB, (double)e->EG, (double)s->kG, (double)e->E));
+    PetscCall(PetscPrintf(comm, "  A    %.10g  (eps^2)\n  V    %.10g  (eps^3)\n  v    %.10g  (reduced volume)\n", (double)e->A, (double)e->V, (double)e->v));
+    PetscCall(PetscPrintf(comm, "  time %.3g s per evaluation (%.3g cells/s)\n", wall, ncells / wall));
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode DriverEnergy(MPI_Comm comm)
+{
+  Scene       s;
+  Grid        g;
+  Diff        D;
+  EnergyModel em;
+  Energies    e;
+  Vec         phi;
+  PetscBool   json, save;
+  PetscInt    repeat;
+  char        savepath[PETSC_MAX_PATH_LEN];
+  double      best = 1e300;
+
+  PetscFunctionBeginUser;
+  PetscCall(OptionsValidate(comm));
+  PetscCall(SceneFromOptions(comm, &s));
+  PetscCall(OptGetBool("-json", PETSC_FALSE, &json, NULL));
+  PetscCall(OptGetInt("-repeat", 1, &repeat, NULL));
+  PetscCheck(repeat >= 1, comm, PETSC_ERR_USER_INPUT, "-repeat: expected a positive integer, got %" PetscInt_FMT, repeat);
+  PetscCall(OptGetString("-save", "", savepath, sizeof savepath, &save));
+  PetscCheck(!save || savepath[0], comm, PETSC_ERR_USER_INPUT, "-save: missing value, expected FILE.h5");
+  if (save) PetscCall(CheckWritable(comm, savepath));
+  PetscCall(GridCreate(comm, s.dim, (PetscBool)(s.geometry == GEOM_AXISYMMETRIC), s.cells, s.domain, &g));
+  PetscCall(DiffCreate(&g, s.fd, &D));
+  PetscCall(DMCreateGlobalVector(g.da, &phi));
+  if (s.init[0]) PetscCall(FieldRead(&s, &g, "-init", s.init, phi));
+  else PetscCall(ShapesFillField(&s, &g, phi));
+  PetscCall(EnergyModelCreate(&g, &D, &s, &em));
+  for (PetscInt r = 0; r < repeat; r++) {
+    PetscCallMPI(MPI_Barrier(comm));
+    double t0 = MPI_Wtime();
+    PetscCall(EnergyEvaluate(&em, phi, &e));
+    double t = MPI_Wtime() - t0;
+    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &t, 1, MPI_DOUBLE, MPI_MAX, comm));
+    best = PetscMin(best, t);
+  }
+  PetscCall(Report(comm, &s, &e, json, best, g.N[0] * g.N[1] * g.N[2]));
+  if (save) PetscCall(FieldWrite(&s, &g, phi, savepath));
+  PetscCall(EnergyModelDestroy(&em));
+  PetscCall(VecDestroy(&phi));
+  PetscCall(DiffDestroy(&D));
+  PetscCall(GridDestroy(&g));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}

@@ -1,0 +1,158 @@
+/* The energy model: E_B = k 3/(4 sqrt 2) eps int Psi_B^2, E_G = k_G 35/(16 sqrt 2) eps^3 int Psi_G,
+ * A and V of the paper, integrated with the midpoint rule (2 pi r weight in r-z) or with its
+ * end correction in r, and scaled to the whole vesicle when symmetry planes are declared. */
+#include "energy.h"
+
+/* Midpoint weights along r, times 2 pi; "corrected" adds the h^2/24 (F'(L) - F'(0)) end terms of
+ * the Euler-Maclaurin expansion of int r g dr, with g(0) and g(L) extrapolated from the first and
+ * last two cells by the evenness of the mirrored integrand: g(0) = (9 g_0 - g_1) / 8. */
+static PetscErrorCode RadialWeights(Grid *g, Quadrature q, PetscReal **wr)
+{
+  PetscReal h = g->h[0], c = h * h / 24;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMalloc1(g->xm[0], wr));
+  for (PetscInt i = 0; i < g->xm[0]; i++) {
+    PetscInt  gi = g->xs[0] + i, N = g->N[0];
+    PetscReal w  = g->axisymmetric ? h * g->x[0][i] : h;
+    if (g->axisymmetric && q == QUAD_CORRECTED) {
+      if (gi == 0) w -= c * 9.0 / 8;
+      if (gi == 1) w += c / 8;
+      if (gi == N - 1) w += c * 9.0 / 8;
+      if (gi == N - 2) w -= c / 8;
+    }
+    (*wr)[i] = g->axisymmetric ? 2 * PETSC_PI * w : w;
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode EnergyModelCreate(Grid *g, Diff *D, const Scene *s, EnergyModel *em)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscMemzero(em, sizeof *em));
+  em->grid       = g;
+  em->diff       = D;
+  em->kG         = s->kG;
+  em->m          = s->m;
+  em->symfactor  = SceneSymmetryFactor(s);
+  em->quadrature = s->quadrature;
+  PetscCall(RadialWeights(g, s->quadrature, &em->wr));
+  for (PetscInt d = 0; d < g->dim; d++) {
+    PetscCall(DMCreateGlobalVector(g->da, &em->d1[d]));
+    PetscCall(VecDuplicate(em->d1[d], &em->d2[d]));
+    PetscCall(VecDuplicate(em->d1[d], &em->mixed[d]));
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode EnergyModelDestroy(EnergyModel *em)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscFree(em->wr));
+  for (PetscInt d = 0; d < 3; d++) {
+    PetscCall(VecDestroy(&em->d1[d]));
+    PetscCall(VecDestroy(&em->d2[d]));
+    PetscCall(VecDestroy(&em->mixed[d]));
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* phi_d, phi_dd and the mixed derivatives as D1 along one direction of D1 along another. */
+static PetscErrorCode ComputeDerivatives(EnergyModel *em, Vec phi)
+{
+  Grid          *g = em->grid;
+  Diff          *D = em->diff;
+  const PetscInt even[3] = {1, 1, 1};
+
+  PetscFunctionBeginUser;
+  PetscCall(DiffSetInput(D, phi, even));
+  for (PetscInt d = 0; d < g->dim; d++) {
+    PetscCall(DiffCompute(D, d, 1, em->d1[d]));
+    PetscCall(DiffCompute(D, d, 2, em->d2[d]));
+  }
+  const PetscInt px[3] = {-1, 1, 1}, py[3] = {1, -1, 1};
+  PetscCall(DiffSetInput(D, em->d1[0], px));
+  PetscCall(DiffCompute(D, 1, 1, em->mixed[0]));
+  if (g->dim == 3) {
+    PetscCall(DiffCompute(D, 2, 1, em->mixed[1]));
+    PetscCall(DiffSetInput(D, em->d1[1], py));
+    PetscCall(DiffCompute(D, 2, 1, em->mixed[2]));
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscReal ReducedVolume(PetscReal A, PetscReal V)
+{
+  return A > 0 ? 6 * PetscSqrtReal(PETSC_PI) * V / PetscPowReal(A, 1.5) : 0;
+}
+
+PetscErrorCode EnergyEvaluate(EnergyModel *em, Vec phi, Energies *e)
+{
+  Grid              *g = em->grid;
+  const PetscScalar *f, *g0, *g1, *g2 = NULL, *h00, *h11, *h22 = NULL, *h01, *h02 = NULL, *h12 = NULL;
+  PetscReal          loc[4] = {0, 0, 0, 0}, tot[4];
+  const PetscReal    cA = 3 / (4 * PETSC_SQRT2), sm = PETSC_SQRT2 * em->m;
+  PetscBool          axi = g->axisymmetric;
+
+  PetscFunctionBeginUser;
+  PetscCall(ComputeDerivatives(em, phi));
+  PetscCall(VecGetArrayRead(phi, &f));
+  PetscCall(VecGetArrayRead(em->d1[0], &g0));
+  PetscCall(VecGetArrayRead(em->d1[1], &g1));
+  PetscCall(VecGetArrayRead(em->d2[0], &h00));
+  PetscCall(VecGetArrayRead(em->d2[1], &h11));
+  PetscCall(VecGetArrayRead(em->mixed[0], &h01));
+  if (g->dim == 3) {
+    PetscCall(VecGetArrayRead(em->d1[2], &g2));
+    PetscCall(VecGetArrayRead(em->d2[2], &h22));
+    PetscCall(VecGetArrayRead(em->mixed[1], &h02));
+    PetscCall(VecGetArrayRead(em->mixed[2], &h12));
+  }
+  PetscReal wz = g->dim == 3 ? g->h[1] * g->h[2] : g->h[1];
+  for (PetscInt k = 0; k < g->xm[2]; k++)
+    for (PetscInt j = 0; j < g->xm[1]; j++)
+      for (PetscInt i = 0; i < g->xm[0]; i++) {
+        PetscInt  n = i + g->xm[0] * (j + g->xm[1] * k);
+        PetscReal p = f[n], lap, psiG, grad2, W = em->wr[i] * wz;
+        if (axi) {
+          PetscReal pr = g0[n] / g->x[0][i];
+          lap          = h00[n] + pr + h11[n];
+          psiG         = 2 * pr * (h11[n] * g0[n] * g0[n] - 2 * h01[n] * g0[n] * g1[n] + h00[n] * g1[n] * g1[n]);
+          grad2        = g0[n] * g0[n] + g1[n] * g1[n];
+        } else {
+          PetscReal xx = h00[n], yy = h11[n], zz = h22[n], xy = h01[n], xz = h02[n], yz = h12[n];
+          PetscReal gx = g0[n], gy = g1[n], gz = g2[n];
+          PetscReal axx = yy * zz - yz * yz, ayy = xx * zz - xz * xz, azz = xx * yy - xy * xy;
+          PetscReal axy = xz * yz - xy * zz, axz = xy * yz - xz * yy, ayz = xy * xz - xx * yz;
+          lap   = xx + yy + zz;
+          psiG  = 2 * (axx * gx * gx + ayy * gy * gy + azz * gz * gz + 2 * (axy * gx * gy + axz * gx * gz + ayz * gy * gz));
+          grad2 = gx * gx + gy * gy + gz * gz;
+        }
+        PetscReal psiB = lap - (p * p - 1) * (p + sm);
+        loc[0] += W * psiB * psiB;
+        loc[1] += W * psiG;
+        loc[2] += W * (0.5 * (1 - p * p) * (1 - p * p) + grad2);
+        loc[3] += W * 0.5 * (1 + p);
+      }
+  PetscCall(VecRestoreArrayRead(phi, &f));
+  PetscCall(VecRestoreArrayRead(em->d1[0], &g0));
+  PetscCall(VecRestoreArrayRead(em->d1[1], &g1));
+  PetscCall(VecRestoreArrayRead(em->d2[0], &h00));
+  PetscCall(VecRestoreArrayRead(em->d2[1], &h11));
+  PetscCall(VecRestoreArrayRead(em->mixed[0], &h01));
+  if (g->dim == 3) {
+    PetscCall(VecRestoreArrayRead(em->d1[2], &g2));
+    PetscCall(VecRestoreArrayRead(em->d2[2], &h22));
+    PetscCall(VecRestoreArrayRead(em->mixed[1], &h02));
+    PetscCall(VecRestoreArrayRead(em->mixed[2], &h12));
+  }
+  PetscCallMPI(MPI_Allreduce(loc, tot, 4, MPIU_REAL, MPIU_SUM, g->comm));
+  const PetscReal unit = 8 * PETSC_PI; /* energies in 8 pi k, k = 1 */
+  e->EB = em->symfactor * cA * tot[0] / unit;
+  e->EG = em->symfactor * em->kG * 35 / (16 * PETSC_SQRT2) * tot[1] / unit;
+  e->E  = e->EB + e->EG;
+  e->A  = em->symfactor * cA * tot[2];
+  e->V  = em->symfactor * tot[3];
+  e->v  = ReducedVolume(e->A, e->V);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}

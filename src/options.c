@@ -1,0 +1,234 @@
+/* The key table behind --help and behind the check that every option given is one the program
+ * or PETSc/hypre knows, plus strict value parsers: a bad value stops the run before any work,
+ * with one line naming the key and what was expected. */
+#include "options.h"
+#include "scene.h"
+#include <ctype.h>
+#include <errno.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+
+typedef struct {
+  const char *name; /* without the leading dash; "shape<N>_..." keys are matched by pattern */
+  const char *arg;  /* what the value looks like; NULL for a flag without a value */
+  const char *def;
+  const char *unit;
+  const char *help;
+} KeyInfo;
+
+static const KeyInfo keys[] = {
+  {"options_file", "FILE", "none", "", "read keys from FILE (one '-key value' per line, or YAML with -options_file_yaml)"},
+  {"geometry", "axisymmetric|cartesian", "axisymmetric", "", "axisymmetric (r, z) grid with the axis at r = 0, or 3D Cartesian (x, y, z)"},
+  {"domain", "Lr,Lz | Lx,Ly,Lz", "40,40 | 40,40,40", "eps", "domain lengths; the domain runs from 0 to L along every direction"},
+  {"cells", "nr,nz | nx,ny,nz", "80,80 | 40,40,40", "", "cell counts"},
+  {"fd", "c4|e2|spectral", "c4", "", "derivatives: compact fourth order, second-order central, or cosine/sine transforms (one rank)"},
+  {"quadrature", "midpoint|corrected", "midpoint", "", "midpoint rule, or midpoint with the axis/wall end correction (fourth order in r)"},
+  {"kG", "REAL", "-1", "k", "Gaussian modulus k_G / k"},
+  {"m", "REAL", "0", "1/eps", "spontaneous curvature m* = m eps"},
+  {"symmetry", "x,y,z | z", "none", "", "axes whose lower wall is a symmetry plane; reported E, A, V are then those of the whole vesicle"},
+  {"shape<N>_type", "sphere|torus|cylinder|capsule", "none", "", "shape N (0, 1, ...) of the initial field; shapes combine as a union"},
+  {"shape<N>_center", "r,z | x,y,z", "0,0 | 0,0,0", "eps", "centre of shape N (axisymmetric: 0,z on the axis)"},
+  {"shape<N>_radius", "R | R,r", "10 | 20,10", "eps", "radius (torus: major, minor)"},
+  {"shape<N>_length", "REAL", "20", "eps", "capsule: length of the straight part"},
+  {"shape<N>_axis", "x|y|z", "z", "", "axis of a torus, cylinder or capsule (axisymmetric: z)"},
+  {"init", "FILE.h5", "none", "", "read the initial field from a file written by vesicle (same geometry and grid)"},
+  {"save", "FILE.h5", "none", "", "energy: also write the field to FILE.h5 (readable by -init)"},
+  {"json", NULL, "off", "", "print exactly one JSON object on stdout"},
+  {"repeat", "N", "1", "", "energy: evaluate N times and report the fastest (benchmarks)"},
+};
+static const size_t nkeys = sizeof(keys) / sizeof(keys[0]);
+
+/* Prefixes of PETSc and hypre options: the program passes these through untouched. */
+static const char *const petsc_prefixes[] = {"help", "version", "options_", "log", "info", "malloc", "memory_", "on_error", "fp_trap", "start_in_debugger", "debugger", "stop_for_debugger", "no_signal_handler", "check_pointer", "objects_", "skip_petscrc", "petsc", "history", "error_output", "mpi", "use_gpu", "device", "viewer_", "vec_", "mat_", "pc_", "ksp_", "snes_", "ts_", "tao_", "dm_", "da_", "sf_", "is_", "mg_", "fieldsplit_", "hypre", "draw", "nox", "saws", "sys", "vecscatter", "matload", "blas", "omp", "cuda", "hip", "kokkos", NULL};
+
+static PetscBool IsPetscKey(const char *name)
+{
+  for (int i = 0; petsc_prefixes[i]; i++)
+    if (!strncmp(name, petsc_prefixes[i], strlen(petsc_prefixes[i]))) return PETSC_TRUE;
+  return PETSC_FALSE;
+}
+
+/* Match "shape12_radius" against "shape<N>_radius"; *num gets 12. */
+static PetscBool MatchPattern(const char *pattern, const char *name, long *num)
+{
+  const char *p = strstr(pattern, "<N>");
+  if (!p) return (PetscBool)!strcmp(pattern, name);
+  size_t pre = (size_t)(p - pattern);
+  if (strncmp(name, pattern, pre)) return PETSC_FALSE;
+  const char *s = name + pre;
+  if (!isdigit((unsigned char)*s)) return PETSC_FALSE;
+  char *end;
+  *num = strtol(s, &end, 10);
+  return (PetscBool)!strcmp(end, p + 3);
+}
+
+static const KeyInfo *FindKey(const char *name, long *num)
+{
+  for (size_t i = 0; i < nkeys; i++)
+    if (MatchPattern(keys[i].name, name, num)) return &keys[i];
+  return NULL;
+}
+
+PetscErrorCode OptionsPrintHelp(FILE *out)
+{
+  PetscFunctionBeginUser;
+  fprintf(out, "usage: vesicle COMMAND [-options_file FILE] [-key value ...]\n\n"
+               "commands:\n"
+               "  energy   evaluate E_B, E_G, E, A, V and the reduced volume v of the initial field\n\n"
+               "Lengths are in units of eps, energies in units of 8 pi k. Every key can be given in a\n"
+               "scene file (input/*.opts) and overridden on the command line. PETSc and hypre options\n"
+               "(-log_view, -malloc_debug, ...) pass through.\n\nkeys:\n");
+  for (size_t i = 0; i < nkeys; i++) {
+    char lhs[96];
+    snprintf(lhs, sizeof lhs, "-%s %s", keys[i].name, keys[i].arg ? keys[i].arg : "");
+    fprintf(out, "  %-46s %s\n  %-46s   default: %s%s%s\n", lhs, keys[i].help, "", keys[i].def, keys[i].unit[0] ? "  unit: " : "", keys[i].unit);
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode OptionsValidate(MPI_Comm comm)
+{
+  PetscInt N;
+  char   **names, **values;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscOptionsLeftGet(NULL, &N, &names, &values));
+  PetscErrorCode err = PETSC_SUCCESS;
+  char           msg[512] = "";
+  for (PetscInt i = 0; i < N && !err; i++) {
+    long           num = -1;
+    const KeyInfo *k   = FindKey(names[i], &num);
+    if (!k) {
+      if (IsPetscKey(names[i])) continue;
+      snprintf(msg, sizeof msg, "-%s: unknown key (see vesicle --help for the keys)", names[i]);
+      err = PETSC_ERR_USER_INPUT;
+    } else if (k->arg && (!values[i] || !values[i][0])) {
+      snprintf(msg, sizeof msg, "-%s: missing value, expected %s", names[i], k->arg);
+      err = PETSC_ERR_USER_INPUT;
+    } else if (num >= VESICLE_MAX_SHAPES) {
+      snprintf(msg, sizeof msg, "-%s: at most %d shapes (numbered 0 to %d)", names[i], VESICLE_MAX_SHAPES, VESICLE_MAX_SHAPES - 1);
+      err = PETSC_ERR_USER_INPUT;
+    } else if (num >= 0 && strcmp(k->name, "shape<N>_type")) {
+      char      tkey[64];
+      PetscBool has;
+      snprintf(tkey, sizeof tkey, "-shape%ld_type", num);
+      PetscCall(PetscOptionsHasName(NULL, NULL, tkey, &has));
+      if (!has) {
+        snprintf(msg, sizeof msg, "-%s: no %s is given for this shape", names[i], tkey);
+        err = PETSC_ERR_USER_INPUT;
+      }
+    }
+  }
+  PetscCall(PetscOptionsLeftRestore(NULL, &N, &names, &values));
+  PetscCheck(!err, comm, PETSC_ERR_USER_INPUT, "%s", msg);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode OptGetString(const char *key, const char *def, char *val, size_t len, PetscBool *set)
+{
+  PetscBool flg;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscStrncpy(val, def, len));
+  PetscCall(PetscOptionsGetString(NULL, NULL, key, val, len, &flg));
+  if (set) *set = flg;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscBool ParseReal(const char *s, PetscReal *v)
+{
+  char *end;
+  errno    = 0;
+  double d = strtod(s, &end);
+  while (*end && isspace((unsigned char)*end)) end++;
+  if (end == s || *end || errno == ERANGE || d != d) return PETSC_FALSE;
+  *v = (PetscReal)d;
+  return PETSC_TRUE;
+}
+
+PetscErrorCode OptGetReal(const char *key, PetscReal def, PetscReal *val, PetscBool *set)
+{
+  char      buf[256];
+  PetscBool flg;
+
+  PetscFunctionBeginUser;
+  PetscCall(OptGetString(key, "", buf, sizeof buf, &flg));
+  *val = def;
+  if (flg) PetscCheck(ParseReal(buf, val), PETSC_COMM_WORLD, PETSC_ERR_USER_INPUT, "%s: expected a number, got '%s'", key, buf);
+  if (set) *set = flg;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode OptGetInt(const char *key, PetscInt def, PetscInt *val, PetscBool *set)
+{
+  PetscReal r;
+  PetscBool flg;
+
+  PetscFunctionBeginUser;
+  PetscCall(OptGetReal(key, (PetscReal)def, &r, &flg));
+  PetscCheck(r == (PetscReal)(PetscInt)r, PETSC_COMM_WORLD, PETSC_ERR_USER_INPUT, "%s: expected an integer, got %g", key, (double)r);
+  *val = (PetscInt)r;
+  if (set) *set = flg;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode OptGetBool(const char *key, PetscBool def, PetscBool *val, PetscBool *set)
+{
+  char      buf[64];
+  PetscBool flg;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscOptionsHasName(NULL, NULL, key, &flg));
+  *val = def;
+  if (flg) {
+    PetscCall(OptGetString(key, "", buf, sizeof buf, NULL));
+    if (!buf[0] || !strcmp(buf, "1") || !strcasecmp(buf, "true") || !strcasecmp(buf, "yes") || !strcasecmp(buf, "on")) *val = PETSC_TRUE;
+    else if (!strcmp(buf, "0") || !strcasecmp(buf, "false") || !strcasecmp(buf, "no") || !strcasecmp(buf, "off")) *val = PETSC_FALSE;
+    else SETERRQ(PETSC_COMM_WORLD, PETSC_ERR_USER_INPUT, "%s: expected true or false, got '%s'", key, buf);
+  }
+  if (set) *set = flg;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode OptGetRealList(const char *key, PetscInt max, PetscReal *vals, PetscInt *count, PetscBool *set)
+{
+  char      buf[1024];
+  PetscBool flg;
+
+  PetscFunctionBeginUser;
+  PetscCall(OptGetString(key, "", buf, sizeof buf, &flg));
+  *count = 0;
+  if (flg) {
+    char *save = NULL;
+    for (char *tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
+      PetscReal v;
+      PetscCheck(*count < max, PETSC_COMM_WORLD, PETSC_ERR_USER_INPUT, "%s: expected at most %" PetscInt_FMT " comma-separated numbers", key, max);
+      PetscCheck(ParseReal(tok, &v), PETSC_COMM_WORLD, PETSC_ERR_USER_INPUT, "%s: expected comma-separated numbers, got '%s'", key, tok);
+      vals[(*count)++] = v;
+    }
+  }
+  if (set) *set = flg;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode OptGetChoice(const char *key, const char *const *choices, PetscInt def, PetscInt *idx, PetscBool *set)
+{
+  char      buf[256], list[512] = "";
+  PetscBool flg;
+
+  PetscFunctionBeginUser;
+  PetscCall(OptGetString(key, "", buf, sizeof buf, &flg));
+  *idx = def;
+  if (flg) {
+    *idx = -1;
+    for (PetscInt i = 0; choices[i]; i++) {
+      if (!strcmp(buf, choices[i])) *idx = i;
+      PetscCall(PetscStrlcat(list, i ? "|" : "", sizeof list));
+      PetscCall(PetscStrlcat(list, choices[i], sizeof list));
+    }
+    PetscCheck(*idx >= 0, PETSC_COMM_WORLD, PETSC_ERR_USER_INPUT, "%s: expected %s, got '%s'", key, list, buf);
+  }
+  if (set) *set = flg;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}

@@ -1,0 +1,59 @@
+/* Shapes of the initial field. An axisymmetric point (r, z) is treated as the 3D point
+ * (r, z - c_z) about the z axis, so one set of distance formulas serves both geometries. */
+#include "shapes.h"
+
+PetscReal ShapeDistance(const Shape *s, PetscBool axisymmetric, const PetscReal x[3])
+{
+  PetscReal p[3], pp = 0, t, rho;
+  PetscInt  a = s->axis;
+
+  for (int d = 0; d < 3; d++) p[d] = x[d] - s->center[d];
+  if (axisymmetric) p[0] = x[0], p[2] = 0; /* r >= 0 is the distance from the axis */
+  for (int d = 0; d < 3; d++) pp += p[d] * p[d];
+  t   = p[a];
+  rho = PetscSqrtReal(PetscMax(pp - t * t, 0));
+  switch (s->type) {
+  case SHAPE_SPHERE:
+    return s->radius[0] - PetscSqrtReal(pp);
+  case SHAPE_TORUS:
+    return s->radius[1] - PetscSqrtReal((rho - s->radius[0]) * (rho - s->radius[0]) + t * t);
+  case SHAPE_CYLINDER:
+    return s->radius[0] - rho;
+  case SHAPE_CAPSULE: {
+    PetscReal dz = PetscMax(PetscAbsReal(t) - 0.5 * s->length, 0);
+    return s->radius[0] - PetscSqrtReal(rho * rho + dz * dz);
+  }
+  }
+  return 0;
+}
+
+PetscErrorCode ShapesFillField(const Scene *sc, Grid *g, Vec phi)
+{
+  PetscScalar *f;
+  PetscInt    *inside, *ginside;
+  PetscBool    axi = g->axisymmetric;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscCalloc1(sc->nshapes, &inside));
+  PetscCall(PetscMalloc1(sc->nshapes, &ginside));
+  PetscCall(VecGetArray(phi, &f));
+  for (PetscInt k = 0; k < g->xm[2]; k++)
+    for (PetscInt j = 0; j < g->xm[1]; j++)
+      for (PetscInt i = 0; i < g->xm[0]; i++) {
+        PetscReal x[3] = {g->x[0][i], g->x[1][j], g->dim == 3 ? g->x[2][k] : 0}, dmax = PETSC_MIN_REAL;
+        for (PetscInt s = 0; s < sc->nshapes; s++) {
+          PetscReal d = ShapeDistance(&sc->shapes[s], axi, x);
+          if (d > 0) inside[s] = 1;
+          dmax = PetscMax(dmax, d);
+        }
+        f[i + g->xm[0] * (j + g->xm[1] * k)] = PetscTanhReal(dmax / PETSC_SQRT2);
+      }
+  PetscCall(VecRestoreArray(phi, &f));
+  PetscCallMPI(MPI_Allreduce(inside, ginside, (PetscMPIInt)sc->nshapes, MPIU_INT, MPI_MAX, g->comm));
+  for (PetscInt s = 0; s < sc->nshapes; s++) {
+    PetscCheck(ginside[s], g->comm, PETSC_ERR_USER_INPUT, "-shape%" PetscInt_FMT "_type: this %s has no cell centre inside the domain (check its centre and radius)", sc->shapes[s].key, ShapeTypeNames[sc->shapes[s].type]);
+  }
+  PetscCall(PetscFree(inside));
+  PetscCall(PetscFree(ginside));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
