@@ -5,6 +5,8 @@
 #include "grid.h"
 
 PetscErrorCode FieldWrite(const Scene *s, Grid *g, Vec phi, const char *path);
-/* Read phi from path; a missing, unreadable or mismatched file is a one-line user-input error
- * naming key. */
-PetscErrorCode FieldRead(const Scene *s, Grid *g, const char *key, const char *path, Vec phi);
+/* Check, before any grid is built, that path holds a field written by vesicle on the scene's
+ * geometry and grid; anything else is a one-line user-input error naming key. */
+PetscErrorCode FieldCheck(MPI_Comm comm, const Scene *s, const char *key, const char *path);
+/* Load phi from a file FieldCheck accepted. */
+PetscErrorCode FieldRead(Grid *g, const char *path, Vec phi);

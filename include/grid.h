@@ -25,6 +25,8 @@ typedef struct {
  * a first and a last cell that differ). */
 #define GRID_MIN_CELLS_PER_RANK 2
 
+/* A user-input error when the grid cannot give every rank GRID_MIN_CELLS_PER_RANK cells. */
+PetscErrorCode GridCheckLayout(MPI_Comm comm, PetscInt dim, const PetscInt N[3]);
 PetscErrorCode GridCreate(MPI_Comm comm, PetscInt dim, PetscBool axisymmetric, const PetscInt N[3], const PetscReal L[3], Grid *g);
 PetscErrorCode GridDestroy(Grid *g);
 /* Scatter a global vector into a ghosted local one and fill the wall ghosts with parity par[d]. */

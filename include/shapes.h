@@ -5,5 +5,7 @@
 #include "grid.h"
 
 PetscReal ShapeDistance(const Shape *s, PetscBool axisymmetric, const PetscReal x[3]);
-/* Fill phi from the scene's shapes; a shape with no cell centre inside the domain is an error. */
+/* A shape with no cell centre inside the domain is a user-input error (checked before any grid). */
+PetscErrorCode ShapesCheckInside(MPI_Comm comm, const Scene *sc);
+/* Fill phi from the scene's shapes. */
 PetscErrorCode ShapesFillField(const Scene *sc, Grid *g, Vec phi);

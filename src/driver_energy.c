@@ -32,37 +32,46 @@ static PetscErrorCode CheckWritable(MPI_Comm comm, const char *path)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+/* Formatted with the C library, not PetscPrintf, whose %g appends a '.' ("-1."): not JSON. */
 static PetscErrorCode Report(MPI_Comm comm, const Scene *s, const Energies *e, PetscBool json, double wall, PetscInt ncells)
 {
-  PetscMPIInt size;
+  PetscMPIInt size, rank;
   const char *ax[2][3] = {{"r", "z", ""}, {"x", "y", "z"}};
+  char        out[2048];
 
   PetscFunctionBeginUser;
   PetscCallMPI(MPI_Comm_size(comm, &size));
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
   if (json) {
-    char cells[128] = "", dom[128] = "", sym[64] = "";
+    char cells[128] = "", dom[128] = "", sym[64] = "", b[64];
     for (int d = 0; d < s->dim; d++) {
-      char b[64];
-      PetscCall(PetscSNPrintf(b, sizeof b, "%s%" PetscInt_FMT, d ? ", " : "", s->cells[d]));
+      snprintf(b, sizeof b, "%s%d", d ? ", " : "", (int)s->cells[d]);
       PetscCall(PetscStrlcat(cells, b, sizeof cells));
-      PetscCall(PetscSNPrintf(b, sizeof b, "%s%.17g", d ? ", " : "", (double)s->domain[d]));
+      snprintf(b, sizeof b, "%s%.17g", d ? ", " : "", (double)s->domain[d]);
       PetscCall(PetscStrlcat(dom, b, sizeof dom));
       if (s->symmetry[d]) {
-        PetscCall(PetscSNPrintf(b, sizeof b, "%s\"%s\"", sym[0] ? ", " : "", ax[s->geometry][d]));
+        snprintf(b, sizeof b, "%s\"%s\"", sym[0] ? ", " : "", ax[s->geometry][d]);
         PetscCall(PetscStrlcat(sym, b, sizeof sym));
       }
     }
-    PetscCall(PetscPrintf(comm,
-                          "{\"command\": \"energy\", \"geometry\": \"%s\", \"fd\": \"%s\", \"quadrature\": \"%s\", \"kG\": %.17g, \"m\": %.17g, "
-                          "\"cells\": [%s], \"domain\": [%s], \"symmetry\": [%s], \"ranks\": %d, "
-                          "\"E_B\": %.17g, \"E_G\": %.17g, \"E\": %.17g, \"A\": %.17g, \"V\": %.17g, \"v\": %.17g, \"wall_s\": %.6g, \"cells_per_s\": %.6g}\n",
-                          GeometryNames[s->geometry], FDSchemeNames[s->fd], QuadratureNames[s->quadrature], (double)s->kG, (double)s->m, cells, dom, sym, size, (double)e->EB, (double)e->EG, (double)e->E, (double)e->A, (double)e->V,
-                          (double)e->v, wall, ncells / wall));
+    snprintf(out, sizeof out,
+             "{\"command\": \"energy\", \"geometry\": \"%s\", \"fd\": \"%s\", \"quadrature\": \"%s\", \"kG\": %.17g, \"m\": %.17g, "
+             "\"cells\": [%s], \"domain\": [%s], \"symmetry\": [%s], \"ranks\": %d, "
+             "\"E_B\": %.17g, \"E_G\": %.17g, \"E\": %.17g, \"A\": %.17g, \"V\": %.17g, \"v\": %.17g, \"wall_s\": %.6g, \"cells_per_s\": %.6g}\n",
+             GeometryNames[s->geometry], FDSchemeNames[s->fd], QuadratureNames[s->quadrature], (double)s->kG, (double)s->m, cells, dom, sym, size, (double)e->EB, (double)e->EG, (double)e->E, (double)e->A, (double)e->V, (double)e->v, wall,
+             ncells / wall);
   } else {
-    PetscCall(PetscPrintf(comm, "vesicle energy: %s, %s, %" PetscInt_FMT " cells, %d rank%s, fd %s, quadrature %s\n", GeometryNames[s->geometry], s->dim == 2 ? "r-z" : "x-y-z", ncells, size, size > 1 ? "s" : "", FDSchemeNames[s->fd], QuadratureNames[s->quadrature]));
-    PetscCall(PetscPrintf(comm, "  E_B  %.10g  (8 pi k)\n  E_G  %.10g  (8 pi k, k_G/k = %g)\n  E    %.10g  (8 pi k)\n", (double)e->EB, (double)e->EG, (double)s->kG, (double)e->E));
-    PetscCall(PetscPrintf(comm, "  A    %.10g  (eps^2)\n  V    %.10g  (eps^3)\n  v    %.10g  (reduced volume)\n", (double)e->A, (double)e->V, (double)e->v));
-    PetscCall(PetscPrintf(comm, "  time %.3g s per evaluation (%.3g cells/s)\n", wall, ncells / wall));
+    snprintf(out, sizeof out,
+             "vesicle energy: %s (%s), %d cells, %d rank%s, fd %s, quadrature %s\n"
+             "  E_B  %.10g  (8 pi k)\n  E_G  %.10g  (8 pi k, k_G/k = %g)\n  E    %.10g  (8 pi k)\n"
+             "  A    %.10g  (eps^2)\n  V    %.10g  (eps^3)\n  v    %.10g  (reduced volume)\n"
+             "  time %.3g s per evaluation (%.3g cells/s)\n",
+             GeometryNames[s->geometry], s->dim == 2 ? "r, z" : "x, y, z", (int)ncells, size, size > 1 ? "s" : "", FDSchemeNames[s->fd], QuadratureNames[s->quadrature], (double)e->EB, (double)e->EG + 0.0, (double)s->kG, (double)e->E,
+             (double)e->A, (double)e->V, (double)e->v, wall, ncells / wall);
+  }
+  if (!rank) {
+    fputs(out, stdout);
+    fflush(stdout);
   }
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -89,10 +98,13 @@ PetscErrorCode DriverEnergy(MPI_Comm comm)
   PetscCall(OptGetString("-save", "", savepath, sizeof savepath, &save));
   PetscCheck(!save || savepath[0], comm, PETSC_ERR_USER_INPUT, "-save: missing value, expected FILE.h5");
   if (save) PetscCall(CheckWritable(comm, savepath));
+  PetscCall(GridCheckLayout(comm, s.dim, s.cells));
+  if (s.init[0]) PetscCall(FieldCheck(comm, &s, "-init", s.init));
+  else PetscCall(ShapesCheckInside(comm, &s));
   PetscCall(GridCreate(comm, s.dim, (PetscBool)(s.geometry == GEOM_AXISYMMETRIC), s.cells, s.domain, &g));
   PetscCall(DiffCreate(&g, s.fd, &D));
   PetscCall(DMCreateGlobalVector(g.da, &phi));
-  if (s.init[0]) PetscCall(FieldRead(&s, &g, "-init", s.init, phi));
+  if (s.init[0]) PetscCall(FieldRead(&g, s.init, phi));
   else PetscCall(ShapesFillField(&s, &g, phi));
   PetscCall(EnergyModelCreate(&g, &D, &s, &em));
   for (PetscInt r = 0; r < repeat; r++) {

@@ -3,7 +3,9 @@
 #include "field_io.h"
 #include <petscviewerhdf5.h>
 #include <hdf5.h>
+#include <math.h>
 #include <stdio.h>
+#include <string.h>
 
 PetscErrorCode FieldWrite(const Scene *s, Grid *g, Vec phi, const char *path)
 {
@@ -29,54 +31,84 @@ PetscErrorCode FieldWrite(const Scene *s, Grid *g, Vec phi, const char *path)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-/* 0: fine, 1: cannot open, 2: not HDF5. Checked on rank 0 so every rank fails alike. */
-static int FileState(const char *path)
+/* Reads the string attribute name of /phi into buf; PETSc writes fixed-length strings. */
+static int ReadStringAttr(hid_t ds, const char *name, char *buf, size_t len)
 {
-  FILE *fp = fopen(path, "rb");
-  if (!fp) return 1;
-  fclose(fp);
-  H5E_BEGIN_TRY { if (H5Fis_hdf5(path) <= 0) return 2; }
-  H5E_END_TRY;
-  return 0;
+  int   ok = 0;
+  hid_t at = H5Aopen(ds, name, H5P_DEFAULT);
+  if (at < 0) return 0;
+  hid_t ft = H5Aget_type(at);
+  if (H5Tget_class(ft) == H5T_STRING && !H5Tis_variable_str(ft) && H5Tget_size(ft) < len) {
+    buf[H5Tget_size(ft)] = 0;
+    ok = H5Aread(at, ft, buf) >= 0;
+  }
+  H5Tclose(ft);
+  H5Aclose(at);
+  return ok;
 }
 
-PetscErrorCode FieldRead(const Scene *s, Grid *g, const char *key, const char *path, Vec phi)
+static int ReadNumberAttr(hid_t ds, const char *name, double *v)
 {
-  PetscViewer v;
+  hid_t at = H5Aopen(ds, name, H5P_DEFAULT);
+  if (at < 0) return 0;
+  int ok = H5Aread(at, H5T_NATIVE_DOUBLE, v) >= 0;
+  H5Aclose(at);
+  return ok;
+}
+
+/* The whole check on one rank, before any grid exists: an empty msg means the file fits. */
+static void CheckFile(const Scene *s, const char *key, const char *path, char *msg, size_t len)
+{
+  FILE *fp = fopen(path, "rb");
+  msg[0]   = 0;
+  if (!fp) {
+    snprintf(msg, len, "%s: cannot read '%s'", key, path);
+    return;
+  }
+  fclose(fp);
+  H5E_BEGIN_TRY
+  {
+    hid_t f = H5Fis_hdf5(path) > 0 ? H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT) : -1;
+    hid_t d = f >= 0 ? H5Dopen2(f, "/phi", H5P_DEFAULT) : -1;
+    char  geom[64] = "";
+    if (f < 0) snprintf(msg, len, "%s: '%s' is not an HDF5 file", key, path);
+    else if (d < 0 || !ReadStringAttr(d, "geometry", geom, sizeof geom)) snprintf(msg, len, "%s: '%s' has no field /phi written by vesicle", key, path);
+    else if (strcmp(geom, GeometryNames[s->geometry])) snprintf(msg, len, "%s: '%s' was written on another grid (geometry %s, not %s)", key, path, geom, GeometryNames[s->geometry]);
+    else
+      for (int dir = 0; dir < s->dim && !msg[0]; dir++) {
+        char   nk[32], lk[32];
+        double n = -1, L = -1;
+        snprintf(nk, sizeof nk, "cells%d", dir);
+        snprintf(lk, sizeof lk, "domain%d", dir);
+        if (!ReadNumberAttr(d, nk, &n) || !ReadNumberAttr(d, lk, &L)) snprintf(msg, len, "%s: '%s' has no grid attributes", key, path);
+        else if (n != (double)s->cells[dir] || fabs(L - s->domain[dir]) > 1e-12 * s->domain[dir])
+          snprintf(msg, len, "%s: '%s' was written on another grid (%g cells over %g along direction %d, not %d over %g)", key, path, n, L, dir, (int)s->cells[dir], (double)s->domain[dir]);
+      }
+    if (d >= 0) H5Dclose(d);
+    if (f >= 0) H5Fclose(f);
+  }
+  H5E_END_TRY;
+}
+
+PetscErrorCode FieldCheck(MPI_Comm comm, const Scene *s, const char *key, const char *path)
+{
   PetscMPIInt rank;
-  int         state = 0;
-  PetscBool   has;
-  char       *geom = NULL;
+  char        msg[PETSC_MAX_PATH_LEN + 256] = "";
 
   PetscFunctionBeginUser;
-  PetscCallMPI(MPI_Comm_rank(g->comm, &rank));
-  if (!rank) state = FileState(path);
-  PetscCallMPI(MPI_Bcast(&state, 1, MPI_INT, 0, g->comm));
-  PetscCheck(state != 1, g->comm, PETSC_ERR_USER_INPUT, "%s: cannot read '%s'", key, path);
-  PetscCheck(state != 2, g->comm, PETSC_ERR_USER_INPUT, "%s: '%s' is not an HDF5 file", key, path);
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  if (!rank) CheckFile(s, key, path, msg, sizeof msg);
+  PetscCallMPI(MPI_Bcast(msg, sizeof msg, MPI_CHAR, 0, comm));
+  PetscCheck(!msg[0], comm, PETSC_ERR_USER_INPUT, "%s", msg);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode FieldRead(Grid *g, const char *path, Vec phi)
+{
+  PetscViewer v;
+
+  PetscFunctionBeginUser;
   PetscCall(PetscViewerHDF5Open(g->comm, path, FILE_MODE_READ, &v));
-  PetscCall(PetscViewerHDF5HasDataset(v, "/phi", &has));
-  if (has) PetscCall(PetscViewerHDF5HasAttribute(v, "/phi", "geometry", &has));
-  if (!has) PetscCall(PetscViewerDestroy(&v));
-  PetscCheck(has, g->comm, PETSC_ERR_USER_INPUT, "%s: '%s' has no field /phi written by vesicle", key, path);
-  PetscCall(PetscViewerHDF5ReadAttribute(v, "/phi", "geometry", PETSC_STRING, NULL, &geom));
-  PetscBool same = (PetscBool)!strcmp(geom, GeometryNames[s->geometry]);
-  char      msg[256] = "";
-  if (!same) PetscCall(PetscSNPrintf(msg, sizeof msg, "geometry %s, not %s", geom, GeometryNames[s->geometry]));
-  PetscCall(PetscFree(geom));
-  const char *nk[3] = {"cells0", "cells1", "cells2"}, *lk[3] = {"domain0", "domain1", "domain2"};
-  for (int d = 0; d < g->dim && same; d++) {
-    PetscInt  n = 0;
-    PetscReal L = 0;
-    PetscCall(PetscViewerHDF5ReadAttribute(v, "/phi", nk[d], PETSC_INT, NULL, &n));
-    PetscCall(PetscViewerHDF5ReadAttribute(v, "/phi", lk[d], PETSC_REAL, NULL, &L));
-    if (n != g->N[d] || PetscAbsReal(L - g->L[d]) > 1e-12 * g->L[d]) {
-      same = PETSC_FALSE;
-      PetscCall(PetscSNPrintf(msg, sizeof msg, "%" PetscInt_FMT " cells over %g along direction %d, not %" PetscInt_FMT " over %g", n, (double)L, d, g->N[d], (double)g->L[d]));
-    }
-  }
-  if (!same) PetscCall(PetscViewerDestroy(&v));
-  PetscCheck(same, g->comm, PETSC_ERR_USER_INPUT, "%s: '%s' was written on another grid (%s)", key, path, msg);
   PetscCall(PetscObjectSetName((PetscObject)phi, "phi"));
   PetscCall(VecLoad(phi, v));
   PetscCall(PetscViewerDestroy(&v));

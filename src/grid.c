@@ -14,7 +14,9 @@ static PetscErrorCode ChooseLayout(MPI_Comm comm, PetscInt dim, const PetscInt N
 
   PetscFunctionBeginUser;
   PetscCallMPI(MPI_Comm_size(comm, &size));
-  for (int d = 0; d < dim; d++) PetscCall(PetscOptionsGetInt(NULL, NULL, keys[d], &force[d], NULL));
+  /* a forced layout is for the distributed grid; one-rank grids (tests, references) ignore it */
+  if (size > 1)
+    for (int d = 0; d < dim; d++) PetscCall(PetscOptionsGetInt(NULL, NULL, keys[d], &force[d], NULL));
   P[0] = P[1] = P[2] = 1;
   for (PetscMPIInt p0 = 1; p0 <= size; p0++) {
     if (size % p0) continue;
@@ -38,6 +40,15 @@ static PetscErrorCode ChooseLayout(MPI_Comm comm, PetscInt dim, const PetscInt N
     }
   }
   PetscCheck(best >= 0, comm, PETSC_ERR_USER_INPUT, "-cells: a %" PetscInt_FMT " x %" PetscInt_FMT "%s grid is too small for %d ranks (each rank needs at least %d cells along every direction)", N[0], N[1], dim == 3 ? " x ..." : "", size, GRID_MIN_CELLS_PER_RANK);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode GridCheckLayout(MPI_Comm comm, PetscInt dim, const PetscInt N[3])
+{
+  PetscMPIInt P[3];
+
+  PetscFunctionBeginUser;
+  PetscCall(ChooseLayout(comm, dim, N, P));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

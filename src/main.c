@@ -39,6 +39,17 @@ int main(int argc, char **argv)
     fprintf(stderr, "vesicle: error: unknown command '%s', expected energy; see vesicle --help\n", argv[1]);
     return 2;
   }
+  /* PETSc would abort with a traceback on an unreadable options file: say it in one line */
+  for (int i = 2; i < argc; i++)
+    if (!strcmp(argv[i], "-options_file") || !strcmp(argv[i], "-options_file_yaml")) {
+      FILE *fp = i + 1 < argc ? fopen(argv[i + 1], "r") : NULL;
+      if (!fp) {
+        if (i + 1 < argc) fprintf(stderr, "vesicle: error: %s: cannot read '%s'\n", argv[i], argv[i + 1]);
+        else fprintf(stderr, "vesicle: error: %s: missing value, expected FILE\n", argv[i]);
+        return 2;
+      }
+      fclose(fp);
+    }
   argv[1] = argv[0]; /* PETSc sees the options only */
   argc--, argv++;
   PetscCall(PetscInitialize(&argc, &argv, NULL, NULL));

@@ -27,33 +27,45 @@ PetscReal ShapeDistance(const Shape *s, PetscBool axisymmetric, const PetscReal 
   return 0;
 }
 
+PetscErrorCode ShapesCheckInside(MPI_Comm comm, const Scene *sc)
+{
+  PetscMPIInt rank, size;
+  PetscReal   h[3];
+
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  PetscCallMPI(MPI_Comm_size(comm, &size));
+  for (int d = 0; d < 3; d++) h[d] = sc->domain[d] / sc->cells[d];
+  for (PetscInt s = 0; s < sc->nshapes; s++) {
+    int inside = 0;
+    /* the ranks share the scan by planes; a shape that reaches the domain stops it early */
+    for (PetscInt k = rank; k < sc->cells[sc->dim - 1] && !inside; k += size)
+      for (PetscInt j = 0; j < (sc->dim == 3 ? sc->cells[1] : 1) && !inside; j++)
+        for (PetscInt i = 0; i < sc->cells[0] && !inside; i++) {
+          PetscReal x[3] = {(i + 0.5) * h[0], (j + 0.5) * h[1], (k + 0.5) * h[2]};
+          if (sc->dim == 2) x[1] = (k + 0.5) * h[1], x[2] = 0; /* planes of constant z */
+          inside = ShapeDistance(&sc->shapes[s], (PetscBool)(sc->geometry == GEOM_AXISYMMETRIC), x) > 0;
+        }
+    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &inside, 1, MPI_INT, MPI_MAX, comm));
+    PetscCheck(inside, comm, PETSC_ERR_USER_INPUT, "-shape%" PetscInt_FMT "_type: this %s has no cell centre inside the domain (check its centre and radius)", sc->shapes[s].key, ShapeTypeNames[sc->shapes[s].type]);
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 PetscErrorCode ShapesFillField(const Scene *sc, Grid *g, Vec phi)
 {
   PetscScalar *f;
-  PetscInt    *inside, *ginside;
   PetscBool    axi = g->axisymmetric;
 
   PetscFunctionBeginUser;
-  PetscCall(PetscCalloc1(sc->nshapes, &inside));
-  PetscCall(PetscMalloc1(sc->nshapes, &ginside));
   PetscCall(VecGetArray(phi, &f));
   for (PetscInt k = 0; k < g->xm[2]; k++)
     for (PetscInt j = 0; j < g->xm[1]; j++)
       for (PetscInt i = 0; i < g->xm[0]; i++) {
         PetscReal x[3] = {g->x[0][i], g->x[1][j], g->dim == 3 ? g->x[2][k] : 0}, dmax = PETSC_MIN_REAL;
-        for (PetscInt s = 0; s < sc->nshapes; s++) {
-          PetscReal d = ShapeDistance(&sc->shapes[s], axi, x);
-          if (d > 0) inside[s] = 1;
-          dmax = PetscMax(dmax, d);
-        }
+        for (PetscInt s = 0; s < sc->nshapes; s++) dmax = PetscMax(dmax, ShapeDistance(&sc->shapes[s], axi, x));
         f[i + g->xm[0] * (j + g->xm[1] * k)] = PetscTanhReal(dmax / PETSC_SQRT2);
       }
   PetscCall(VecRestoreArray(phi, &f));
-  PetscCallMPI(MPI_Allreduce(inside, ginside, (PetscMPIInt)sc->nshapes, MPIU_INT, MPI_MAX, g->comm));
-  for (PetscInt s = 0; s < sc->nshapes; s++) {
-    PetscCheck(ginside[s], g->comm, PETSC_ERR_USER_INPUT, "-shape%" PetscInt_FMT "_type: this %s has no cell centre inside the domain (check its centre and radius)", sc->shapes[s].key, ShapeTypeNames[sc->shapes[s].type]);
-  }
-  PetscCall(PetscFree(inside));
-  PetscCall(PetscFree(ginside));
   PetscFunctionReturn(PETSC_SUCCESS);
 }

@@ -1,1 +1,26 @@
+# Tests: `ctest` from the build folder; labels unit, convergence, mpi, regression.
+set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Debian python3 (the tests use its standard library only)")
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+set(MPIRUN ${MPIEXEC_EXECUTABLE} --allow-run-as-root --oversubscribe ${MPIEXEC_NUMPROC_FLAG})
 
+add_executable(test_differences test_differences.c)
+target_link_libraries(test_differences PRIVATE vesicle_core)
+
+add_test(NAME differences_transform COMMAND test_differences transform)
+set_tests_properties(differences_transform PROPERTIES LABELS unit)
+add_test(NAME differences_orders COMMAND test_differences orders)
+set_tests_properties(differences_orders PROPERTIES LABELS convergence)
+foreach(layout x y z)
+  add_test(NAME differences_ranks_${layout} COMMAND ${MPIRUN} 2 $<TARGET_FILE:test_differences> ranks -da_processors_${layout} 2)
+  set_tests_properties(differences_ranks_${layout} PROPERTIES LABELS mpi)
+endforeach()
+
+set(CHECK ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_energy.py $<TARGET_FILE:vesicle>)
+add_test(NAME energy_reference COMMAND ${CHECK} regression)
+set_tests_properties(energy_reference PROPERTIES LABELS regression)
+add_test(NAME energy_gauss_bonnet COMMAND ${CHECK} gauss-bonnet)
+set_tests_properties(energy_gauss_bonnet PROPERTIES LABELS convergence)
+add_test(NAME energy_bad_input COMMAND ${CHECK} bad-input)
+set_tests_properties(energy_bad_input PROPERTIES LABELS unit)
+add_test(NAME energy_ranks COMMAND ${CHECK} ranks --mpiexec "${MPIEXEC_EXECUTABLE} --allow-run-as-root --oversubscribe ${MPIEXEC_NUMPROC_FLAG}")
+set_tests_properties(energy_ranks PROPERTIES LABELS mpi)

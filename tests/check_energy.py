@@ -1,0 +1,227 @@
+#!/usr/bin/python3
+"""End-to-end checks of `vesicle energy` through its command line and JSON output.
+
+usage: check_energy.py VESICLE regression|gauss-bonnet|ranks|bad-input [--mpiexec "CMD -n"]
+Each check prints one line (ok/FAIL) and the run ends with 'N passed, N failed'.
+"""
+import argparse
+import json
+import math
+import os
+import shlex
+import shutil
+import subprocess
+import sys
+import tempfile
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+SHAPES_RZ = {  # the reference fields of tests/reference/energies.json, as scene keys
+    "sphere": ["-shape0_type", "sphere", "-shape0_center", "0,20", "-shape0_radius", "10"],
+    "torus": ["-shape0_type", "torus", "-shape0_center", "0,20", "-shape0_radius", "20,10"],
+    "cylinder": ["-shape0_type", "cylinder", "-shape0_radius", "10"],
+}
+OCTANT = ["-geometry", "cartesian", "-domain", "20,20,20", "-shape0_type", "sphere",
+          "-shape0_center", "0,0,0", "-shape0_radius", "10"]
+PAPER_SPHERE_EG = -5.000525e-1  # the paper's Table, spectral on 80 x 80
+KEYS = ("E_B", "E_G", "A", "V")
+
+
+class Checks:
+    def __init__(self):
+        self.passed = self.failed = 0
+
+    def __call__(self, ok, text):
+        print(("ok   " if ok else "FAIL ") + text, flush=True)
+        if ok:
+            self.passed += 1
+        else:
+            self.failed += 1
+
+
+def run(cmd):
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    return p.returncode, p.stdout, p.stderr
+
+
+def energy(vesicle, args, mpi=None):
+    rc, out, err = run((mpi or []) + [vesicle, "energy", "-json"] + args)
+    if rc != 0:
+        raise RuntimeError("vesicle failed (%d): %s" % (rc, err.strip()))
+    return json.loads(out)  # exactly one object, or this raises
+
+
+def close(a, b, rel, absol):
+    return abs(a - b) <= max(rel * abs(b), absol)
+
+
+def regression(vesicle, check):
+    ref = json.load(open(os.path.join(HERE, "reference", "energies.json")))
+    for e in ref["axisymmetric"]:
+        n = e["cells"]
+        args = ["-domain", "40,40", "-cells", "%d,%d" % tuple(n), "-fd", e["scheme"]] + SHAPES_RZ[e["shape"]]
+        got = energy(vesicle, args)
+        worst = max(abs(got[k] - e[k]) / max(abs(e[k]), 1e-4) for k in KEYS)
+        ok = all(close(got[k], e[k], 1e-8, 1e-12) for k in KEYS)
+        check(ok, "reference r-z %-8s %-8s %3dx%-3d E_B %.10f E_G %+.10f (max rel. diff %.1e, need 1e-8 or 1e-12 abs.)"
+              % (e["shape"], e["scheme"], n[0], n[1], got["E_B"], got["E_G"], worst))
+        if e["scheme"] == "spectral" and n == [80, 80]:
+            if e["shape"] == "sphere":
+                check(abs(got["E_G"] - PAPER_SPHERE_EG) <= 5e-8,
+                      "paper's Table: spectral sphere E_G %.7e (paper -5.000525e-1)" % got["E_G"])
+            else:
+                check(abs(got["E_G"]) < 1e-12, "paper's Table: spectral %s |E_G| = %.1e < 1e-12" % (e["shape"], abs(got["E_G"])))
+    for e in ref["cartesian"]:
+        n = e["cells"]
+        base = OCTANT + ["-cells", "%d,%d,%d" % tuple(n), "-fd", e["scheme"]]
+        for sym, factor in ((["-symmetry", "x,y,z"], 8), ([], 1)):
+            got = energy(vesicle, base + sym)
+            ok = all(close(got[k], factor * e[k], 1e-8, 1e-12) for k in KEYS)
+            check(ok, "reference 3D octant sphere %-8s %d^3 %s E_B %.10f E_G %+.10f (need 1e-8)"
+                  % (e["scheme"], n[0], "whole sphere (x8)" if sym else "octant alone    ", got["E_B"], got["E_G"]))
+
+
+def orders(errs):
+    return [math.log2(errs[i] / errs[i + 1]) for i in range(len(errs) - 1)]
+
+
+def gauss_bonnet(vesicle, check):
+    """E_G -> -1/2 per genus-0 component and 0 for tori as h -> 0 (c4, corrected quadrature)."""
+    rz = [("sphere", -0.5, ["-domain", "40,40"], (40, 40), SHAPES_RZ["sphere"]),
+          ("capsule", -0.5, ["-domain", "30,80"], (30, 80),
+           ["-shape0_type", "capsule", "-shape0_center", "0,40", "-shape0_radius", "10", "-shape0_length", "20"]),
+          ("two spheres", -1.0, ["-domain", "30,80"], (30, 80),
+           ["-shape0_type", "sphere", "-shape0_center", "0,25", "-shape0_radius", "10",
+            "-shape1_type", "sphere", "-shape1_center", "0,55", "-shape1_radius", "10"])]
+    for name, exact, dom, L, shape in rz:
+        errs = []
+        for h in (1.0, 0.5, 0.25):
+            cells = "%d,%d" % (round(L[0] / h), round(L[1] / h))
+            errs.append(abs(energy(vesicle, dom + ["-cells", cells, "-quadrature", "corrected"] + shape)["E_G"] - exact))
+        p = orders(errs)
+        check(min(p) >= 3.8 and errs[-1] < 1e-4,
+              "Gauss-Bonnet r-z %-11s E_G -> %+.1f: errors %.2e %.2e %.2e at h = 1, 1/2, 1/4, orders %.2f %.2f (need >= 3.8, last < 1e-4)"
+              % (name, exact, errs[0], errs[1], errs[2], p[0], p[1]))
+    worst = 0.0
+    for n in (40, 80, 160):
+        worst = max(worst, abs(energy(vesicle, ["-domain", "40,40", "-cells", "%d,%d" % (n, n)] + SHAPES_RZ["torus"])["E_G"]))
+    check(worst < 1e-12, "Gauss-Bonnet r-z torus: |E_G| <= %.1e on 40, 80, 160 cells (need < 1e-12)" % worst)
+    cart = [("octant sphere", -0.5, ["-domain", "20,20,20"], (20, 20, 20),
+             ["-shape0_type", "sphere", "-shape0_center", "0,0,0", "-shape0_radius", "10"]),
+            ("torus (1/8)", 0.0, ["-domain", "36,36,16"], (36, 36, 16),
+             ["-shape0_type", "torus", "-shape0_center", "0,0,0", "-shape0_radius", "20,8"])]
+    for name, exact, dom, L, shape in cart:
+        errs = []
+        for h in (1.0, 0.5, 0.25):
+            cells = ",".join(str(round(x / h)) for x in L)
+            errs.append(abs(energy(vesicle, ["-geometry", "cartesian", "-symmetry", "x,y,z", "-cells", cells] + dom + shape)["E_G"] - exact))
+        p = orders(errs)
+        check(min(p) >= 3.8 and errs[-1] < 1e-4,
+              "Gauss-Bonnet 3D  %-13s E_G -> %+.1f: errors %.2e %.2e %.2e at h = 1, 1/2, 1/4, orders %.2f %.2f (need >= 3.8, last < 1e-4)"
+              % (name, exact, errs[0], errs[1], errs[2], p[0], p[1]))
+
+
+def ranks(vesicle, check, mpi):
+    """One rank and two ranks (split along each direction) give the same energies."""
+    cases = [("r-z sphere 40x40 " + fd, ["-domain", "40,40", "-cells", "40,40", "-fd", fd] + SHAPES_RZ["sphere"], 2)
+             for fd in ("c4", "e2")]
+    cases += [("r-z torus 40x40 c4", ["-domain", "40,40", "-cells", "40,40"] + SHAPES_RZ["torus"], 2),
+              ("r-z sphere corrected m=0.1", ["-domain", "40,40", "-cells", "40,40", "-quadrature", "corrected", "-m", "0.1"] + SHAPES_RZ["sphere"], 2),
+              ("3D octant sphere 20^3 c4", OCTANT + ["-cells", "20,20,20", "-symmetry", "x,y,z"], 3),
+              ("3D octant sphere 20^3 e2", OCTANT + ["-cells", "20,20,20", "-fd", "e2"], 3)]
+    for name, args, dim in cases:
+        one = energy(vesicle, args)
+        for d in "xyz"[:dim]:
+            two = energy(vesicle, args + ["-da_processors_" + d, "2"], mpi + ["2"])
+            diff = max(abs(two[k] - one[k]) / max(abs(one[k]), 1e-2) for k in KEYS)
+            ok = two["ranks"] == 2 and all(close(two[k], one[k], 1e-12, 1e-14) for k in KEYS)
+            check(ok, "ranks %-28s split along %s: 2 ranks = 1 rank, max rel. diff %.1e (need 1e-12, 1e-14 abs.)" % (name, d, diff))
+    rc, out, err = run(mpi + ["2", vesicle, "energy", "-cells", "3,3"] + SHAPES_RZ["sphere"])
+    check(rc != 0 and "too small for 2 ranks" in err and not out, "ranks: a 3x3 grid on 2 ranks is refused: %s" % first_error(err))
+    rc, out, err = run(mpi + ["2", vesicle, "energy", "-fd", "spectral"] + SHAPES_RZ["sphere"])
+    check(rc != 0 and "-fd: spectral runs on one rank" in err and not out, "ranks: spectral on 2 ranks is refused: %s" % first_error(err))
+
+
+def first_error(err):
+    lines = [l for l in err.splitlines() if l.startswith("vesicle: error:")]
+    return lines[0] if lines else repr(err[:200])
+
+
+def bad_input(vesicle, check):
+    """Each mistake: one line on stderr naming the key, non-zero exit, nothing on stdout, no file."""
+    tmp = tempfile.mkdtemp(prefix="vesicle-bad-")
+    good = os.path.join(tmp, "good.h5")
+    sphere = ["-domain", "40,40", "-cells", "40,40"] + SHAPES_RZ["sphere"]
+    rc, _, err = run([vesicle, "energy"] + sphere + ["-save", good])
+    check(rc == 0 and os.path.exists(good), "bad-input setup: -save writes a field (%s)" % err.strip()[:80])
+    saved = energy(vesicle, ["-domain", "40,40", "-cells", "40,40", "-init", good])
+    direct = energy(vesicle, sphere)
+    check(all(saved[k] == direct[k] for k in KEYS), "-init of a saved field gives the same energies bit for bit")
+    text = os.path.join(tmp, "notes.txt")
+    open(text, "w").write("not hdf5\n")
+    cases = [
+        ("unknown key", sphere + ["-cels", "40,40"], "-cels: unknown key"),
+        ("misspelt shape key", sphere + ["-shape0_radus", "10"], "-shape0_radus: unknown key"),
+        ("missing value", sphere + ["-cells"], "-cells: missing value"),
+        ("missing value mid-line", ["-cells", "-fd", "c4"] + SHAPES_RZ["sphere"], "-cells: missing value"),
+        ("non-numeric", sphere + ["-kG", "abc"], "-kG: expected a number"),
+        ("non-numeric list", sphere + ["-domain", "40,x"], "-domain: expected comma-separated numbers"),
+        ("negative cells", SHAPES_RZ["sphere"] + ["-cells", "-40,40"], "-cells: expected positive integers"),
+        ("fractional cells", SHAPES_RZ["sphere"] + ["-cells", "40.5,40"], "-cells: expected positive integers"),
+        ("negative domain", SHAPES_RZ["sphere"] + ["-domain", "40,-1"], "-domain: expected positive lengths"),
+        ("cells count for r-z", SHAPES_RZ["sphere"] + ["-cells", "40,40,40"], "-cells: expected nr,nz"),
+        ("domain count for 3D", ["-geometry", "cartesian", "-domain", "40,40", "-shape0_type", "sphere"], "-domain: expected Lx,Ly,Lz"),
+        ("unknown choice", sphere + ["-fd", "c6"], "-fd: expected c4|e2|spectral"),
+        ("unknown geometry", sphere + ["-geometry", "spherical"], "-geometry: expected axisymmetric|cartesian"),
+        ("negative radius", ["-shape0_type", "sphere", "-shape0_radius", "-3"], "-shape0_radius: expected positive radii"),
+        ("torus radius count", ["-shape0_type", "torus", "-shape0_radius", "10"], "-shape0_radius: expected R,r"),
+        ("shape key without type", sphere + ["-shape1_radius", "5"], "-shape1_radius: no -shape1_type"),
+        ("off-axis r-z centre", ["-shape0_type", "sphere", "-shape0_center", "5,20"], "-shape0_center: axisymmetric shapes are centred on the axis"),
+        ("shape outside the domain", ["-shape0_type", "sphere", "-shape0_center", "0,100", "-shape0_radius", "10"], "-shape0_type: this sphere has no cell centre inside the domain"),
+        ("symmetry r in r-z", sphere + ["-symmetry", "r"], "-symmetry: expected z"),
+        ("symmetry axis name", ["-geometry", "cartesian", "-symmetry", "w", "-shape0_type", "sphere"], "-symmetry: expected a list of x, y, z"),
+        ("no initial field", ["-cells", "40,40"], "no initial field"),
+        ("grid too small", ["-cells", "1,40"] + SHAPES_RZ["sphere"], "-cells: a 1 x 40 grid is too small for 1 ranks"),
+        ("unreadable -init", ["-cells", "40,40", "-init", os.path.join(tmp, "missing.h5")], "-init: cannot read"),
+        ("-init not HDF5", ["-cells", "40,40", "-init", text], "is not an HDF5 file"),
+        ("-init on another grid", ["-domain", "40,40", "-cells", "80,80", "-init", good], "was written on another grid"),
+        ("-init of another geometry", ["-geometry", "cartesian", "-cells", "40,40,40", "-init", good], "was written on another grid"),
+        ("-init with shapes", sphere + ["-init", good], "-init: the field comes either from -init or from shapes"),
+        ("unreadable options file", ["-options_file", os.path.join(tmp, "none.opts")], "-options_file: cannot read"),
+        ("unwritable -save", sphere + ["-save", os.path.join(tmp, "no", "dir.h5")], "-save: cannot write"),
+    ]
+    for name, args, want in cases:
+        out_file = os.path.join(tmp, "out.h5")
+        extra = [] if "-save" in args else ["-save", out_file]
+        rc, out, err = run([vesicle, "energy"] + args + extra)
+        lines = [l for l in err.splitlines() if l.strip()]
+        ok = rc != 0 and len(lines) == 1 and lines[0].startswith("vesicle: error: ") and want in lines[0] \
+            and not out and not os.path.exists(out_file) and not os.path.exists(out_file + ".tmp")
+        check(ok, "bad input: %-26s exit %d: %s" % (name, rc, lines[0] if len(lines) == 1 else repr(err[:300])))
+    rc, out, err = run([vesicle, "energy", "--help"])
+    check(rc == 0 and "-shape<N>_radius" in out and "default" in out, "--help lists the keys with defaults")
+    shutil.rmtree(tmp)
+    rc, out, err = run([vesicle, "fly"])
+    check(rc != 0 and "unknown command" in err, "unknown command refused: %s" % err.strip())
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("vesicle")
+    ap.add_argument("what", choices=["regression", "gauss-bonnet", "ranks", "bad-input"])
+    ap.add_argument("--mpiexec", default="mpiexec --allow-run-as-root --oversubscribe -n")
+    a = ap.parse_args()
+    check = Checks()
+    if a.what == "regression":
+        regression(a.vesicle, check)
+    elif a.what == "gauss-bonnet":
+        gauss_bonnet(a.vesicle, check)
+    elif a.what == "ranks":
+        ranks(a.vesicle, check, shlex.split(a.mpiexec))
+    else:
+        bad_input(a.vesicle, check)
+    print("%d passed, %d failed" % (check.passed, check.failed))
+    sys.exit(1 if check.failed else 0)
+
+
+if __name__ == "__main__":
+    main()

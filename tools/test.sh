@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# Installs what is missing, builds, and runs the whole test suite (ctest: unit, convergence, mpi,
+# regression). With --sanitize: an AddressSanitizer + UBSan build running the unit tests.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash tools/setup.sh
+if [ "${1:-}" = "--sanitize" ]; then
+  bash tools/build.sh --sanitize >/dev/null
+  # the slow unwinder walks through MPI libraries built without frame pointers, so the
+  # suppressions see which library an allocation came from
+  export ASAN_OPTIONS=detect_leaks=1:fast_unwind_on_malloc=0 LSAN_OPTIONS="suppressions=$PWD/tests/lsan.supp:print_suppressions=0"
+  export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+  cd build-asan && ctest -L unit --output-on-failure
+else
+  bash tools/build.sh >/dev/null
+  cd build && ctest --output-on-failure
+fi
