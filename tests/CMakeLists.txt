@@ -24,3 +24,8 @@ add_test(NAME energy_bad_input COMMAND ${CHECK} bad-input)
 set_tests_properties(energy_bad_input PROPERTIES LABELS unit)
 add_test(NAME energy_ranks COMMAND ${CHECK} ranks --mpiexec "${MPIEXEC_EXECUTABLE} --allow-run-as-root --oversubscribe ${MPIEXEC_NUMPROC_FLAG}")
 set_tests_properties(energy_ranks PROPERTIES LABELS mpi)
+
+add_executable(test_model test_model.c)
+target_link_libraries(test_model PRIVATE vesicle_core)
+add_test(NAME model_gradient COMMAND test_model gradient)
+set_tests_properties(model_gradient PROPERTIES LABELS convergence)
