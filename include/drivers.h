@@ -3,3 +3,4 @@
 #include "petsc_compat.h"
 
 PetscErrorCode DriverEnergy(MPI_Comm comm);
+PetscErrorCode DriverRelax(MPI_Comm comm);

@@ -7,6 +7,7 @@
 
 typedef struct {
   PetscReal EB, EG, E, A, V, v;
+  PetscReal EGunit; /* E_G with k_G / k = 1: the topology diagnostic, evaluated even when k_G = 0 */
 } Energies;
 
 /* The derivatives of phi the model needs, kept so later stages (residuals) can reuse them. */

@@ -149,7 +149,8 @@ PetscErrorCode EnergyEvaluate(EnergyModel *em, Vec phi, Energies *e)
   PetscCallMPI(MPI_Allreduce(loc, tot, 4, MPIU_REAL, MPIU_SUM, g->comm));
   const PetscReal unit = 8 * PETSC_PI; /* energies in 8 pi k, k = 1 */
   e->EB = em->symfactor * cA * tot[0] / unit;
-  e->EG = em->symfactor * em->kG * 35 / (16 * PETSC_SQRT2) * tot[1] / unit;
+  e->EGunit = em->symfactor * 35 / (16 * PETSC_SQRT2) * tot[1] / unit;
+  e->EG     = em->kG * e->EGunit;
   e->E  = e->EB + e->EG;
   e->A  = em->symfactor * cA * tot[2];
   e->V  = em->symfactor * tot[3];

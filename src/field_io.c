@@ -9,6 +9,13 @@
 
 PetscErrorCode FieldWrite(const Scene *s, Grid *g, Vec phi, const char *path)
 {
+  PetscFunctionBeginUser;
+  PetscCall(FieldWriteWithState(s, g, phi, path, 0, NULL));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode FieldWriteWithState(const Scene *s, Grid *g, Vec phi, const char *path, PetscInt nattr, const FieldAttr *attr)
+{
   PetscViewer v;
   char        tmp[PETSC_MAX_PATH_LEN + 8];
   PetscMPIInt rank;
@@ -24,6 +31,7 @@ PetscErrorCode FieldWrite(const Scene *s, Grid *g, Vec phi, const char *path)
     PetscCall(PetscViewerHDF5WriteAttribute(v, "/phi", nk[d], PETSC_INT, &g->N[d]));
     PetscCall(PetscViewerHDF5WriteAttribute(v, "/phi", lk[d], PETSC_REAL, &g->L[d]));
   }
+  for (PetscInt a = 0; a < nattr; a++) PetscCall(PetscViewerHDF5WriteAttribute(v, "/phi", attr[a].name, PETSC_REAL, &attr[a].value));
   PetscCall(PetscViewerDestroy(&v));
   PetscCallMPI(MPI_Comm_rank(g->comm, &rank));
   if (!rank) PetscCheck(!rename(tmp, path), PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "cannot rename %s to %s", tmp, path);
@@ -112,5 +120,55 @@ PetscErrorCode FieldRead(Grid *g, const char *path, Vec phi)
   PetscCall(PetscObjectSetName((PetscObject)phi, "phi"));
   PetscCall(VecLoad(phi, v));
   PetscCall(PetscViewerDestroy(&v));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode FieldReadState(Grid *g, const char *path, PetscInt nattr, FieldAttr *attr)
+{
+  PetscViewer v;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscViewerHDF5Open(g->comm, path, FILE_MODE_READ, &v));
+  for (PetscInt a = 0; a < nattr; a++) {
+    PetscBool has;
+    PetscCall(PetscViewerHDF5HasAttribute(v, "/phi", attr[a].name, &has));
+    PetscCheck(has, g->comm, PETSC_ERR_USER_INPUT, "-restart: checkpoint '%s' lacks '%s'", path, attr[a].name);
+    PetscCall(PetscViewerHDF5ReadAttribute(v, "/phi", attr[a].name, PETSC_REAL, NULL, &attr[a].value));
+  }
+  PetscCall(PetscViewerDestroy(&v));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode XdmfWrite(Grid *g, const char *xmf, const char *h5name, PetscReal t)
+{
+  PetscMPIInt rank;
+  FILE       *fp;
+  char        dims[64], org[128], sp[128], tmp[PETSC_MAX_PATH_LEN + 8];
+
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(g->comm, &rank));
+  if (rank) PetscFunctionReturn(PETSC_SUCCESS);
+  /* XDMF lists the slowest direction first; the cell centres are the nodes of a co-rectilinear mesh */
+  if (g->dim == 2) {
+    snprintf(dims, sizeof dims, "%d %d", (int)g->N[1], (int)g->N[0]);
+    snprintf(org, sizeof org, "%.17g %.17g", 0.5 * g->h[1], 0.5 * g->h[0]);
+    snprintf(sp, sizeof sp, "%.17g %.17g", g->h[1], g->h[0]);
+  } else {
+    snprintf(dims, sizeof dims, "%d %d %d", (int)g->N[2], (int)g->N[1], (int)g->N[0]);
+    snprintf(org, sizeof org, "%.17g %.17g %.17g", 0.5 * g->h[2], 0.5 * g->h[1], 0.5 * g->h[0]);
+    snprintf(sp, sizeof sp, "%.17g %.17g %.17g", g->h[2], g->h[1], g->h[0]);
+  }
+  snprintf(tmp, sizeof tmp, "%s.tmp", xmf);
+  fp = fopen(tmp, "w");
+  PetscCheck(fp, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "cannot write %s", tmp);
+  fprintf(fp,
+          "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n  <Grid Name=\"phi\" GridType=\"Uniform\">\n   <Time Value=\"%.17g\"/>\n"
+          "   <Topology TopologyType=\"%dDCoRectMesh\" Dimensions=\"%s\"/>\n"
+          "   <Geometry GeometryType=\"%s\">\n    <DataItem Dimensions=\"%d\" Format=\"XML\">%s</DataItem>\n    <DataItem Dimensions=\"%d\" Format=\"XML\">%s</DataItem>\n   </Geometry>\n"
+          "   <Attribute Name=\"phi\" AttributeType=\"Scalar\" Center=\"Node\">\n    <DataItem Dimensions=\"%s\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">%s:/phi</DataItem>\n   </Attribute>\n"
+          "  </Grid>\n </Domain>\n</Xdmf>\n",
+          (double)t, (int)g->dim, dims, g->dim == 2 ? "ORIGIN_DXDY" : "ORIGIN_DXDYDZ", (int)g->dim, org, (int)g->dim, sp, dims, h5name);
+  fclose(fp);
+  PetscCheck(!rename(tmp, xmf), PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "cannot rename %s", tmp);
   PetscFunctionReturn(PETSC_SUCCESS);
 }

@@ -2,11 +2,14 @@
  * errors as one line (PETSC_ERR_USER_INPUT) while every other failure keeps PETSc's traceback. */
 #include "drivers.h"
 #include "options.h"
+#include <HYPRE_utilities.h>
+#include <stdlib.h>
 #include <string.h>
 
 static PetscErrorCode ErrorHandler(MPI_Comm comm, int line, const char *fun, const char *file, PetscErrorCode n, PetscErrorType p, const char *mess, void *ctx)
 {
-  if (n == PETSC_ERR_USER_INPUT) {
+  /* bad input, and a run that stops on NaN, are the user's to fix: one line, no traceback */
+  if (n == PETSC_ERR_USER_INPUT || n == PETSC_ERR_NOT_CONVERGED) {
     int rank = 0;
     MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
     if (p == PETSC_ERROR_INITIAL && !rank) fprintf(stderr, "vesicle: error: %s\n", mess);
@@ -35,8 +38,9 @@ int main(int argc, char **argv)
     return 2;
   }
   if (!strcmp(argv[1], "energy")) cmd = DriverEnergy;
+  else if (!strcmp(argv[1], "relax")) cmd = DriverRelax;
   else {
-    fprintf(stderr, "vesicle: error: unknown command '%s', expected energy; see vesicle --help\n", argv[1]);
+    fprintf(stderr, "vesicle: error: unknown command '%s', expected energy or relax; see vesicle --help\n", argv[1]);
     return 2;
   }
   /* PETSc would abort with a traceback on an unreadable options file: say it in one line */
@@ -52,10 +56,32 @@ int main(int argc, char **argv)
     }
   argv[1] = argv[0]; /* PETSc sees the options only */
   argc--, argv++;
-  PetscCall(PetscInitialize(&argc, &argv, NULL, NULL));
+  /* a restart reads the run's own options first; the command line overrides them */
+  char **args = malloc((size_t)(argc + 3) * sizeof *args), restart_opts[4096];
+  int    nargs = 0;
+  args[nargs++] = argv[0];
+  for (int i = 1; i + 1 < argc; i++)
+    if (!strcmp(argv[i], "-restart")) {
+      snprintf(restart_opts, sizeof restart_opts, "%s/run.opts", argv[i + 1]);
+      FILE *fp = fopen(restart_opts, "r");
+      if (!fp) {
+        fprintf(stderr, "vesicle: error: -restart: '%s' is not a vesicle relax folder (no run.opts)\n", argv[i + 1]);
+        free(args);
+        return 2;
+      }
+      fclose(fp);
+      args[nargs++] = "-options_file";
+      args[nargs++] = restart_opts;
+    }
+  for (int i = 1; i < argc; i++) args[nargs++] = argv[i];
+  args[nargs] = NULL;
+  PetscCall(PetscInitialize(&nargs, &args, NULL, NULL));
+  PetscCall(HYPRE_Init());
   PetscCall(PetscPushErrorHandler(ErrorHandler, NULL));
   ierr = cmd(PETSC_COMM_WORLD);
   PetscCall(PetscPopErrorHandler());
+  HYPRE_Finalize();
   if (PetscFinalize()) return 1;
+  free(args);
   return ierr == PETSC_ERR_USER_INPUT ? 2 : (ierr ? 1 : 0);
 }

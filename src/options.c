@@ -36,6 +36,24 @@ static const KeyInfo keys[] = {
   {"save", "FILE.h5", "none", "", "energy: also write the field to FILE.h5 (readable by -init)"},
   {"json", NULL, "off", "", "print exactly one JSON object on stdout"},
   {"repeat", "N", "1", "", "energy: evaluate N times and report the fastest (benchmarks)"},
+  {"out", "DIR", "none", "", "relax: output folder (must not exist): log.csv, summary.json, final.h5, snapshots, checkpoint.h5"},
+  {"restart", "DIR", "none", "", "relax: continue the run in DIR from its checkpoint up to -steps / -t_end (counted from the run's start)"},
+  {"dt", "REAL", "1", "tau", "relax: time step dt*"},
+  {"mobility", "REAL", "1", "", "relax: mobility M* = 8 pi k M tau / eps^3"},
+  {"beta", "REAL", "1.5", "", "relax: stabilization of the implicit step, P = (I - s Lap_2)^2, s^2 = beta dt M c (>= 9/8)"},
+  {"steps", "N", "1000", "", "relax: largest number of steps"},
+  {"t_end", "REAL", "none", "tau", "relax: stop at this time instead of after -steps"},
+  {"tol", "REAL", "1e-9", "", "relax: stop when |E_aug(n) - E_aug(n-1)| / (dt |E_aug(n)|) < tol and the relative A, V errors of the constraints on are < 1e-6"},
+  {"every", "N", "100", "", "relax: snapshot interval in steps (0: none)"},
+  {"checkpoint_every", "N", "100", "", "relax: checkpoint interval in steps (and at the end)"},
+  {"constrain", "area,volume | area | volume | none", "area,volume", "", "relax: constraints by the augmented Lagrangian"},
+  {"A0", "REAL", "initial A", "eps^2", "relax: area target (whole vesicle)"},
+  {"V0", "REAL", "initial V", "eps^3", "relax: volume target (whole vesicle)"},
+  {"M1", "REAL", "auto", "8 pi k / eps^4", "relax: area penalty (auto: 0.5 / (dt M <dA, P^-1 dA>))"},
+  {"M2", "REAL", "auto", "8 pi k / eps^6", "relax: volume penalty (auto: 1 / (dt M <dV, P^-1 dV>))"},
+  {"solver", "pfmg|smg|jacobi", "pfmg", "", "relax: preconditioner of the PCG Helmholtz solves (hypre Struct)"},
+  {"solver_tol", "REAL", "1e-8", "", "relax: relative tolerance of each Helmholtz solve"},
+  {"progress", "SECONDS", "5", "s", "relax: interval of the progress line on stderr (0: none)"},
 };
 static const size_t nkeys = sizeof(keys) / sizeof(keys[0]);
 
@@ -75,7 +93,8 @@ PetscErrorCode OptionsPrintHelp(FILE *out)
   PetscFunctionBeginUser;
   fprintf(out, "usage: vesicle COMMAND [-options_file FILE] [-key value ...]\n\n"
                "commands:\n"
-               "  energy   evaluate E_B, E_G, E, A, V and the reduced volume v of the initial field\n\n"
+               "  energy   evaluate E_B, E_G, E, A, V and the reduced volume v of the initial field\n"
+               "  relax    constrained Allen-Cahn relaxation of the initial field (-out DIR)\n\n"
                "Lengths are in units of eps, energies in units of 8 pi k. Every key can be given in a\n"
                "scene file (input/*.opts) and overridden on the command line. PETSc and hypre options\n"
                "(-log_view, -malloc_debug, ...) pass through.\n\nkeys:\n");

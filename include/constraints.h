@@ -1,0 +1,20 @@
+/* Area and volume constraints by the augmented Lagrangian of the paper: E_aug = E + gamma (A - A0)
+ * + M1/2 (A - A0)^2 + dp (V - V0) + M2/2 (V - V0)^2, the multipliers updated every step. */
+#pragma once
+#include "functional_derivative.h"
+
+typedef struct {
+  PetscBool area, volume;   /* which constraints are on */
+  PetscReal A0, V0;         /* whole-vesicle targets */
+  PetscReal M1, M2;         /* penalties (code units: 8 pi k per eps^4 and per eps^6) */
+  PetscReal gamma, dp;      /* multiplier estimates */
+  PetscBool started;        /* the multipliers are updated from the second step on */
+} Constraints;
+
+/* E_aug of the energies e. */
+PetscReal ConstraintsAugmentedEnergy(const Constraints *c, const Energies *e);
+/* Update the multipliers with the constraint errors of the current field (the paper's
+ * gamma^{n+1} = gamma^n + M1 (A[phi^{n+1}] - A0)), except before the first step. */
+void ConstraintsUpdate(Constraints *c, const Energies *e);
+/* R = dE/dphi + (gamma + M1 (A - A0)) dA/dphi + (dp + M2 (V - V0)) / 2. */
+PetscErrorCode ConstraintsResidual(const Constraints *c, const Energies *e, const Derivatives *dv, Vec R);

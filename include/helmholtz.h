@@ -1,0 +1,31 @@
+/* The implicit part of a step: (I - s Lap_2) u = f with the second-order 5/7-point Laplacian
+ * (r-z: finite-volume, r-weighted, so the matrix is symmetric) and mirror walls, solved by hypre
+ * structured multigrid on the DMDA's boxes. Set up once per run; every solve reuses it. */
+#pragma once
+#include "grid.h"
+#include <HYPRE_struct_ls.h>
+
+typedef enum { SOLVER_PFMG, SOLVER_SMG, SOLVER_JACOBI } HelmholtzSolver;
+extern const char *const HelmholtzSolverNames[];
+
+typedef struct {
+  Grid               *grid;
+  PetscReal           s;
+  HelmholtzSolver     type;
+  PetscReal           tol;
+  PetscInt            maxit;
+  HYPRE_StructGrid    hgrid;
+  HYPRE_StructStencil stencil;
+  HYPRE_StructMatrix  A;
+  HYPRE_StructVector  b, x;
+  HYPRE_StructSolver  pcg, pre;
+  HYPRE_Int           lo[3], hi[3];
+  PetscReal          *rowscale; /* r_i in r-z (the symmetrising weight), 1 in 3D */
+  double             *buf;
+} Helmholtz;
+
+/* PCG preconditioned by one V-cycle of PFMG or SMG (or Jacobi), to relative tolerance tol. */
+PetscErrorCode HelmholtzCreate(Grid *g, PetscReal s, HelmholtzSolver type, PetscReal tol, PetscInt maxit, Helmholtz *H);
+PetscErrorCode HelmholtzDestroy(Helmholtz *H);
+/* u = (I - s Lap_2)^{-1} f (f and u may be the same vector); *its = PCG iterations. */
+PetscErrorCode HelmholtzSolve(Helmholtz *H, Vec f, Vec u, PetscInt *its);
