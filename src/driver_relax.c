@@ -15,7 +15,7 @@
 #include <sys/stat.h>
 
 typedef struct {
-  PetscReal       dt, M, beta, t_end, tol, solver_tol, progress;
+  PetscReal       dt, M, beta, t_end, tol, ctol, solver_tol, progress;
   PetscInt        steps, every, ckpt_every;
   PetscBool       has_t_end, area, volume, setA0, setV0, setM1, setM2;
   PetscReal       A0, V0, M1, M2;
@@ -67,6 +67,8 @@ static PetscErrorCode ReadOptions(MPI_Comm comm, RelaxOptions *o)
   USER_CHECK(!o->has_t_end || o->t_end > 0, "-t_end: expected a positive time, got %g", (double)o->t_end);
   PetscCall(OptGetReal("-tol", 1e-9, &o->tol, NULL));
   USER_CHECK(o->tol >= 0, "-tol: expected a tolerance >= 0, got %g", (double)o->tol);
+  PetscCall(OptGetReal("-ctol", 1e-8, &o->ctol, NULL));
+  USER_CHECK(o->ctol > 0, "-ctol: expected a positive tolerance, got %g", (double)o->ctol);
   PetscCall(OptGetInt("-every", 100, &o->every, NULL));
   USER_CHECK(o->every >= 0, "-every: expected a snapshot interval >= 0, got %d", (int)o->every);
   PetscCall(OptGetInt("-checkpoint_every", 100, &o->ckpt_every, NULL));
@@ -146,7 +148,7 @@ static PetscErrorCode SaveOptions(Relax *R, PetscInt n, char **names, char **val
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-static const char *LogHeader = "step,t,E,E_aug,E_B,E_G,A,V,gamma,dp,residual,mg_its,wall_s\n";
+static const char *LogHeader = "step,t,E,E_aug,E_B,E_G,A,V,gamma,dp,residual,mg_its,wall_s,euler\n";
 
 /* Open log.csv: new, or for a restart cut back to the rows up to the checkpoint's step. */
 static PetscErrorCode OpenLog(Relax *R)
@@ -188,8 +190,8 @@ static void LogRow(Relax *R, PetscInt its)
 {
   const Energies *e = &R->st.e;
   if (R->rank) return;
-  fprintf(R->log, "%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.6e,%d,%.3f\n", (int)R->rs.step, (double)R->rs.t, (double)e->E, (double)R->st.Eaug, (double)e->EB, (double)e->EG, (double)e->A, (double)e->V, (double)R->con.gamma,
-          (double)R->con.dp, (double)R->st.resnorm, (int)its, Wall(R));
+  fprintf(R->log, "%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.6e,%d,%.3f,%.6f\n", (int)R->rs.step, (double)R->rs.t, (double)e->E, (double)R->st.Eaug, (double)e->EB, (double)e->EG, (double)e->A, (double)e->V, (double)R->con.gamma,
+          (double)R->con.dp, (double)R->st.resnorm, (int)its, Wall(R), (double)TopologyEuler(e->EGunit));
   fflush(R->log);
 }
 
@@ -332,8 +334,8 @@ static PetscErrorCode Run(Relax *R, const char **status)
       R->rs.increases++;
     }
     PetscBool converged = (PetscBool)(R->rs.step > 0 && PetscAbsReal(dE) < R->o.tol * R->o.dt * PetscAbsReal(R->st.Eaug));
-    if (R->con.area && PetscAbsReal(R->st.e.A / R->con.A0 - 1) > 1e-6) converged = PETSC_FALSE;
-    if (R->con.volume && PetscAbsReal(R->st.e.V / R->con.V0 - 1) > 1e-6) converged = PETSC_FALSE;
+    if (R->con.area && PetscAbsReal(R->st.e.A / R->con.A0 - 1) > R->o.ctol) converged = PETSC_FALSE;
+    if (R->con.volume && PetscAbsReal(R->st.e.V / R->con.V0 - 1) > R->o.ctol) converged = PETSC_FALSE;
     R->rs.Eprev = R->st.Eaug;
     R->rs.step++;
     R->rs.t = R->rs.step * R->o.dt;
@@ -381,8 +383,8 @@ PetscErrorCode DriverRelax(MPI_Comm comm)
   PetscFunctionBeginUser;
   PetscCall(PetscNew(&R));
   PetscCallMPI(MPI_Comm_rank(comm, &R->rank));
-  PetscCall(OptionsValidate(comm));
   PetscCall(PetscOptionsLeftGet(NULL, &nopt, &names, &values)); /* as given, before any is read */
+  PetscCall(OptionsValidate(comm));
   PetscCall(SceneFromOptions(comm, &R->s));
   PetscCall(ReadOptions(comm, &R->o));
   PetscCall(GridCheckLayout(comm, R->s.dim, R->s.cells));

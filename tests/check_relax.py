@@ -1,0 +1,216 @@
+#!/usr/bin/python3
+"""End-to-end checks of `vesicle relax` through its command line and output folder.
+
+usage: check_relax.py VESICLE physics|steady|restart|multigrid|validation|bad-input|ranks [--mpiexec "CMD -n"]
+Each check prints one line (ok/FAIL) and the run ends with 'N passed, N failed'.
+"""
+import argparse
+import csv
+import json
+import math
+import os
+import shlex
+import shutil
+import subprocess
+import sys
+import tempfile
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+INPUT = os.path.join(os.path.dirname(HERE), "input")
+SPHERE = ["-domain", "24,24", "-cells", "48,48", "-symmetry", "z", "-shape0_type", "sphere",
+          "-shape0_center", "0,0", "-shape0_radius", "10", "-quadrature", "corrected", "-every", "0",
+          "-progress", "0"]
+
+
+class Checks:
+    def __init__(self):
+        self.passed = self.failed = 0
+
+    def __call__(self, ok, text):
+        print(("ok   " if ok else "FAIL ") + text, flush=True)
+        if ok:
+            self.passed += 1
+        else:
+            self.failed += 1
+
+
+class Runs:
+    """Runs vesicle relax in fresh folders under one temporary directory."""
+
+    def __init__(self, vesicle, mpi=None):
+        self.vesicle, self.mpi, self.top, self.n = vesicle, mpi or [], tempfile.mkdtemp(prefix="vesicle-relax-"), 0
+
+    def folder(self):
+        self.n += 1
+        return os.path.join(self.top, "run%d" % self.n)
+
+    def raw(self, args, ranks=None):
+        cmd = (self.mpi + [str(ranks)] if ranks else []) + [self.vesicle, "relax"] + args
+        p = subprocess.run(cmd, capture_output=True, text=True)
+        return p.returncode, p.stdout, p.stderr
+
+    def relax(self, args, out=None, ranks=None):
+        out = out or self.folder()
+        rc, _, err = self.raw(args + ["-out", out], ranks)
+        if rc != 0:
+            raise RuntimeError("vesicle relax failed (%d): %s" % (rc, err.strip()[-500:]))
+        return summary(out), out
+
+    def close(self):
+        shutil.rmtree(self.top, ignore_errors=True)
+
+
+def summary(out):
+    return json.load(open(os.path.join(out, "summary.json")))
+
+
+def log(out):
+    return list(csv.DictReader(open(os.path.join(out, "log.csv"))))
+
+
+def physics(runs, check):
+    """Each term's sign and scale on a sphere, and the constraints at steady state."""
+    s, _ = runs.relax(SPHERE + ["-m", "0", "-constrain", "none", "-steps", "2000"])
+    r0, r1 = 10.0, (3 * s["V"] / (4 * math.pi)) ** (1 / 3)
+    s0, _ = runs.relax(SPHERE + ["-m", "0", "-constrain", "none", "-steps", "0"])
+    r0 = (3 * s0["V"] / (4 * math.pi)) ** (1 / 3)
+    check(s["status"] == "converged" and abs(r1 / r0 - 1) < 1e-3,
+          "m = 0: a free sphere is stationary: volume radius %.6f -> %.6f (%.1e, need < 1e-3), %s after %d steps"
+          % (r0, r1, r1 / r0 - 1, s["status"], s["steps"]))
+    # m < 0: the sphere is the steady state; with m > 0 and the area free it keeps growing its
+    # area slowly (not a converged balance to test; see the README)
+    for m in (-0.05,):
+        s, _ = runs.relax(SPHERE + ["-m", str(m), "-constrain", "volume", "-steps", "3000"])
+        R = (3 * s["V"] / (4 * math.pi)) ** (1 / 3)
+        pred = 2 * m * (1 - m * R) / (4 * math.pi * R * R)
+        check(s["status"] == "converged" and abs(s["dp"] / pred - 1) < 0.05 and abs(s["dV_rel"]) < 1e-7,
+              "m = %+.2f, volume constrained: -2m(1 - mR) + 4 pi dp R^2 = 0 gives dp = %.4e, measured %.4e (%.1f %%, need < 5 %% = O(lambda)); dV/V0 = %.1e (need < 1e-7)"
+              % (m, pred, s["dp"], 100 * (s["dp"] / pred - 1), s["dV_rel"]))
+    s, _ = runs.relax(SPHERE + ["-m", "-0.05", "-kG", "0", "-constrain", "area,volume", "-steps", "5000"])
+    check(s["status"] == "converged" and abs(s["dA_rel"]) < 1e-6 and abs(s["dV_rel"]) < 1e-6,
+          "area and volume constrained: dA/A0 = %.1e, dV/V0 = %.1e at steady state (need < 1e-6)" % (s["dA_rel"], s["dV_rel"]))
+
+
+def steady(runs, check):
+    """The steady state does not depend on dt or on the solver tolerance. (k_G = 0: with the Gaussian
+    term a slow mode keeps R_h decaying for 10^4 steps at this size; see the README.)"""
+    base = SPHERE + ["-m", "-0.05", "-kG", "0", "-constrain", "area,volume", "-steps", "20000", "-tol", "1e-13"]
+    ref, _ = runs.relax(base + ["-dt", "0.8"])
+    for extra in (["-dt", "0.4"], ["-dt", "0.8", "-solver_tol", "1e-11"], ["-dt", "0.8", "-solver", "smg"]):
+        s, _ = runs.relax(base + extra)
+        d = max(abs(s[k] / ref[k] - 1) for k in ("E", "E_B", "A", "V"))
+        check(d < 1e-8 and s["status"] == ref["status"] == "converged", "steady state with %s = with -dt 0.8 -solver_tol 1e-8: max rel. difference of E, E_B, A, V %.1e (need < 1e-8); %d and %d steps"
+              % (" ".join(extra), d, s["steps"], ref["steps"]))
+
+
+def restart(runs, check):
+    """A run stopped and restarted ends where an uninterrupted one ends."""
+    args = ["-options_file", os.path.join(INPUT, "two_spheres_rz.opts"), "-every", "20", "-checkpoint_every", "10", "-progress", "0"]
+    full, _ = runs.relax(args + ["-steps", "60"])
+    part_dir = runs.folder()
+    runs.relax(args + ["-steps", "30"], out=part_dir)
+    rc, _, err = runs.raw(["-restart", part_dir, "-steps", "60"])
+    s = summary(part_dir)
+    d = max(abs(s[k] / full[k] - 1) for k in ("E", "E_aug", "A", "V"))
+    rows = [int(r["step"]) for r in log(part_dir)]
+    check(rc == 0 and d < 1e-10 and rows == list(range(61)),
+          "restart at step 30 of 60 = uninterrupted run: max rel. difference %.1e (need < 1e-10); log.csv steps 0..60 once each: %s" % (d, rows == list(range(61))))
+    rc, _, err = runs.raw(["-restart", part_dir, "-steps", "80", "-dt", "0.8"])
+    check(rc == 0 and summary(part_dir)["steps"] == 80, "a restart continues further with -steps 80 (%s)" % err.strip().splitlines()[-1][:100])
+    files = sorted(os.listdir(part_dir))
+    want = {"log.csv", "summary.json", "final.h5", "final.xmf", "checkpoint.h5", "run.opts", "snap_000020.h5", "snap_000020.xmf"}
+    check(want <= set(files) and not [f for f in files if f.endswith(".tmp")],
+          "output folder holds %s and no temporary files" % ", ".join(sorted(want)))
+
+
+def multigrid(runs, check):
+    """PCG iterations per Helmholtz solve do not grow with the grid."""
+    for geom, sizes in (("r-z", (40, 80, 160)), ("3D", (24, 48, 96))):
+        its = []
+        for n in sizes:
+            if geom == "r-z":
+                args = ["-domain", "40,40", "-cells", "%d,%d" % (n, n), "-shape0_type", "sphere", "-shape0_center", "0,20"]
+            else:
+                args = ["-geometry", "cartesian", "-domain", "20,20,20", "-cells", "%d,%d,%d" % (n, n, n), "-symmetry", "x,y,z",
+                        "-shape0_type", "sphere", "-shape0_center", "0,0,0"]
+            s, _ = runs.relax(args + ["-shape0_radius", "10", "-steps", "5", "-every", "0", "-progress", "0"])
+            its.append(s["mg_its_per_step"] / 2)
+        check(max(its) <= 1.5 * min(its), "multigrid %s: PCG-PFMG iterations per solve %s on %s cells per direction (need max <= 1.5 min)"
+              % (geom, " ".join("%.1f" % i for i in its), ", ".join(map(str, sizes))))
+
+
+def validation(runs, check):
+    """The paper's Appendix B scenes at CI size: topology kept or changed as the paper says."""
+    s, out = runs.relax(["-options_file", os.path.join(INPUT, "two_spheres_rz.opts"), "-steps", "600", "-every", "0", "-progress", "0"])
+    check(s["components"] == 2 and abs(s["euler"] - 4) < 0.3 and s["energy_increases"] == 0,
+          "two spheres, r-z, k_G = -k: stay two after 600 steps: components %d, euler %.3f (need 2, 4 +- 0.3), E_B %.4f, E_G %.4f, energy increases %d"
+          % (s["components"], s["euler"], s["E_B"], s["E_G"], s["energy_increases"]))
+    s, out = runs.relax(["-options_file", os.path.join(INPUT, "two_spheres_3d.opts"), "-steps", "600", "-every", "0", "-progress", "0"])
+    check(s["components"] == 2 and abs(s["euler"] - 4) < 0.3,
+          "two spheres, 3D, eps = h, k_G = -k: stay two: components %d, euler %.3f, E_B %.4f, E_G %.4f, %s after %d steps"
+          % (s["components"], s["euler"], s["E_B"], s["E_G"], s["status"], s["steps"]))
+    s, out = runs.relax(["-options_file", os.path.join(INPUT, "close_spheres_kG0.opts"), "-steps", "12000", "-every", "0", "-progress", "0"])
+    check(s["components"] == 1 and abs(s["euler"] - 2) < 0.3,
+          "close spheres, k_G = 0: merge within 12000 steps: components %d, euler %.3f (need 1, 2 +- 0.3), E_B %.4f" % (s["components"], s["euler"], s["E_B"]))
+
+
+def bad_input(runs, check):
+    """Each mistake: one line naming the key, non-zero exit, and no output folder."""
+    base = SPHERE + ["-steps", "2"]
+    exists = runs.folder()
+    os.mkdir(exists)
+    empty = os.path.join(runs.top, "empty.h5")
+    rc, _, err = subprocess.run([runs.vesicle, "energy", "-domain", "24,24", "-cells", "48,48", "-shape0_type", "sphere",
+                                 "-shape0_center", "0,-100", "-shape0_radius", "1", "-save", empty], capture_output=True, text=True).returncode, None, None
+    # a field with no membrane: a sphere far outside is refused by energy, so write phi = -1 by relaxing nothing
+    cases = [
+        ("zero dt", base + ["-dt", "0"], "-dt: expected a positive time step"),
+        ("negative mobility", base + ["-mobility", "-1"], "-mobility: expected a positive mobility"),
+        ("zero penalty", base + ["-M1", "0"], "-M1: expected a positive penalty"),
+        ("negative penalty", base + ["-M2", "-3"], "-M2: expected a positive penalty"),
+        ("unknown constraint", base + ["-constrain", "length"], "-constrain: expected area, volume"),
+        ("target without constraint", base + ["-constrain", "volume", "-A0", "100"], "-A0: the area is not constrained"),
+        ("negative beta", base + ["-beta", "-1"], "-beta: expected a positive stabilization"),
+        ("unknown solver", base + ["-solver", "gmres"], "-solver: expected pfmg|smg|jacobi"),
+        ("-init of the wrong grid", ["-domain", "24,24", "-cells", "40,40", "-init", os.path.join(INPUT, "..", "tests", "reference", "README.md")], "-init:"),
+    ]
+    for name, args, want in cases:
+        out = runs.folder()
+        rc, o, err = runs.raw(args + ["-out", out])
+        lines = [l for l in err.splitlines() if l.strip()]
+        ok = rc != 0 and len(lines) == 1 and want in lines[0] and not os.path.exists(out)
+        check(ok, "bad input: %-26s exit %d: %s" % (name, rc, lines[0] if len(lines) == 1 else repr(err[:300])))
+    rc, o, err = runs.raw(base + ["-out", exists])
+    check(rc != 0 and "exists" in err and os.listdir(exists) == [], "an existing -out folder is refused and left alone: %s" % err.strip())
+    rc, o, err = runs.raw(["-restart", os.path.join(runs.top, "nothing")])
+    check(rc != 0 and "not a vesicle relax folder" in err, "-restart of a folder that is no run is refused: %s" % err.strip())
+
+
+def ranks(runs, check):
+    """Two ranks give the one-rank steady state."""
+    args = SPHERE + ["-m", "0.05", "-constrain", "area,volume", "-steps", "40"]
+    one, _ = runs.relax(args)
+    for d in "xy":
+        two, _ = runs.relax(args + ["-da_processors_" + d, "2"], ranks=2)
+        diff = max(abs(two[k] / one[k] - 1) for k in ("E", "E_B", "E_G", "A", "V"))
+        check(diff < 1e-10, "ranks: 40 steps on 2 ranks split along %s = 1 rank: max rel. difference %.1e (need < 1e-10)" % (d, diff))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("vesicle")
+    ap.add_argument("what", choices=["physics", "steady", "restart", "multigrid", "validation", "bad-input", "ranks"])
+    ap.add_argument("--mpiexec", default="mpiexec --allow-run-as-root --oversubscribe -n")
+    a = ap.parse_args()
+    check, runs = Checks(), Runs(a.vesicle, shlex.split(a.mpiexec))
+    try:
+        {"physics": physics, "steady": steady, "restart": restart, "multigrid": multigrid, "validation": validation,
+         "bad-input": bad_input, "ranks": ranks}[a.what](runs, check)
+    finally:
+        runs.close()
+    print("%d passed, %d failed" % (check.passed, check.failed))
+    sys.exit(1 if check.failed else 0)
+
+
+if __name__ == "__main__":
+    main()
