@@ -43,6 +43,7 @@ typedef struct {
   RunState     rs;
   FILE        *log;
   PetscMPIInt  rank;
+  char         given[16384]; /* the options as given, for run.opts */
 } Relax;
 
 #define USER_CHECK(cond, ...) PetscCheck(cond, comm, PETSC_ERR_USER_INPUT, __VA_ARGS__)
@@ -97,8 +98,10 @@ static PetscErrorCode ReadOptions(MPI_Comm comm, RelaxOptions *o)
   PetscCall(OptGetReal("-M2", 0, &o->M2, &o->setM2));
   USER_CHECK(!o->setM1 || o->M1 > 0, "-M1: expected a positive penalty, got %g", (double)o->M1);
   USER_CHECK(!o->setM2 || o->M2 > 0, "-M2: expected a positive penalty, got %g", (double)o->M2);
+  char outdir[PETSC_MAX_PATH_LEN];
   PetscCall(OptGetString("-restart", "", o->dir, sizeof o->dir, &o->restart));
-  PetscCall(OptGetString("-out", o->restart ? o->dir : "", o->dir, sizeof o->dir, &out));
+  PetscCall(OptGetString("-out", "", outdir, sizeof outdir, &out));
+  if (out) PetscCall(PetscStrncpy(o->dir, outdir, sizeof o->dir));
   USER_CHECK(!(out && o->restart), "-out: give either -out DIR (a new run) or -restart DIR (continue one), not both");
   USER_CHECK(o->dir[0], "-out: expected the output folder of the run (-out DIR)");
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -128,8 +131,29 @@ static PetscErrorCode CheckFolder(MPI_Comm comm, Relax *R)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+/* The options as given (before any is read, since reading marks them used), minus the run's
+ * folder, as the lines of an options file. */
+static PetscErrorCode TakeOptions(MPI_Comm comm, Relax *R)
+{
+  PetscInt n;
+  char   **names, **values;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscOptionsLeftGet(NULL, &n, &names, &values));
+  R->given[0] = 0;
+  for (PetscInt i = 0; i < n; i++) {
+    char line[1024];
+    if (!strcmp(names[i], "out") || !strcmp(names[i], "restart") || !strncmp(names[i], "options_file", 12)) continue;
+    PetscCall(PetscSNPrintf(line, sizeof line, "-%s %s\n", names[i], values[i] ? values[i] : ""));
+    PetscCall(PetscStrlcat(R->given, line, sizeof R->given));
+  }
+  PetscCall(PetscOptionsLeftRestore(NULL, &n, &names, &values));
+  PetscCheck(strlen(R->given) < sizeof R->given - 1, comm, PETSC_ERR_USER_INPUT, "too many options to record in run.opts (%d bytes)", (int)sizeof R->given);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 /* The options of a new run, so -restart reproduces it (main reads DIR/run.opts first). */
-static PetscErrorCode SaveOptions(Relax *R, PetscInt n, char **names, char **values)
+static PetscErrorCode SaveOptions(Relax *R)
 {
   char  path[PETSC_MAX_PATH_LEN];
   FILE *fp;
@@ -139,11 +163,7 @@ static PetscErrorCode SaveOptions(Relax *R, PetscInt n, char **names, char **val
   PetscCall(PathIn(R->o.dir, "run.opts", path));
   fp = fopen(path, "w");
   PetscCheck(fp, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "cannot write %s", path);
-  fprintf(fp, "# the options of this run; vesicle relax -restart reads them first\n");
-  for (PetscInt i = 0; i < n; i++) {
-    if (!strcmp(names[i], "out") || !strcmp(names[i], "restart") || !strncmp(names[i], "options_file", 12)) continue;
-    fprintf(fp, "-%s %s\n", names[i], values[i] ? values[i] : "");
-  }
+  fprintf(fp, "# the options of this run; vesicle relax -restart reads them first\n%s", R->given);
   fclose(fp);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -375,15 +395,14 @@ static PetscErrorCode Finish(Relax *R, const char *status)
 
 PetscErrorCode DriverRelax(MPI_Comm comm)
 {
-  Relax      *R;
-  PetscInt    nopt;
-  char      **names, **values;
-  const char *status;
+  Relax        run;
+  Relax       *R = &run;
+  const char  *status;
 
   PetscFunctionBeginUser;
-  PetscCall(PetscNew(&R));
+  PetscCall(PetscMemzero(R, sizeof *R));
   PetscCallMPI(MPI_Comm_rank(comm, &R->rank));
-  PetscCall(PetscOptionsLeftGet(NULL, &nopt, &names, &values)); /* as given, before any is read */
+  PetscCall(TakeOptions(comm, R));
   PetscCall(OptionsValidate(comm));
   PetscCall(SceneFromOptions(comm, &R->s));
   PetscCall(ReadOptions(comm, &R->o));
@@ -405,9 +424,8 @@ PetscErrorCode DriverRelax(MPI_Comm comm)
     if (!R->rank) err = mkdir(R->o.dir, 0777) ? errno : 0;
     PetscCallMPI(MPI_Bcast(&err, 1, MPI_INT, 0, comm));
     PetscCheck(!err, comm, PETSC_ERR_USER_INPUT, "-out: cannot create '%s': %s", R->o.dir, strerror(err));
-    PetscCall(SaveOptions(R, nopt, names, values));
+    PetscCall(SaveOptions(R));
   }
-  PetscCall(PetscOptionsLeftRestore(NULL, &nopt, &names, &values));
   PetscCall(OpenLog(R));
   R->rs.t0 = MPI_Wtime();
   if (!R->o.restart) PetscCall(WriteCheckpoint(R));
@@ -425,6 +443,5 @@ PetscErrorCode DriverRelax(MPI_Comm comm)
   PetscCall(EnergyModelDestroy(&R->em));
   PetscCall(DiffDestroy(&R->D));
   PetscCall(GridDestroy(&R->g));
-  PetscCall(PetscFree(R));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
