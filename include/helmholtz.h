@@ -27,5 +27,7 @@ typedef struct {
 /* PCG preconditioned by one V-cycle of PFMG or SMG (or Jacobi), to relative tolerance tol. */
 PetscErrorCode HelmholtzCreate(Grid *g, PetscReal s, HelmholtzSolver type, PetscReal tol, PetscInt maxit, Helmholtz *H);
 PetscErrorCode HelmholtzDestroy(Helmholtz *H);
+/* y = (I - s Lap_2) x (the assembled operator, for matrix-free products with Lap_2). */
+PetscErrorCode HelmholtzApply(Helmholtz *H, Vec x, Vec y);
 /* u = (I - s Lap_2)^{-1} f (f and u may be the same vector); *its = PCG iterations. */
 PetscErrorCode HelmholtzSolve(Helmholtz *H, Vec f, Vec u, PetscInt *its);

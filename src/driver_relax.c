@@ -7,6 +7,7 @@
 #include "shapes.h"
 #include "field_io.h"
 #include "stepper.h"
+#include "linearized_step.h"
 #include "topology.h"
 #include <errno.h>
 #include <math.h>
@@ -20,6 +21,8 @@ typedef struct {
   PetscBool       has_t_end, area, volume, setA0, setV0, setM1, setM2;
   PetscReal       A0, V0, M1, M2;
   HelmholtzSolver solver;
+  PetscBool       linearized;
+  PetscReal       ksp_rtol;
   char            dir[PETSC_MAX_PATH_LEN];
   PetscBool       restart;
 } RelaxOptions;
@@ -39,6 +42,7 @@ typedef struct {
   EnergyModel  em;
   Constraints  con;
   Stepper      st;
+  Linearized   lin;
   Vec          phi;
   RunState     rs;
   FILE        *log;
@@ -78,6 +82,11 @@ static PetscErrorCode ReadOptions(MPI_Comm comm, RelaxOptions *o)
   PetscCall(OptGetChoice("-solver", HelmholtzSolverNames, SOLVER_PFMG, &idx, NULL));
   o->solver = (HelmholtzSolver)idx;
   PetscCall(OptGetReal("-solver_tol", 1e-8, &o->solver_tol, NULL));
+  const char *const steps[] = {"stabilized", "linearized", NULL};
+  PetscCall(OptGetChoice("-step", steps, 0, &idx, NULL));
+  o->linearized = (PetscBool)(idx == 1);
+  PetscCall(OptGetReal("-ksp_step_rtol", 1e-3, &o->ksp_rtol, NULL));
+  USER_CHECK(o->ksp_rtol > 0 && o->ksp_rtol < 1, "-ksp_step_rtol: expected a relative tolerance in (0, 1), got %g", (double)o->ksp_rtol);
   USER_CHECK(o->solver_tol > 0 && o->solver_tol < 1, "-solver_tol: expected a relative tolerance in (0, 1), got %g", (double)o->solver_tol);
   PetscCall(OptGetString("-constrain", "area,volume", buf, sizeof buf, NULL));
   if (strcmp(buf, "none")) {
@@ -299,6 +308,14 @@ static PetscErrorCode Progress(Relax *R, double *last, PetscInt first_step, Pets
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+/* A JSON number, or null for inf and nan (JSON has neither). */
+static const char *Num(char *buf, size_t len, PetscReal x)
+{
+  if (isfinite((double)x)) snprintf(buf, len, "%.17g", (double)x);
+  else snprintf(buf, len, "null");
+  return buf;
+}
+
 static PetscErrorCode WriteSummary(Relax *R, const char *status)
 {
   const Energies *e = &R->st.e;
@@ -313,16 +330,17 @@ static PetscErrorCode WriteSummary(Relax *R, const char *status)
   FILE *fp = fopen(tmp, "w");
   PetscCheck(fp, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "cannot write %s", tmp);
   PetscInt nst = R->rs.step;
-  char     cells[64];
+  char     cells[64], b[13][32];
   PetscCall(PetscSNPrintf(cells, sizeof cells, R->s.dim == 3 ? "%d, %d, %d" : "%d, %d", (int)R->s.cells[0], (int)R->s.cells[1], (int)R->s.cells[2]));
   fprintf(fp,
-          "{\"status\": \"%s\", \"E\": %.17g, \"E_aug\": %.17g, \"E_B\": %.17g, \"E_G\": %.17g, \"A\": %.17g, \"V\": %.17g, \"v\": %.17g,\n"
-          " \"A0\": %.17g, \"V0\": %.17g, \"dA_rel\": %.6e, \"dV_rel\": %.6e, \"gamma\": %.17g, \"dp\": %.17g,\n"
-          " \"euler\": %.6f, \"components\": %d, \"residual\": %.6e, \"steps\": %d, \"t\": %.17g, \"wall_s\": %.3f,\n"
+          "{\"status\": \"%s\", \"E\": %s, \"E_aug\": %s, \"E_B\": %s, \"E_G\": %s, \"A\": %s, \"V\": %s, \"v\": %s,\n"
+          " \"A0\": %.17g, \"V0\": %.17g, \"dA_rel\": %s, \"dV_rel\": %s, \"gamma\": %s, \"dp\": %s,\n"
+          " \"euler\": %s, \"components\": %d, \"residual\": %s, \"steps\": %d, \"t\": %.17g, \"wall_s\": %.3f,\n"
           " \"mg_its_per_step\": %.3f, \"energy_increases\": %d, \"dt\": %.17g, \"mobility\": %.17g, \"beta\": %.17g, \"M1\": %.17g, \"M2\": %.17g,\n"
           " \"geometry\": \"%s\", \"cells\": [%s], \"fd\": \"%s\", \"kG\": %.17g, \"m\": %.17g, \"solver\": \"%s\"}\n",
-          status, (double)e->E, (double)R->st.Eaug, (double)e->EB, (double)e->EG, (double)e->A, (double)e->V, (double)e->v, (double)R->con.A0, (double)R->con.V0, R->con.area ? (double)(e->A / R->con.A0 - 1) : 0.0,
-          R->con.volume ? (double)(e->V / R->con.V0 - 1) : 0.0, (double)R->con.gamma, (double)R->con.dp, (double)TopologyEuler(e->EGunit), (int)ncomp, (double)R->st.resnorm, (int)nst, (double)R->rs.t, Wall(R),
+          status, Num(b[0], 32, e->E), Num(b[1], 32, R->st.Eaug), Num(b[2], 32, e->EB), Num(b[3], 32, e->EG), Num(b[4], 32, e->A), Num(b[5], 32, e->V), Num(b[6], 32, e->v), (double)R->con.A0, (double)R->con.V0,
+          Num(b[7], 32, R->con.area ? e->A / R->con.A0 - 1 : 0), Num(b[8], 32, R->con.volume ? e->V / R->con.V0 - 1 : 0), Num(b[9], 32, R->con.gamma), Num(b[10], 32, R->con.dp), Num(b[11], 32, TopologyEuler(e->EGunit)), (int)ncomp,
+          Num(b[12], 32, R->st.resnorm), (int)nst, (double)R->rs.t, Wall(R),
           nst ? (double)R->rs.its_total / nst : 0.0, (int)R->rs.increases, (double)R->o.dt, (double)R->o.M, (double)R->o.beta, (double)R->con.M1, (double)R->con.M2, GeometryNames[R->s.geometry], cells, FDSchemeNames[R->s.fd], (double)R->s.kG, (double)R->s.m, HelmholtzSolverNames[R->o.solver]);
   fclose(fp);
   PetscCheck(!rename(tmp, path), PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "cannot rename %s", tmp);
@@ -344,7 +362,8 @@ static PetscErrorCode Run(Relax *R, const char **status)
   if (R->o.has_t_end) target = (PetscInt)ceil((double)(R->o.t_end / R->o.dt) - 1e-9);
   *status = "steps";
   while (R->rs.step < target) {
-    PetscCall(StepperStep(&R->st, R->phi));
+    if (R->o.linearized) PetscCall(LinearizedStep(&R->lin, R->phi));
+    else PetscCall(StepperStep(&R->st, R->phi));
     R->rs.its_total += R->st.its;
     LogRow(R, R->st.its);
     PetscCheck(Finite(R->st.Eaug) && Finite(R->st.resnorm), R->g.comm, PETSC_ERR_NOT_CONVERGED, "step %d: the field became NaN or Inf (dt = %.6g too large for this scene? try a smaller -dt or a larger -beta); the last good state is %s/checkpoint.h5", (int)R->rs.step, (double)R->o.dt, R->o.dir);
@@ -415,6 +434,7 @@ PetscErrorCode DriverRelax(MPI_Comm comm)
   PetscCall(EnergyModelCreate(&R->g, &R->D, &R->s, &R->em));
   PetscCall(DMCreateGlobalVector(R->g.da, &R->phi));
   PetscCall(StepperCreate(&R->em, &R->con, R->o.dt, R->o.M, R->o.beta, R->o.solver, R->o.solver_tol, &R->st));
+  if (R->o.linearized) PetscCall(LinearizedCreate(&R->st, R->o.ksp_rtol, &R->lin));
   if (R->o.restart) PetscCall(ReadCheckpoint(R));
   else if (R->s.init[0]) PetscCall(FieldRead(&R->g, R->s.init, R->phi));
   else PetscCall(ShapesFillField(&R->s, &R->g, R->phi));
@@ -438,6 +458,7 @@ PetscErrorCode DriverRelax(MPI_Comm comm)
   PetscCall(ierr);
   PetscCall(Finish(R, status));
   if (R->log) fclose(R->log);
+  if (R->o.linearized) PetscCall(LinearizedDestroy(&R->lin));
   PetscCall(StepperDestroy(&R->st));
   PetscCall(VecDestroy(&R->phi));
   PetscCall(EnergyModelDestroy(&R->em));

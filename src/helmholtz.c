@@ -163,3 +163,22 @@ PetscErrorCode HelmholtzSolve(Helmholtz *H, Vec f, Vec u, PetscInt *its)
   *its = (PetscInt)n;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
+
+PetscErrorCode HelmholtzApply(Helmholtz *H, Vec x, Vec y)
+{
+  Grid              *g = H->grid;
+  const PetscScalar *a;
+  PetscScalar       *b;
+
+  PetscFunctionBeginUser;
+  PetscCall(VecGetArrayRead(x, &a));
+  for (PetscInt c = 0; c < g->nlocal; c++) H->buf[c] = a[c];
+  PetscCall(VecRestoreArrayRead(x, &a));
+  HypreCall(HYPRE_StructVectorSetBoxValues(H->x, H->lo, H->hi, H->buf));
+  HypreCall(HYPRE_StructMatrixMatvec(1.0, H->A, H->x, 0.0, H->b));
+  HypreCall(HYPRE_StructVectorGetBoxValues(H->b, H->lo, H->hi, H->buf));
+  PetscCall(VecGetArray(y, &b));
+  for (PetscInt c = 0; c < g->nlocal; c++) b[c] = H->buf[c] / H->rowscale[c % g->xm[0]];
+  PetscCall(VecRestoreArray(y, &b));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}

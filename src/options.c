@@ -54,6 +54,8 @@ static const KeyInfo keys[] = {
   {"M2", "REAL", "auto", "8 pi k / eps^6", "relax: volume penalty (auto: 1 / (dt M <dV, P^-1 dV>))"},
   {"solver", "pfmg|smg|jacobi", "pfmg", "", "relax: preconditioner of the PCG Helmholtz solves (hypre Struct)"},
   {"solver_tol", "REAL", "1e-8", "", "relax: relative tolerance of each Helmholtz solve"},
+  {"step", "stabilized|linearized", "stabilized", "", "relax: P delta = -dt M R with fixed P = (I - s Lap_2)^2, or (I + beta dt M c L^2) delta = -dt M R with L = Lap_2 - W''(phi^n) by FGMRES (faster for slow modes)"},
+  {"ksp_step_rtol", "REAL", "1e-3", "", "relax: relative tolerance of the linearized step's FGMRES solve"},
   {"progress", "SECONDS", "5", "s", "relax: interval of the progress line on stderr (0: none)"},
 };
 static const size_t nkeys = sizeof(keys) / sizeof(keys[0]);

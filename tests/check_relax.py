@@ -96,10 +96,10 @@ def steady(runs, check):
     term a slow mode keeps R_h decaying for 10^4 steps at this size; see the README.)"""
     base = SPHERE + ["-m", "-0.05", "-kG", "0", "-constrain", "area,volume", "-steps", "20000", "-tol", "1e-13"]
     ref, _ = runs.relax(base + ["-dt", "0.8"])
-    for extra in (["-dt", "0.4"], ["-dt", "0.8", "-solver_tol", "1e-11"], ["-dt", "0.8", "-solver", "smg"]):
+    for extra in (["-dt", "0.4"], ["-dt", "0.8", "-solver_tol", "1e-11"], ["-dt", "0.8", "-solver", "smg"], ["-dt", "4", "-step", "linearized"]):
         s, _ = runs.relax(base + extra)
         d = max(abs(s[k] / ref[k] - 1) for k in ("E", "E_B", "A", "V"))
-        check(d < 1e-8 and s["status"] == ref["status"] == "converged", "steady state with %s = with -dt 0.8 -solver_tol 1e-8: max rel. difference of E, E_B, A, V %.1e (need < 1e-8); %d and %d steps"
+        check(d < 1e-8 and s["status"] == ref["status"] == "converged" and all(math.isfinite(s[k]) for k in ("E", "A", "V")), "steady state with %s = with -dt 0.8 -solver_tol 1e-8: max rel. difference of E, E_B, A, V %.1e (need < 1e-8); %d and %d steps"
               % (" ".join(extra), d, s["steps"], ref["steps"]))
 
 

@@ -77,7 +77,7 @@ def bench_scene(binary, tmp, scene, tier):
     summary, log = relax(binary, tmp, scene, main_steps)
     runs = sweep(binary, tmp, scene, sweep_steps, dt_max)
     cells = math.prod(summary["cells"])
-    its = [r["mg_its"] for r in log[1:]] or [0]  # row 0 is the initial state
+    its = [r["mg_its"] for r in log if r["mg_its"] > 0] or [0]  # the final row takes no step
     return {"scene": scene, "cells": cells, "dt": summary["dt"], "steps": summary["steps"],
             "status": summary["status"], "wall_s": summary["wall_s"],
             "ns_per_step_cell": 1e9 * summary["wall_s"] / max(summary["steps"], 1) / cells,
