@@ -23,5 +23,7 @@ typedef struct {
 PetscErrorCode EnergyModelCreate(Grid *g, Diff *D, const Scene *s, EnergyModel *em);
 PetscErrorCode EnergyModelDestroy(EnergyModel *em);
 PetscErrorCode EnergyEvaluate(EnergyModel *em, Vec phi, Energies *e);
+/* A and V alone (first derivatives only), for the constraint projection. */
+PetscErrorCode EnergyAreaVolume(EnergyModel *em, Vec phi, PetscReal *A, PetscReal *V);
 /* Reduced volume v = 6 sqrt(pi) V / A^(3/2). */
 PetscReal ReducedVolume(PetscReal A, PetscReal V);

@@ -10,12 +10,11 @@ typedef struct {
   Stepper  *st;
   Mat       A;
   KSP       ksp;
-  Vec       w, t1, t2, phi_n;
+  Vec       w, t1, t2;
   PetscReal a;     /* beta dt M c */
   PetscInt  its;   /* Krylov iterations of the last step */
 } Linearized;
 
 PetscErrorCode LinearizedCreate(Stepper *st, PetscReal rtol, Linearized *ls);
 PetscErrorCode LinearizedDestroy(Linearized *ls);
-/* One step of phi in place (the Stepper's fields are filled as by StepperStep). */
-PetscErrorCode LinearizedStep(Linearized *ls, Vec phi);
+/* Installs the linearized operator as the Stepper's K; StepperStep then takes linearized steps. */

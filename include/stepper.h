@@ -11,7 +11,12 @@ typedef struct {
   Derivatives  dv;
   Constraints *con;
   Helmholtz    H;
-  Vec          R, delta;
+  Vec          R, delta, deltaA, deltaV, work;
+  /* x = K^{-1} b for the step's operator K: P (the default) or a linearized operator, which
+   * sets these two hooks; prepare is called with phi^n before the solves of a step */
+  PetscErrorCode (*solve)(void *ctx, Vec b, Vec x, PetscInt *its);
+  PetscErrorCode (*prepare)(void *ctx, Vec phi);
+  void          *ctx;
   /* results of the last step, for the log */
   Energies     e;          /* energies of the field the step started from */
   PetscReal    Eaug;       /* its augmented energy */

@@ -21,7 +21,7 @@ typedef struct {
   PetscBool       has_t_end, area, volume, setA0, setV0, setM1, setM2;
   PetscReal       A0, V0, M1, M2;
   HelmholtzSolver solver;
-  PetscBool       linearized;
+  PetscBool       linearized, projection;
   PetscReal       ksp_rtol;
   char            dir[PETSC_MAX_PATH_LEN];
   PetscBool       restart;
@@ -86,6 +86,9 @@ static PetscErrorCode ReadOptions(MPI_Comm comm, RelaxOptions *o)
   PetscCall(OptGetChoice("-step", steps, 0, &idx, NULL));
   o->linearized = (PetscBool)(idx == 1);
   PetscCall(OptGetReal("-ksp_step_rtol", 1e-3, &o->ksp_rtol, NULL));
+  const char *const methods[] = {"augmented", "projection", NULL};
+  PetscCall(OptGetChoice("-constraint_method", methods, 0, &idx, NULL));
+  o->projection = (PetscBool)(idx == 1);
   USER_CHECK(o->ksp_rtol > 0 && o->ksp_rtol < 1, "-ksp_step_rtol: expected a relative tolerance in (0, 1), got %g", (double)o->ksp_rtol);
   USER_CHECK(o->solver_tol > 0 && o->solver_tol < 1, "-solver_tol: expected a relative tolerance in (0, 1), got %g", (double)o->solver_tol);
   PetscCall(OptGetString("-constrain", "area,volume", buf, sizeof buf, NULL));
@@ -283,6 +286,7 @@ static PetscErrorCode SetUpConstraints(MPI_Comm comm, Relax *R)
 
   PetscFunctionBeginUser;
   R->con.area = R->o.area, R->con.volume = R->o.volume;
+  R->con.method = R->o.projection ? CONSTRAINT_PROJECTION : CONSTRAINT_AUGMENTED;
   if (R->o.restart) PetscFunctionReturn(PETSC_SUCCESS);
   PetscCall(StepperConstraintScale(&R->st, R->phi, &sA, &sV));
   const Energies *e = &R->st.e;
@@ -292,6 +296,7 @@ static PetscErrorCode SetUpConstraints(MPI_Comm comm, Relax *R)
   R->con.V0 = R->o.setV0 ? R->o.V0 : e->V;
   R->con.M1 = R->o.setM1 ? R->o.M1 : (sA > 0 ? 0.5 / sA : 0);
   R->con.M2 = R->o.setM2 ? R->o.M2 : 1.0 / sV;
+  if (R->o.projection) R->con.M1 = R->con.M2 = 0; /* exact multipliers: no penalty */
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -362,8 +367,7 @@ static PetscErrorCode Run(Relax *R, const char **status)
   if (R->o.has_t_end) target = (PetscInt)ceil((double)(R->o.t_end / R->o.dt) - 1e-9);
   *status = "steps";
   while (R->rs.step < target) {
-    if (R->o.linearized) PetscCall(LinearizedStep(&R->lin, R->phi));
-    else PetscCall(StepperStep(&R->st, R->phi));
+    PetscCall(StepperStep(&R->st, R->phi));
     R->rs.its_total += R->st.its;
     LogRow(R, R->st.its);
     PetscCheck(Finite(R->st.Eaug) && Finite(R->st.resnorm), R->g.comm, PETSC_ERR_NOT_CONVERGED, "step %d: the field became NaN or Inf (dt = %.6g too large for this scene? try a smaller -dt or a larger -beta); the last good state is %s/checkpoint.h5", (int)R->rs.step, (double)R->o.dt, R->o.dir);

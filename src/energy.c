@@ -157,3 +157,32 @@ PetscErrorCode EnergyEvaluate(EnergyModel *em, Vec phi, Energies *e)
   e->v  = ReducedVolume(e->A, e->V);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
+
+PetscErrorCode EnergyAreaVolume(EnergyModel *em, Vec phi, PetscReal *A, PetscReal *V)
+{
+  Grid              *g = em->grid;
+  const PetscInt     even[3] = {1, 1, 1};
+  const PetscScalar *f, *gd[3] = {NULL, NULL, NULL};
+  PetscReal          loc[2] = {0, 0}, tot[2], wz = g->dim == 3 ? g->h[1] * g->h[2] : g->h[1];
+
+  PetscFunctionBeginUser;
+  PetscCall(DiffSetInput(em->diff, phi, even));
+  for (PetscInt d = 0; d < g->dim; d++) PetscCall(DiffCompute(em->diff, d, 1, em->d1[d]));
+  PetscCall(VecGetArrayRead(phi, &f));
+  for (PetscInt d = 0; d < g->dim; d++) PetscCall(VecGetArrayRead(em->d1[d], &gd[d]));
+  for (PetscInt k = 0; k < g->xm[2]; k++)
+    for (PetscInt j = 0; j < g->xm[1]; j++)
+      for (PetscInt i = 0; i < g->xm[0]; i++) {
+        PetscInt  n = i + g->xm[0] * (j + g->xm[1] * k);
+        PetscReal p = f[n], g2 = 0, W = em->wr[i] * wz;
+        for (PetscInt d = 0; d < g->dim; d++) g2 += gd[d][n] * gd[d][n];
+        loc[0] += W * (0.5 * (1 - p * p) * (1 - p * p) + g2);
+        loc[1] += W * 0.5 * (1 + p);
+      }
+  for (PetscInt d = 0; d < g->dim; d++) PetscCall(VecRestoreArrayRead(em->d1[d], &gd[d]));
+  PetscCall(VecRestoreArrayRead(phi, &f));
+  PetscCallMPI(MPI_Allreduce(loc, tot, 2, MPIU_REAL, MPIU_SUM, g->comm));
+  *A = em->symfactor * 3 / (4 * PETSC_SQRT2) * tot[0];
+  *V = em->symfactor * tot[1];
+  PetscFunctionReturn(PETSC_SUCCESS);
+}

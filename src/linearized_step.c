@@ -42,6 +42,40 @@ static PetscErrorCode PCApplyP(PC pc, Vec x, Vec y)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+/* W''(phi^n) for the step about to be taken. */
+static PetscErrorCode Prepare(void *ctx, Vec phi)
+{
+  Linearized        *ls = (Linearized *)ctx;
+  const PetscScalar *f;
+  PetscScalar       *w;
+  PetscInt           n;
+  PetscReal          sm2 = 2 * PETSC_SQRT2 * ls->st->em->m;
+
+  PetscFunctionBeginUser;
+  PetscCall(VecGetLocalSize(phi, &n));
+  PetscCall(VecGetArrayRead(phi, &f));
+  PetscCall(VecGetArray(ls->w, &w));
+  for (PetscInt i = 0; i < n; i++) w[i] = 3 * f[i] * f[i] - 1 + sm2 * f[i];
+  PetscCall(VecRestoreArray(ls->w, &w));
+  PetscCall(VecRestoreArrayRead(phi, &f));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode Solve(void *ctx, Vec b, Vec x, PetscInt *its)
+{
+  Linearized *ls = (Linearized *)ctx;
+  PetscInt    before = ls->st->its;
+
+  PetscFunctionBeginUser;
+  PetscCall(VecSet(x, 0.0));
+  PetscCall(KSPSolve(ls->ksp, b, x));
+  PetscCall(KSPGetIterationNumber(ls->ksp, &ls->its));
+  /* the preconditioner added its PCG iterations to st->its; report them through *its instead */
+  *its         = ls->st->its - before;
+  ls->st->its  = before;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 PetscErrorCode LinearizedCreate(Stepper *st, PetscReal rtol, Linearized *ls)
 {
   const PetscReal c = 3 / (2 * PETSC_SQRT2) / (8 * PETSC_PI);
@@ -68,6 +102,7 @@ PetscErrorCode LinearizedCreate(Stepper *st, PetscReal rtol, Linearized *ls)
   PetscCall(PCShellSetContext(pc, ls));
   PetscCall(PCShellSetApply(pc, PCApplyP));
   PetscCall(KSPSetPCSide(ls->ksp, PC_RIGHT));
+  st->solve = Solve, st->prepare = Prepare, st->ctx = ls;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -79,35 +114,5 @@ PetscErrorCode LinearizedDestroy(Linearized *ls)
   PetscCall(VecDestroy(&ls->t2));
   PetscCall(MatDestroy(&ls->A));
   PetscCall(KSPDestroy(&ls->ksp));
-  PetscFunctionReturn(PETSC_SUCCESS);
-}
-
-PetscErrorCode LinearizedStep(Linearized *ls, Vec phi)
-{
-  Stepper           *st = ls->st;
-  const PetscScalar *f;
-  PetscScalar       *w;
-  PetscInt           n;
-  PetscReal          rr, sm2 = 2 * PETSC_SQRT2 * st->em->m;
-
-  PetscFunctionBeginUser;
-  PetscCall(StepperEvaluate(st, phi));
-  ConstraintsUpdate(st->con, &st->e);
-  st->Eaug = ConstraintsAugmentedEnergy(st->con, &st->e);
-  PetscCall(ConstraintsResidual(st->con, &st->e, &st->dv, st->R));
-  PetscCall(ModelInner(st->em, st->R, st->R, &rr));
-  st->resnorm = PetscSqrtReal(rr);
-  PetscCall(VecGetLocalSize(phi, &n));
-  PetscCall(VecGetArrayRead(phi, &f));
-  PetscCall(VecGetArray(ls->w, &w));
-  for (PetscInt i = 0; i < n; i++) w[i] = 3 * f[i] * f[i] - 1 + sm2 * f[i];
-  PetscCall(VecRestoreArray(ls->w, &w));
-  PetscCall(VecRestoreArrayRead(phi, &f));
-  PetscCall(VecAXPBY(ls->t1, -st->dt * st->M, 0.0, st->R));
-  st->its = 0;
-  PetscCall(VecSet(st->delta, 0.0));
-  PetscCall(KSPSolve(ls->ksp, ls->t1, st->delta));
-  PetscCall(KSPGetIterationNumber(ls->ksp, &ls->its));
-  PetscCall(VecAXPY(phi, 1.0, st->delta));
   PetscFunctionReturn(PETSC_SUCCESS);
 }

@@ -55,6 +55,7 @@ static const KeyInfo keys[] = {
   {"solver", "pfmg|smg|jacobi", "pfmg", "", "relax: preconditioner of the PCG Helmholtz solves (hypre Struct)"},
   {"solver_tol", "REAL", "1e-8", "", "relax: relative tolerance of each Helmholtz solve"},
   {"step", "stabilized|linearized", "stabilized", "", "relax: P delta = -dt M R with fixed P = (I - s Lap_2)^2, or (I + beta dt M c L^2) delta = -dt M R with L = Lap_2 - W''(phi^n) by FGMRES (faster for slow modes)"},
+  {"constraint_method", "augmented|projection", "augmented", "", "relax: the paper's augmented Lagrangian, or the multipliers that put A and V exactly on target after each step"},
   {"ksp_step_rtol", "REAL", "1e-3", "", "relax: relative tolerance of the linearized step's FGMRES solve"},
   {"progress", "SECONDS", "5", "s", "relax: interval of the progress line on stderr (0: none)"},
 };

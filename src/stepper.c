@@ -1,6 +1,26 @@
 /* One relaxation step: derivatives of phi^n, multiplier update, R, two Helmholtz solves. */
 #include "stepper.h"
 
+/* x = P^{-1} b: two solves of (I - s Lap_2). */
+static PetscErrorCode SolveP(void *ctx, Vec b, Vec x, PetscInt *its)
+{
+  Stepper *st = (Stepper *)ctx;
+  PetscInt i1, i2;
+
+  PetscFunctionBeginUser;
+  PetscCall(HelmholtzSolve(&st->H, b, x, &i1));
+  PetscCall(HelmholtzSolve(&st->H, x, x, &i2));
+  *its = i1 + i2;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode ApplyPinv(Stepper *st, Vec v, PetscInt *its)
+{
+  PetscFunctionBeginUser;
+  PetscCall(SolveP(st, v, v, its));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 PetscErrorCode StepperCreate(EnergyModel *em, Constraints *con, PetscReal dt, PetscReal M, PetscReal beta, HelmholtzSolver solver, PetscReal tol, Stepper *st)
 {
   const PetscReal c = 3 / (2 * PETSC_SQRT2) / (8 * PETSC_PI);
@@ -11,6 +31,10 @@ PetscErrorCode StepperCreate(EnergyModel *em, Constraints *con, PetscReal dt, Pe
   PetscCall(DerivativesCreate(em, &st->dv));
   PetscCall(VecDuplicate(st->dv.muE, &st->R));
   PetscCall(VecDuplicate(st->dv.muE, &st->delta));
+  PetscCall(VecDuplicate(st->dv.muE, &st->deltaA));
+  PetscCall(VecDuplicate(st->dv.muE, &st->deltaV));
+  PetscCall(VecDuplicate(st->dv.muE, &st->work));
+  st->solve = SolveP, st->ctx = st;
   PetscCall(HelmholtzCreate(em->grid, PetscSqrtReal(beta * dt * M * c), solver, tol, 200, &st->H));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -21,6 +45,9 @@ PetscErrorCode StepperDestroy(Stepper *st)
   PetscCall(DerivativesDestroy(&st->dv));
   PetscCall(VecDestroy(&st->R));
   PetscCall(VecDestroy(&st->delta));
+  PetscCall(VecDestroy(&st->deltaA));
+  PetscCall(VecDestroy(&st->deltaV));
+  PetscCall(VecDestroy(&st->work));
   PetscCall(HelmholtzDestroy(&st->H));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -33,32 +60,54 @@ PetscErrorCode StepperEvaluate(Stepper *st, Vec phi)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-/* P^{-1} applied to v in place: two solves of (I - s Lap_2). */
-static PetscErrorCode ApplyPinv(Stepper *st, Vec v, PetscInt *its)
+/* delta = K^{-1}(-dt M b), its accumulated. */
+static PetscErrorCode Correction(Stepper *st, Vec b, Vec delta)
 {
-  PetscInt a, b;
+  PetscInt its;
 
   PetscFunctionBeginUser;
-  PetscCall(HelmholtzSolve(&st->H, v, v, &a));
-  PetscCall(HelmholtzSolve(&st->H, v, v, &b));
-  *its = a + b;
+  PetscCall(VecAXPBY(st->work, -st->dt * st->M, 0.0, b));
+  PetscCall(st->solve(st->ctx, st->work, delta, &its));
+  st->its += its;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* The projected step: the multipliers that put A and V on target after it. */
+static PetscErrorCode ProjectedStep(Stepper *st, Vec phi)
+{
+  Constraints *c = st->con;
+
+  PetscFunctionBeginUser;
+  PetscCall(Correction(st, st->dv.muE, st->delta));
+  if (c->area) PetscCall(Correction(st, st->dv.gA, st->deltaA));
+  if (c->volume) {
+    PetscCall(VecSet(st->R, 0.5));
+    PetscCall(Correction(st, st->R, st->deltaV));
+  }
+  PetscCall(ConstraintsProject(c, st->em, &st->dv, phi, st->delta, st->deltaA, st->deltaV, st->work));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 PetscErrorCode StepperStep(Stepper *st, Vec phi)
 {
   PetscReal rr;
+  PetscBool project = (PetscBool)(st->con->method == CONSTRAINT_PROJECTION && (st->con->area || st->con->volume));
 
   PetscFunctionBeginUser;
   PetscCall(StepperEvaluate(st, phi));
   ConstraintsUpdate(st->con, &st->e);
+  st->its = 0;
+  if (st->prepare) PetscCall(st->prepare(st->ctx, phi));
+  if (project) PetscCall(ProjectedStep(st, phi));
+  /* the residual of phi^n with the current multipliers (after the projection found them) */
   st->Eaug = ConstraintsAugmentedEnergy(st->con, &st->e);
   PetscCall(ConstraintsResidual(st->con, &st->e, &st->dv, st->R));
   PetscCall(ModelInner(st->em, st->R, st->R, &rr));
   st->resnorm = PetscSqrtReal(rr);
-  PetscCall(VecAXPBY(st->delta, -st->dt * st->M, 0.0, st->R));
-  PetscCall(ApplyPinv(st, st->delta, &st->its));
-  PetscCall(VecAXPY(phi, 1.0, st->delta));
+  if (!project) {
+    PetscCall(Correction(st, st->R, st->delta));
+    PetscCall(VecAXPY(phi, 1.0, st->delta));
+  }
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

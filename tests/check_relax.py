@@ -89,6 +89,9 @@ def physics(runs, check):
     s, _ = runs.relax(SPHERE + ["-m", "-0.05", "-kG", "0", "-constrain", "area,volume", "-steps", "5000"])
     check(s["status"] == "converged" and abs(s["dA_rel"]) < 1e-6 and abs(s["dV_rel"]) < 1e-6,
           "area and volume constrained: dA/A0 = %.1e, dV/V0 = %.1e at steady state (need < 1e-6)" % (s["dA_rel"], s["dV_rel"]))
+    s, out = runs.relax(SPHERE + ["-m", "-0.05", "-kG", "-1", "-constrain", "area,volume", "-constraint_method", "projection", "-steps", "200"])
+    worst = max(max(abs(float(r["A"]) / s["A0"] - 1), abs(float(r["V"]) / s["V0"] - 1)) for r in log(out)[1:])
+    check(worst < 1e-13, "projection: A and V on target after every step of 200: max relative error %.1e (need < 1e-13)" % worst)
 
 
 def steady(runs, check):
@@ -96,7 +99,8 @@ def steady(runs, check):
     term a slow mode keeps R_h decaying for 10^4 steps at this size; see the README.)"""
     base = SPHERE + ["-m", "-0.05", "-kG", "0", "-constrain", "area,volume", "-steps", "20000", "-tol", "1e-13"]
     ref, _ = runs.relax(base + ["-dt", "0.8"])
-    for extra in (["-dt", "0.4"], ["-dt", "0.8", "-solver_tol", "1e-11"], ["-dt", "0.8", "-solver", "smg"], ["-dt", "4", "-step", "linearized"]):
+    for extra in (["-dt", "0.4"], ["-dt", "0.8", "-solver_tol", "1e-11"], ["-dt", "0.8", "-solver", "smg"], ["-dt", "4", "-step", "linearized"],
+                  ["-dt", "0.8", "-constraint_method", "projection"], ["-dt", "20", "-step", "linearized", "-constraint_method", "projection"]):
         s, _ = runs.relax(base + extra)
         d = max(abs(s[k] / ref[k] - 1) for k in ("E", "E_B", "A", "V"))
         check(d < 1e-8 and s["status"] == ref["status"] == "converged" and all(math.isfinite(s[k]) for k in ("E", "A", "V")), "steady state with %s = with -dt 0.8 -solver_tol 1e-8: max rel. difference of E, E_B, A, V %.1e (need < 1e-8); %d and %d steps"
