@@ -163,10 +163,9 @@ def bad_input(runs, check):
     base = SPHERE + ["-steps", "2"]
     exists = runs.folder()
     os.mkdir(exists)
-    empty = os.path.join(runs.top, "empty.h5")
-    rc, _, err = subprocess.run([runs.vesicle, "energy", "-domain", "24,24", "-cells", "48,48", "-shape0_type", "sphere",
-                                 "-shape0_center", "0,-100", "-shape0_radius", "1", "-save", empty], capture_output=True, text=True).returncode, None, None
-    # a field with no membrane: a sphere far outside is refused by energy, so write phi = -1 by relaxing nothing
+    coarse = os.path.join(runs.top, "coarse.h5")
+    subprocess.run([runs.vesicle, "energy", "-domain", "24,24", "-cells", "40,40", "-shape0_type", "sphere",
+                    "-shape0_center", "0,0", "-shape0_radius", "10", "-save", coarse], capture_output=True, check=True)
     cases = [
         ("zero dt", base + ["-dt", "0"], "-dt: expected a positive time step"),
         ("negative mobility", base + ["-mobility", "-1"], "-mobility: expected a positive mobility"),
@@ -176,7 +175,8 @@ def bad_input(runs, check):
         ("target without constraint", base + ["-constrain", "volume", "-A0", "100"], "-A0: the area is not constrained"),
         ("negative beta", base + ["-beta", "-1"], "-beta: expected a positive stabilization"),
         ("unknown solver", base + ["-solver", "gmres"], "-solver: expected pfmg|smg|jacobi"),
-        ("-init of the wrong grid", ["-domain", "24,24", "-cells", "40,40", "-init", os.path.join(INPUT, "..", "tests", "reference", "README.md")], "-init:"),
+        ("-init of the wrong grid", ["-domain", "24,24", "-cells", "48,48", "-init", coarse, "-steps", "2"], "-init: '%s' was written on another grid" % coarse),
+        ("-init not HDF5", ["-domain", "24,24", "-cells", "48,48", "-init", os.path.join(HERE, "reference", "README.md")], "is not an HDF5 file"),
     ]
     for name, args, want in cases:
         out = runs.folder()
