@@ -28,7 +28,7 @@ static const KeyInfo keys[] = {
   {"m", "REAL", "0", "1/eps", "spontaneous curvature m* = m eps"},
   {"symmetry", "x,y,z | z", "none", "", "axes whose lower wall is a symmetry plane; reported E, A, V are then those of the whole vesicle"},
   {"shape<N>_type", "sphere|torus|cylinder|capsule", "none", "", "shape N (0, 1, ...) of the initial field; shapes combine as a union"},
-  {"shape<N>_center", "r,z | x,y,z", "0,0 | 0,0,0", "eps", "centre of shape N (axisymmetric: 0,z on the axis)"},
+  {"shape<N>_center", "0,z | x,y,z", "the domain centre (r-z: 0,Lz/2)", "eps", "centre of shape N (axisymmetric: 0,z on the axis)"},
   {"shape<N>_radius", "R | R,r", "10 | 20,10", "eps", "radius (torus: major, minor)"},
   {"shape<N>_length", "REAL", "20", "eps", "capsule: length of the straight part"},
   {"shape<N>_axis", "x|y|z", "z", "", "axis of a torus, cylinder or capsule (axisymmetric: z)"},
