@@ -77,15 +77,21 @@ def physics(runs, check):
     check(s["status"] == "converged" and abs(r1 / r0 - 1) < 1e-3,
           "m = 0: a free sphere is stationary: volume radius %.6f -> %.6f (%.1e, need < 1e-3), %s after %d steps"
           % (r0, r1, r1 / r0 - 1, s["status"], s["steps"]))
-    # m < 0: the sphere is the steady state; with m > 0 and the area free it keeps growing its
-    # area slowly (not a converged balance to test; see the README)
-    for m in (-0.05,):
-        s, _ = runs.relax(SPHERE + ["-m", str(m), "-constrain", "volume", "-steps", "3000"])
-        R = (3 * s["V"] / (4 * math.pi)) ** (1 / 3)
-        pred = 2 * m * (1 - m * R) / (4 * math.pi * R * R)
-        check(s["status"] == "converged" and abs(s["dp"] / pred - 1) < 0.05 and abs(s["dV_rel"]) < 1e-7,
-              "m = %+.2f, volume constrained: -2m(1 - mR) + 4 pi dp R^2 = 0 gives dp = %.4e, measured %.4e (%.1f %%, need < 5 %% = O(lambda)); dV/V0 = %.1e (need < 1e-7)"
-              % (m, pred, s["dp"], 100 * (s["dp"] / pred - 1), s["dV_rel"]))
+    # The balance is the bending force: with k_G = -k the phase-field Gaussian term adds a force
+    # at finite eps (R = 20, m = -0.025: dp = -1.227e-5 against -1.480e-5 with k_G = 0).
+    for m0 in (0.5, -0.5):
+        devs = []
+        for R in (10, 20):
+            m, L = m0 / R, 24 if R == 10 else 36
+            args = ["-domain", "%d,%d" % (L, L), "-cells", "%d,%d" % (2 * L, 2 * L), "-shape0_radius", str(R)]
+            s, _ = runs.relax(SPHERE + args + ["-m", str(m), "-kG", "0", "-constrain", "volume", "-steps", "6000", "-tol", "1e-11"])
+            pred = 2 * m * (1 - m * R) / (4 * math.pi * R * R)
+            devs.append(s["dp"] / pred - 1)
+            check(s["status"] == "converged" and abs(devs[-1]) < 0.05 and abs(s["dV_rel"]) < 1e-7,
+                  "m R = %+.1f, R = %d, volume constrained, k_G = 0: -2m(1 - mR) + 4 pi dp R^2 = 0 gives dp = %.4e, measured %.4e (%+.2f %%, need < 5 %%); dV/V0 = %.1e (need < 1e-7)"
+                  % (m0, R, pred, s["dp"], 100 * devs[-1], s["dV_rel"]))
+        check(abs(devs[1]) < abs(devs[0]), "m R = %+.1f: the deviation shrinks with lambda = eps/R: %+.2f %% at R = 10, %+.2f %% at R = 20"
+              % (m0, 100 * devs[0], 100 * devs[1]))
     s, _ = runs.relax(SPHERE + ["-m", "-0.05", "-kG", "0", "-constrain", "area,volume", "-steps", "5000"])
     check(s["status"] == "converged" and abs(s["dA_rel"]) < 1e-6 and abs(s["dV_rel"]) < 1e-6,
           "area and volume constrained: dA/A0 = %.1e, dV/V0 = %.1e at steady state (need < 1e-6)" % (s["dA_rel"], s["dV_rel"]))
