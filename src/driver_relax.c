@@ -16,7 +16,7 @@
 #include <sys/stat.h>
 
 typedef struct {
-  PetscReal       dt, M, beta, t_end, tol, ctol, solver_tol, progress;
+  PetscReal       dt, M, beta, t_end, tol, ctol, rtol, solver_tol, progress;
   PetscInt        steps, every, ckpt_every;
   PetscBool       has_t_end, area, volume, setA0, setV0, setM1, setM2;
   PetscReal       A0, V0, M1, M2;
@@ -30,7 +30,7 @@ typedef struct {
 /* Everything a run carries from step to step, and what a checkpoint must restore. */
 typedef struct {
   PetscInt  step, increases, its_total;
-  PetscReal t, Eprev, wall_before;
+  PetscReal t, Eprev, wall_before, res0;
   double    t0;
 } RunState;
 
@@ -73,6 +73,8 @@ static PetscErrorCode ReadOptions(MPI_Comm comm, RelaxOptions *o)
   PetscCall(OptGetReal("-tol", 1e-9, &o->tol, NULL));
   USER_CHECK(o->tol >= 0, "-tol: expected a tolerance >= 0, got %g", (double)o->tol);
   PetscCall(OptGetReal("-ctol", 1e-8, &o->ctol, NULL));
+  PetscCall(OptGetReal("-rtol", 1e-3, &o->rtol, NULL));
+  USER_CHECK(o->rtol > 0, "-rtol: expected a positive tolerance, got %g", (double)o->rtol);
   USER_CHECK(o->ctol > 0, "-ctol: expected a positive tolerance, got %g", (double)o->ctol);
   PetscCall(OptGetInt("-every", 100, &o->every, NULL));
   USER_CHECK(o->every >= 0, "-every: expected a snapshot interval >= 0, got %d", (int)o->every);
@@ -228,39 +230,41 @@ static void LogRow(Relax *R, PetscInt its)
 }
 
 /* The run state as checkpoint attributes; the order is the same for writing and reading. */
-static void StateAttrs(Relax *R, FieldAttr a[13])
+#define NSTATE 14
+static void StateAttrs(Relax *R, FieldAttr a[NSTATE])
 {
-  const char *names[13] = {"step", "t", "gamma", "dp", "A0", "V0", "M1", "M2", "started", "Eprev", "wall_s", "increases", "its_total"};
-  PetscReal   vals[13]  = {(PetscReal)R->rs.step, R->rs.t, R->con.gamma, R->con.dp, R->con.A0, R->con.V0, R->con.M1, R->con.M2, (PetscReal)R->con.started, R->rs.Eprev, Wall(R), (PetscReal)R->rs.increases, (PetscReal)R->rs.its_total};
-  for (int i = 0; i < 13; i++) a[i].name = names[i], a[i].value = vals[i];
+  const char *names[NSTATE] = {"step", "t", "gamma", "dp", "A0", "V0", "M1", "M2", "started", "Eprev", "wall_s", "increases", "its_total", "res0"};
+  PetscReal   vals[NSTATE]  = {(PetscReal)R->rs.step, R->rs.t, R->con.gamma, R->con.dp, R->con.A0, R->con.V0, R->con.M1, R->con.M2, (PetscReal)R->con.started, R->rs.Eprev, Wall(R), (PetscReal)R->rs.increases, (PetscReal)R->rs.its_total, R->rs.res0};
+  for (int i = 0; i < NSTATE; i++) a[i].name = names[i], a[i].value = vals[i];
 }
 
 static PetscErrorCode WriteCheckpoint(Relax *R)
 {
-  FieldAttr a[13];
+  FieldAttr a[NSTATE];
   char      path[PETSC_MAX_PATH_LEN];
 
   PetscFunctionBeginUser;
   StateAttrs(R, a);
   PetscCall(PathIn(R->o.dir, "checkpoint.h5", path));
-  PetscCall(FieldWriteWithState(&R->s, &R->g, R->phi, path, 13, a));
+  PetscCall(FieldWriteWithState(&R->s, &R->g, R->phi, path, NSTATE, a));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 static PetscErrorCode ReadCheckpoint(Relax *R)
 {
-  FieldAttr a[13];
+  FieldAttr a[NSTATE];
   char      path[PETSC_MAX_PATH_LEN];
 
   PetscFunctionBeginUser;
   StateAttrs(R, a);
   PetscCall(PathIn(R->o.dir, "checkpoint.h5", path));
   PetscCall(FieldRead(&R->g, path, R->phi));
-  PetscCall(FieldReadState(&R->g, path, 13, a));
+  PetscCall(FieldReadState(&R->g, path, NSTATE, a));
   R->rs.step = (PetscInt)a[0].value, R->rs.t = a[1].value;
   R->con.gamma = a[2].value, R->con.dp = a[3].value, R->con.A0 = a[4].value, R->con.V0 = a[5].value;
   R->con.M1 = a[6].value, R->con.M2 = a[7].value, R->con.started = (PetscBool)(a[8].value != 0);
   R->rs.Eprev = a[9].value, R->rs.wall_before = a[10].value, R->rs.increases = (PetscInt)a[11].value, R->rs.its_total = (PetscInt)a[12].value;
+  R->rs.res0 = a[13].value;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -376,7 +380,8 @@ static PetscErrorCode Run(Relax *R, const char **status)
       if (!R->rs.increases) PetscCall(PetscFPrintf(R->g.comm, stderr, "relax: warning: E_aug rose by %.3e at step %d (counted in summary.json as energy_increases)\n", (double)dE, (int)R->rs.step));
       R->rs.increases++;
     }
-    PetscBool converged = (PetscBool)(R->rs.step > 0 && PetscAbsReal(dE) < R->o.tol * R->o.dt * PetscAbsReal(R->st.Eaug));
+    if (R->rs.step == 0) R->rs.res0 = R->st.resnorm;
+    PetscBool converged = (PetscBool)(R->rs.step > 0 && PetscAbsReal(dE) < R->o.tol * R->o.dt * PetscAbsReal(R->st.Eaug) && R->st.resnorm <= R->o.rtol * R->rs.res0);
     if (R->con.area && PetscAbsReal(R->st.e.A / R->con.A0 - 1) > R->o.ctol) converged = PETSC_FALSE;
     if (R->con.volume && PetscAbsReal(R->st.e.V / R->con.V0 - 1) > R->o.ctol) converged = PETSC_FALSE;
     R->rs.Eprev = R->st.Eaug;

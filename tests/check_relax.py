@@ -70,13 +70,14 @@ def log(out):
 
 def physics(runs, check):
     """Each term's sign and scale on a sphere, and the constraints at steady state."""
-    s, _ = runs.relax(SPHERE + ["-m", "0", "-constrain", "none", "-steps", "2000"])
-    r0, r1 = 10.0, (3 * s["V"] / (4 * math.pi)) ** (1 / 3)
     s0, _ = runs.relax(SPHERE + ["-m", "0", "-constrain", "none", "-steps", "0"])
     r0 = (3 * s0["V"] / (4 * math.pi)) ** (1 / 3)
-    check(s["status"] == "converged" and abs(r1 / r0 - 1) < 1e-3,
-          "m = 0: a free sphere is stationary: volume radius %.6f -> %.6f (%.1e, need < 1e-3), %s after %d steps"
-          % (r0, r1, r1 / r0 - 1, s["status"], s["steps"]))
+    for kG, need_steady in (("0", True), ("-1", False)):
+        s, _ = runs.relax(SPHERE + ["-m", "0", "-kG", kG, "-constrain", "none", "-steps", "2000"])
+        r1 = (3 * s["V"] / (4 * math.pi)) ** (1 / 3)
+        check((s["status"] == "converged" or not need_steady) and abs(r1 / r0 - 1) < 1e-3,
+              "m = 0, k_G = %s: a free sphere is stationary: volume radius %.6f -> %.6f (%.1e, need < 1e-3), %s after %d steps%s"
+              % (kG, r0, r1, r1 / r0 - 1, s["status"], s["steps"], " (need converged)" if need_steady else ""))
     # The balance is the bending force: with k_G = -k the phase-field Gaussian term adds a force
     # at finite eps (R = 20, m = -0.025: dp = -1.227e-5 against -1.480e-5 with k_G = 0).
     for m0 in (0.5, -0.5):
