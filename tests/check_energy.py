@@ -11,8 +11,9 @@ import os
 import shlex
 import shutil
 import subprocess
-import sys
 import tempfile
+
+from checks import Checks
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 SHAPES_RZ = {  # the reference fields of tests/reference/energies.json, as scene keys
@@ -25,17 +26,6 @@ OCTANT = ["-geometry", "cartesian", "-domain", "20,20,20", "-shape0_type", "sphe
 PAPER_SPHERE_EG = -5.000525e-1  # the paper's Table, spectral on 80 x 80
 KEYS = ("E_B", "E_G", "A", "V")
 
-
-class Checks:
-    def __init__(self):
-        self.passed = self.failed = 0
-
-    def __call__(self, ok, text):
-        print(("ok   " if ok else "FAIL ") + text, flush=True)
-        if ok:
-            self.passed += 1
-        else:
-            self.failed += 1
 
 
 def run(cmd):
@@ -219,8 +209,7 @@ def main():
         ranks(a.vesicle, check, shlex.split(a.mpiexec))
     else:
         bad_input(a.vesicle, check)
-    print("%d passed, %d failed" % (check.passed, check.failed))
-    sys.exit(1 if check.failed else 0)
+    check.finish()
 
 
 if __name__ == "__main__":

@@ -12,8 +12,9 @@ import os
 import shlex
 import shutil
 import subprocess
-import sys
 import tempfile
+
+from checks import Checks
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 INPUT = os.path.join(os.path.dirname(HERE), "input")
@@ -21,17 +22,6 @@ SPHERE = ["-domain", "24,24", "-cells", "48,48", "-symmetry", "z", "-shape0_type
           "-shape0_center", "0,0", "-shape0_radius", "10", "-quadrature", "corrected", "-every", "0",
           "-progress", "0"]
 
-
-class Checks:
-    def __init__(self):
-        self.passed = self.failed = 0
-
-    def __call__(self, ok, text):
-        print(("ok   " if ok else "FAIL ") + text, flush=True)
-        if ok:
-            self.passed += 1
-        else:
-            self.failed += 1
 
 
 class Runs:
@@ -219,8 +209,7 @@ def main():
          "bad-input": bad_input, "ranks": ranks}[a.what](runs, check)
     finally:
         runs.close()
-    print("%d passed, %d failed" % (check.passed, check.failed))
-    sys.exit(1 if check.failed else 0)
+    check.finish()
 
 
 if __name__ == "__main__":

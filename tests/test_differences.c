@@ -3,21 +3,11 @@
  * transforms to round-off, and distributed results against one-rank results.
  * usage: test_differences orders|transform|ranks */
 #include "differences.h"
+#include "checks.h"
 #include <string.h>
 
-static int npass, nfail;
-
-static void Check(PetscBool ok, const char *fmt, ...)
-{
-  va_list ap;
-  char    line[1024];
-  va_start(ap, fmt);
-  vsnprintf(line, sizeof line, fmt, ap);
-  va_end(ap);
-  if (ok) npass++;
-  else nfail++;
-  PetscPrintf(PETSC_COMM_WORLD, "%s %s\n", ok ? "ok  " : "FAIL", line);
-}
+static CheckCount counts;
+#define Check(...) CheckLine(&counts, __VA_ARGS__)
 
 /* Mirror-smooth 1D factors: even e(x) = tanh(A cos(kx) + B), odd o(x) = sin(kx) e(x), k = pi/L,
  * so every wall of [0, L] is a mirror of the right parity. Derivatives 0, 1, 2 analytically. */
@@ -348,7 +338,7 @@ int main(int argc, char **argv)
   else if (!strcmp(what, "transform")) PetscCall(TestTransform());
   else if (!strcmp(what, "ranks")) PetscCall(TestRanks());
   else SETERRQ(PETSC_COMM_WORLD, PETSC_ERR_ARG_WRONG, "usage: test_differences orders|transform|ranks");
-  PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%d passed, %d failed\n", npass, nfail));
+  PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%d passed, %d failed\n", counts.passed, counts.failed));
   PetscCall(PetscFinalize());
-  return nfail ? 1 : 0;
+  return counts.failed ? 1 : 0;
 }

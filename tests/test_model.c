@@ -4,21 +4,11 @@
  * usage: test_model gradient */
 #include "functional_derivative.h"
 #include "shapes.h"
+#include "checks.h"
 #include <string.h>
 
-static int npass, nfail;
-
-static void Check(PetscBool ok, const char *fmt, ...)
-{
-  va_list ap;
-  char    line[1024];
-  va_start(ap, fmt);
-  vsnprintf(line, sizeof line, fmt, ap);
-  va_end(ap);
-  if (ok) npass++;
-  else nfail++;
-  PetscPrintf(PETSC_COMM_WORLD, "%s %s\n", ok ? "ok  " : "FAIL", line);
-}
+static CheckCount counts;
+#define Check(...) CheckLine(&counts, __VA_ARGS__)
 
 typedef struct {
   const char *name;
@@ -137,7 +127,7 @@ int main(int argc, char **argv)
   PetscCall(PetscInitialize(&argc, &argv, NULL, NULL));
   if (!strcmp(what, "gradient")) PetscCall(TestGradient());
   else SETERRQ(PETSC_COMM_WORLD, PETSC_ERR_ARG_WRONG, "usage: test_model gradient");
-  PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%d passed, %d failed\n", npass, nfail));
+  PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%d passed, %d failed\n", counts.passed, counts.failed));
   PetscCall(PetscFinalize());
-  return nfail ? 1 : 0;
+  return counts.failed ? 1 : 0;
 }
