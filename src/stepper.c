@@ -80,7 +80,8 @@ static PetscErrorCode ProjectedStep(Stepper *st, Vec phi)
   PetscFunctionBeginUser;
   PetscCall(Correction(st, st->dv.muE, st->delta));
   if (c->area) PetscCall(Correction(st, st->dv.gA, st->deltaA));
-  if (c->volume) {
+  if (c->volume && !st->prepare) PetscCall(VecSet(st->deltaV, -0.5 * st->dt * st->M)); /* P^{-1} 1 = 1: zero-flux walls */
+  else if (c->volume) {
     PetscCall(VecSet(st->R, 0.5));
     PetscCall(Correction(st, st->R, st->deltaV));
   }
