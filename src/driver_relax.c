@@ -406,8 +406,8 @@ static PetscErrorCode Run(Relax *R, const char **status)
 static PetscErrorCode Finish(Relax *R, const char *status)
 {
   PetscFunctionBeginUser;
-  /* the final state's row: its energies, no step taken from it */
-  /* (the multipliers are not updated here: a restart from this checkpoint does that first) */
+  /* the final state's row: its energies, no step taken from it (and no multiplier update: a
+   * restart from this checkpoint does that first) */
   PetscCall(StepperEvaluate(&R->st, R->phi));
   PetscCall(ConstraintsResidual(&R->con, &R->st.e, &R->st.dv, R->st.R));
   PetscCall(ModelInner(R->st.em, R->st.R, R->st.R, &R->st.resnorm));
@@ -421,14 +421,10 @@ static PetscErrorCode Finish(Relax *R, const char *status)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode DriverRelax(MPI_Comm comm)
+/* Everything before the first step; user-input errors all come before the folder is made. */
+static PetscErrorCode SetUp(MPI_Comm comm, Relax *R)
 {
-  Relax        run;
-  Relax       *R = &run;
-  const char  *status;
-
   PetscFunctionBeginUser;
-  PetscCall(PetscMemzero(R, sizeof *R));
   PetscCallMPI(MPI_Comm_rank(comm, &R->rank));
   PetscCall(TakeOptions(comm, R));
   PetscCall(OptionsValidate(comm));
@@ -458,8 +454,20 @@ PetscErrorCode DriverRelax(MPI_Comm comm)
   PetscCall(OpenLog(R));
   R->rs.t0 = MPI_Wtime();
   if (!R->o.restart) PetscCall(WriteCheckpoint(R));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode DriverRelax(MPI_Comm comm)
+{
+  Relax       run;
+  Relax      *R = &run;
+  const char *status;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMemzero(R, sizeof *R));
+  PetscCall(SetUp(comm, R));
   PetscErrorCode ierr = Run(R, &status);
-  if (ierr == PETSC_ERR_NOT_CONVERGED) {
+  if (ierr == PETSC_ERR_NOT_CONVERGED) { /* the NaN stop: say so in the summary, keep the checkpoint */
     PetscCall(WriteSummary(R, "diverged"));
     if (R->log) fclose(R->log);
     return ierr;
