@@ -421,6 +421,20 @@ static PetscErrorCode Finish(Relax *R, const char *status)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+/* mkdir -p: the run's folder and any missing parents; 0 or errno. */
+static int MakeDirs(const char *dir)
+{
+  char path[PETSC_MAX_PATH_LEN];
+  snprintf(path, sizeof path, "%s", dir);
+  for (char *p = path + 1; *p; p++)
+    if (*p == '/') {
+      *p = 0;
+      if (mkdir(path, 0777) && errno != EEXIST) return errno;
+      *p = '/';
+    }
+  return mkdir(path, 0777) ? errno : 0;
+}
+
 /* Everything before the first step; user-input errors all come before the folder is made. */
 static PetscErrorCode SetUp(MPI_Comm comm, Relax *R)
 {
@@ -446,7 +460,7 @@ static PetscErrorCode SetUp(MPI_Comm comm, Relax *R)
   PetscCall(SetUpConstraints(comm, R));
   if (!R->o.restart) {
     int err = 0;
-    if (!R->rank) err = mkdir(R->o.dir, 0777) ? errno : 0;
+    if (!R->rank) err = MakeDirs(R->o.dir);
     PetscCallMPI(MPI_Bcast(&err, 1, MPI_INT, 0, comm));
     PetscCheck(!err, comm, PETSC_ERR_USER_INPUT, "-out: cannot create '%s': %s", R->o.dir, strerror(err));
     PetscCall(SaveOptions(R));
