@@ -471,29 +471,33 @@ static PetscErrorCode SetUp(MPI_Comm comm, Relax *R)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode DriverRelax(MPI_Comm comm)
+/* Frees what SetUp made, also after an error part-way (every destroy accepts what is not there). */
+static PetscErrorCode CleanUp(Relax *R)
 {
-  Relax       run;
-  Relax      *R = &run;
-  const char *status;
-
   PetscFunctionBeginUser;
-  PetscCall(PetscMemzero(R, sizeof *R));
-  PetscCall(SetUp(comm, R));
-  PetscErrorCode ierr = Run(R, &status);
-  if (ierr == PETSC_ERR_NOT_CONVERGED) { /* the NaN stop: say so in the summary, keep the checkpoint */
-    PetscCall(WriteSummary(R, "diverged"));
-    if (R->log) fclose(R->log);
-    return ierr;
-  }
-  PetscCall(ierr);
-  PetscCall(Finish(R, status));
   if (R->log) fclose(R->log);
-  if (R->o.linearized) PetscCall(LinearizedDestroy(&R->lin));
+  R->log = NULL;
+  PetscCall(LinearizedDestroy(&R->lin));
   PetscCall(StepperDestroy(&R->st));
   PetscCall(VecDestroy(&R->phi));
   PetscCall(EnergyModelDestroy(&R->em));
   PetscCall(DiffDestroy(&R->D));
   PetscCall(GridDestroy(&R->g));
   PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode DriverRelax(MPI_Comm comm)
+{
+  Relax       run;
+  Relax      *R = &run;
+  const char *status = "steps";
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMemzero(R, sizeof *R));
+  PetscErrorCode ierr = SetUp(comm, R);
+  if (!ierr) ierr = Run(R, &status);
+  if (!ierr) ierr = Finish(R, status);
+  else if (ierr == PETSC_ERR_NOT_CONVERGED && R->rs.t0 > 0) PetscCall(WriteSummary(R, "diverged")); /* the NaN stop; the checkpoint stays */
+  PetscCall(CleanUp(R));
+  PetscFunctionReturn(ierr);
 }

@@ -103,7 +103,7 @@ PetscErrorCode GridDestroy(Grid *g)
   for (int d = 0; d < 3; d++) {
     PetscCall(PetscFree(g->start[d]));
     PetscCall(PetscFree(g->x[d]));
-    if (g->line[d] != MPI_COMM_NULL) PetscCallMPI(MPI_Comm_free(&g->line[d]));
+    if (g->line[d] && g->line[d] != MPI_COMM_NULL) PetscCallMPI(MPI_Comm_free(&g->line[d])); /* zeroed: never made */
   }
   PetscCall(DMDestroy(&g->da));
   PetscFunctionReturn(PETSC_SUCCESS);

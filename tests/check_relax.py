@@ -160,6 +160,12 @@ def bad_input(runs, check):
     base = SPHERE + ["-steps", "2"]
     exists = runs.folder()
     os.mkdir(exists)
+    empty = os.path.join(runs.top, "empty.h5")
+    subprocess.run([runs.vesicle, "energy", "-domain", "24,24", "-cells", "48,48", "-shape0_type", "sphere",
+                    "-shape0_center", "0,0", "-shape0_radius", "10", "-save", empty], capture_output=True, check=True)
+    import h5py  # only here: the file with no membrane is the saved one with phi = -1 everywhere
+    with h5py.File(empty, "r+") as f:
+        f["phi"][...] = -1.0
     coarse = os.path.join(runs.top, "coarse.h5")
     subprocess.run([runs.vesicle, "energy", "-domain", "24,24", "-cells", "40,40", "-shape0_type", "sphere",
                     "-shape0_center", "0,0", "-shape0_radius", "10", "-save", coarse], capture_output=True, check=True)
@@ -174,6 +180,7 @@ def bad_input(runs, check):
         ("unknown solver", base + ["-solver", "gmres"], "-solver: expected pfmg|smg|jacobi"),
         ("-init of the wrong grid", ["-domain", "24,24", "-cells", "48,48", "-init", coarse, "-steps", "2"], "-init: '%s' was written on another grid" % coarse),
         ("-init not HDF5", ["-domain", "24,24", "-cells", "48,48", "-init", os.path.join(HERE, "reference", "README.md")], "is not an HDF5 file"),
+        ("constraint with no membrane", ["-domain", "24,24", "-cells", "48,48", "-init", empty, "-constrain", "volume"], "-constrain: the initial field has no membrane"),
     ]
     for name, args, want in cases:
         out = runs.folder()
@@ -183,6 +190,13 @@ def bad_input(runs, check):
         check(ok, "bad input: %-26s exit %d: %s" % (name, rc, lines[0] if len(lines) == 1 else repr(err[:300])))
     rc, o, err = runs.raw(base + ["-out", exists])
     check(rc != 0 and "exists" in err and os.listdir(exists) == [], "an existing -out folder is refused and left alone: %s" % err.strip())
+    out = runs.folder()
+    rc, o, err = runs.raw(["-options_file", os.path.join(INPUT, "two_spheres_rz.opts"), "-dt", "6", "-progress", "0", "-out", out])
+    s = summary(out) if os.path.exists(os.path.join(out, "summary.json")) else {}
+    check(rc != 0 and "the field became NaN or Inf" in err and s.get("status") == "diverged" and s.get("E") is None
+          and os.path.exists(os.path.join(out, "checkpoint.h5")) and not os.path.exists(os.path.join(out, "final.h5")),
+          "a blow-up (dt 6) stops with its message, summary status 'diverged' (E null), the last checkpoint kept, no final.h5: %s"
+          % (err.strip().splitlines()[-1][:90] if err.strip() else ""))
     rc, o, err = runs.raw(["-restart", os.path.join(runs.top, "nothing")])
     check(rc != 0 and "not a vesicle relax folder" in err, "-restart of a folder that is no run is refused: %s" % err.strip())
 
