@@ -151,8 +151,18 @@ def validation(runs, check):
           "two spheres, 3D, eps = h, k_G = -k: stay two: components %d, euler %.3f, E_B %.4f, E_G %.4f, %s after %d steps"
           % (s["components"], s["euler"], s["E_B"], s["E_G"], s["status"], s["steps"]))
     s, out = runs.relax(["-options_file", os.path.join(INPUT, "close_spheres_kG0.opts"), "-steps", "12000", "-every", "0", "-progress", "0"])
-    check(s["components"] == 1 and abs(s["euler"] - 2) < 0.3,
-          "close spheres, k_G = 0: merge within 12000 steps: components %d, euler %.3f (need 1, 2 +- 0.3), E_B %.4f" % (s["components"], s["euler"], s["E_B"]))
+    check(s["components"] == 1 and abs(s["euler"] - 2) < 0.3 and s["energy_increases"] == 0,
+          "close spheres, k_G = 0: merge within 12000 steps: components %d, euler %.3f (need 1, 2 +- 0.3), E_B %.4f, energy increases %d"
+          % (s["components"], s["euler"], s["E_B"], s["energy_increases"]))
+    s, out = runs.relax(["-options_file", os.path.join(INPUT, "torus.opts"), "-steps", "1000", "-every", "0", "-progress", "0"])
+    check(s["components"] == 1 and abs(s["euler"]) < 0.3 and s["energy_increases"] == 0,
+          "torus: stays a torus: components %d, euler %.3f (need 1, 0 +- 0.3), E_B %.4f (paper 1.831), E_G %.4f, energy increases %d"
+          % (s["components"], s["euler"], s["E_B"], s["E_G"], s["energy_increases"]))
+    # where the gap between R_h and grad E_h is small (eps = 2h), the 3D energy is monotone too
+    s, out = runs.relax(["-options_file", os.path.join(INPUT, "two_spheres_3d.opts"), "-cells", "40,40,66", "-steps", "300", "-every", "0", "-progress", "0"])
+    check(s["components"] == 2 and s["energy_increases"] == 0,
+          "two spheres, 3D, eps = 2h: components %d, energy increases %d in 300 steps (need 2, 0), E_B %.4f, E_G %.4f"
+          % (s["components"], s["energy_increases"], s["E_B"], s["E_G"]))
 
 
 def bad_input(runs, check):
