@@ -20,6 +20,8 @@ typedef struct {
   PetscReal center[3]; /* axisymmetric: (0, z); cartesian: (x, y, z) */
   PetscReal radius[2]; /* sphere, cylinder, capsule: radius[0]; torus: major, minor */
   PetscReal length;    /* capsule: length of the straight part */
+  PetscReal modulation[2]; /* cylinder, capsule: relative amplitude and wavelength of a radius
+                              modulation R (1 + a cos(2 pi t / wavelength)), t along the axis */
   PetscInt  key;       /* N of its -shape<N>_ keys */
   PetscInt  axis;      /* torus, cylinder, capsule: 0, 1, 2 = x, y, z (axisymmetric: the z axis) */
 } Shape;

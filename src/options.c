@@ -32,6 +32,7 @@ static const KeyInfo keys[] = {
   {"shape<N>_radius", "R | R,r", "10 | 20,10", "eps", "radius (torus: major, minor)"},
   {"shape<N>_length", "REAL", "20", "eps", "capsule: length of the straight part"},
   {"shape<N>_axis", "x|y|z", "z", "", "axis of a torus, cylinder or capsule (axisymmetric: z)"},
+  {"shape<N>_modulation", "a,wavelength", "none", "eps", "cylinder, capsule: radius R (1 + a cos(2 pi t / wavelength)) along the axis (seeds pearling)"},
   {"init", "FILE.h5", "none", "", "read the initial field from a file written by vesicle (same geometry and grid)"},
   {"save", "FILE.h5", "none", "", "energy: also write the field to FILE.h5 (readable by -init)"},
   {"json", NULL, "off", "", "print exactly one JSON object on stdout"},

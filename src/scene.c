@@ -117,6 +117,13 @@ static PetscErrorCode ReadShape(MPI_Comm comm, Scene *s, PetscInt i, ShapeType t
   PetscCall(OptGetReal(key, 20.0, &sh->length, &set));
   USER_CHECK(sh->length >= 0, "%s: expected a length >= 0, got %g", key, (double)sh->length);
   USER_CHECK(!set || type == SHAPE_CAPSULE, "%s: only a capsule has a length", key);
+  snprintf(key, sizeof key, "-shape%" PetscInt_FMT "_modulation", i);
+  PetscCall(OptGetRealList(key, 2, v, &n, &set));
+  if (set) {
+    USER_CHECK(type == SHAPE_CYLINDER || type == SHAPE_CAPSULE, "%s: only a cylinder or a capsule has a radius modulation", key);
+    USER_CHECK(n == 2 && v[0] >= 0 && v[0] < 1 && v[1] > 0, "%s: expected amplitude,wavelength with 0 <= amplitude < 1 and wavelength > 0", key);
+    sh->modulation[0] = v[0], sh->modulation[1] = v[1];
+  }
   snprintf(key, sizeof key, "-shape%" PetscInt_FMT "_axis", i);
   PetscCall(OptGetChoice(key, AxisNames, 2, &idx, &set));
   USER_CHECK(!set || type != SHAPE_SPHERE, "%s: a sphere has no axis", key);

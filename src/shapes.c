@@ -2,6 +2,14 @@
  * (r, z - c_z) about the z axis, so one set of distance formulas serves both geometries. */
 #include "shapes.h"
 
+/* The radius at axial position t: a modulation seeds pearling (the distance is then the radial
+ * one, exact only without modulation; a seed needs no more). */
+static PetscReal Radius(const Shape *s, PetscReal t)
+{
+  if (s->modulation[0] == 0) return s->radius[0];
+  return s->radius[0] * (1 + s->modulation[0] * PetscCosReal(2 * PETSC_PI * t / s->modulation[1]));
+}
+
 PetscReal ShapeDistance(const Shape *s, PetscBool axisymmetric, const PetscReal x[3])
 {
   PetscReal p[3], pp = 0, t, rho;
@@ -18,10 +26,10 @@ PetscReal ShapeDistance(const Shape *s, PetscBool axisymmetric, const PetscReal 
   case SHAPE_TORUS:
     return s->radius[1] - PetscSqrtReal((rho - s->radius[0]) * (rho - s->radius[0]) + t * t);
   case SHAPE_CYLINDER:
-    return s->radius[0] - rho;
+    return Radius(s, t) - rho;
   case SHAPE_CAPSULE: {
     PetscReal dz = PetscMax(PetscAbsReal(t) - 0.5 * s->length, 0);
-    return s->radius[0] - PetscSqrtReal(rho * rho + dz * dz);
+    return Radius(s, PetscMax(PetscMin(t, 0.5 * s->length), -0.5 * s->length)) - PetscSqrtReal(rho * rho + dz * dz);
   }
   }
   return 0;
