@@ -165,6 +165,8 @@ def bad_input(vesicle, check):
         ("negative radius", ["-shape0_type", "sphere", "-shape0_radius", "-3"], "-shape0_radius: expected positive radii"),
         ("torus radius count", ["-shape0_type", "torus", "-shape0_radius", "10"], "-shape0_radius: expected R,r"),
         ("shape key without type", sphere + ["-shape1_radius", "5"], "-shape1_radius: no -shape1_type"),
+        ("modulated sphere", ["-shape0_type", "sphere", "-shape0_modulation", "0.1,10"], "-shape0_modulation: only a cylinder or a capsule"),
+        ("modulation amplitude", ["-shape0_type", "capsule", "-shape0_modulation", "1.5,10"], "-shape0_modulation: expected amplitude,wavelength"),
         ("off-axis r-z centre", ["-shape0_type", "sphere", "-shape0_center", "5,20"], "-shape0_center: axisymmetric shapes are centred on the axis"),
         ("shape outside the domain", ["-shape0_type", "sphere", "-shape0_center", "0,100", "-shape0_radius", "10"], "-shape0_type: this sphere has no cell centre inside the domain"),
         ("symmetry r in r-z", sphere + ["-symmetry", "r"], "-symmetry: expected z"),
