@@ -1,10 +1,12 @@
 #!/usr/bin/python3
 """Plots of a `vesicle relax` folder: energies, residual and topology against time (run.png),
-and the final field phi with its membrane phi = 0 (final.png), next to the run's files.
+and the final field phi with its membrane phi = 0 (final.png; the newest snapshot while the run
+is still going), next to the run's files.
 
 usage: /usr/bin/python3 tools/plot_run.py DIR
 """
 import csv
+import glob
 import os
 import sys
 
@@ -38,7 +40,13 @@ def plot_log(folder, log):
 
 
 def plot_field(folder):
-    with h5py.File(os.path.join(folder, "final.h5"), "r") as f:
+    path = os.path.join(folder, "final.h5")
+    if not os.path.exists(path):
+        snaps = sorted(glob.glob(os.path.join(folder, "snap_*.h5")))
+        if not snaps:
+            return
+        path = snaps[-1]
+    with h5py.File(path, "r") as f:
         phi = f["phi"][()]
         L = [f["phi"].attrs["domain%d" % d] for d in range(phi.ndim)][::-1]  # (z, y, x) order
     if phi.ndim == 3:  # the plane through the lower y wall
