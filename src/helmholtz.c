@@ -137,6 +137,14 @@ PetscErrorCode HelmholtzDestroy(Helmholtz *H)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+/* dst = src * rowscale (times) or src / rowscale, line by line: no index arithmetic per cell. */
+static void ScaleRows(const Helmholtz *H, const PetscScalar *src, PetscScalar *dst, PetscBool times)
+{
+  PetscInt n0 = H->grid->xm[0], lines = H->grid->nlocal / n0;
+  for (PetscInt l = 0; l < lines; l++)
+    for (PetscInt i = 0; i < n0; i++) dst[l * n0 + i] = times ? src[l * n0 + i] * H->rowscale[i] : src[l * n0 + i] / H->rowscale[i];
+}
+
 PetscErrorCode HelmholtzSolve(Helmholtz *H, Vec f, Vec u, PetscInt *its)
 {
   Grid              *g = H->grid;
@@ -146,7 +154,7 @@ PetscErrorCode HelmholtzSolve(Helmholtz *H, Vec f, Vec u, PetscInt *its)
 
   PetscFunctionBeginUser;
   PetscCall(VecGetArrayRead(f, &a));
-  for (PetscInt c = 0; c < g->nlocal; c++) H->buf[c] = H->rowscale[c % g->xm[0]] * a[c];
+  ScaleRows(H, a, H->buf, PETSC_TRUE);
   PetscCall(VecRestoreArrayRead(f, &a));
   HypreCall(HYPRE_StructVectorSetBoxValues(H->b, H->lo, H->hi, H->buf));
   for (PetscInt c = 0; c < g->nlocal; c++) H->buf[c] = 0;
@@ -178,7 +186,7 @@ PetscErrorCode HelmholtzApply(Helmholtz *H, Vec x, Vec y)
   HypreCall(HYPRE_StructMatrixMatvec(1.0, H->A, H->x, 0.0, H->b));
   HypreCall(HYPRE_StructVectorGetBoxValues(H->b, H->lo, H->hi, H->buf));
   PetscCall(VecGetArray(y, &b));
-  for (PetscInt c = 0; c < g->nlocal; c++) b[c] = H->buf[c] / H->rowscale[c % g->xm[0]];
+  ScaleRows(H, H->buf, b, PETSC_FALSE);
   PetscCall(VecRestoreArray(y, &b));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
