@@ -40,6 +40,8 @@ target_link_libraries(vesicle_core PUBLIC ${HYPRE_LIBRARY} PkgConfig::PETSC PkgC
 
 add_executable(vesicle src/main.c)
 target_link_libraries(vesicle PRIVATE vesicle_core)
+add_executable(bench_solve tools/bench_solve.c)
+target_link_libraries(bench_solve PRIVATE vesicle_core)
 
 enable_testing()
 add_subdirectory(tests)

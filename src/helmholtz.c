@@ -1,10 +1,10 @@
 /* hypre Struct assembly of r_i (I - s Lap_2) (r-z) or I - s Lap_2 (3D) with zero-flux walls:
  * the coupling across a wall or the axis (r_{-1/2} = 0) is simply absent, which is the mirror
  * rule for the second-order operator. PETSc 3.18's bridge to PFMG is 3D-only, hence the direct
- * use of hypre's Struct interface on the DMDA boxes. */
+ * use of hypre's Struct interface on the DMDA boxes. SOLVER_FFT solves in helmholtz_fft.c. */
 #include "helmholtz.h"
 
-const char *const HelmholtzSolverNames[] = {"pfmg", "smg", "jacobi", NULL};
+const char *const HelmholtzSolverNames[] = {"pfmg", "smg", "jacobi", "fft", NULL};
 
 #define HypreCall(call) \
   do { \
@@ -82,8 +82,22 @@ static PetscErrorCode SetUpSolver(Helmholtz *H)
     HypreCall(HYPRE_StructJacobiSetZeroGuess(H->pre));
     HypreCall(HYPRE_StructPCGSetPrecond(H->pcg, HYPRE_StructJacobiSolve, HYPRE_StructJacobiSetup, H->pre));
     break;
+  case SOLVER_FFT:
+    SETERRQ(comm, PETSC_ERR_PLIB, "the FFT solve has no hypre solver");
   }
   HypreCall(HYPRE_StructPCGSetup(H->pcg, H->A, H->b, H->x));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* First thing in HelmholtzCreate: the relax driver makes its folder only after the Stepper exists,
+ * so a refused run writes nothing. */
+static PetscErrorCode CheckRanks(Grid *g, HelmholtzSolver type)
+{
+  PetscMPIInt size;
+
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_size(g->comm, &size));
+  PetscCheck(type != SOLVER_FFT || size == 1, g->comm, PETSC_ERR_USER_INPUT, "-solver fft: runs on one rank; use pfmg, smg or jacobi with %d ranks", size);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -93,6 +107,7 @@ PetscErrorCode HelmholtzCreate(Grid *g, PetscReal s, HelmholtzSolver type, Petsc
 
   PetscFunctionBeginUser;
   PetscCall(PetscMemzero(H, sizeof *H));
+  PetscCall(CheckRanks(g, type));
   H->grid = g, H->s = s, H->type = type, H->tol = tol, H->maxit = maxit;
   for (int d = 0; d < 3; d++) H->lo[d] = (HYPRE_Int)g->xs[d], H->hi[d] = (HYPRE_Int)(g->xs[d] + g->xm[d] - 1);
   PetscCall(PetscMalloc1(g->xm[0], &H->rowscale));
@@ -112,7 +127,8 @@ PetscErrorCode HelmholtzCreate(Grid *g, PetscReal s, HelmholtzSolver type, Petsc
   HypreCall(HYPRE_StructVectorInitialize(H->x));
   HypreCall(HYPRE_StructVectorAssemble(H->b));
   HypreCall(HYPRE_StructVectorAssemble(H->x));
-  PetscCall(SetUpSolver(H));
+  if (type == SOLVER_FFT) PetscCall(HelmholtzFFTCreate(g, s, &H->fft));
+  else PetscCall(SetUpSolver(H));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -133,6 +149,7 @@ PetscErrorCode HelmholtzDestroy(Helmholtz *H)
   HYPRE_StructGridDestroy(H->hgrid);
   PetscCall(PetscFree(H->rowscale));
   PetscCall(PetscFree(H->buf));
+  PetscCall(HelmholtzFFTDestroy(&H->fft));
   H->grid = NULL;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -153,6 +170,11 @@ PetscErrorCode HelmholtzSolve(Helmholtz *H, Vec f, Vec u, PetscInt *its)
   HYPRE_Int          n;
 
   PetscFunctionBeginUser;
+  if (H->type == SOLVER_FFT) {
+    PetscCall(HelmholtzFFTSolve(H->fft, f, u));
+    *its = 1;
+    PetscFunctionReturn(PETSC_SUCCESS);
+  }
   PetscCall(VecGetArrayRead(f, &a));
   ScaleRows(H, a, H->buf, PETSC_TRUE);
   PetscCall(VecRestoreArrayRead(f, &a));
