@@ -5,6 +5,14 @@
 
 #define VESICLE_MAX_SHAPES 64
 
+/* -skip_bulk default, measured (3D octant sphere R 20 eps in a 96^3 box at h = eps; r-z sphere
+ * R 8 in 60 x 120 at h = eps/2): energies are bit for bit those without skipping up to tau = 1e-8
+ * (their error is quadratic in tau: 1e-13 at 1e-6, 1e-9 at 1e-4), but fields relaxed for 100 steps
+ * (octant sphere R 8, m 0.05, 40^3) differ linearly: 2e-14 at 1e-12 (round-off), 1.5e-12 at 1e-10,
+ * 3e-10 at 1e-8. 1e-12 keeps relaxation at round-off and still saves nearly all that 1e-6 would
+ * (one energy evaluation on/off 0.52-0.57 against 0.50-0.54 in repeated runs). */
+#define SCENE_SKIP_BULK_DEFAULT 1e-12
+
 typedef enum { GEOM_AXISYMMETRIC, GEOM_CARTESIAN } Geometry;
 typedef enum { FD_C4, FD_E2, FD_SPECTRAL } FDScheme;
 typedef enum { QUAD_MIDPOINT, QUAD_CORRECTED } Quadrature;
@@ -33,12 +41,15 @@ typedef struct {
   PetscReal  domain[3];
   FDScheme   fd;
   Quadrature quadrature;
+  PetscReal  skip_bulk; /* c4: lines whose input varies by less than this get derivative 0 */
   PetscReal  kG;        /* k_G / k */
   PetscReal  m;         /* spontaneous curvature m* = m eps */
   PetscBool  symmetry[3]; /* lower wall of this grid direction is a symmetry plane */
   PetscInt   nshapes;
   Shape      shapes[VESICLE_MAX_SHAPES];
   char       init[PETSC_MAX_PATH_LEN]; /* -init file, or empty */
+  PetscReal  noise;      /* amplitude of the -noise perturbation of a field from shapes (0: off) */
+  PetscInt64 noise_seed;
 } Scene;
 
 /* Read and check the scene keys; any bad value is a one-line user-input error. */

@@ -22,6 +22,8 @@ typedef struct {
   PetscReal    Eaug;       /* its augmented energy */
   PetscReal    resnorm;    /* volume-weighted L2 norm of R */
   PetscInt     its;        /* PCG iterations summed over the step's solves */
+  double       t_model, t_solve; /* wall seconds spent in the model (energies, R_h) and in K^{-1},
+                                    summed over the run: the profile that says where a step goes */
 } Stepper;
 
 PetscErrorCode StepperCreate(EnergyModel *em, Constraints *con, PetscReal dt, PetscReal M, PetscReal beta, HelmholtzSolver solver, PetscReal tol, Stepper *st);

@@ -1,7 +1,9 @@
 /* Derivatives along grid lines. c4 solves the Pade systems (Lele 1992) with the mirror closure,
  * which makes it the compact scheme on the mirrored periodic extension; the distributed solve is
  * exact for any split (local Thomas + spikes + a reduced system over the line's ranks, gathered
- * with one Allgather), so results do not depend on the rank count beyond round-off. */
+ * with one Allgather), so results do not depend on the rank count beyond round-off. With the bulk
+ * skip on, lines whose input is constant to within skip_tau are not solved (their derivative is
+ * set to 0); the decision is reduced over the line's ranks, so every rank of a line agrees. */
 #include "differences.h"
 
 typedef struct {
@@ -132,45 +134,172 @@ static LineLayout Layout(const Grid *g, PetscInt d)
   return l;
 }
 
-static PetscErrorCode LineSolve(Diff *D, PetscInt d, const LineSystem *S, PetscScalar *x)
+static PetscInt NumLines(const Grid *g, PetscInt d)
 {
-  Grid      *g = D->grid;
-  LineLayout l = Layout(g, d);
-  PetscInt   n = S->n, nl = l.nouter * l.ninner;
+  return g->nlocal / g->xm[d];
+}
+
+/* Every line solved: one run per outer index, so the sweeps are exactly those without skipping. */
+static void FullRuns(Diff *D, PetscInt d)
+{
+  LineLayout l = Layout(D->grid, d);
+  PetscInt  *r = D->runs[d];
+
+  for (PetscInt o = 0; o < l.nouter; o++) r[3 * o] = o, r[3 * o + 1] = 0, r[3 * o + 2] = l.ninner;
+  D->nruns[d] = l.nouter, D->nsolved[d] = l.nouter * l.ninner;
+}
+
+/* The larger of m and v, NaN if either is NaN: a line holding a NaN is never taken for bulk. */
+static inline PetscReal MaxNaN(PetscReal m, PetscReal v)
+{
+  return v > m || v != v ? v : m;
+}
+
+/* Whether a line with max f = mx, -min f = nmn (so far) varies by tau or more on the mirrored
+ * extension: max - min if even along the line, max |f| if odd. A NaN is never below tau. */
+static inline PetscBool Varies(PetscBool odd, PetscReal mx, PetscReal nmn, PetscReal tau)
+{
+  return (PetscBool)!((odd ? MaxNaN(mx, nmn) : mx + nmn) < tau);
+}
+
+/* Whether to test a line for variation after its first i + 1 cells: at doubling lengths, so a
+ * varying line stops soon and a constant one is tested only log2(n) times. */
+static inline PetscBool CheckNow(PetscInt i)
+{
+  return (PetscBool)(i > 0 && !(i & (i + 1)));
+}
+
+/* One line along x (contiguous): its extremes, stopping once it varies (membrane lines do soon). */
+static void RowExtremes(const PetscScalar *r, PetscInt n, PetscBool odd, PetscReal tau, PetscReal *mx, PetscReal *nmn)
+{
+  PetscReal a = r[0], b = -r[0];
+
+  for (PetscInt i = 1; i < n; i++) {
+    a = MaxNaN(a, r[i]), b = MaxNaN(b, -r[i]);
+    if (CheckNow(i) && Varies(odd, a, b, tau)) break;
+  }
+  *mx = a, *nmn = b;
+}
+
+/* Whether every line of a group (lines side by side along x) varies. */
+static PetscBool GroupVaries(const PetscReal *mx, const PetscReal *nmn, PetscInt n, PetscBool odd, PetscReal tau)
+{
+  for (PetscInt i = 0; i < n; i++)
+    if (!Varies(odd, mx[i], nmn[i], tau)) return PETSC_FALSE;
+  return PETSC_TRUE;
+}
+
+/* ext[line] = max f and ext[nl + line] = -min f over this rank's cells of every line along d
+ * (numbered as in Layout), read from the ghosted input the solves use; or, for a line found to vary
+ * by tau part-way, the extremes so far. Those are bounds the reduction over the line's ranks keeps,
+ * so the decision is the same as from the whole line. Lines along y or z are scanned a row of them
+ * at a time (elementwise, so it vectorises), and a row stops once all of its lines vary. */
+static PetscErrorCode LineExtremes(Diff *D, PetscInt d, PetscReal *ext)
+{
+  Grid              *g = D->grid;
+  const PetscScalar *f;
+  const PetscInt     gs[3] = {1, g->gxm[0], g->gxm[0] * g->gxm[1]}, nx = g->xm[0];
+  const PetscInt     o0 = g->xs[0] - g->gxs[0], o1 = g->xs[1] - g->gxs[1], o2 = g->xs[2] - g->gxs[2];
+  const PetscInt     nl = NumLines(g, d);
+  const PetscBool    odd = (PetscBool)(D->localpar[d] < 0);
+  const PetscReal    tau = D->skip_tau;
+  PetscReal         *mx = ext, *nmn = ext + nl;
+  PetscBool         *done = D->groupdone;
 
   PetscFunctionBeginUser;
-  for (PetscInt o = 0; o < l.nouter; o++) {
-    PetscScalar *b = x + o * l.so;
-    for (PetscInt q = 0; q < l.ninner; q++) b[q] *= S->inv[0];
+  for (PetscInt l = 0; l < 2 * nl; l++) ext[l] = PETSC_MIN_REAL;
+  for (PetscInt q = 0; q < PetscMax(g->xm[1], g->xm[2]); q++) done[q] = PETSC_FALSE;
+  PetscCall(VecGetArrayRead(D->local, &f));
+  for (PetscInt k = 0; k < g->xm[2]; k++)
+    for (PetscInt j = 0; j < g->xm[1]; j++) {
+      const PetscScalar *r = f + o0 + (o1 + j) * gs[1] + (o2 + k) * gs[2];
+      if (d == 0) {
+        RowExtremes(r, nx, odd, tau, &mx[j + g->xm[1] * k], &nmn[j + g->xm[1] * k]);
+        continue;
+      }
+      PetscInt grp = d == 1 ? k : j, along = d == 1 ? j : k;
+      if (done[grp]) continue;
+      PetscReal *m = mx + nx * grp, *n = nmn + nx * grp;
+      for (PetscInt i = 0; i < nx; i++) m[i] = MaxNaN(m[i], r[i]), n[i] = MaxNaN(n[i], -r[i]);
+      if (CheckNow(along)) done[grp] = GroupVaries(m, n, nx, odd, tau);
+    }
+  PetscCall(VecRestoreArrayRead(D->local, &f));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* The lines along d that need a solve, as runs, once per input. The extremes are reduced over the
+ * line's ranks, so every rank decides alike and the reduced system below stays consistent. Across
+ * a wall the input is mirrored with its parity: an even line is constant when max - min is small,
+ * an odd one (a nonzero constant flips sign at the wall) only when max |f| is. */
+static PetscErrorCode SkipPattern(Diff *D, PetscInt d)
+{
+  Grid       *g = D->grid;
+  LineLayout  l = Layout(g, d);
+  PetscInt    nl = l.nouter * l.ninner, nr = 0, *r = D->runs[d];
+  PetscReal  *mx = D->extremes, *nmn = D->extremes + nl;
+  PetscBool   odd = (PetscBool)(D->localpar[d] < 0);
+
+  PetscFunctionBeginUser;
+  if (D->skip_known[d]) PetscFunctionReturn(PETSC_SUCCESS);
+  PetscCall(LineExtremes(D, d, D->extremes));
+  if (g->P[d] > 1) PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, D->extremes, (PetscMPIInt)(2 * nl), MPIU_REAL, MPIU_MAX, g->line[d]));
+  D->nsolved[d] = 0;
+  for (PetscInt o = 0; o < l.nouter; o++)
+    for (PetscInt q = 0; q < l.ninner; q++) {
+      PetscInt line = o * l.ninner + q;
+      if (!Varies(odd, mx[line], nmn[line], D->skip_tau)) continue;
+      /* runs end at x-rows, where RightHandSideRuns finds them in the ghosted array */
+      PetscBool extend = (PetscBool)(nr && r[3 * (nr - 1)] == o && r[3 * (nr - 1) + 2] == q && (d != 2 || q % g->xm[0]));
+      if (extend) r[3 * (nr - 1) + 2]++;
+      else r[3 * nr] = o, r[3 * nr + 1] = q, r[3 * nr + 2] = q + 1, nr++;
+      D->nsolved[d]++;
+    }
+  D->nruns[d] = nr;
+  if (D->nsolved[d] == nl) FullRuns(D, d);
+  D->skip_known[d] = PETSC_TRUE;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode LineSolve(Diff *D, PetscInt d, const LineSystem *S, PetscScalar *x)
+{
+  Grid           *g = D->grid;
+  LineLayout      l = Layout(g, d);
+  const PetscInt *run = D->runs[d];
+  PetscInt        n = S->n, nr = D->nruns[d], ns = D->nsolved[d];
+
+  PetscFunctionBeginUser;
+  for (PetscInt r = 0; r < nr; r++) {
+    PetscScalar *b  = x + run[3 * r] * l.so;
+    PetscInt     q0 = run[3 * r + 1], q1 = run[3 * r + 2];
+    for (PetscInt q = q0; q < q1; q++) b[q] *= S->inv[0];
     for (PetscInt i = 1; i < n; i++) {
       PetscScalar *c = b + i * l.sd, *pv = c - l.sd;
-      for (PetscInt q = 0; q < l.ninner; q++) c[q] = (c[q] - S->alpha * pv[q]) * S->inv[i];
+      for (PetscInt q = q0; q < q1; q++) c[q] = (c[q] - S->alpha * pv[q]) * S->inv[i];
     }
     for (PetscInt i = n - 2; i >= 0; i--) {
       PetscScalar *c = b + i * l.sd, *nx = c + l.sd;
       PetscReal    cp = S->cp[i];
-      for (PetscInt q = 0; q < l.ninner; q++) c[q] -= cp * nx[q];
+      for (PetscInt q = q0; q < q1; q++) c[q] -= cp * nx[q];
     }
   }
-  if (S->P == 1) PetscFunctionReturn(PETSC_SUCCESS);
-  /* exact coupling of the blocks: gather every rank's first and last values of every line */
+  if (S->P == 1 || ns == 0) PetscFunctionReturn(PETSC_SUCCESS); /* ns is the same on the line's ranks */
+  /* exact coupling of the blocks: gather every rank's first and last values of every solved line */
   PetscReal *sb = D->sendbuf, *rb = D->recvbuf;
-  for (PetscInt o = 0; o < l.nouter; o++)
-    for (PetscInt q = 0; q < l.ninner; q++) {
-      PetscInt line = o * l.ninner + q;
-      sb[2 * line] = x[o * l.so + q], sb[2 * line + 1] = x[o * l.so + q + (n - 1) * l.sd];
+  for (PetscInt r = 0, k = 0; r < nr; r++)
+    for (PetscInt q = run[3 * r + 1]; q < run[3 * r + 2]; q++, k++) {
+      const PetscScalar *c = x + run[3 * r] * l.so + q;
+      sb[2 * k] = c[0], sb[2 * k + 1] = c[(n - 1) * l.sd];
     }
-  PetscCallMPI(MPI_Allgather(sb, (PetscMPIInt)(2 * nl), MPIU_REAL, rb, (PetscMPIInt)(2 * nl), MPIU_REAL, g->line[d]));
-  for (PetscInt o = 0; o < l.nouter; o++)
-    for (PetscInt q = 0; q < l.ninner; q++) {
-      PetscInt  line = o * l.ninner + q;
+  PetscCallMPI(MPI_Allgather(sb, (PetscMPIInt)(2 * ns), MPIU_REAL, rb, (PetscMPIInt)(2 * ns), MPIU_REAL, g->line[d]));
+  for (PetscInt r = 0, k = 0; r < nr; r++)
+    for (PetscInt q = run[3 * r + 1]; q < run[3 * r + 2]; q++, k++) {
       PetscReal right = 0, left = 0;
-      for (PetscInt r = 0; r < S->P; r++) {
-        const PetscReal *u = rb + r * 2 * nl + 2 * line;
-        right += S->rowR[2 * r] * u[0] + S->rowR[2 * r + 1] * u[1];
-        left += S->rowL[2 * r] * u[0] + S->rowL[2 * r + 1] * u[1];
+      for (PetscInt p = 0; p < S->P; p++) {
+        const PetscReal *u = rb + p * 2 * ns + 2 * k;
+        right += S->rowR[2 * p] * u[0] + S->rowR[2 * p + 1] * u[1];
+        left += S->rowL[2 * p] * u[0] + S->rowL[2 * p + 1] * u[1];
       }
-      PetscScalar *c = x + o * l.so + q;
+      PetscScalar *c = x + run[3 * r] * l.so + q;
       for (PetscInt i = 0; i < n; i++) c[i * l.sd] -= S->v[i] * right + S->w[i] * left;
     }
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -197,13 +326,43 @@ PetscErrorCode DiffCreate(Grid *g, FDScheme scheme, Diff *D)
   for (PetscInt d = 0; d < g->dim; d++) maxlines = PetscMax(maxlines, g->nlocal / g->xm[d]);
   PetscCall(PetscMalloc1(2 * maxlines, &D->sendbuf));
   PetscCall(PetscMalloc1(2 * maxlines * PetscMax(PetscMax(g->P[0], g->P[1]), g->P[2]), &D->recvbuf));
+  PetscCall(PetscMalloc1(2 * maxlines, &D->extremes));
+  PetscCall(PetscMalloc1(PetscMax(g->xm[1], g->xm[2]), &D->groupdone));
+  for (PetscInt d = 0; d < g->dim; d++) {
+    PetscCall(PetscMalloc1(3 * maxlines, &D->runs[d]));
+    FullRuns(D, d);
+    D->skip_known[d] = PETSC_TRUE;
+  }
   PetscCall(DMCreateLocalVector(g->da, &D->local));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode DiffSetSkipBulk(Diff *D, PetscReal tau)
+{
+  PetscFunctionBeginUser;
+  PetscCheck(tau >= 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "bulk skip threshold %g < 0", (double)tau);
+  /* Only c4 has solves worth skipping. e2's 3-point stencil costs no more than the scan that finds
+   * bulk lines: with 86 % of lines skipped (96^3 octant sphere) an e2 energy took 1.42 times as
+   * long. Transforms have no lines. */
+  if (D->scheme != FD_C4) PetscFunctionReturn(PETSC_SUCCESS);
+  D->skip_tau = tau;
+  /* until the next input: all lines solved, which is right for any threshold */
+  for (PetscInt d = 0; d < D->grid->dim; d++) {
+    FullRuns(D, d);
+    D->skip_known[d] = PETSC_TRUE;
+  }
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 PetscErrorCode DiffDestroy(Diff *D)
 {
   PetscFunctionBeginUser;
+  if (D->skip_tau > 0)
+    for (PetscInt d = 0; d < D->grid->dim; d++)
+      PetscCall(PetscInfo(NULL, "bulk skip %g: %" PetscInt64_FMT " of %" PetscInt64_FMT " line solves along direction %" PetscInt_FMT " skipped (%.1f%%)\n", (double)D->skip_tau, D->nskipped[d], D->nlines[d], d, D->nlines[d] ? 100.0 * (double)D->nskipped[d] / (double)D->nlines[d] : 0.0));
+  PetscCall(PetscFree(D->extremes));
+  PetscCall(PetscFree(D->groupdone));
+  for (PetscInt d = 0; d < 3; d++) PetscCall(PetscFree(D->runs[d]));
   for (PetscInt d = 0; d < 3; d++)
     for (PetscInt o = 0; o < 2; o++)
       for (PetscInt k = 0; k < 2; k++) PetscCall(LineSystemDestroy(&D->sys[d][o][k]));
@@ -220,7 +379,18 @@ PetscErrorCode DiffSetInput(Diff *D, Vec in, const PetscInt par[3])
   for (int d = 0; d < 3; d++) D->localpar[d] = par[d];
   D->input = in;
   if (D->scheme != FD_SPECTRAL) PetscCall(GridGlobalToLocal(D->grid, in, par, D->local));
+  if (D->skip_tau > 0)
+    for (int d = 0; d < 3; d++) D->skip_known[d] = PETSC_FALSE;
   PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* y_t = c (r_{t+s} - r_{t-s}) or c (r_{t+s} - 2 r_t + r_{t-s}) for t < len. */
+static inline void Stencil(PetscInt order, PetscReal c, const PetscScalar *r, PetscInt s, PetscScalar *y, PetscInt len)
+{
+  if (order == 1)
+    for (PetscInt t = 0; t < len; t++) y[t] = c * (r[t + s] - r[t - s]);
+  else
+    for (PetscInt t = 0; t < len; t++) y[t] = c * (r[t + s] - 2 * r[t] + r[t - s]);
 }
 
 /* The explicit part: a (f_{i+1} - f_{i-1}) / 2h or a (f_{i+1} - 2 f_i + f_{i-1}) / h^2. */
@@ -230,20 +400,40 @@ static PetscErrorCode RightHandSide(Diff *D, PetscInt d, PetscInt order, PetscRe
   const PetscScalar *f;
   const PetscInt     gs[3] = {1, g->gxm[0], g->gxm[0] * g->gxm[1]};
   const PetscInt     o0 = g->xs[0] - g->gxs[0], o1 = g->xs[1] - g->gxs[1], o2 = g->xs[2] - g->gxs[2];
-  const PetscInt     sd = gs[d];
   const PetscReal    c  = order == 1 ? a / (2 * g->h[d]) : a / (g->h[d] * g->h[d]);
 
   PetscFunctionBeginUser;
   PetscCall(VecGetArrayRead(D->local, &f));
   for (PetscInt k = 0; k < g->xm[2]; k++)
-    for (PetscInt j = 0; j < g->xm[1]; j++) {
-      const PetscScalar *r = f + o0 + (o1 + j) * gs[1] + (o2 + k) * gs[2];
-      PetscScalar       *y = out + (j + k * g->xm[1]) * g->xm[0];
-      if (order == 1)
-        for (PetscInt i = 0; i < g->xm[0]; i++) y[i] = c * (r[i + sd] - r[i - sd]);
-      else
-        for (PetscInt i = 0; i < g->xm[0]; i++) y[i] = c * (r[i + sd] - 2 * r[i] + r[i - sd]);
-    }
+    for (PetscInt j = 0; j < g->xm[1]; j++) Stencil(order, c, f + o0 + (o1 + j) * gs[1] + (o2 + k) * gs[2], gs[d], out + (j + k * g->xm[1]) * g->xm[0], g->xm[0]);
+  PetscCall(VecRestoreArrayRead(D->local, &f));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* The explicit part on the solved lines only; the caller zeroed the others. A run is a piece of
+ * one x-row of lines, so consecutive lines are consecutive in the ghosted array too. */
+static PetscErrorCode RightHandSideRuns(Diff *D, PetscInt d, PetscInt order, PetscReal a, PetscScalar *out)
+{
+  Grid              *g = D->grid;
+  LineLayout         l = Layout(g, d);
+  const PetscScalar *f;
+  const PetscInt     gs[3] = {1, g->gxm[0], g->gxm[0] * g->gxm[1]}, *run = D->runs[d], n = g->xm[d];
+  const PetscInt     origin = g->xs[0] - g->gxs[0] + (g->xs[1] - g->gxs[1]) * gs[1] + (g->xs[2] - g->gxs[2]) * gs[2];
+  const PetscReal    c      = order == 1 ? a / (2 * g->h[d]) : a / (g->h[d] * g->h[d]);
+
+  PetscFunctionBeginUser;
+  PetscCall(VecGetArrayRead(D->local, &f));
+  for (PetscInt r = 0; r < D->nruns[d]; r++) {
+    PetscInt o = run[3 * r], q0 = run[3 * r + 1], len = run[3 * r + 2] - q0, i0, j0, k0;
+    if (d == 0) i0 = 0, j0 = o % g->xm[1], k0 = o / g->xm[1];
+    else if (d == 1) i0 = q0, j0 = 0, k0 = o;
+    else i0 = q0 % g->xm[0], j0 = q0 / g->xm[0], k0 = 0;
+    const PetscScalar *src = f + origin + i0 + j0 * gs[1] + k0 * gs[2];
+    PetscScalar       *dst = out + o * l.so + q0;
+    if (d == 0) Stencil(order, c, src, 1, dst, n); /* the line itself is contiguous */
+    else
+      for (PetscInt i = 0; i < n; i++) Stencil(order, c, src + i * gs[d], gs[d], dst + i * l.sd, len);
+  }
   PetscCall(VecRestoreArrayRead(D->local, &f));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -262,9 +452,17 @@ PetscErrorCode DiffCompute(Diff *D, PetscInt dir, PetscInt order, Vec out)
     PetscCall(SpectralApply(D->spectral, x, D->localpar, dir, order, y));
     PetscCall(VecRestoreArrayRead(D->input, &x));
   } else {
-    const LineSystem *S = &D->sys[dir][order - 1][pout < 0];
-    PetscCall(RightHandSide(D, dir, order, SchemeCoeffs(D->scheme, order).a, y));
+    const LineSystem *S  = &D->sys[dir][order - 1][pout < 0];
+    PetscReal         a  = SchemeCoeffs(D->scheme, order).a;
+    PetscInt          nl = NumLines(D->grid, dir);
+    PetscCall(SkipPattern(D, dir));
+    if (D->nsolved[dir] == nl) PetscCall(RightHandSide(D, dir, order, a, y));
+    else {
+      PetscCall(PetscArrayzero(y, D->grid->nlocal));
+      PetscCall(RightHandSideRuns(D, dir, order, a, y));
+    }
     if (S->alpha != 0) PetscCall(LineSolve(D, dir, S, y));
+    D->nlines[dir] += nl, D->nskipped[dir] += nl - D->nsolved[dir];
   }
   PetscCall(VecRestoreArray(out, &y));
   PetscFunctionReturn(PETSC_SUCCESS);

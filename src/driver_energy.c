@@ -103,6 +103,7 @@ PetscErrorCode DriverEnergy(MPI_Comm comm)
   else PetscCall(ShapesCheckInside(comm, &s));
   PetscCall(GridCreate(comm, s.dim, (PetscBool)(s.geometry == GEOM_AXISYMMETRIC), s.cells, s.domain, &g));
   PetscCall(DiffCreate(&g, s.fd, &D));
+  PetscCall(DiffSetSkipBulk(&D, s.skip_bulk));
   PetscCall(DMCreateGlobalVector(g.da, &phi));
   if (s.init[0]) PetscCall(FieldRead(&g, s.init, phi));
   else PetscCall(ShapesFillField(&s, &g, phi));

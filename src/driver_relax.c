@@ -8,6 +8,7 @@
 #include "field_io.h"
 #include "stepper.h"
 #include "linearized_step.h"
+#include "anderson.h"
 #include "topology.h"
 #include <errno.h>
 #include <math.h>
@@ -17,7 +18,7 @@
 
 typedef struct {
   PetscReal       dt, M, beta, t_end, tol, ctol, rtol, solver_tol, progress;
-  PetscInt        steps, every, ckpt_every;
+  PetscInt        steps, every, ckpt_every, anderson;
   PetscBool       has_t_end, area, volume, setA0, setV0, setM1, setM2;
   PetscReal       A0, V0, M1, M2;
   HelmholtzSolver solver;
@@ -43,6 +44,7 @@ typedef struct {
   Constraints  con;
   Stepper      st;
   Linearized   lin;
+  Anderson     acc;
   Vec          phi;
   RunState     rs;
   FILE        *log;
@@ -81,13 +83,19 @@ static PetscErrorCode ReadOptions(MPI_Comm comm, RelaxOptions *o)
   PetscCall(OptGetInt("-checkpoint_every", 100, &o->ckpt_every, NULL));
   USER_CHECK(o->ckpt_every >= 1, "-checkpoint_every: expected an interval >= 1, got %d", (int)o->ckpt_every);
   PetscCall(OptGetReal("-progress", 5, &o->progress, NULL));
-  PetscCall(OptGetChoice("-solver", HelmholtzSolverNames, SOLVER_PFMG, &idx, NULL));
-  o->solver = (HelmholtzSolver)idx;
-  PetscCall(OptGetReal("-solver_tol", 1e-8, &o->solver_tol, NULL));
+  /* auto: one rank needs no multigrid, the cosine-transform solve is exact and 16-24x faster */
+  const char *const solvers[] = {"auto", "pfmg", "smg", "jacobi", "fft", NULL};
+  PetscMPIInt       size;
+  PetscCallMPI(MPI_Comm_size(comm, &size));
+  PetscCall(OptGetChoice("-solver", solvers, 0, &idx, NULL));
+  o->solver = idx ? (HelmholtzSolver)(idx - 1) : size == 1 ? SOLVER_FFT : SOLVER_PFMG;
+  PetscCall(OptGetReal("-solver_tol", 1e-4, &o->solver_tol, NULL));
   const char *const steps[] = {"stabilized", "linearized", NULL};
   PetscCall(OptGetChoice("-step", steps, 0, &idx, NULL));
   o->linearized = (PetscBool)(idx == 1);
   PetscCall(OptGetReal("-ksp_step_rtol", 1e-3, &o->ksp_rtol, NULL));
+  PetscCall(OptGetInt("-anderson", 0, &o->anderson, NULL));
+  USER_CHECK(o->anderson >= 0 && o->anderson <= 20, "-anderson: expected a mixing depth from 0 (off) to 20, got %d", (int)o->anderson);
   const char *const methods[] = {"augmented", "projection", NULL};
   PetscCall(OptGetChoice("-constraint_method", methods, 0, &idx, NULL));
   o->projection = (PetscBool)(idx == 1);
@@ -346,11 +354,12 @@ static PetscErrorCode WriteSummary(Relax *R, const char *status)
           " \"A0\": %.17g, \"V0\": %.17g, \"dA_rel\": %s, \"dV_rel\": %s, \"gamma\": %s, \"dp\": %s,\n"
           " \"euler\": %s, \"components\": %d, \"residual\": %s, \"steps\": %d, \"t\": %.17g, \"wall_s\": %.3f,\n"
           " \"mg_its_per_step\": %.3f, \"energy_increases\": %d, \"dt\": %.17g, \"mobility\": %.17g, \"beta\": %.17g, \"M1\": %.17g, \"M2\": %.17g,\n"
-          " \"geometry\": \"%s\", \"cells\": [%s], \"fd\": \"%s\", \"kG\": %.17g, \"m\": %.17g, \"solver\": \"%s\"}\n",
+          " \"geometry\": \"%s\", \"cells\": [%s], \"fd\": \"%s\", \"kG\": %.17g, \"m\": %.17g, \"solver\": \"%s\",\n"
+          " \"anderson\": %d, \"anderson_restarts\": %d, \"model_s\": %.3f, \"solve_s\": %.3f}\n",
           status, Num(b[0], 32, e->E), Num(b[1], 32, R->st.Eaug), Num(b[2], 32, e->EB), Num(b[3], 32, e->EG), Num(b[4], 32, e->A), Num(b[5], 32, e->V), Num(b[6], 32, e->v), (double)R->con.A0, (double)R->con.V0,
           Num(b[7], 32, R->con.area ? e->A / R->con.A0 - 1 : 0), Num(b[8], 32, R->con.volume ? e->V / R->con.V0 - 1 : 0), Num(b[9], 32, R->con.gamma), Num(b[10], 32, R->con.dp), Num(b[11], 32, TopologyEuler(e->EGunit)), (int)ncomp,
           Num(b[12], 32, R->st.resnorm), (int)nst, (double)R->rs.t, Wall(R),
-          nst ? (double)R->rs.its_total / nst : 0.0, (int)R->rs.increases, (double)R->o.dt, (double)R->o.M, (double)R->o.beta, (double)R->con.M1, (double)R->con.M2, GeometryNames[R->s.geometry], cells, FDSchemeNames[R->s.fd], (double)R->s.kG, (double)R->s.m, HelmholtzSolverNames[R->o.solver]);
+          nst ? (double)R->rs.its_total / nst : 0.0, (int)R->rs.increases, (double)R->o.dt, (double)R->o.M, (double)R->o.beta, (double)R->con.M1, (double)R->con.M2, GeometryNames[R->s.geometry], cells, FDSchemeNames[R->s.fd], (double)R->s.kG, (double)R->s.m, HelmholtzSolverNames[R->o.solver], (int)R->o.anderson, (int)R->acc.restarts, R->st.t_model, R->st.t_solve);
   fclose(fp);
   PetscCheck(!rename(tmp, path), PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "cannot rename %s", tmp);
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -371,10 +380,12 @@ static PetscErrorCode Run(Relax *R, const char **status)
   if (R->o.has_t_end) target = (PetscInt)ceil((double)(R->o.t_end / R->o.dt) - 1e-9);
   *status = "steps";
   while (R->rs.step < target) {
+    PetscCall(AndersonBegin(&R->acc, R->phi));
     PetscCall(StepperStep(&R->st, R->phi));
     R->rs.its_total += R->st.its;
     LogRow(R, R->st.its);
     PetscCheck(Finite(R->st.Eaug) && Finite(R->st.resnorm), R->g.comm, PETSC_ERR_NOT_CONVERGED, "step %d: the field became NaN or Inf (dt = %.6g too large for this scene? try a smaller -dt or a larger -beta); the last good state is %s/checkpoint.h5", (int)R->rs.step, (double)R->o.dt, R->o.dir);
+    PetscCall(AndersonMix(&R->acc, R->phi));
     PetscReal dE = R->st.Eaug - R->rs.Eprev;
     if (R->rs.step > 0 && dE > 1e-13 * PetscAbsReal(R->st.Eaug)) {
       if (!R->rs.increases) PetscCall(PetscFPrintf(R->g.comm, stderr, "relax: warning: E_aug rose by %.3e at step %d (counted in summary.json as energy_increases)\n", (double)dE, (int)R->rs.step));
@@ -450,10 +461,12 @@ static PetscErrorCode SetUp(MPI_Comm comm, Relax *R)
   PetscCall(CheckFolder(comm, R));
   PetscCall(GridCreate(comm, R->s.dim, (PetscBool)(R->s.geometry == GEOM_AXISYMMETRIC), R->s.cells, R->s.domain, &R->g));
   PetscCall(DiffCreate(&R->g, R->s.fd, &R->D));
+  PetscCall(DiffSetSkipBulk(&R->D, R->s.skip_bulk));
   PetscCall(EnergyModelCreate(&R->g, &R->D, &R->s, &R->em));
   PetscCall(DMCreateGlobalVector(R->g.da, &R->phi));
   PetscCall(StepperCreate(&R->em, &R->con, R->o.dt, R->o.M, R->o.beta, R->o.solver, R->o.solver_tol, &R->st));
   if (R->o.linearized) PetscCall(LinearizedCreate(&R->st, R->o.ksp_rtol, &R->lin));
+  PetscCall(AndersonCreate(R->phi, R->o.anderson, &R->acc));
   if (R->o.restart) PetscCall(ReadCheckpoint(R));
   else if (R->s.init[0]) PetscCall(FieldRead(&R->g, R->s.init, R->phi));
   else PetscCall(ShapesFillField(&R->s, &R->g, R->phi));
@@ -478,6 +491,7 @@ static PetscErrorCode CleanUp(Relax *R)
   if (R->log) fclose(R->log);
   R->log = NULL;
   PetscCall(LinearizedDestroy(&R->lin));
+  PetscCall(AndersonDestroy(&R->acc));
   PetscCall(StepperDestroy(&R->st));
   PetscCall(VecDestroy(&R->phi));
   PetscCall(EnergyModelDestroy(&R->em));

@@ -57,6 +57,8 @@ static PetscErrorCode ReadModel(MPI_Comm comm, Scene *s)
   PetscFunctionBeginUser;
   PetscCall(OptGetChoice("-fd", FDSchemeNames, FD_C4, &idx, NULL));
   s->fd = (FDScheme)idx;
+  PetscCall(OptGetReal("-skip_bulk", SCENE_SKIP_BULK_DEFAULT, &s->skip_bulk, NULL));
+  USER_CHECK(s->skip_bulk >= 0, "-skip_bulk: expected a threshold >= 0 (0: off), got %g", (double)s->skip_bulk);
   PetscCall(OptGetChoice("-quadrature", QuadratureNames, QUAD_MIDPOINT, &idx, NULL));
   s->quadrature = (Quadrature)idx;
   PetscCall(OptGetReal("-kG", -1.0, &s->kG, NULL));
@@ -132,6 +134,28 @@ static PetscErrorCode ReadShape(MPI_Comm comm, Scene *s, PetscInt i, ShapeType t
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+/* -noise a[,seed]: only for a field from shapes, since a restart or an -init file already holds
+ * whatever perturbation its run started from (a restart reads -noise back from run.opts). */
+static PetscErrorCode ReadNoise(MPI_Comm comm, Scene *s)
+{
+  PetscReal v[2];
+  PetscInt  n;
+  PetscBool set;
+
+  PetscFunctionBeginUser;
+  s->noise = 0, s->noise_seed = 1;
+  PetscCall(OptGetRealList("-noise", 2, v, &n, &set));
+  if (!set) PetscFunctionReturn(PETSC_SUCCESS);
+  USER_CHECK(n >= 1, "-noise: missing value, expected a[,seed]");
+  USER_CHECK(v[0] >= 0 && v[0] < PETSC_MAX_REAL, "-noise: expected an amplitude >= 0, got %g", (double)v[0]);
+  /* 2^53: every integer below it is exact in a double, so the seed is the one written */
+  USER_CHECK(n < 2 || (v[1] >= 0 && v[1] < 9007199254740992.0 && v[1] == PetscFloorReal(v[1])), "-noise: expected an integer seed >= 0, got %g", (double)v[1]);
+  USER_CHECK(!s->init[0], "-noise: perturbs a field built from shapes, not an -init file");
+  s->noise = v[0];
+  if (n == 2) s->noise_seed = (PetscInt64)v[1];
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 PetscErrorCode SceneFromOptions(MPI_Comm comm, Scene *s)
 {
   char      key[64];
@@ -152,6 +176,7 @@ PetscErrorCode SceneFromOptions(MPI_Comm comm, Scene *s)
   USER_CHECK(!set || s->init[0], "-init: missing value, expected FILE.h5");
   USER_CHECK(!(s->init[0] && s->nshapes), "-init: the field comes either from -init or from shapes, not both");
   USER_CHECK(s->init[0] || s->nshapes, "no initial field: give shapes (-shape0_type sphere ...) or -init FILE.h5");
+  PetscCall(ReadNoise(comm, s));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

@@ -1,6 +1,7 @@
 /* Shapes of the initial field. An axisymmetric point (r, z) is treated as the 3D point
  * (r, z - c_z) about the z axis, so one set of distance formulas serves both geometries. */
 #include "shapes.h"
+#include "noise.h"
 
 /* The radius at axial position t: a modulation seeds pearling (the distance is then the radial
  * one, exact only without modulation; a seed needs no more). */
@@ -75,5 +76,6 @@ PetscErrorCode ShapesFillField(const Scene *sc, Grid *g, Vec phi)
         f[i + g->xm[0] * (j + g->xm[1] * k)] = PetscTanhReal(dmax / PETSC_SQRT2);
       }
   PetscCall(VecRestoreArray(phi, &f));
+  PetscCall(NoiseAdd(sc, g, phi));
   PetscFunctionReturn(PETSC_SUCCESS);
 }

@@ -54,8 +54,11 @@ PetscErrorCode StepperDestroy(Stepper *st)
 
 PetscErrorCode StepperEvaluate(Stepper *st, Vec phi)
 {
+  double t0 = MPI_Wtime();
+
   PetscFunctionBeginUser;
   PetscCall(DerivativesEvaluate(st->em, phi, &st->dv, &st->e));
+  st->t_model += MPI_Wtime() - t0;
   st->Eaug = ConstraintsAugmentedEnergy(st->con, &st->e);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -66,8 +69,10 @@ static PetscErrorCode Correction(Stepper *st, Vec b, Vec delta)
   PetscInt its;
 
   PetscFunctionBeginUser;
+  double t0 = MPI_Wtime();
   PetscCall(VecAXPBY(st->work, -st->dt * st->M, 0.0, b));
   PetscCall(st->solve(st->ctx, st->work, delta, &its));
+  st->t_solve += MPI_Wtime() - t0;
   st->its += its;
   PetscFunctionReturn(PETSC_SUCCESS);
 }

@@ -161,6 +161,7 @@ def bad_input(vesicle, check):
         ("cells count for r-z", SHAPES_RZ["sphere"] + ["-cells", "40,40,40"], "-cells: expected nr,nz"),
         ("domain count for 3D", ["-geometry", "cartesian", "-domain", "40,40", "-shape0_type", "sphere"], "-domain: expected Lx,Ly,Lz"),
         ("unknown choice", sphere + ["-fd", "c6"], "-fd: expected c4|e2|spectral"),
+        ("negative skip threshold", sphere + ["-skip_bulk", "-1e-12"], "-skip_bulk: expected a threshold >= 0"),
         ("unknown geometry", sphere + ["-geometry", "spherical"], "-geometry: expected axisymmetric|cartesian"),
         ("negative radius", ["-shape0_type", "sphere", "-shape0_radius", "-3"], "-shape0_radius: expected positive radii"),
         ("torus radius count", ["-shape0_type", "torus", "-shape0_radius", "10"], "-shape0_radius: expected R,r"),

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """End-to-end checks of `vesicle relax` through its command line and output folder.
 
-usage: check_relax.py VESICLE physics|steady|restart|multigrid|validation|bad-input|ranks [--mpiexec "CMD -n"]
+usage: check_relax.py VESICLE physics|steady|anderson|restart|multigrid|validation|bad-input|ranks|fft [--mpiexec "CMD -n"]
 Each check prints one line (ok/FAIL) and the run ends with 'N passed, N failed'.
 """
 import argparse
@@ -100,8 +100,27 @@ def steady(runs, check):
                   ["-dt", "0.8", "-constraint_method", "projection"], ["-dt", "20", "-step", "linearized", "-constraint_method", "projection"]):
         s, _ = runs.relax(base + extra)
         d = max(abs(s[k] / ref[k] - 1) for k in ("E", "E_B", "A", "V"))
-        check(d < 1e-8 and s["status"] == ref["status"] == "converged" and all(math.isfinite(s[k]) for k in ("E", "A", "V")), "steady state with %s = with -dt 0.8 -solver_tol 1e-8: max rel. difference of E, E_B, A, V %.1e (need < 1e-8); %d and %d steps"
+        check(d < 1e-8 and s["status"] == ref["status"] == "converged" and all(math.isfinite(s[k]) for k in ("E", "A", "V")), "steady state with %s = with -dt 0.8 (-solver_tol 1e-4): max rel. difference of E, E_B, A, V %.1e (need < 1e-8); %d and %d steps"
               % (" ".join(extra), d, s["steps"], ref["steps"]))
+
+
+def anderson(runs, check):
+    """Anderson mixing finds the step's own fixed point R_h = 0, whatever its depth and dt, and gets
+    there while the plain step is still crawling along a slow mode (measured 2026-12-16: depth 5 and 8
+    take 773 and 208 steps to a residual 1e-8 of its first value; the plain step is at 1.7e-5 after
+    20000 steps, its E still 3.5e-8 off after 4000)."""
+    base = SPHERE + ["-m", "-0.05", "-kG", "0", "-constrain", "area,volume", "-constraint_method", "projection",
+                     "-steps", "3000", "-tol", "1e-14", "-rtol", "1e-8", "-solver_tol", "1e-11"]
+    ref, _ = runs.relax(base + ["-dt", "1.6", "-anderson", "5"])
+    check(ref["status"] == "converged" and ref["steps"] < 1500, "anderson: -anderson 5 -dt 1.6 reaches residual 1e-8 x the first in %d steps (need converged within 1500)" % ref["steps"])
+    for extra in (["-dt", "0.8", "-anderson", "5"], ["-dt", "1.6", "-anderson", "8"]):
+        s, _ = runs.relax(base + extra)
+        d = max(abs(s[k] / ref[k] - 1) for k in ("E", "E_B", "A", "V"))
+        check(s["status"] == "converged" and d < 1e-10, "anderson: fixed point with %s = with -anderson 5 -dt 1.6: max rel. difference of E, E_B, A, V %.1e (need < 1e-10), %d steps" % (" ".join(extra), d, s["steps"]))
+    _, out = runs.relax(base + ["-dt", "1.6", "-steps", "4000"])
+    rows = log(out)
+    far, near = (abs(float(rows[n]["E"]) / ref["E"] - 1) for n in (400, 4000))
+    check(near < far and near < 1e-7, "anderson: the plain step's E approaches the mixed fixed point: rel. distance %.1e at step 400, %.1e at step 4000 (need decreasing, < 1e-7)" % (far, near))
 
 
 def restart(runs, check):
@@ -134,7 +153,7 @@ def multigrid(runs, check):
             else:
                 args = ["-geometry", "cartesian", "-domain", "20,20,20", "-cells", "%d,%d,%d" % (n, n, n), "-symmetry", "x,y,z",
                         "-shape0_type", "sphere", "-shape0_center", "0,0,0"]
-            s, _ = runs.relax(args + ["-shape0_radius", "10", "-steps", "5", "-every", "0", "-progress", "0"])
+            s, _ = runs.relax(args + ["-shape0_radius", "10", "-steps", "5", "-every", "0", "-progress", "0", "-solver", "pfmg"])
             its.append(s["mg_its_per_step"] / 2)
         check(max(its) <= 1.5 * min(its), "multigrid %s: PCG-PFMG iterations per solve %s on %s cells per direction (need max <= 1.5 min)"
               % (geom, " ".join("%.1f" % i for i in its), ", ".join(map(str, sizes))))
@@ -165,6 +184,18 @@ def validation(runs, check):
           % (s["components"], s["energy_increases"], s["E_B"], s["E_G"]))
 
 
+def own_lines(err):
+    """The non-empty stderr lines of the program, without Open MPI's report of a non-zero exit
+    (blocks framed by lines of dashes)."""
+    lines, inside = [], False
+    for l in err.splitlines():
+        if l.startswith("-----"):
+            inside = not inside
+        elif not inside and l.strip():
+            lines.append(l)
+    return lines
+
+
 def bad_input(runs, check):
     """Each mistake: one line naming the key, non-zero exit, and no output folder."""
     base = SPHERE + ["-steps", "2"]
@@ -187,10 +218,15 @@ def bad_input(runs, check):
         ("unknown constraint", base + ["-constrain", "length"], "-constrain: expected area, volume"),
         ("target without constraint", base + ["-constrain", "volume", "-A0", "100"], "-A0: the area is not constrained"),
         ("negative beta", base + ["-beta", "-1"], "-beta: expected a positive stabilization"),
-        ("unknown solver", base + ["-solver", "gmres"], "-solver: expected pfmg|smg|jacobi"),
+        ("unknown solver", base + ["-solver", "gmres"], "-solver: expected auto|pfmg|smg|jacobi|fft"),
         ("-init of the wrong grid", ["-domain", "24,24", "-cells", "48,48", "-init", coarse, "-steps", "2"], "-init: '%s' was written on another grid" % coarse),
         ("-init not HDF5", ["-domain", "24,24", "-cells", "48,48", "-init", os.path.join(HERE, "reference", "README.md")], "is not an HDF5 file"),
         ("constraint with no membrane", ["-domain", "24,24", "-cells", "48,48", "-init", empty, "-constrain", "volume"], "-constrain: the initial field has no membrane"),
+        ("negative noise", base + ["-noise", "-0.1"], "-noise: expected an amplitude >= 0"),
+        ("non-numeric noise", base + ["-noise", "0.1,x"], "-noise: expected comma-separated numbers"),
+        ("noise seed", base + ["-noise", "0.1,2.5"], "-noise: expected an integer seed >= 0"),
+        ("noise count", base + ["-noise", "0.1,1,2"], "-noise: expected at most 2 comma-separated numbers"),
+        ("noise on -init", ["-domain", "24,24", "-cells", "48,48", "-init", coarse, "-noise", "0.1"], "-noise: perturbs a field built from shapes"),
     ]
     for name, args, want in cases:
         out = runs.folder()
@@ -209,28 +245,72 @@ def bad_input(runs, check):
           % (err.strip().splitlines()[-1][:90] if err.strip() else ""))
     rc, o, err = runs.raw(["-restart", os.path.join(runs.top, "nothing")])
     check(rc != 0 and "not a vesicle relax folder" in err, "-restart of a folder that is no run is refused: %s" % err.strip())
+    out = runs.folder()
+    rc, o, err = runs.raw(base + ["-solver", "fft", "-out", out], ranks=2)
+    lines = own_lines(err)
+    want = "vesicle: error: -solver fft: runs on one rank; use pfmg, smg or jacobi with 2 ranks"
+    check(rc == 2 and lines == [want] and not os.path.exists(out), "bad input: -solver fft on 2 ranks exit %d: %s" % (rc, lines[0] if len(lines) == 1 else repr(err[:300])))
 
 
 def ranks(runs, check):
-    """Two ranks give the one-rank steady state."""
+    """Two ranks give the one-rank result: the same solver to round-off; the default solver (fft on
+    one rank, pfmg on two) along the path to the PCG tolerance."""
     args = SPHERE + ["-m", "0.05", "-constrain", "area,volume", "-steps", "40"]
-    one, _ = runs.relax(args)
+    one, _ = runs.relax(args + ["-solver", "pfmg"])
     for d in "xy":
-        two, _ = runs.relax(args + ["-da_processors_" + d, "2"], ranks=2)
+        two, _ = runs.relax(args + ["-solver", "pfmg", "-da_processors_" + d, "2"], ranks=2)
         diff = max(abs(two[k] / one[k] - 1) for k in ("E", "E_B", "E_G", "A", "V"))
-        check(diff < 1e-10, "ranks: 40 steps on 2 ranks split along %s = 1 rank: max rel. difference %.1e (need < 1e-10)" % (d, diff))
+        check(diff < 1e-10, "ranks: 40 steps (pfmg) on 2 ranks split along %s = 1 rank: max rel. difference %.1e (need < 1e-10)" % (d, diff))
+    auto1, _ = runs.relax(args)
+    auto2, _ = runs.relax(args + ["-da_processors_y", "2"], ranks=2)
+    diff = max(abs(auto2[k] / auto1[k] - 1) for k in ("E", "E_B", "E_G", "A", "V"))
+    check(auto1["solver"] == "fft" and auto2["solver"] == "pfmg" and diff < 1e-7,
+          "ranks: default solver %s on 1 rank, %s on 2; after 40 steps max rel. difference %.1e (need < 1e-7: PCG to 1e-4)" % (auto1["solver"], auto2["solver"], diff))
+
+
+def trajectory_gap(out_a, out_b):
+    """Largest relative difference of E, E_aug, A, V over the steps both logs hold."""
+    a, b = log(out_a), log(out_b)
+    return max(abs(float(y[k]) / float(x[k]) - 1) for x, y in zip(a, b) for k in ("E", "E_aug", "A", "V"))
+
+
+def fft(runs, check):
+    """-solver fft (the direct solve) against PCG-PFMG: every step agrees to the PCG tolerance's
+    reach, the steady state to round-off, since the correction form makes it solver-independent
+    (measured: trajectories 1e-12, steady states 2e-15 (r-z) and 1e-14 (3D))."""
+    octant = ["-geometry", "cartesian", "-domain", "10,10,10", "-cells", "20,20,20", "-symmetry", "x,y,z", "-shape0_type", "sphere",
+              "-shape0_center", "0,0,0", "-shape0_radius", "6.5", "-every", "0", "-progress", "0"]
+    flow = ["-m", "-0.05", "-kG", "0", "-constrain", "area,volume", "-steps", "20000", "-tol", "1e-13"]
+    refs = {}
+    for name, scene in (("r-z sphere", SPHERE), ("3D octant sphere", octant)):
+        base = scene + flow + ["-dt", "0.8"]
+        refs[name], ref_out = runs.relax(base + ["-solver", "pfmg"])
+        ref = refs[name]
+        s, out = runs.relax(base + ["-solver", "fft"])
+        d = max(abs(s[k] / ref[k] - 1) for k in ("E", "E_B", "A", "V"))
+        gap = trajectory_gap(ref_out, out)
+        check(s["status"] == ref["status"] == "converged" and d < 1e-10 and gap < 1e-7,
+              "fft %s: steady state = pfmg's to %.1e (need < 1e-10), %d and %d steps; every step's E, E_aug, A, V to %.1e (need < 1e-7)"
+              % (name, d, s["steps"], ref["steps"], gap))
+    # the linearized step multiplies by the assembled operator and preconditions with the FFT pair;
+    # its steady state differs from dt 0.8's only by the stopping test, as in `steady`
+    ref = refs["r-z sphere"]
+    s, _ = runs.relax(SPHERE + flow + ["-dt", "4", "-step", "linearized", "-solver", "fft"])
+    d = max(abs(s[k] / ref[k] - 1) for k in ("E", "E_B", "A", "V"))
+    check(s["status"] == "converged" and d < 1e-8, "fft r-z sphere, -step linearized -dt 4: steady state = pfmg's at dt 0.8 to %.1e (need < 1e-8), %d steps"
+          % (d, s["steps"]))
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("vesicle")
-    ap.add_argument("what", choices=["physics", "steady", "restart", "multigrid", "validation", "bad-input", "ranks"])
+    ap.add_argument("what", choices=["physics", "steady", "anderson", "restart", "multigrid", "validation", "bad-input", "ranks", "fft"])
     ap.add_argument("--mpiexec", default="mpiexec --allow-run-as-root --oversubscribe -n")
     a = ap.parse_args()
     check, runs = Checks(), Runs(a.vesicle, shlex.split(a.mpiexec))
     try:
-        {"physics": physics, "steady": steady, "restart": restart, "multigrid": multigrid, "validation": validation,
-         "bad-input": bad_input, "ranks": ranks}[a.what](runs, check)
+        {"physics": physics, "steady": steady, "anderson": anderson, "restart": restart, "multigrid": multigrid, "validation": validation,
+         "bad-input": bad_input, "ranks": ranks, "fft": fft}[a.what](runs, check)
     finally:
         runs.close()
     check.finish()

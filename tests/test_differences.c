@@ -1,8 +1,11 @@
 /* Checks of the line derivatives: observed orders on three grids for every parity case (walls,
  * axis, mixed derivatives next to walls), c4/e2 line solves against their modified-wavenumber
- * transforms to round-off, and distributed results against one-rank results.
- * usage: test_differences orders|transform|ranks */
+ * transforms to round-off, and distributed results against one-rank results; the bulk skip
+ * against no skip (derivatives, energies, relaxation steps) on one and on all ranks.
+ * usage: test_differences orders|transform|ranks|skip */
 #include "differences.h"
+#include "stepper.h"
+#include "shapes.h"
 #include "checks.h"
 #include <string.h>
 
@@ -329,6 +332,326 @@ static PetscErrorCode TestRanks(void)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+/* A layout-independent field: rough (a hash of the global cell index) in the box of the first
+ * N/2 cells of every direction, c0 + eta * (rough) outside it, so every line along d that misses
+ * the box varies by at most 2 eta around c0. */
+static PetscErrorCode FillMasked(Grid *g, PetscReal c0, PetscReal eta, Vec F)
+{
+  PetscScalar *a;
+
+  PetscFunctionBeginUser;
+  PetscCall(VecGetArray(F, &a));
+  for (PetscInt k = 0; k < g->xm[2]; k++)
+    for (PetscInt j = 0; j < g->xm[1]; j++)
+      for (PetscInt i = 0; i < g->xm[0]; i++) {
+        PetscInt           gi[3] = {g->xs[0] + i, g->xs[1] + j, g->xs[2] + k};
+        unsigned long long h = (unsigned long long)(gi[0] + g->N[0] * (gi[1] + g->N[1] * gi[2])) * 0x9E3779B97F4A7C15ULL;
+        h ^= h >> 29, h *= 0xBF58476D1CE4E5B9ULL, h ^= h >> 32;
+        PetscReal rough = (PetscReal)(h % 2000003) / 1000001.5 - 1;
+        PetscBool inside = PETSC_TRUE;
+        for (int d = 0; d < g->dim; d++) inside = (PetscBool)(inside && gi[d] < g->N[d] / 2);
+        a[i + g->xm[0] * (j + g->xm[1] * k)] = inside ? rough : c0 + eta * rough;
+      }
+  PetscCall(VecRestoreArray(F, &a));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* Max |a - b| over the distributed vector a and the one-rank vector b of the same global grid. */
+static PetscErrorCode MaxDiffSerial(Grid *gp, Vec a, Vec b, PetscReal *diff)
+{
+  const PetscScalar *p, *s;
+
+  PetscFunctionBeginUser;
+  *diff = 0;
+  PetscCall(VecGetArrayRead(a, &p));
+  PetscCall(VecGetArrayRead(b, &s));
+  for (PetscInt k = 0; k < gp->xm[2]; k++)
+    for (PetscInt j = 0; j < gp->xm[1]; j++)
+      for (PetscInt i = 0; i < gp->xm[0]; i++) {
+        PetscReal sv = s[gp->xs[0] + i + gp->N[0] * (gp->xs[1] + j + gp->N[1] * (gp->xs[2] + k))];
+        *diff        = PetscMax(*diff, PetscAbsReal(sv - p[i + gp->xm[0] * (j + gp->xm[1] * k)]));
+      }
+  PetscCall(VecRestoreArrayRead(a, &p));
+  PetscCall(VecRestoreArrayRead(b, &s));
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, diff, 1, MPIU_REAL, MPIU_MAX, gp->comm));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* Lines along d that miss the rough box of FillMasked. */
+static PetscInt LinesOutsideBox(const Grid *g, PetscInt d)
+{
+  PetscInt all = 1, box = 1;
+  for (int e = 0; e < g->dim; e++)
+    if (e != d) all *= g->N[e], box *= g->N[e] / 2;
+  return all - box;
+}
+
+/* One derivative with and without the skip (one rank) and with it on all ranks. exact: no line
+ * varies but by round-off, so skipping must not change a bit; otherwise by at most the skipped
+ * lines' derivatives. The skipped count must be what the parity rule says. */
+static PetscErrorCode SkipLinesCase(Diff *Dp, Diff *Ds, Diff *Doff, Vec Fp, Vec Fs, const PetscInt par[3], PetscInt d, PetscInt order, PetscReal c0, PetscReal eta, Vec ap, Vec as, Vec aoff, PetscBool *ok, PetscReal *worst, PetscReal *ranks)
+{
+  Grid     *gs = Ds->grid;
+  PetscInt  before = (PetscInt)Ds->nskipped[d], want = par[d] < 0 && c0 != 0 ? 0 : LinesOutsideBox(gs, d);
+  PetscReal diff, bound = 2 * eta * 16 / PetscPowReal(gs->h[d], (PetscReal)order);
+
+  PetscFunctionBeginUser;
+  PetscCall(DiffApply(Doff, Fs, par, d, order, aoff));
+  PetscCall(DiffApply(Ds, Fs, par, d, order, as));
+  PetscCall(DiffApply(Dp, Fp, par, d, order, ap));
+  PetscCall(MaxDiffSerial(Dp->grid, ap, as, &diff));
+  *ranks = PetscMax(*ranks, diff);
+  PetscCall(VecAXPY(aoff, -1.0, as));
+  PetscCall(VecNorm(aoff, NORM_INFINITY, &diff));
+  *worst = PetscMax(*worst, diff);
+  if (diff > (eta == 0 ? 0 : bound) || (PetscInt)Ds->nskipped[d] - before != want) *ok = PETSC_FALSE;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* The next distributed grids are split along direction d only (one rank: no effect). */
+static PetscErrorCode SplitAlong(PetscInt d)
+{
+  const char *keys[3] = {"-da_processors_x", "-da_processors_y", "-da_processors_z"};
+  PetscMPIInt size;
+  char        val[16];
+
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_size(PETSC_COMM_WORLD, &size));
+  PetscCall(PetscSNPrintf(val, sizeof val, "%d", size));
+  for (PetscInt e = 0; e < 3; e++) {
+    if (e == d) PetscCall(PetscOptionsSetValue(NULL, keys[e], val));
+    else PetscCall(PetscOptionsClearValue(NULL, keys[e]));
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* Derivatives of masked fields, every direction, order and parity along it: constant lines are
+ * skipped, odd lines holding a nonzero constant are not, and the distributed grid, split along
+ * split (through the rough box's edge, so one rank alone sees a constant half-line), decides as
+ * one rank does. */
+static PetscErrorCode SkipLinesLayout(PetscInt dim, PetscInt split)
+{
+  const PetscReal tau = 1e-6; /* large, so a wrong decision would show far above round-off */
+  const PetscReal cases[3][2] = {{0.7, 0}, {0, 0}, {0.7, 1e-3 * tau}};
+  const char     *ax[2][3] = {{"x", "y", "z"}, {"r", "z", ""}};
+  PetscInt        N[3] = {dim == 2 ? 40 : 20, dim == 2 ? 40 : 20, 20};
+  PetscReal       L[3] = {40, 20, 10};
+  Grid            gp, gs;
+  Diff            Dp, Ds, Doff;
+  Vec             Fp, Fs, ap, as, aoff;
+
+  PetscFunctionBeginUser;
+  PetscCall(SplitAlong(split));
+  PetscCall(GridCreate(PETSC_COMM_WORLD, dim, (PetscBool)(dim == 2), N, L, &gp));
+  PetscCall(GridCreate(PETSC_COMM_SELF, dim, (PetscBool)(dim == 2), N, L, &gs));
+  PetscCall(DiffCreate(&gp, FD_C4, &Dp));
+  PetscCall(DiffCreate(&gs, FD_C4, &Ds));
+  PetscCall(DiffCreate(&gs, FD_C4, &Doff));
+  PetscCall(DiffSetSkipBulk(&Dp, tau));
+  PetscCall(DiffSetSkipBulk(&Ds, tau));
+  PetscCall(DMCreateGlobalVector(gp.da, &Fp));
+  PetscCall(DMCreateGlobalVector(gs.da, &Fs));
+  PetscCall(VecDuplicate(Fp, &ap));
+  PetscCall(VecDuplicate(Fs, &as));
+  PetscCall(VecDuplicate(Fs, &aoff));
+  for (int c = 0; c < 3; c++) {
+    PetscBool ok = PETSC_TRUE;
+    PetscReal worst = 0, ranks = 0;
+    PetscCall(FillMasked(&gp, cases[c][0], cases[c][1], Fp));
+    PetscCall(FillMasked(&gs, cases[c][0], cases[c][1], Fs));
+    for (PetscInt d = 0; d < dim; d++)
+      for (PetscInt order = 1; order <= 2; order++)
+        for (int pc = 0; pc < 2; pc++) {
+          PetscInt par[3] = {1, 1, 1};
+          par[d] = pc ? -1 : 1;
+          par[(d + 1) % dim] = pc ? 1 : -1;
+          PetscCall(SkipLinesCase(&Dp, &Ds, &Doff, Fp, Fs, par, d, order, cases[c][0], cases[c][1], ap, as, aoff, &ok, &worst, &ranks));
+        }
+    Check((PetscBool)(ok && ranks < 1e-12), "skip lines %s bulk %.1f%+.0e x noise, every direction, order, parity: skipped lines as the parity rule says, |skip - no skip| %.1e (need %s); %d x %d x %d ranks (split along %s) = 1 rank to %.1e (need < 1e-12)", dim == 2 ? "r-z" : "3D ", (double)cases[c][0], (double)cases[c][1], (double)worst, cases[c][1] == 0 ? "0, bit for bit" : "<= 32 noise / h^order", gp.P[0], gp.P[1], gp.P[2], ax[dim == 2][split], (double)ranks);
+  }
+  PetscCall(VecDestroy(&Fp));
+  PetscCall(VecDestroy(&Fs));
+  PetscCall(VecDestroy(&ap));
+  PetscCall(VecDestroy(&as));
+  PetscCall(VecDestroy(&aoff));
+  PetscCall(DiffDestroy(&Dp));
+  PetscCall(DiffDestroy(&Ds));
+  PetscCall(DiffDestroy(&Doff));
+  PetscCall(GridDestroy(&gp));
+  PetscCall(GridDestroy(&gs));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode TestSkipLines(void)
+{
+  PetscFunctionBeginUser;
+  for (PetscInt dim = 2; dim <= 3; dim++)
+    for (PetscInt split = 0; split < dim; split++) PetscCall(SkipLinesLayout(dim, split));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* A small sphere in a big box: most lines run through bulk. */
+typedef struct {
+  const char *name;
+  PetscInt    dim;
+  PetscReal   L[3], h, center[3], R, m;
+  PetscBool   sym[3];
+} SkipScene;
+
+#define SKIP_STEPS 10
+
+typedef struct {
+  Energies   e0, e1;              /* initial field; after the steps */
+  PetscReal  res[SKIP_STEPS];     /* residual norm of every step */
+  PetscReal *phi;                 /* the final field, whole grid on every rank */
+  PetscReal  skipped;             /* fraction of line solves skipped */
+} SkipRun;
+
+static PetscErrorCode SkipSceneFill(const SkipScene *c, Scene *s)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscMemzero(s, sizeof *s));
+  s->geometry = c->dim == 2 ? GEOM_AXISYMMETRIC : GEOM_CARTESIAN;
+  s->dim = c->dim, s->fd = FD_C4, s->kG = -1, s->m = c->m, s->quadrature = QUAD_CORRECTED;
+  for (int d = 0; d < 3; d++) {
+    s->domain[d]   = d < c->dim ? c->L[d] : 1;
+    s->cells[d]    = d < c->dim ? (PetscInt)(c->L[d] / c->h + 0.5) : 1;
+    s->symmetry[d] = c->sym[d];
+    s->shapes[0].center[d] = c->center[d];
+  }
+  s->nshapes = 1, s->shapes[0].type = SHAPE_SPHERE, s->shapes[0].radius[0] = c->R;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* The whole field on every rank (a sum of zero-padded blocks is exact). */
+static PetscErrorCode GatherField(Grid *g, Vec v, PetscReal **full)
+{
+  const PetscScalar *a;
+  PetscInt           n = g->N[0] * g->N[1] * g->N[2];
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscCalloc1(n, full));
+  PetscCall(VecGetArrayRead(v, &a));
+  for (PetscInt k = 0; k < g->xm[2]; k++)
+    for (PetscInt j = 0; j < g->xm[1]; j++)
+      for (PetscInt i = 0; i < g->xm[0]; i++) (*full)[g->xs[0] + i + g->N[0] * (g->xs[1] + j + g->N[1] * (g->xs[2] + k))] = a[i + g->xm[0] * (j + g->xm[1] * k)];
+  PetscCall(VecRestoreArrayRead(v, &a));
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, *full, (PetscMPIInt)n, MPIU_REAL, MPIU_SUM, g->comm));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* Energies of the scene's field, then SKIP_STEPS constrained relaxation steps as vesicle relax
+ * takes them (augmented Lagrangian on A and V with the default penalties, dt 0.8). */
+static PetscErrorCode SkipRelax(const SkipScene *c, MPI_Comm comm, PetscReal tau, SkipRun *out)
+{
+  Scene       s;
+  Grid        g;
+  Diff        D;
+  EnergyModel em;
+  Stepper     st;
+  Constraints con;
+  Vec         phi;
+  PetscReal   sA, sV;
+
+  PetscFunctionBeginUser;
+  PetscCall(SkipSceneFill(c, &s));
+  PetscCall(PetscMemzero(&con, sizeof con));
+  PetscCall(GridCreate(comm, s.dim, (PetscBool)(s.dim == 2), s.cells, s.domain, &g));
+  PetscCall(DiffCreate(&g, FD_C4, &D));
+  PetscCall(DiffSetSkipBulk(&D, tau));
+  PetscCall(EnergyModelCreate(&g, &D, &s, &em));
+  PetscCall(DMCreateGlobalVector(g.da, &phi));
+  PetscCall(ShapesFillField(&s, &g, phi));
+  PetscCall(EnergyEvaluate(&em, phi, &out->e0));
+  PetscCall(StepperCreate(&em, &con, 0.8, 1, 1.5, SOLVER_PFMG, 1e-10, &st));
+  PetscCall(StepperConstraintScale(&st, phi, &sA, &sV));
+  con.method = CONSTRAINT_AUGMENTED, con.area = con.volume = PETSC_TRUE;
+  con.A0 = out->e0.A, con.V0 = out->e0.V, con.M1 = 0.5 / sA, con.M2 = 1 / sV;
+  for (int n = 0; n < SKIP_STEPS; n++) {
+    PetscCall(StepperStep(&st, phi));
+    out->res[n] = st.resnorm;
+  }
+  PetscCall(StepperEvaluate(&st, phi));
+  out->e1 = st.e;
+  PetscCall(GatherField(&g, phi, &out->phi));
+  PetscInt64 lines = 0, skipped = 0;
+  for (PetscInt d = 0; d < g.dim; d++) lines += D.nlines[d], skipped += D.nskipped[d];
+  out->skipped = lines ? (PetscReal)skipped / (PetscReal)lines : 0;
+  PetscCall(StepperDestroy(&st));
+  PetscCall(VecDestroy(&phi));
+  PetscCall(EnergyModelDestroy(&em));
+  PetscCall(DiffDestroy(&D));
+  PetscCall(GridDestroy(&g));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* Largest relative differences of E_B, E_G, A, V of the initial field [0] and after the steps
+ * [1], of the residual norms [2], and the largest difference of the final fields [3]. */
+static void SkipCompare(const SkipRun *a, const SkipRun *b, PetscInt n, PetscReal diff[4])
+{
+  const Energies *ea[2] = {&a->e0, &a->e1}, *eb[2] = {&b->e0, &b->e1};
+
+  for (int t = 0; t < 4; t++) diff[t] = 0;
+  for (int t = 0; t < 2; t++) {
+    PetscReal x[4] = {ea[t]->EB, ea[t]->EG, ea[t]->A, ea[t]->V}, y[4] = {eb[t]->EB, eb[t]->EG, eb[t]->A, eb[t]->V};
+    for (int k = 0; k < 4; k++) diff[t] = PetscMax(diff[t], PetscAbsReal(x[k] - y[k]) / PetscAbsReal(y[k]));
+  }
+  for (int k = 0; k < SKIP_STEPS; k++) diff[2] = PetscMax(diff[2], PetscAbsReal(a->res[k] - b->res[k]) / b->res[k]);
+  for (PetscInt i = 0; i < n; i++) diff[3] = PetscMax(diff[3], PetscAbsReal(a->phi[i] - b->phi[i]));
+}
+
+static PetscReal MaxOf(const PetscReal *v, int n)
+{
+  PetscReal m = 0;
+  for (int i = 0; i < n; i++) m = PetscMax(m, v[i]);
+  return m;
+}
+
+/* Skipping on = off for energies and relaxation steps at the default threshold, on one rank and
+ * on all; all ranks = 1 rank with skipping. The relaxation's rank dependence is not round-off
+ * even without skipping (hypre's PCG iterates depend on the partition, and the multiplier update
+ * M1 (A - A0) cancels digits), so there the skip must only add nothing to it. */
+static PetscErrorCode TestSkipModel(void)
+{
+  const SkipScene scenes[] = {
+    {"r-z sphere R 8 in 60 x 120, h 1/2, m 0.05", 2, {60, 120, 0}, 0.5, {0, 60, 0}, 8, 0.05, {0, 0, 0}},
+    {"3D octant sphere R 8 in 40^3, h 1, m 0.05", 3, {40, 40, 40}, 1, {0, 0, 0}, 8, 0.05, {1, 1, 1}},
+  };
+  const PetscReal tau = SCENE_SKIP_BULK_DEFAULT;
+  const char     *ax[2][3] = {{"x", "y", "z"}, {"r", "z", ""}};
+
+  PetscFunctionBeginUser;
+  for (size_t c = 0; c < sizeof scenes / sizeof scenes[0]; c++) {
+    const SkipScene *sc = &scenes[c];
+    SkipRun          off, on;
+    PetscReal        d1[4];
+    PetscInt         n = 1;
+    for (int d = 0; d < sc->dim; d++) n *= (PetscInt)(sc->L[d] / sc->h + 0.5);
+    PetscCall(SkipRelax(sc, PETSC_COMM_SELF, 0, &off));
+    PetscCall(SkipRelax(sc, PETSC_COMM_SELF, tau, &on));
+    SkipCompare(&on, &off, n, d1);
+    Check((PetscBool)(on.skipped > 0.4 && MaxOf(d1, 4) < 1e-10), "skip %s, tau %g: %.0f%% of line solves skipped (need > 40%%); on = off for E_B E_G A V before and after %d relaxation steps, every step's residual norm, phi: %.1e (need < 1e-10)", sc->name, (double)tau, (double)(100 * on.skipped), SKIP_STEPS, (double)MaxOf(d1, 4));
+    for (PetscInt split = 0; split < sc->dim; split++) {
+      SkipRun   paroff, paron;
+      PetscReal dp[4], rk[4], rk0[4];
+      PetscCall(SplitAlong(split));
+      PetscCall(SkipRelax(sc, PETSC_COMM_WORLD, 0, &paroff));
+      PetscCall(SkipRelax(sc, PETSC_COMM_WORLD, tau, &paron));
+      SkipCompare(&paron, &paroff, n, dp);
+      SkipCompare(&paron, &on, n, rk);
+      SkipCompare(&paroff, &off, n, rk0);
+      PetscBool same = (PetscBool)(MaxOf(dp, 4) < 1e-10 && rk[0] < 1e-12);
+      for (int t = 1; t < 4; t++) same = (PetscBool)(same && rk[t] <= rk0[t] + 1e-12);
+      Check(same, "skip %s, split along %s: on = off %.1e (need < 1e-10); all ranks = 1 rank with skipping: energies %.1e (need < 1e-12), after the steps energies %.1e, residuals %.1e, phi %.1e, without skipping %.1e, %.1e, %.1e (need at most these + 1e-12)", sc->name, ax[sc->dim == 2][split], (double)MaxOf(dp, 4), (double)rk[0], (double)rk[1], (double)rk[2], (double)rk[3], (double)rk0[1], (double)rk0[2], (double)rk0[3]);
+      PetscCall(PetscFree(paroff.phi));
+      PetscCall(PetscFree(paron.phi));
+    }
+    PetscCall(PetscFree(off.phi));
+    PetscCall(PetscFree(on.phi));
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 int main(int argc, char **argv)
 {
   const char *what = argc > 1 ? argv[1] : "";
@@ -337,7 +660,10 @@ int main(int argc, char **argv)
   if (!strcmp(what, "orders")) PetscCall(TestOrders());
   else if (!strcmp(what, "transform")) PetscCall(TestTransform());
   else if (!strcmp(what, "ranks")) PetscCall(TestRanks());
-  else SETERRQ(PETSC_COMM_WORLD, PETSC_ERR_ARG_WRONG, "usage: test_differences orders|transform|ranks");
+  else if (!strcmp(what, "skip")) {
+    PetscCall(TestSkipLines());
+    PetscCall(TestSkipModel());
+  } else SETERRQ(PETSC_COMM_WORLD, PETSC_ERR_ARG_WRONG, "usage: test_differences orders|transform|ranks|skip");
   PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%d passed, %d failed\n", counts.passed, counts.failed));
   PetscCall(PetscFinalize());
   return counts.failed ? 1 : 0;
