@@ -16,27 +16,36 @@ import time
 
 BINARY = pathlib.Path(__file__).resolve().parent.parent / "build" / "vesicle"  # --binary overrides
 SCHEMES = ["c4", "e2", "spectral"]
-AXI = ["-geometry", "axisymmetric", "-domain", "40,40", "-quadrature", "corrected"]
-CART = ["-geometry", "cartesian", "-domain", "20,20,20", "-symmetry", "x,y,z"]
-# name: (geometry options, shape options, dimension, exact E_G = k_G * chi / 4 with k_G = -1)
+AXI = ["-geometry", "axisymmetric", "-quadrature", "corrected"]
+CART = ["-geometry", "cartesian", "-symmetry", "x,y,z"]
+# name: (geometry options, domain, shape options, exact E_G = k_G * chi / 4 with k_G = -1).
+# N is the number of cells across 40 eps in r-z and 20 eps in 3D: h = 40 / N or 20 / N.
 CASES = {
-    "sphere": (AXI, "-shape0_type sphere -shape0_center 0,20 -shape0_radius 10", 2, -0.5),
-    "torus": (AXI, "-shape0_type torus -shape0_center 0,20 -shape0_radius 20,10", 2, 0.0),
-    "cylinder": (AXI, "-shape0_type cylinder -shape0_radius 10", 2, 0.0),
-    "sphere3d": (CART, "-shape0_type sphere -shape0_center 0,0,0 -shape0_radius 10", 3, -0.5),
+    "sphere": (AXI, (40, 40), "-shape0_type sphere -shape0_center 0,20 -shape0_radius 10", -0.5),
+    "torus": (AXI, (40, 40), "-shape0_type torus -shape0_center 0,20 -shape0_radius 20,10", 0.0),
+    "cylinder": (AXI, (40, 40), "-shape0_type cylinder -shape0_radius 10", 0.0),
+    "sphere3d": (CART, (20, 20, 20), "-shape0_type sphere -shape0_center 0,0,0 -shape0_radius 10",
+                 -0.5),
+    "torus3d": (CART, (40, 40, 20), "-shape0_type torus -shape0_center 0,0,0 -shape0_radius 20,10",
+                0.0),
+    "two_spheres3d": (CART, (20, 20, 30),
+                      "-shape0_type sphere -shape0_center 0,0,12.5 -shape0_radius 10", -1.0),
 }
-# tier: dimension -> (table sizes, reference spectral size)
+SPAN = {2: 40, 3: 20}
+# tier: dimension -> (table sizes N, reference spectral size)
 TIERS = {
-    "full": {2: ([40, 80, 160], 320), 3: ([20, 40, 80], 96)},
-    "quick": {2: ([40, 80], 160), 3: ([16, 24], 40)},
+    "full": {2: ([40, 80, 120, 160, 240], 480), 3: ([16, 24, 32, 48, 64], 96)},
+    "quick": {2: ([40, 60, 80, 120], 160), 3: ([12, 16, 20, 24], 40)},
 }
 REF_TIMEOUT_S = 60
 
 
 def run(case, scheme, n, repeat=1, timeout=None):
     """Run one energy evaluation and return the parsed JSON object."""
-    geometry, shape, dim, _ = CASES[case]
-    cmd = [str(BINARY), "energy", *geometry, "-cells", ",".join([str(n)] * dim), *shape.split(),
+    geometry, domain, shape, _ = CASES[case]
+    cells = [n * d // SPAN[len(domain)] for d in domain]
+    cmd = [str(BINARY), "energy", *geometry, "-domain", ",".join(map(str, domain)),
+           "-cells", ",".join(map(str, cells)), *shape.split(),
            "-fd", scheme, "-json", "-repeat", str(repeat)]
     try:
         proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
@@ -138,8 +147,8 @@ def main():
     tier = TIERS["quick" if args.quick else "full"]
     print(machine() + "\n")
     rows, notes = [], []
-    for case, (_, _, dim, _) in CASES.items():
-        rows += bench_case(case, *tier[dim], notes)
+    for case, (_, domain, _, _) in CASES.items():
+        rows += bench_case(case, *tier[len(domain)], notes)
     markdown(["case", "scheme", "N", "cells", "\\|E_B - ref\\|", "\\|E_G - ref\\|",
               "wall [ms]", "cells/s"],
              [[r["case"], r["scheme"], str(r["N"]), str(r["cells"]), f"{r['err_E_B']:.2e}",

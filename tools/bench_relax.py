@@ -18,6 +18,7 @@ import tempfile
 import time
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
+SOLVERS = ["pfmg", "fft"]  # the multigrid every rank count can use, and the one-rank direct solve
 SCENES = ["two_spheres_rz", "two_spheres_3d", "close_spheres_kG0", "torus"]
 DTS = [0.4, 0.8, 1.6, 3.2, 6.4, 12.8]
 # tier: (steps of the main run, steps of a sweep run, largest dt of the sweep)
@@ -32,11 +33,12 @@ def load_summary(path):
     return json.loads(re.sub(r'(?<![\w."])-?nan\b', "NaN", text))
 
 
-def relax(binary, tmp, scene, steps, dt=None):
+def relax(binary, tmp, scene, steps, dt=None, solver="auto"):
     """One relaxation run; returns its summary (dict) and log rows (list of dicts of floats)."""
-    name = f"{scene}_{dt or 'own'}"
+    name = f"{scene}_{dt or 'own'}_{solver}"
     cmd = [str(binary), "relax", "-options_file", str(ROOT / "input" / f"{scene}.opts"),
-           "-out", str(tmp / name), "-steps", str(steps), "-every", "0", "-progress", "0"]
+           "-out", str(tmp / name), "-steps", str(steps), "-every", "0", "-progress", "0",
+           "-solver", solver]
     if dt is not None:
         cmd += ["-dt", str(dt)]
     proc = subprocess.run(cmd, capture_output=True, text=True)
@@ -71,16 +73,21 @@ def sweep_cell(status, steps, own, reported):
     return "ok" if own == 0 else f"rise {own}/{reported}"
 
 
-def bench_scene(binary, tmp, scene, tier):
-    """Main run at the scene's own dt plus the dt sweep: one row (dict) of the table."""
+def bench_scene(binary, tmp, scene, tier, runs):
+    """Main runs at the scene's own dt with each solver, plus the dt sweep: rows (dicts)."""
     main_steps, sweep_steps, dt_max = tier
-    summary, log = relax(binary, tmp, scene, main_steps)
-    runs = sweep(binary, tmp, scene, sweep_steps, dt_max)
+    return [scene_row(scene, *relax(binary, tmp, scene, main_steps, solver=solver), runs)
+            for solver in SOLVERS]
+
+
+def scene_row(scene, summary, log, runs):
+    """One row of the table from a main run and the scene's sweep."""
     cells = math.prod(summary["cells"])
     its = [r["mg_its"] for r in log if r["mg_its"] > 0] or [0]  # the final row takes no step
-    return {"scene": scene, "cells": cells, "dt": summary["dt"], "steps": summary["steps"],
+    return {"scene": scene, "solver": summary["solver"], "cells": cells, "dt": summary["dt"], "steps": summary["steps"],
             "status": summary["status"], "wall_s": summary["wall_s"],
             "ns_per_step_cell": 1e9 * summary["wall_s"] / max(summary["steps"], 1) / cells,
+            "solve_share": summary["solve_s"] / max(summary["wall_s"], 1e-9),
             "pcg_its": summary["mg_its_per_step"], "pcg_min": min(its), "pcg_max": max(its),
             "E_B": summary["E_B"], "E_G": summary["E_G"], "rises": rises(log),
             "energy_increases": summary["energy_increases"],
@@ -120,13 +127,16 @@ def main():
     with tempfile.TemporaryDirectory(prefix="bench_relax_") as tmpdir:
         tmp = pathlib.Path(tmpdir)
         binary = shutil.copy2(args.binary, tmp / "vesicle")  # immune to a concurrent relink
-        rows = [bench_scene(binary, tmp, scene, tier) for scene in SCENES]
+        rows = []
+        for scene in SCENES:
+            runs = sweep(binary, tmp, scene, tier[1], tier[2])
+            rows += bench_scene(binary, tmp, scene, tier, runs)
     fmt = lambda dt: "none" if dt is None else f"{dt:g}"
-    markdown(["scene", "cells", "dt", "steps", "status", "wall [s]", "ns/step/cell",
-              "PCG its/step (min-max)", "E_B", "E_G", "E_aug rises (own/summary)",
+    markdown(["scene", "solver", "cells", "dt", "steps", "status", "wall [s]", "ns/step/cell",
+              "solve share", "solves or PCG its/step (min-max)", "E_B", "E_G", "E_aug rises (own/summary)",
               "max monotone dt", "max stable dt"],
-             [[r["scene"], r["cells"], f"{r['dt']:g}", r["steps"], r["status"],
-               f"{r['wall_s']:.2f}", f"{r['ns_per_step_cell']:.0f}",
+             [[r["scene"], r["solver"], r["cells"], f"{r['dt']:g}", r["steps"], r["status"],
+               f"{r['wall_s']:.2f}", f"{r['ns_per_step_cell']:.0f}", f"{r['solve_share']:.2f}",
                f"{r['pcg_its']:.1f} ({r['pcg_min']:.0f}-{r['pcg_max']:.0f})", f"{r['E_B']:.6f}",
                f"{r['E_G']:.6f}", f"{r['rises']}/{r['energy_increases']}",
                fmt(r["dt_monotone"]), fmt(r["dt_stable"])] for r in rows])
@@ -134,7 +144,7 @@ def main():
     print(f"\ndt sweep, {tier[1]} steps each (ok: monotone E_aug; rise N/M: N rises beyond "
           f"{RISE_TOL:g} relative after step {SKIP_STEPS}, M = energy_increases of summary.json; "
           "NaN@S: blew up at step S):\n")
-    markdown(["scene", *dts], [[r["scene"], *(r[k] for k in dts)] for r in rows])
+    markdown(["scene", *dts], [[r["scene"], *(r[k] for k in dts)] for r in rows if r["solver"] == SOLVERS[0]])
     if args.out:
         with open(args.out, "w", newline="") as f:
             writer = csv.DictWriter(f, fieldnames=list(rows[0]))
