@@ -3,8 +3,8 @@
 
 Runs, one after the other so they do not compete for the cores, the energy error-vs-time table,
 the implicit-solve comparison (with the memory-bandwidth triad), the relaxation throughput and dt
-sweep, the time to steady state, the relaxation error-vs-time table and the large-grid scale run,
-and writes DIR/report.md with every table, the CSVs and the plots.
+sweep, the time to steady state, the relaxation error-vs-time table, the large-grid scale run and the stability stress sweep
+(tools/stress.py), and writes DIR/report.md with every table, the CSVs and the plots.
 usage: /usr/bin/python3 tools/bench.py [--quick] [--out DIR]   (default DIR: runs/bench-quick or
 runs/bench-full; the quick tier takes a few minutes, the full one under an hour)
 """
@@ -53,19 +53,20 @@ def triad_gbs(path):
         return max(float(r["GB_per_s"]) for r in csv.DictReader(f))
 
 
-def roofline(relax_csv, gbs):
-    """Modelled bytes per cell and step against the measured time: the fraction of the triad rate."""
-    lines = ["| scene | solver | ns/step/cell | solves or PCG its/step | modelled B/cell/step | at triad rate [ns] | fraction of roofline |",
-             "|---|---|---|---|---|---|---|"]
-    with open(relax_csv, newline="") as f:
+def roofline(scale_csv, gbs):
+    """Modelled bytes per cell and step against the measured time on the large grids (the small
+    scenes live in cache, where a DRAM roofline says nothing): the fraction of the triad rate."""
+    lines = ["| grid | ranks | solver | ns/step/cell | solves or PCG its/step | modelled B/cell/step | at triad rate [ns] | fraction of roofline |",
+             "|---|---|---|---|---|---|---|---|"]
+    with open(scale_csv, newline="") as f:
         for r in csv.DictReader(f):
-            geometry = "cartesian" if "3d" in r["scene"] else "axisymmetric"
-            its = float(r["pcg_its"])  # PCG iterations, or solves for fft
+            its = float(r["its_per_step"])  # PCG iterations, or solves for fft
             per_solve = FFT_SOLVE_B if r["solver"] == "fft" else PCG_ITER_B
-            b = POINTWISE_B + DERIVS[geometry] * DERIV_B + INPUTS * GHOST_B + its * per_solve[geometry]
-            ideal = b / gbs  # bytes / (GB/s) = ns
-            lines.append(f"| {r['scene']} | {r['solver']} | {float(r['ns_per_step_cell']):.0f} | {its:.1f} | {b:.0f} | "
-                         f"{ideal:.0f} | {ideal / float(r['ns_per_step_cell']):.2f} |")
+            b = POINTWISE_B + DERIVS["cartesian"] * DERIV_B + INPUTS * GHOST_B + its * per_solve["cartesian"]
+            ideal = b / gbs  # bytes / (GB/s) = ns; the triad is one rank's, so 2-rank rows are indicative
+            measured = float(r["ns_per_step_cell"])
+            lines.append(f"| {r['grid']} | {r['ranks']} | {r['solver']} | {measured:.0f} | {its:.1f} | {b:.0f} | "
+                         f"{ideal:.0f} | {ideal / measured:.2f} |")
     return "\n".join(lines)
 
 
@@ -94,11 +95,14 @@ def main():
     ]
     for title, cmd, name in jobs:
         section(title, cmd, report, out / f"{name}.md")
+    stress = [PY, TOOLS / "stress.py", *quick, "--out", out / "stress"]
+    section("Stability stress sweep", stress, [], out / "stress.log")  # its tables are in its own report
+    report.append((out / "stress" / "report.md").read_text().replace("# vesicle stress report", "## Stability stress sweep", 1))
     gbs = triad_gbs(out / "triad.csv")
     report.append(f"## Throughput against the memory roofline\n\nTriad bandwidth (bench_solve, same run): "
                   f"{gbs:.1f} GB/s. The bytes per cell and step are a count of the array passes "
                   "(tools/bench.py, POINTWISE_B ... PCG_ITER_B); the fraction is the time those bytes "
-                  f"take at the triad rate over the measured time.\n\n{roofline(out / 'relax.csv', gbs)}\n")
+                  f"take at the triad rate over the measured time.\n\n{roofline(out / 'scale.csv', gbs)}\n")
     subprocess.run([PY, TOOLS / "plot_bench.py", out], check=True)
     report.append("## Plots\n\n![energy](energy.png)\n\n![accuracy](accuracy.png)\n")
     report.append(f"total: {time.perf_counter() - start:.0f} s\n")

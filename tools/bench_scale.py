@@ -23,19 +23,22 @@ from bench_relax import machine, markdown
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 MPIEXEC = "mpiexec --allow-run-as-root --oversubscribe -n"
 # tier: (grid sizes N for N^3 cells, steps per run)
+# (ranks, solver): the distributed multigrid on 1 and 2 ranks, and the one-rank direct solve
+RUNS = [(1, "pfmg"), (2, "pfmg"), (1, "fft")]
 TIERS = {"full": ([128, 256], 4), "quick": ([48, 96], 4)}
 
 
-def run(binary, tmp, n, steps, ranks):
-    """One run; returns (seconds per step after the first, peak RSS of the largest process in bytes)."""
-    out = tmp / f"n{n}_r{ranks}"
+def run(binary, tmp, n, steps, ranks, solver):
+    """One run: (seconds per step after the first, peak RSS of the largest process in bytes,
+    PCG iterations (or direct solves) per step)."""
+    out = tmp / f"n{n}_r{ranks}_{solver}"
     # the octant of a sphere of radius 0.4 L, L = n h with h = eps / 2
     side = n / 2
     cmd = ([*shlex.split(MPIEXEC), str(ranks)] if ranks > 1 else []) + [
         str(binary), "relax", "-options_file", str(ROOT / "input" / "octant_sphere.opts"),
         "-domain", f"{side:g},{side:g},{side:g}", "-cells", f"{n},{n},{n}",
         "-shape0_radius", f"{0.4 * side:g}", "-steps", str(steps), "-every", "0",
-        "-checkpoint_every", str(10 * steps), "-progress", "0", "-out", str(out)]
+        "-checkpoint_every", str(10 * steps), "-progress", "0", "-solver", solver, "-out", str(out)]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     _, status, usage = os.wait4(proc.pid, 0)
     err = proc.stderr.read()
@@ -44,9 +47,10 @@ def run(binary, tmp, n, steps, ranks):
     with open(out / "log.csv", newline="") as f:
         rows = list(csv.DictReader(f))
     walls = [float(r["wall_s"]) for r in rows]
+    its = [float(r["mg_its"]) for r in rows if float(r["mg_its"]) > 0]
     shutil.rmtree(out)
     # ru_maxrss is in KiB on Linux: the largest process of the tree, i.e. one rank
-    return (walls[-1] - walls[0]) / (len(walls) - 1), 1024 * usage.ru_maxrss
+    return (walls[-1] - walls[0]) / (len(walls) - 1), 1024 * usage.ru_maxrss, sum(its) / len(its)
 
 
 def main():
@@ -64,23 +68,24 @@ def main():
         tmp = pathlib.Path(tmpdir)
         binary = shutil.copy2(args.binary, tmp / "vesicle")
         for n in sizes:
-            for ranks in (1, 2):
-                per_step, rss = run(binary, tmp, n, steps, ranks)
+            for ranks, solver in RUNS:
+                per_step, rss, its = run(binary, tmp, n, steps, ranks, solver)
                 cells = n ** 3
-                rows.append({"cells": cells, "grid": f"{n}^3", "ranks": ranks, "s_per_step": per_step,
+                rows.append({"cells": cells, "grid": f"{n}^3", "ranks": ranks, "solver": solver,
+                             "s_per_step": per_step, "its_per_step": its,
                              "ns_per_step_cell": 1e9 * per_step / cells,
                              "peak_rss_per_rank_GB": rss / 1e9,
                              "bytes_per_cell": rss * ranks / cells})
     for r in rows:
-        one = next(q for q in rows if q["cells"] == r["cells"] and q["ranks"] == 1)
+        one = next(q for q in rows if q["cells"] == r["cells"] and (q["ranks"], q["solver"]) == RUNS[0])
         r["speedup_vs_1"] = one["s_per_step"] / r["s_per_step"]
-    markdown(["grid", "ranks", "s / step", "ns / step / cell", "peak RSS per rank [GB]",
-              "bytes / cell (all ranks)", "speed-up vs 1 rank"],
-             [[r["grid"], r["ranks"], f"{r['s_per_step']:.3g}", f"{r['ns_per_step_cell']:.0f}",
+    markdown(["grid", "ranks", "solver", "s / step", "ns / step / cell", "peak RSS per rank [GB]",
+              "bytes / cell (all ranks)", "speed-up vs 1 rank pfmg"],
+             [[r["grid"], r["ranks"], r["solver"], f"{r['s_per_step']:.3g}", f"{r['ns_per_step_cell']:.0f}",
                f"{r['peak_rss_per_rank_GB']:.2f}", f"{r['bytes_per_cell']:.0f}",
                f"{r['speedup_vs_1']:.2f}"] for r in rows])
     print(f"\n{steps} steps of input/octant_sphere.opts scaled to each grid (h = eps / 2), c4, "
-          "PCG-PFMG; time per step excludes the first step; 2 ranks share the machine's 2 cores.")
+          "time per step excludes the first step; 2 ranks share the machine's 2 cores.")
     if args.out:
         with open(args.out, "w", newline="") as f:
             writer = csv.DictWriter(f, fieldnames=list(rows[0]))

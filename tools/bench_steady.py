@@ -34,7 +34,8 @@ METHODS = {
     "stabilized dt 0.8": ("-dt 0.8", 1.0),
     "stabilized dt 1.6": ("-dt 1.6", 0.5),
     "anderson 5, dt 1.6": (f"-dt 1.6 -anderson 5 {PROJ}", 0.5),
-    "linearized dt 40": (f"-step linearized -dt 40 -solver_tol 1e-3 {PROJ}", 0.02),
+    "anderson 8, dt 1.6": (f"-dt 1.6 -anderson 8 {PROJ}", 0.5),
+    "linearized dt 40": (f"-step linearized -dt 40 {PROJ}", 0.02),
 }
 PLAIN = "stabilized dt 0.8"
 
