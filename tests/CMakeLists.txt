@@ -48,5 +48,5 @@ add_test(NAME differences_skip COMMAND ${MPIRUN} 2 $<TARGET_FILE:test_difference
 set_tests_properties(differences_skip PROPERTIES LABELS mpi)
 add_test(NAME relax_fft COMMAND ${RELAX} fft)
 set_tests_properties(relax_fft PROPERTIES LABELS regression)
-add_test(NAME symmetry COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_symmetry.py $<TARGET_FILE:vesicle>)
-set_tests_properties(symmetry PROPERTIES LABELS regression)
+add_test(NAME skip_unneeded COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_skip.py $<TARGET_FILE:vesicle>)
+set_tests_properties(skip_unneeded PROPERTIES LABELS regression)

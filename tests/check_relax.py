@@ -18,6 +18,7 @@ from checks import Checks
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 INPUT = os.path.join(os.path.dirname(HERE), "input")
+PAPER_PAIR = (1.941, -1.023)  # the paper's Appendix B: E_B, E_G of the two spheres at steady state
 SPHERE = ["-domain", "24,24", "-cells", "48,48", "-symmetry", "z", "-shape0_type", "sphere",
           "-shape0_center", "0,0", "-shape0_radius", "10", "-quadrature", "corrected", "-every", "0",
           "-progress", "0"]
@@ -161,11 +162,15 @@ def multigrid(runs, check):
 
 def validation(runs, check):
     """The paper's Appendix B scenes at CI size: topology kept or changed as the paper says."""
-    s, out = runs.relax(["-options_file", os.path.join(INPUT, "two_spheres_rz.opts"), "-steps", "600", "-every", "0", "-progress", "0"])
-    check(s["components"] == 2 and abs(s["euler"] - 4) < 0.3 and s["energy_increases"] == 0,
-          "two spheres, r-z, k_G = -k: stay two after 600 steps: components %d, euler %.3f (need 2, 4 +- 0.3), E_B %.4f, E_G %.4f, energy increases %d"
-          % (s["components"], s["euler"], s["E_B"], s["E_G"], s["energy_increases"]))
-    s, out = runs.relax(["-options_file", os.path.join(INPUT, "two_spheres_3d.opts"), "-steps", "600", "-every", "0", "-progress", "0"])
+    s, out = runs.relax(["-options_file", os.path.join(INPUT, "two_spheres_rz.opts"), "-every", "0", "-progress", "0"])
+    dB, dG = s["E_B"] / PAPER_PAIR[0] - 1, s["E_G"] / PAPER_PAIR[1] - 1
+    check(s["status"] == "converged" and s["components"] == 2 and abs(s["euler"] - 4) < 0.3 and s["energy_increases"] == 0
+          and max(abs(dB), abs(dG)) < 0.005,
+          "two spheres, r-z, k_G = -k, the paper's grid: %s after %d steps, components %d, euler %.3f (need converged, 2, 4 +- 0.3), "
+          "E_B %.4f (paper %.3f: %+.2f %%), E_G %.4f (paper %.3f: %+.2f %%; need within 0.5 %%), energy increases %d"
+          % (s["status"], s["steps"], s["components"], s["euler"], s["E_B"], PAPER_PAIR[0], 100 * dB, s["E_G"], PAPER_PAIR[1], 100 * dG,
+             s["energy_increases"]))
+    s, out = runs.relax(["-options_file", os.path.join(INPUT, "two_spheres_3d.opts"), "-step", "stabilized", "-constraint_method", "augmented", "-dt", "0.8", "-steps", "600", "-every", "0", "-progress", "0"])
     check(s["components"] == 2 and abs(s["euler"] - 4) < 0.3,
           "two spheres, 3D, eps = h, k_G = -k: stay two: components %d, euler %.3f, E_B %.4f, E_G %.4f, %s after %d steps"
           % (s["components"], s["euler"], s["E_B"], s["E_G"], s["status"], s["steps"]))
@@ -178,7 +183,7 @@ def validation(runs, check):
           "torus: stays a torus: components %d, euler %.3f (need 1, 0 +- 0.3), E_B %.4f (paper 1.831), E_G %.4f, energy increases %d"
           % (s["components"], s["euler"], s["E_B"], s["E_G"], s["energy_increases"]))
     # where the gap between R_h and grad E_h is small (eps = 2h), the 3D energy is monotone too
-    s, out = runs.relax(["-options_file", os.path.join(INPUT, "two_spheres_3d.opts"), "-cells", "40,40,66", "-steps", "300", "-every", "0", "-progress", "0"])
+    s, out = runs.relax(["-options_file", os.path.join(INPUT, "two_spheres_3d.opts"), "-step", "stabilized", "-constraint_method", "augmented", "-dt", "0.8", "-cells", "40,40,66", "-steps", "300", "-every", "0", "-progress", "0"])
     check(s["components"] == 2 and s["energy_increases"] == 0,
           "two spheres, 3D, eps = 2h: components %d, energy increases %d in 300 steps (need 2, 0), E_B %.4f, E_G %.4f"
           % (s["components"], s["energy_increases"], s["E_B"], s["E_G"]))
@@ -237,7 +242,8 @@ def bad_input(runs, check):
     rc, o, err = runs.raw(base + ["-out", exists])
     check(rc != 0 and "exists" in err and os.listdir(exists) == [], "an existing -out folder is refused and left alone: %s" % err.strip())
     out = runs.folder()
-    rc, o, err = runs.raw(["-options_file", os.path.join(INPUT, "two_spheres_rz.opts"), "-dt", "6", "-progress", "0", "-out", out])
+    rc, o, err = runs.raw(["-options_file", os.path.join(INPUT, "two_spheres_rz.opts"), "-step", "stabilized", "-constraint_method", "augmented",
+                           "-dt", "6", "-progress", "0", "-out", out])
     s = summary(out) if os.path.exists(os.path.join(out, "summary.json")) else {}
     check(rc != 0 and "the field became NaN or Inf" in err and s.get("status") == "diverged" and s.get("E") is None
           and os.path.exists(os.path.join(out, "checkpoint.h5")) and not os.path.exists(os.path.join(out, "final.h5")),

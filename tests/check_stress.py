@@ -236,7 +236,7 @@ def parameter_cases(runs, check):
 def dt_cases(runs, check):
     """dt beyond the stable limit stops cleanly (two_spheres_rz at dt 6.4: NaN at step 18), and
     the kept checkpoint continues at a stable dt."""
-    out = stops_cleanly(runs, check, "dt 6.4 stabilized", ["-options_file", os.path.join(INPUT, "two_spheres_rz.opts"), "-dt", "6.4",
+    out = stops_cleanly(runs, check, "dt 6.4 stabilized", ["-options_file", os.path.join(INPUT, "two_spheres_rz.opts"), "-step", "stabilized", "-constraint_method", "augmented", "-dt", "6.4",
                                                          "-steps", "300", "-every", "0", "-progress", "0"])
     rc, _, err, _ = runs.raw(["relax", "-restart", out, "-dt", "0.8", "-steps", "50"])
     s = summary(out)

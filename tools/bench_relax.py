@@ -20,6 +20,10 @@ import time
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 SOLVERS = ["pfmg", "fft"]  # the multigrid every rank count can use, and the one-rank direct solve
 SCENES = ["two_spheres_rz", "two_spheres_3d", "close_spheres_kG0", "torus"]
+# The benchmark times the paper's dynamics, whatever step a scene file chooses to reach its steady
+# state: the stabilized step with the augmented Lagrangian, at the paper's dt.
+PAPER_STEP = ["-step", "stabilized", "-constraint_method", "augmented"]
+PAPER_DT = {"two_spheres_rz": 0.8, "two_spheres_3d": 0.8, "close_spheres_kG0": 0.8, "torus": 1}
 DTS = [0.4, 0.8, 1.6, 3.2, 6.4, 12.8]
 # tier: (steps of the main run, steps of a sweep run, largest dt of the sweep)
 TIERS = {"full": (2000, 200, 12.8), "quick": (300, 60, 6.4)}
@@ -38,9 +42,7 @@ def relax(binary, tmp, scene, steps, dt=None, solver="auto"):
     name = f"{scene}_{dt or 'own'}_{solver}"
     cmd = [str(binary), "relax", "-options_file", str(ROOT / "input" / f"{scene}.opts"),
            "-out", str(tmp / name), "-steps", str(steps), "-every", "0", "-progress", "0",
-           "-solver", solver]
-    if dt is not None:
-        cmd += ["-dt", str(dt)]
+           "-solver", solver, *PAPER_STEP, "-dt", str(dt or PAPER_DT[scene])]
     proc = subprocess.run(cmd, capture_output=True, text=True)
     if proc.returncode != 0 and DIVERGED not in proc.stderr:
         sys.exit(f"bench_relax: `{' '.join(cmd)}` failed: {proc.stderr.strip()}")

@@ -29,12 +29,13 @@ SCENES = {
     "two_spheres_rz": ("-options_file input/two_spheres_rz.opts", 20000, 4000),
 }
 PROJ = "-constraint_method projection"
+PLAIN_STEP = "-step stabilized -constraint_method augmented"  # whatever the scene file chooses
 # method: (options, fraction of the plain budget it gets)
 METHODS = {
-    "stabilized dt 0.8": ("-dt 0.8", 1.0),
-    "stabilized dt 1.6": ("-dt 1.6", 0.5),
-    "anderson 5, dt 1.6": (f"-dt 1.6 -anderson 5 {PROJ}", 0.5),
-    "anderson 8, dt 1.6": (f"-dt 1.6 -anderson 8 {PROJ}", 0.5),
+    "stabilized dt 0.8": (f"{PLAIN_STEP} -dt 0.8", 1.0),
+    "stabilized dt 1.6": (f"{PLAIN_STEP} -dt 1.6", 0.5),
+    "anderson 5, dt 1.6": (f"-step stabilized -dt 1.6 -anderson 5 {PROJ}", 0.5),
+    "anderson 8, dt 1.6": (f"-step stabilized -dt 1.6 -anderson 8 {PROJ}", 0.5),
     "linearized dt 40": (f"-step linearized -dt 40 {PROJ}", 0.02),
 }
 PLAIN = "stabilized dt 0.8"

@@ -134,7 +134,7 @@ def dt_sweep(R, tier):
     for step in ("stabilized", "linearized"):
         dts, steps, rows = tier["dts"][step], tier["sweep_steps"][step], []
         for scene in bench.SCENES:
-            res = {dt: R.relax("dt sweep", f"{scene} {step}", ["-options_file", str(ROOT / "input" / f"{scene}.opts"), "-step", step, "-dt", str(dt)], steps)
+            res = {dt: R.relax("dt sweep", f"{scene} {step}", ["-options_file", str(ROOT / "input" / f"{scene}.opts"), "-step", step, "-constraint_method", "augmented", "-dt", str(dt)], steps)
                    for dt in dts}
             ok = [dt for dt, r in res.items() if r["status"] in ("steps", "converged")]
             mono = [dt for dt in ok if res[dt]["rises"] == 0]

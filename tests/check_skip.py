@@ -1,9 +1,10 @@
 #!/usr/bin/python3
-"""What a scene's symmetry saves, and that it changes nothing: a symmetry plane against the full
-domain (identical to round-off), and the axisymmetric grid against 3D (agreement within the
-discretization error, which falls at the scheme's order).
+"""What a scene does not need, and that leaving it out changes nothing: a term with zero modulus
+(against a modulus so small its contribution is below round-off), a symmetry plane against the full
+domain (identical to round-off), the axisymmetric grid against 3D (agreement within the
+discretization error, which falls at the scheme's order). Bulk lines: test_differences skip.
 
-usage: check_symmetry.py VESICLE
+usage: check_skip.py VESICLE
 Each check prints one line (ok/FAIL) with the measured figures, then 'N passed, N failed'.
 """
 import argparse
@@ -52,6 +53,17 @@ def mirror(vesicle, check, top):
           % (rel(o, w), o["wall_s"], w["wall_s"], w["wall_s"] / max(o["wall_s"], 1e-9)))
 
 
+def zero_modulus(vesicle, check, top):
+    """k_G = 0 skips adding mu_G; k_G = 1e-300 does the same work with a contribution that vanishes
+    in double precision, so the two runs must agree exactly (1e-10 would be the tolerance)."""
+    args = SPHERE + OCTANT + RELAX + ["-constrain", "volume"]
+    zero = run(vesicle, "relax", args + ["-kG", "0"], os.path.join(top, "kG0"))
+    tiny = run(vesicle, "relax", args + ["-kG", "1e-300"], os.path.join(top, "kGtiny"))
+    d = max(abs(zero[k] - tiny[k]) / abs(tiny[k]) for k in ("E", "E_B", "A", "V"))
+    check(d < 1e-10, "skip: k_G = 0 (mu_G not added) = k_G = 1e-300 after 10 steps: max rel. difference %.1e (need < 1e-10); "
+          "model time %.3f s against %.3f s" % (d, zero["model_s"], tiny["model_s"]))
+
+
 def axisymmetric(vesicle, check):
     """r-z against 3D on the same h: the gap shrinks at fourth order with h (c4, corrected quadrature)."""
     gaps, times = [], []
@@ -74,6 +86,7 @@ def main():
     a = ap.parse_args()
     check, top = Checks(), tempfile.mkdtemp(prefix="vesicle-symmetry-")
     try:
+        zero_modulus(a.vesicle, check, top)
         mirror(a.vesicle, check, top)
         axisymmetric(a.vesicle, check)
     finally:
