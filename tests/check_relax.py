@@ -178,6 +178,17 @@ def validation(runs, check):
     check(s["components"] == 1 and abs(s["euler"] - 2) < 0.3 and s["energy_increases"] == 0,
           "close spheres, k_G = 0: merge within 12000 steps: components %d, euler %.3f (need 1, 2 +- 0.3), E_B %.4f, energy increases %d"
           % (s["components"], s["euler"], s["E_B"], s["energy_increases"]))
+    # the dumbbell test at CI size (R = 10, v = 0.737): the pair merged with k_G = 0 and relaxed to its
+    # steady state, then relaxed with k_G = -k, stays one vesicle (a thin, just-merged neck does not:
+    # measured, it divides again)
+    lin = ["-step", "linearized", "-constraint_method", "projection", "-dt", "40", "-every", "0", "-progress", "0"]
+    merged, mout = runs.relax(["-options_file", os.path.join(INPUT, "close_spheres_kG0.opts"), "-steps", "20000"] + lin)
+    s, _ = runs.relax(["-geometry", "axisymmetric", "-domain", "30,30", "-cells", "60,60", "-symmetry", "z", "-init", os.path.join(mout, "final.h5"),
+                       "-kG", "-1", "-steps", "5000"] + lin)
+    check(merged["status"] == s["status"] == "converged" and merged["components"] == s["components"] == 1 and abs(s["euler"] - 2) < 0.3,
+          "dumbbell (R = 10): merged with k_G = 0 (%s, %d steps, E_B %.4f), then with k_G = -k %s after %d steps: components %d, euler %.3f "
+          "(need converged, 1, 2 +- 0.3), E_B %.4f, E_G %.4f" % (merged["status"], merged["steps"], merged["E_B"], s["status"], s["steps"],
+                                                               s["components"], s["euler"], s["E_B"], s["E_G"]))
     s, out = runs.relax(["-options_file", os.path.join(INPUT, "torus.opts"), "-steps", "1000", "-every", "0", "-progress", "0"])
     check(s["components"] == 1 and abs(s["euler"]) < 0.3 and s["energy_increases"] == 0,
           "torus: stays a torus: components %d, euler %.3f (need 1, 0 +- 0.3), E_B %.4f (paper 1.831), E_G %.4f, energy increases %d"
