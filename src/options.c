@@ -61,7 +61,7 @@ static const KeyInfo keys[] = {
   {"step", "stabilized|linearized", "stabilized", "", "relax: P delta = -dt M R with fixed P = (I - s Lap_2)^2, or (I + beta dt M c L^2) delta = -dt M R with L = Lap_2 - W''(phi^n) by FGMRES (faster for slow modes)"},
   {"constraint_method", "augmented|projection", "augmented", "", "relax: the paper's augmented Lagrangian, or the multipliers that put A and V exactly on target after each step"},
   {"ksp_step_rtol", "REAL", "1e-3", "", "relax: relative tolerance of the linearized step's FGMRES solve"},
-  {"anderson", "INT", "0", "", "relax: Anderson mixing of the last N steps (0: off); the same fixed point, reached in far fewer steps for slow shape modes (torus: 7x); the energy need not fall every step, it can climb towards a saddle (two spheres), and a restart starts a new history; use with -constraint_method projection"},
+  {"anderson", "INT", "0", "", "relax: Anderson mixing of the last N steps (0: off); the same fixed point, reached in far fewer steps for slow shape modes (a torus: 11184 steps to a residual 9e-9, the plain step 3.8e-4 after 40000); the energy need not fall every step, it can climb towards a saddle (two spheres), and a restart starts a new history; use with -constraint_method projection"},
   {"progress", "SECONDS", "5", "s", "relax: interval of the progress line on stderr (0: none)"},
 };
 static const size_t nkeys = sizeof(keys) / sizeof(keys[0]);
