@@ -7,8 +7,6 @@ first value; the error of E, E_B and E_G against the finest spectral run is set 
 time to get there. Prints a Markdown table; --out writes a CSV (tools/plot_bench.py plots it).
 Run from the repository root: /usr/bin/python3 tools/bench_accuracy.py [--quick] [--out FILE.csv]
 """
-import argparse
-import csv
 import pathlib
 import shutil
 import subprocess
@@ -16,7 +14,7 @@ import sys
 import tempfile
 import time
 
-from bench_relax import load_summary, machine, markdown
+from benchlib import finish, load_summary, machine, markdown, parse_args
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 SCENE = ("-geometry axisymmetric -domain 24,24 -symmetry z -shape0_type sphere -shape0_center 0,0 "
@@ -41,13 +39,7 @@ def relax(binary, tmp, fd, n):
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true", help="h = eps and eps/2, reference eps/4")
-    parser.add_argument("--out", metavar="FILE.csv", help="also write the rows as CSV")
-    parser.add_argument("--binary", type=pathlib.Path, default=ROOT / "build" / "vesicle")
-    args = parser.parse_args()
-    if not args.binary.is_file():
-        sys.exit(f"bench_accuracy: {args.binary} not found; build first: bash tools/build.sh")
+    args = parse_args(__doc__, "bench_accuracy", "h = eps and eps/2, reference eps/4")
     sizes, ref_n = TIERS["quick" if args.quick else "full"]
     start, rows = time.perf_counter(), []
     print(machine() + "\n")
@@ -68,12 +60,7 @@ def main():
     print(f"\nreference: spectral, h = {24 / ref_n:g} eps, {ref['steps']} steps, {ref['wall_s']:.1f} s: "
           f"E = {ref['E']:.12g}, E_B = {ref['E_B']:.12g}, E_G = {ref['E_G']:.12g}")
     print(f"scene: vesicle relax {SCENE}")
-    if args.out:
-        with open(args.out, "w", newline="") as f:
-            writer = csv.DictWriter(f, fieldnames=list(rows[0]))
-            writer.writeheader()
-            writer.writerows(rows)
-    print(f"\ntotal run time: {time.perf_counter() - start:.1f} s")
+    finish(args, rows, start)
 
 
 if __name__ == "__main__":

@@ -6,13 +6,14 @@ wall time of one evaluation, cells per second) and the observed convergence orde
 Run from the repository root: /usr/bin/python3 tools/bench_energy.py [--quick] [--out FILE.csv]
 """
 import argparse
-import csv
 import json
 import math
 import pathlib
 import subprocess
 import sys
 import time
+
+from benchlib import finish
 
 BINARY = pathlib.Path(__file__).resolve().parent.parent / "build" / "vesicle"  # --binary overrides
 SCHEMES = ["c4", "e2", "spectral"]
@@ -159,12 +160,7 @@ def main():
     print("\nReference = finest spectral run of each case (energies in units of 8 pi k, k_G = -1):")
     for note in notes:
         print(f"- {note}")
-    if args.out:
-        with open(args.out, "w", newline="") as f:
-            writer = csv.DictWriter(f, fieldnames=list(rows[0]))
-            writer.writeheader()
-            writer.writerows(rows)
-    print(f"\ntotal run time: {time.perf_counter() - start:.1f} s")
+    finish(args, rows, start)
 
 
 if __name__ == "__main__":

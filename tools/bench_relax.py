@@ -5,17 +5,16 @@ A dt sweep of short runs finds, per scene, the largest dt with a monotone E_aug 
 dt that does not blow up. Prints Markdown tables for the README.
 Run from the repository root: /usr/bin/python3 tools/bench_relax.py [--quick] [--out FILE.csv]
 """
-import argparse
 import csv
-import json
 import math
 import pathlib
-import re
 import shutil
 import subprocess
 import sys
 import tempfile
 import time
+
+from benchlib import finish, load_summary, machine, markdown, parse_args
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 SOLVERS = ["pfmg", "fft"]  # the multigrid every rank count can use, and the one-rank direct solve
@@ -29,12 +28,6 @@ DTS = [0.4, 0.8, 1.6, 3.2, 6.4, 12.8]
 TIERS = {"full": (2000, 200, 12.8), "quick": (300, 60, 6.4)}
 RISE_TOL, SKIP_STEPS = 1e-12, 5  # monotone: no relative E_aug rise beyond RISE_TOL after step 5
 DIVERGED = "the field became NaN or Inf"
-
-
-def load_summary(path):
-    """summary.json; a diverged run prints inf / nan, which JSON spells Infinity / NaN."""
-    text = re.sub(r'(?<![\w."])(-?)inf\b', r"\1Infinity", path.read_text())
-    return json.loads(re.sub(r'(?<![\w."])-?nan\b', "NaN", text))
 
 
 def relax(binary, tmp, scene, steps, dt=None, solver="auto"):
@@ -99,31 +92,8 @@ def scene_row(scene, summary, log, runs):
             **{f"dt={dt}": sweep_cell(*r) for dt, r in runs.items()}}
 
 
-def markdown(header, rows):
-    """Print a Markdown table."""
-    print("| " + " | ".join(header) + " |")
-    print("|" + "|".join("---" for _ in header) + "|")
-    for row in rows:
-        print("| " + " | ".join(map(str, row)) + " |")
-
-
-def machine():
-    """Date and the CPU model from /proc/cpuinfo."""
-    with open("/proc/cpuinfo") as f:
-        cpu = next((l.split(":", 1)[1].strip() for l in f if l.startswith("model name")), "unknown")
-    return f"date: {time.strftime('%Y-%m-%d %H:%M:%S %Z')}, cpu: {cpu}"
-
-
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true", help="shorter runs, dt sweep up to 6.4")
-    parser.add_argument("--out", metavar="FILE.csv", help="also write the rows as CSV")
-    parser.add_argument("--binary", type=pathlib.Path, default=ROOT / "build" / "vesicle",
-                        help="vesicle executable (default: build/vesicle of this repository)")
-    args = parser.parse_args()
-    if not args.binary.is_file():
-        sys.exit(f"bench_relax: {args.binary} not found; build first: "
-                 "cmake -S . -B build && cmake --build build -j2")
+    args = parse_args(__doc__, "bench_relax", "shorter runs, dt sweep up to 6.4")
     start, tier = time.perf_counter(), TIERS["quick" if args.quick else "full"]
     print(machine() + "\n")
     with tempfile.TemporaryDirectory(prefix="bench_relax_") as tmpdir:
@@ -147,12 +117,7 @@ def main():
           f"{RISE_TOL:g} relative after step {SKIP_STEPS}, M = energy_increases of summary.json; "
           "NaN@S: blew up at step S):\n")
     markdown(["scene", *dts], [[r["scene"], *(r[k] for k in dts)] for r in rows if r["solver"] == SOLVERS[0]])
-    if args.out:
-        with open(args.out, "w", newline="") as f:
-            writer = csv.DictWriter(f, fieldnames=list(rows[0]))
-            writer.writeheader()
-            writer.writerows(rows)
-    print(f"\ntotal run time: {time.perf_counter() - start:.1f} s")
+    finish(args, rows, start)
 
 
 if __name__ == "__main__":

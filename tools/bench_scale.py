@@ -7,7 +7,6 @@ peak resident memory per process comes from wait4 on the launched process tree. 
 2 shared cores the 2-rank figure is indicative only.
 Run from the repository root: /usr/bin/python3 tools/bench_scale.py [--quick] [--out FILE.csv]
 """
-import argparse
 import csv
 import os
 import pathlib
@@ -18,7 +17,7 @@ import sys
 import tempfile
 import time
 
-from bench_relax import machine, markdown
+from benchlib import finish, machine, markdown, parse_args
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 MPIEXEC = "mpiexec --allow-run-as-root --oversubscribe -n"
@@ -54,13 +53,7 @@ def run(binary, tmp, n, steps, ranks, solver):
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true", help="48^3 and 96^3 instead of 128^3 and 256^3")
-    parser.add_argument("--out", metavar="FILE.csv", help="also write the rows as CSV")
-    parser.add_argument("--binary", type=pathlib.Path, default=ROOT / "build" / "vesicle")
-    args = parser.parse_args()
-    if not args.binary.is_file():
-        sys.exit(f"bench_scale: {args.binary} not found; build first: bash tools/build.sh")
+    args = parse_args(__doc__, "bench_scale", "48^3 and 96^3 instead of 128^3 and 256^3")
     sizes, steps = TIERS["quick" if args.quick else "full"]
     start, rows = time.perf_counter(), []
     print(machine() + "\n")
@@ -86,12 +79,7 @@ def main():
                f"{r['speedup_vs_1']:.2f}"] for r in rows])
     print(f"\n{steps} steps of input/octant_sphere.opts scaled to each grid (h = eps / 2), c4, "
           "time per step excludes the first step; 2 ranks share the machine's 2 cores.")
-    if args.out:
-        with open(args.out, "w", newline="") as f:
-            writer = csv.DictWriter(f, fieldnames=list(rows[0]))
-            writer.writeheader()
-            writer.writerows(rows)
-    print(f"\ntotal run time: {time.perf_counter() - start:.1f} s")
+    finish(args, rows, start)
 
 
 if __name__ == "__main__":

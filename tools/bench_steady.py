@@ -6,9 +6,7 @@ waits is the wall time each method needs to bring E_aug below what the plain ste
 reaches at the end of its budget, read off log.csv. Prints a Markdown table; --out writes a CSV.
 Run from the repository root: /usr/bin/python3 tools/bench_steady.py [--quick] [--out FILE.csv]
 """
-import argparse
 import csv
-import math
 import pathlib
 import shutil
 import subprocess
@@ -16,7 +14,7 @@ import sys
 import tempfile
 import time
 
-from bench_relax import load_summary, machine, markdown
+from benchlib import finish, load_summary, machine, markdown, parse_args
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 SPHERE = ("-geometry axisymmetric -domain 24,24 -cells 48,48 -symmetry z -shape0_type sphere "
@@ -86,13 +84,7 @@ def bench_scene(binary, tmp, scene, budget):
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true", help="smaller step budgets")
-    parser.add_argument("--out", metavar="FILE.csv", help="also write the rows as CSV")
-    parser.add_argument("--binary", type=pathlib.Path, default=ROOT / "build" / "vesicle")
-    args = parser.parse_args()
-    if not args.binary.is_file():
-        sys.exit(f"bench_steady: {args.binary} not found; build first: bash tools/build.sh")
+    args = parse_args(__doc__, "bench_steady", "smaller step budgets")
     start = time.perf_counter()
     print(machine() + "\n")
     rows = []
@@ -110,12 +102,7 @@ def main():
                fmt(r["speedup"], ".1f"), r["energy_increases"]] for r in rows])
     print(f"\ntarget = the final E_aug of `{PLAIN}` on each scene; s to target = wall time of "
           "the first log row at or below it (wall_s of log.csv).")
-    if args.out:
-        with open(args.out, "w", newline="") as f:
-            writer = csv.DictWriter(f, fieldnames=list(rows[0]))
-            writer.writeheader()
-            writer.writerows(rows)
-    print(f"\ntotal run time: {time.perf_counter() - start:.1f} s")
+    finish(args, rows, start)
 
 
 if __name__ == "__main__":
