@@ -31,7 +31,7 @@ add_test(NAME model_gradient COMMAND test_model gradient)
 set_tests_properties(model_gradient PROPERTIES LABELS convergence)
 
 set(RELAX ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_relax.py $<TARGET_FILE:vesicle>)
-foreach(t physics:regression steady:regression anderson:regression restart:unit multigrid:convergence validation:regression bad-input:unit)
+foreach(t physics:regression steady:regression anderson:regression restart:unit multigrid:convergence validation:regression bad-input:unit torus:regression)
   string(REPLACE ":" ";" pair ${t})
   list(GET pair 0 what)
   list(GET pair 1 label)

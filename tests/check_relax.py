@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """End-to-end checks of `vesicle relax` through its command line and output folder.
 
-usage: check_relax.py VESICLE physics|steady|anderson|restart|multigrid|validation|bad-input|ranks|fft [--mpiexec "CMD -n"]
+usage: check_relax.py VESICLE physics|steady|anderson|restart|multigrid|validation|bad-input|ranks|fft|torus [--mpiexec "CMD -n"]
 Each check prints one line (ok/FAIL) and the run ends with 'N passed, N failed'.
 """
 import argparse
@@ -12,13 +12,17 @@ import os
 import shlex
 import shutil
 import subprocess
+import sys
 import tempfile
 
 from checks import Checks
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 INPUT = os.path.join(os.path.dirname(HERE), "input")
+sys.path.insert(0, os.path.join(os.path.dirname(HERE), "tools"))
+from path_point import crossing  # noqa: E402  (the same reading of log.csv as the tool's)
 PAPER_PAIR = (1.941, -1.023)  # the paper's Appendix B: E_B, E_G of the two spheres at steady state
+PAPER_TORUS = (1.831, -4.813e-2)  # the paper's Appendix B: E_B, E_G of the torus at its run's final time
 SPHERE = ["-domain", "24,24", "-cells", "48,48", "-symmetry", "z", "-shape0_type", "sphere",
           "-shape0_center", "0,0", "-shape0_radius", "10", "-quadrature", "corrected", "-every", "0",
           "-progress", "0"]
@@ -200,6 +204,20 @@ def validation(runs, check):
           % (s["components"], s["energy_increases"], s["E_B"], s["E_G"]))
 
 
+def torus(runs, check):
+    """The paper's torus values are a point on its relaxation path: with the paper's spectral
+    derivatives on its grid, E_B where E_G reaches -0.04813 is the paper's 1.831 to its last digit
+    (measured 2026-12-16: 1.8309986 at step 217289; the steady state is 1.8339, -0.0512)."""
+    s, out = runs.relax(["-options_file", os.path.join(INPUT, "torus_paper.opts"), "-every", "0", "-progress", "0"])
+    p = crossing(log(out), "E_G", PAPER_TORUS[1])
+    check(p is not None and abs(p["E_B"] - PAPER_TORUS[0]) < 5e-4,
+          "torus, spectral, the paper's grid: where E_G reaches %.5f (step %s), E_B = %s (paper %.3f, need within 5e-4, its last digit)"
+          % (PAPER_TORUS[1], "%.0f" % p["step"] if p else "never", "%.7f" % p["E_B"] if p else "-", PAPER_TORUS[0]))
+    check(s["components"] == 1 and abs(s["euler"]) < 0.3 and s["energy_increases"] == 0 and abs(s["dA_rel"]) < 1e-6 and abs(s["dV_rel"]) < 1e-6,
+          "torus, spectral: components %d, euler %.3f (need 1, 0 +- 0.3), energy increases %d (need 0), dA/A0 %.1e, dV/V0 %.1e (need < 1e-6)"
+          % (s["components"], s["euler"], s["energy_increases"], s["dA_rel"], s["dV_rel"]))
+
+
 def own_lines(err):
     """The non-empty stderr lines of the program, without Open MPI's report of a non-zero exit
     (blocks framed by lines of dashes)."""
@@ -321,13 +339,13 @@ def fft(runs, check):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("vesicle")
-    ap.add_argument("what", choices=["physics", "steady", "anderson", "restart", "multigrid", "validation", "bad-input", "ranks", "fft"])
+    ap.add_argument("what", choices=["physics", "steady", "anderson", "restart", "multigrid", "validation", "bad-input", "ranks", "fft", "torus"])
     ap.add_argument("--mpiexec", default="mpiexec --allow-run-as-root --oversubscribe -n")
     a = ap.parse_args()
     check, runs = Checks(), Runs(a.vesicle, shlex.split(a.mpiexec))
     try:
         {"physics": physics, "steady": steady, "anderson": anderson, "restart": restart, "multigrid": multigrid, "validation": validation,
-         "bad-input": bad_input, "ranks": ranks, "fft": fft}[a.what](runs, check)
+         "bad-input": bad_input, "ranks": ranks, "fft": fft, "torus": torus}[a.what](runs, check)
     finally:
         runs.close()
     check.finish()
