@@ -9,6 +9,7 @@
 #include "stepper.h"
 #include "linearized_step.h"
 #include "anderson.h"
+#include "energy_to_go.h"
 #include "topology.h"
 #include <errno.h>
 #include <math.h>
@@ -45,6 +46,7 @@ typedef struct {
   Stepper      st;
   Linearized   lin;
   Anderson     acc;
+  EnergyHistory hist; /* since this process began: not checkpointed */
   Vec          phi;
   RunState     rs;
   FILE        *log;
@@ -347,7 +349,9 @@ static PetscErrorCode WriteSummary(Relax *R, const char *status)
   FILE *fp = fopen(tmp, "w");
   PetscCheck(fp, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "cannot write %s", tmp);
   PetscInt nst = R->rs.step;
-  char     cells[64], b[13][32];
+  char     cells[64], b[15][32];
+  PetscReal togo, tau;
+  if (!EnergyToGo(&R->hist, R->o.dt, &togo, &tau)) togo = tau = (PetscReal)NAN;
   PetscCall(PetscSNPrintf(cells, sizeof cells, R->s.dim == 3 ? "%d, %d, %d" : "%d, %d", (int)R->s.cells[0], (int)R->s.cells[1], (int)R->s.cells[2]));
   fprintf(fp,
           "{\"status\": \"%s\", \"E\": %s, \"E_aug\": %s, \"E_B\": %s, \"E_G\": %s, \"A\": %s, \"V\": %s, \"v\": %s,\n"
@@ -355,11 +359,11 @@ static PetscErrorCode WriteSummary(Relax *R, const char *status)
           " \"euler\": %s, \"components\": %d, \"residual\": %s, \"steps\": %d, \"t\": %.17g, \"wall_s\": %.3f,\n"
           " \"mg_its_per_step\": %.3f, \"energy_increases\": %d, \"dt\": %.17g, \"mobility\": %.17g, \"beta\": %.17g, \"M1\": %.17g, \"M2\": %.17g,\n"
           " \"geometry\": \"%s\", \"cells\": [%s], \"fd\": \"%s\", \"kG\": %.17g, \"m\": %.17g, \"solver\": \"%s\",\n"
-          " \"anderson\": %d, \"anderson_restarts\": %d, \"model_s\": %.3f, \"solve_s\": %.3f}\n",
+          " \"anderson\": %d, \"anderson_restarts\": %d, \"model_s\": %.3f, \"solve_s\": %.3f, \"E_to_go\": %s, \"tau_to_go\": %s}\n",
           status, Num(b[0], 32, e->E), Num(b[1], 32, R->st.Eaug), Num(b[2], 32, e->EB), Num(b[3], 32, e->EG), Num(b[4], 32, e->A), Num(b[5], 32, e->V), Num(b[6], 32, e->v), (double)R->con.A0, (double)R->con.V0,
           Num(b[7], 32, R->con.area ? e->A / R->con.A0 - 1 : 0), Num(b[8], 32, R->con.volume ? e->V / R->con.V0 - 1 : 0), Num(b[9], 32, R->con.gamma), Num(b[10], 32, R->con.dp), Num(b[11], 32, TopologyEuler(e->EGunit)), (int)ncomp,
           Num(b[12], 32, R->st.resnorm), (int)nst, (double)R->rs.t, Wall(R),
-          nst ? (double)R->rs.its_total / nst : 0.0, (int)R->rs.increases, (double)R->o.dt, (double)R->o.M, (double)R->o.beta, (double)R->con.M1, (double)R->con.M2, GeometryNames[R->s.geometry], cells, FDSchemeNames[R->s.fd], (double)R->s.kG, (double)R->s.m, HelmholtzSolverNames[R->o.solver], (int)R->o.anderson, (int)R->acc.restarts, R->st.t_model, R->st.t_solve);
+          nst ? (double)R->rs.its_total / nst : 0.0, (int)R->rs.increases, (double)R->o.dt, (double)R->o.M, (double)R->o.beta, (double)R->con.M1, (double)R->con.M2, GeometryNames[R->s.geometry], cells, FDSchemeNames[R->s.fd], (double)R->s.kG, (double)R->s.m, HelmholtzSolverNames[R->o.solver], (int)R->o.anderson, (int)R->acc.restarts, R->st.t_model, R->st.t_solve, Num(b[13], 32, togo), Num(b[14], 32, tau));
   fclose(fp);
   PetscCheck(!rename(tmp, path), PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "cannot rename %s", tmp);
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -386,6 +390,7 @@ static PetscErrorCode Run(Relax *R, const char **status)
     LogRow(R, R->st.its);
     PetscCheck(Finite(R->st.Eaug) && Finite(R->st.resnorm), R->g.comm, PETSC_ERR_NOT_CONVERGED, "step %d: the field became NaN or Inf (dt = %.6g too large for this scene? try a smaller -dt or a larger -beta); the last good state is %s/checkpoint.h5", (int)R->rs.step, (double)R->o.dt, R->o.dir);
     PetscCall(AndersonMix(&R->acc, R->phi));
+    EnergyHistoryAdd(&R->hist, R->st.Eaug);
     PetscReal dE = R->st.Eaug - R->rs.Eprev;
     if (R->rs.step > 0 && dE > 1e-13 * PetscAbsReal(R->st.Eaug)) {
       if (!R->rs.increases) PetscCall(PetscFPrintf(R->g.comm, stderr, "relax: warning: E_aug rose by %.3e at step %d (counted in summary.json as energy_increases)\n", (double)dE, (int)R->rs.step));
@@ -414,6 +419,20 @@ static PetscErrorCode Run(Relax *R, const char **status)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+/* A slow mode passes the local steady test long before its end (a torus: E_G 6 % off), and a run
+ * stopped by -steps may be far from it: say how far, when it is more than 1e-6 of E. */
+static PetscErrorCode ReportEnergyToGo(Relax *R, const char *status)
+{
+  PetscReal togo, tau;
+
+  PetscFunctionBeginUser;
+  if (!EnergyToGo(&R->hist, R->o.dt, &togo, &tau) || togo < 1e-6) PetscFunctionReturn(PETSC_SUCCESS);
+  if (!strcmp(status, "converged"))
+    PetscCall(PetscFPrintf(R->g.comm, stderr, "relax: warning: steady by -tol and -rtol, but E_aug still falls: about %.1e of it to go over a time scale of %.3g (summary.json E_to_go); a smaller -rtol goes on\n", (double)togo, (double)tau));
+  else PetscCall(PetscFPrintf(R->g.comm, stderr, "relax: E_aug still falls: about %.1e of it to go over a time scale of %.3g (summary.json E_to_go)\n", (double)togo, (double)tau));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 static PetscErrorCode Finish(Relax *R, const char *status)
 {
   PetscFunctionBeginUser;
@@ -427,6 +446,7 @@ static PetscErrorCode Finish(Relax *R, const char *status)
   PetscCall(WriteCheckpoint(R));
   PetscCall(WriteSnapshot(R, "final"));
   PetscCall(WriteSummary(R, status));
+  PetscCall(ReportEnergyToGo(R, status));
   PetscCall(PetscFPrintf(R->g.comm, stderr, "relax: %s after %d steps, t = %.6g: E = %.10f (E_B %.10f, E_G %.10f), dA/A0 = %.2e, dV/V0 = %.2e, %.1f s; see %s\n", status, (int)R->rs.step, (double)R->rs.t, (double)R->st.e.E, (double)R->st.e.EB, (double)R->st.e.EG,
                          R->con.area ? (double)(R->st.e.A / R->con.A0 - 1) : 0.0, R->con.volume ? (double)(R->st.e.V / R->con.V0 - 1) : 0.0, Wall(R), R->o.dir));
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -467,6 +487,7 @@ static PetscErrorCode SetUp(MPI_Comm comm, Relax *R)
   PetscCall(StepperCreate(&R->em, &R->con, R->o.dt, R->o.M, R->o.beta, R->o.solver, R->o.solver_tol, &R->st));
   if (R->o.linearized) PetscCall(LinearizedCreate(&R->st, R->o.ksp_rtol, &R->lin));
   PetscCall(AndersonCreate(R->phi, R->o.anderson, &R->acc));
+  EnergyHistoryInit(&R->hist);
   if (R->o.restart) PetscCall(ReadCheckpoint(R));
   else if (R->s.init[0]) PetscCall(FieldRead(&R->g, R->s.init, R->phi));
   else PetscCall(ShapesFillField(&R->s, &R->g, R->phi));

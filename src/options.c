@@ -46,7 +46,7 @@ static const KeyInfo keys[] = {
   {"beta", "REAL", "1.5", "", "relax: stabilization of the implicit step, P = (I - s Lap_2)^2, s^2 = beta dt M c (>= 9/8)"},
   {"steps", "N", "1000", "", "relax: largest number of steps"},
   {"t_end", "REAL", "none", "tau", "relax: stop at this time instead of after -steps"},
-  {"tol", "REAL", "1e-9", "", "relax: steady state when |E_aug(n) - E_aug(n-1)| / (dt |E_aug(n)|) < tol, the residual's volume-weighted L2 norm is below rtol times its first value, and every constraint on has |A/A0 - 1|, |V/V0 - 1| < ctol"},
+  {"tol", "REAL", "1e-9", "", "relax: steady state when |E_aug(n) - E_aug(n-1)| / (dt |E_aug(n)|) < tol, the residual's volume-weighted L2 norm is below rtol times its first value, and every constraint on has |A/A0 - 1|, |V/V0 - 1| < ctol. A slow mode can pass this early: summary.json E_to_go is the decrease of E_aug still to come (Aitken extrapolation of its history), and a warning says when a steady run has more than 1e-6 of it to go"},
   {"rtol", "REAL", "1e-3", "", "relax: residual tolerance of the steady state (see -tol)"},
   {"ctol", "REAL", "1e-8", "", "relax: constraint tolerance of the steady state (see -tol)"},
   {"every", "N", "100", "", "relax: snapshot interval in steps (0: none)"},

@@ -23,6 +23,8 @@ sys.path.insert(0, os.path.join(os.path.dirname(HERE), "tools"))
 from path_point import crossing  # noqa: E402  (the same reading of log.csv as the tool's)
 PAPER_PAIR = (1.941, -1.023)  # the paper's Appendix B: E_B, E_G of the two spheres at steady state
 PAPER_TORUS = (1.831, -4.813e-2)  # the paper's Appendix B: E_B, E_G of the torus at its run's final time
+# E at the steady state of input/torus_paper.opts (measured 2026-12-16 with Anderson to a residual 3.6e-12)
+TORUS_PAPER_STEADY_E = 1.782672751588385
 SPHERE = ["-domain", "24,24", "-cells", "48,48", "-symmetry", "z", "-shape0_type", "sphere",
           "-shape0_center", "0,0", "-shape0_radius", "10", "-quadrature", "corrected", "-every", "0",
           "-progress", "0"]
@@ -216,6 +218,11 @@ def torus(runs, check):
     check(s["components"] == 1 and abs(s["euler"]) < 0.3 and s["energy_increases"] == 0 and abs(s["dA_rel"]) < 1e-6 and abs(s["dV_rel"]) < 1e-6,
           "torus, spectral: components %d, euler %.3f (need 1, 0 +- 0.3), energy increases %d (need 0), dA/A0 %.1e, dV/V0 %.1e (need < 1e-6)"
           % (s["components"], s["euler"], s["energy_increases"], s["dA_rel"], s["dV_rel"]))
+    true = (s["E_aug"] - TORUS_PAPER_STEADY_E) / abs(s["E_aug"])
+    est = s["E_to_go"]
+    check(est is not None and abs(est / true - 1) < 0.5,
+          "torus, spectral: after %d steps summary.json E_to_go = %s, the decrease still to come is %.2e (need the ratio in 0.5..1.5)"
+          % (s["steps"], "%.2e" % est if est is not None else "null", true))
 
 
 def own_lines(err):
