@@ -19,10 +19,12 @@ PetscReal ConstraintsAugmentedEnergy(const Constraints *c, const Energies *e);
 /* Update the multipliers with the constraint errors of the current field (the paper's
  * gamma^{n+1} = gamma^n + M1 (A[phi^{n+1}] - A0)), except before the first step. */
 void ConstraintsUpdate(Constraints *c, const Energies *e);
-/* Projection: phi + delta0 + gamma deltaA + dp deltaV meets A0 and V0 exactly, where delta0, deltaA,
- * deltaV are the step's (linear) preconditioner applied to -dt M times dE/dphi, dA/dphi, dV/dphi:
- * a 2 x 2 Newton iteration on the multipliers (V is linear, A nearly so). phi is updated in place;
- * work is a scratch vector. */
+/* Projection: phi + delta0 + dgamma deltaA + ddp deltaV meets A0 and V0 exactly, where delta0 is
+ * the step's solve applied to -dt M times the residual with the current multipliers, and deltaA,
+ * deltaV to -dt M times dA/dphi, dV/dphi: a 2 x 2 Newton iteration on the multipliers' increments
+ * (V is linear, A nearly so), which are added to gamma and dp. Solving for the increments keeps an
+ * inexact solve (FGMRES, PCG) from biasing the fixed point: delta0 = 0 only where R = 0. phi is
+ * updated in place; work is a scratch vector. */
 PetscErrorCode ConstraintsProject(Constraints *c, EnergyModel *em, const Derivatives *dv, Vec phi, Vec delta0, Vec deltaA, Vec deltaV, Vec work);
 /* R = dE/dphi + (gamma + M1 (A - A0)) dA/dphi + (dp + M2 (V - V0)) / 2. */
 PetscErrorCode ConstraintsResidual(const Constraints *c, const Energies *e, const Derivatives *dv, Vec R);

@@ -33,7 +33,7 @@ PetscErrorCode ConstraintsResidual(const Constraints *c, const Energies *e, cons
 PetscErrorCode ConstraintsProject(Constraints *c, EnergyModel *em, const Derivatives *dv, Vec phi, Vec delta0, Vec deltaA, Vec deltaV, Vec work)
 {
   PetscReal J[2][2] = {{1, 0}, {0, 1}};
-  PetscReal x[2]    = {c->area ? c->gamma : 0, c->volume ? c->dp : 0};
+  PetscReal x[2]    = {0, 0}; /* the increments of gamma and dp */
 
   PetscFunctionBeginUser;
   /* frozen Jacobian of (A, V) after the step with respect to the multipliers */
@@ -62,7 +62,7 @@ PetscErrorCode ConstraintsProject(Constraints *c, EnergyModel *em, const Derivat
     x[0] -= dx[0], x[1] -= dx[1];
   }
   PetscCall(VecCopy(work, phi));
-  if (c->area) c->gamma = x[0];
-  if (c->volume) c->dp = x[1];
+  if (c->area) c->gamma += x[0];
+  if (c->volume) c->dp += x[1];
   PetscFunctionReturn(PETSC_SUCCESS);
 }

@@ -83,7 +83,8 @@ static PetscErrorCode ProjectedStep(Stepper *st, Vec phi)
   Constraints *c = st->con;
 
   PetscFunctionBeginUser;
-  PetscCall(Correction(st, st->dv.muE, st->delta));
+  PetscCall(ConstraintsResidual(c, &st->e, &st->dv, st->R));
+  PetscCall(Correction(st, st->R, st->delta));
   if (c->area) PetscCall(Correction(st, st->dv.gA, st->deltaA));
   if (c->volume && !st->prepare) PetscCall(VecSet(st->deltaV, -0.5 * st->dt * st->M)); /* P^{-1} 1 = 1: zero-flux walls */
   else if (c->volume) {

@@ -99,15 +99,21 @@ def physics(runs, check):
 
 
 def steady(runs, check):
-    """The steady state does not depend on dt or on the solver tolerance. (k_G = 0: with the Gaussian
-    term a slow mode keeps R_h decaying for 10^4 steps at this size; see the README.)"""
-    base = SPHERE + ["-m", "-0.05", "-kG", "0", "-constrain", "area,volume", "-steps", "20000", "-tol", "1e-13"]
-    ref, _ = runs.relax(base + ["-dt", "0.8"])
-    for extra in (["-dt", "0.4"], ["-dt", "0.8", "-solver_tol", "1e-11"], ["-dt", "0.8", "-solver", "smg"], ["-dt", "4", "-step", "linearized"],
-                  ["-dt", "0.8", "-constraint_method", "projection"], ["-dt", "20", "-step", "linearized", "-constraint_method", "projection"]):
+    """The steady state does not depend on dt, on the splitting, on the constraint method or on the
+    solver tolerance. Every run goes to a residual 1e-8 of its first value: a slow mode (along which
+    E_h even rises a little, the R_h / grad E_h gap) takes the state 5e-8 further in E after the
+    default test (-rtol 1e-3) is met, which the plain step at dt 0.8 needs 1.1e5 steps to cross
+    (measured 2026-12-16). Anderson mixing reaches the same fixed point in ~1000."""
+    base = SPHERE + ["-m", "-0.05", "-kG", "0", "-constrain", "area,volume", "-steps", "300000", "-tol", "1e-14", "-rtol", "1e-8"]
+    acc = ["-anderson", "5", "-constraint_method", "projection"]
+    ref, _ = runs.relax(base + ["-dt", "1.6"] + acc)
+    for extra in (["-dt", "0.8"], ["-dt", "0.4"] + acc, ["-dt", "1.6", "-solver_tol", "1e-11"] + acc, ["-dt", "1.6", "-solver", "smg"] + acc,
+                  ["-dt", "4", "-step", "linearized"], ["-dt", "20", "-step", "linearized", "-constraint_method", "projection"],
+                  ["-dt", "20", "-step", "linearized", "-constraint_method", "projection", "-ksp_step_rtol", "1e-10"]):
         s, _ = runs.relax(base + extra)
         d = max(abs(s[k] / ref[k] - 1) for k in ("E", "E_B", "A", "V"))
-        check(d < 1e-8 and s["status"] == ref["status"] == "converged" and all(math.isfinite(s[k]) for k in ("E", "A", "V")), "steady state with %s = with -dt 0.8 (-solver_tol 1e-4): max rel. difference of E, E_B, A, V %.1e (need < 1e-8); %d and %d steps"
+        check(d < 1e-8 and s["status"] == ref["status"] == "converged" and all(math.isfinite(s[k]) for k in ("E", "A", "V")),
+              "steady state with %s = with -dt 1.6 -anderson 5 (projection, -solver_tol 1e-4): max rel. difference of E, E_B, A, V %.1e (need < 1e-8); %d and %d steps"
               % (" ".join(extra), d, s["steps"], ref["steps"]))
 
 
