@@ -335,6 +335,13 @@ static const char *Num(char *buf, size_t len, PetscReal x)
   return buf;
 }
 
+/* Anderson's iterates are not a time history: no extrapolation of them. */
+static PetscBool EnergyToGoOf(const Relax *R, PetscReal *togo, PetscReal *tau)
+{
+  if (R->o.anderson > 0) return PETSC_FALSE;
+  return EnergyToGo(&R->hist, R->o.dt, togo, tau);
+}
+
 static PetscErrorCode WriteSummary(Relax *R, const char *status)
 {
   const Energies *e = &R->st.e;
@@ -351,7 +358,7 @@ static PetscErrorCode WriteSummary(Relax *R, const char *status)
   PetscInt nst = R->rs.step;
   char     cells[64], b[15][32];
   PetscReal togo, tau;
-  if (!EnergyToGo(&R->hist, R->o.dt, &togo, &tau)) togo = tau = (PetscReal)NAN;
+  if (!EnergyToGoOf(R, &togo, &tau)) togo = tau = (PetscReal)NAN;
   PetscCall(PetscSNPrintf(cells, sizeof cells, R->s.dim == 3 ? "%d, %d, %d" : "%d, %d", (int)R->s.cells[0], (int)R->s.cells[1], (int)R->s.cells[2]));
   fprintf(fp,
           "{\"status\": \"%s\", \"E\": %s, \"E_aug\": %s, \"E_B\": %s, \"E_G\": %s, \"A\": %s, \"V\": %s, \"v\": %s,\n"
@@ -426,7 +433,7 @@ static PetscErrorCode ReportEnergyToGo(Relax *R, const char *status)
   PetscReal togo, tau;
 
   PetscFunctionBeginUser;
-  if (!EnergyToGo(&R->hist, R->o.dt, &togo, &tau) || togo < 1e-6) PetscFunctionReturn(PETSC_SUCCESS);
+  if (!EnergyToGoOf(R, &togo, &tau) || togo < 1e-6) PetscFunctionReturn(PETSC_SUCCESS);
   if (!strcmp(status, "converged"))
     PetscCall(PetscFPrintf(R->g.comm, stderr, "relax: warning: steady by -tol and -rtol, but E_aug still falls: about %.1e of it to go over a time scale of %.3g (summary.json E_to_go); a smaller -rtol goes on\n", (double)togo, (double)tau));
   else PetscCall(PetscFPrintf(R->g.comm, stderr, "relax: E_aug still falls: about %.1e of it to go over a time scale of %.3g (summary.json E_to_go)\n", (double)togo, (double)tau));

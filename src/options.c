@@ -46,7 +46,7 @@ static const KeyInfo keys[] = {
   {"beta", "REAL", "1.5", "", "relax: stabilization of the implicit step, P = (I - s Lap_2)^2, s^2 = beta dt M c (>= 9/8)"},
   {"steps", "N", "1000", "", "relax: largest number of steps"},
   {"t_end", "REAL", "none", "tau", "relax: stop at this time instead of after -steps"},
-  {"tol", "REAL", "1e-9", "", "relax: steady state when |E_aug(n) - E_aug(n-1)| / (dt |E_aug(n)|) < tol, the residual's volume-weighted L2 norm is below rtol times its first value, and every constraint on has |A/A0 - 1|, |V/V0 - 1| < ctol. A slow mode can pass this early: summary.json E_to_go is the decrease of E_aug still to come (Aitken extrapolation of its history), and a warning says when a steady run has more than 1e-6 of it to go"},
+  {"tol", "REAL", "1e-9", "", "relax: steady state when |E_aug(n) - E_aug(n-1)| / (dt |E_aug(n)|) < tol, the residual's volume-weighted L2 norm is below rtol times its first value, and every constraint on has |A/A0 - 1|, |V/V0 - 1| < ctol. A slow mode can pass this early: summary.json E_to_go is the decrease of E_aug still to come (Aitken extrapolation of its history; null with -anderson, whose iterates are no time history), and a warning says when a steady run has more than 1e-6 of it to go"},
   {"rtol", "REAL", "1e-3", "", "relax: residual tolerance of the steady state (see -tol)"},
   {"ctol", "REAL", "1e-8", "", "relax: constraint tolerance of the steady state (see -tol)"},
   {"every", "N", "100", "", "relax: snapshot interval in steps (0: none)"},
@@ -61,7 +61,7 @@ static const KeyInfo keys[] = {
   {"step", "stabilized|linearized", "stabilized", "", "relax: P delta = -dt M R with fixed P = (I - s Lap_2)^2, or (I + beta dt M c L^2) delta = -dt M R with L = Lap_2 - W''(phi^n) by FGMRES (faster for slow modes)"},
   {"constraint_method", "augmented|projection", "augmented", "", "relax: the paper's augmented Lagrangian, or the multipliers that put A and V exactly on target after each step"},
   {"ksp_step_rtol", "REAL", "1e-3", "", "relax: relative tolerance of the linearized step's FGMRES solve"},
-  {"anderson", "INT", "0", "", "relax: Anderson mixing of the last N steps (0: off); the same fixed point, reached in far fewer steps for slow shape modes (a torus: 11184 steps to a residual 9e-9, the plain step 3.8e-4 after 40000); the energy need not fall every step, it can climb towards a saddle (two spheres), and a restart starts a new history; use with -constraint_method projection"},
+  {"anderson", "INT", "0", "", "relax: Anderson mixing of the last N steps (0: off); the same fixed point, reached in far fewer steps for slow shape modes (a torus: ~1e4 steps to a residual 2e-8 of its first, the plain step 3.8e-4 after 40000); the energy need not fall every step, it can climb towards a saddle (two spheres), and a restart starts a new history; use with -constraint_method projection"},
   {"progress", "SECONDS", "5", "s", "relax: interval of the progress line on stderr (0: none)"},
 };
 static const size_t nkeys = sizeof(keys) / sizeof(keys[0]);
