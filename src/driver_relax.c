@@ -37,21 +37,21 @@ typedef struct {
 } RunState;
 
 typedef struct {
-  Scene        s;
-  RelaxOptions o;
-  Grid         g;
-  Diff         D;
-  EnergyModel  em;
-  Constraints  con;
-  Stepper      st;
-  Linearized   lin;
-  Anderson     acc;
+  Scene         s;
+  RelaxOptions  o;
+  Grid          g;
+  Diff          D;
+  EnergyModel   em;
+  Constraints   con;
+  Stepper       st;
+  Linearized    lin;
+  Anderson      acc;
   EnergyHistory hist; /* since this process began: not checkpointed */
-  Vec          phi;
-  RunState     rs;
-  FILE        *log;
-  PetscMPIInt  rank;
-  char         given[16384]; /* the options as given, for run.opts */
+  Vec           phi;
+  RunState      rs;
+  FILE         *log;
+  PetscMPIInt   rank;
+  char          given[16384]; /* the options as given, for run.opts */
 } Relax;
 
 #define USER_CHECK(cond, ...) PetscCheck(cond, comm, PETSC_ERR_USER_INPUT, __VA_ARGS__)
