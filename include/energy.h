@@ -5,6 +5,17 @@
 #include "grid.h"
 #include "differences.h"
 
+/* c = k 3/(2 sqrt 2) eps in code units (k = 1/(8 pi)): the bending term's coefficient, the scale
+ * of the biharmonic stiffness every step preconditions. */
+#define MODEL_BENDING_C (3 / (2 * PETSC_SQRT2) / (8 * PETSC_PI))
+
+/* W''(phi) = 3 phi^2 - 1 + 2 sqrt 2 m phi: the bulk potential's curvature in Psi_B's derivative
+ * and in the linearized step's operator. */
+static inline PetscReal ModelWpp(PetscReal phi, PetscReal m)
+{
+  return 3 * phi * phi - 1 + 2 * PETSC_SQRT2 * m * phi;
+}
+
 typedef struct {
   PetscReal EB, EG, E, A, V, v;
   PetscReal EGunit; /* E_G with k_G / k = 1: the topology diagnostic, evaluated even when k_G = 0 */

@@ -25,9 +25,14 @@ typedef struct {
  * a first and a last cell that differ). */
 #define GRID_MIN_CELLS_PER_RANK 2
 
-/* A user-input error when the grid cannot give every rank GRID_MIN_CELLS_PER_RANK cells. */
-PetscErrorCode GridCheckLayout(MPI_Comm comm, PetscInt dim, const PetscInt N[3]);
-PetscErrorCode GridCreate(MPI_Comm comm, PetscInt dim, PetscBool axisymmetric, const PetscInt N[3], const PetscReal L[3], Grid *g);
+/* Ranks per direction asked for by -da_processors_x, _y, _z (0: free), for the caller to pass
+ * to GridCreate: the grid itself reads no option, so it can live on any communicator. */
+PetscErrorCode GridLayoutFromOptions(PetscInt layout[3]);
+/* A user-input error when the grid cannot give every rank GRID_MIN_CELLS_PER_RANK cells (or
+ * cannot follow layout on more than one rank). */
+PetscErrorCode GridCheckLayout(MPI_Comm comm, PetscInt dim, const PetscInt N[3], const PetscInt layout[3]);
+/* layout: ranks per direction (0 or NULL: free), honoured only on more than one rank. */
+PetscErrorCode GridCreate(MPI_Comm comm, PetscInt dim, PetscBool axisymmetric, const PetscInt N[3], const PetscReal L[3], const PetscInt layout[3], Grid *g);
 PetscErrorCode GridDestroy(Grid *g);
 /* Scatter a global vector into a ghosted local one and fill the wall ghosts with parity par[d]. */
 PetscErrorCode GridGlobalToLocal(Grid *g, Vec global, const PetscInt par[3], Vec local);

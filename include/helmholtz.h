@@ -38,3 +38,6 @@ PetscErrorCode HelmholtzApply(Helmholtz *H, Vec x, Vec y);
 /* u = (I - s Lap_2)^{-1} f (f and u may be the same vector); *its = PCG iterations, or 1 for
  * the direct solve (one exact application, so mg_its in a run's log counts its solves). */
 PetscErrorCode HelmholtzSolve(Helmholtz *H, Vec f, Vec u, PetscInt *its);
+/* u = P^{-1} f, P = (I - s Lap_2)^2: the stabilized step's operator, two solves (f and u may be
+ * the same vector); *its sums both solves' counts. */
+PetscErrorCode HelmholtzSolveP(Helmholtz *H, Vec f, Vec u, PetscInt *its);

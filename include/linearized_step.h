@@ -3,18 +3,24 @@
  * P^{-1} = (I - s Lap_2)^{-2}. The frozen bending Jacobian lets the slow modes (translation, neck
  * growth, shape) move at large dt; the correction form keeps the steady state R_h = 0 exact. */
 #pragma once
-#include "stepper.h"
+#include "helmholtz.h"
 #include <petscksp.h>
 
 typedef struct {
-  Stepper  *st;
-  Mat       A;
-  KSP       ksp;
-  Vec       w, t1, t2;
-  PetscReal a;     /* beta dt M c */
-  PetscInt  its;   /* Krylov iterations of the last step */
+  Helmholtz *H;     /* the step context's solve: its operator gives Lap_2, its solves P^{-1} */
+  PetscReal  m;     /* spontaneous curvature, for W'' */
+  PetscReal  a;     /* beta dt M c */
+  Mat        A;
+  KSP        ksp;
+  Vec        w, t1, t2;
+  PetscInt   pc_its;  /* Helmholtz iterations of the preconditioner during the current solve */
+  PetscInt   its;     /* Krylov iterations of the last solve */
 } Linearized;
 
-PetscErrorCode LinearizedCreate(Stepper *st, PetscReal rtol, Linearized *ls);
+/* a = beta dt M c; tmpl gives the vector layout; rtol is FGMRES's relative tolerance. */
+PetscErrorCode LinearizedCreate(Helmholtz *H, PetscReal m, PetscReal a, PetscReal rtol, Vec tmpl, Linearized *ls);
 PetscErrorCode LinearizedDestroy(Linearized *ls);
-/* Installs the linearized operator as the Stepper's K; StepperStep then takes linearized steps. */
+/* Freeze W''(phi^n) for the solves of the step about to be taken. */
+PetscErrorCode LinearizedPrepare(Linearized *ls, Vec phi);
+/* x = K^{-1} b with the frozen operator; *its = the Helmholtz solves' iterations it took. */
+PetscErrorCode LinearizedSolve(Linearized *ls, Vec b, Vec x, PetscInt *its);

@@ -9,11 +9,11 @@ PetscErrorCode OptionsPrintHelp(FILE *out);
 PetscErrorCode OptionsValidate(MPI_Comm comm);
 
 /* Strict readers: a malformed value is a PETSC_ERR_USER_INPUT error naming the key. */
-PetscErrorCode OptGetString(const char *key, const char *def, char *val, size_t len, PetscBool *set);
-PetscErrorCode OptGetReal(const char *key, PetscReal def, PetscReal *val, PetscBool *set);
-PetscErrorCode OptGetInt(const char *key, PetscInt def, PetscInt *val, PetscBool *set);
-PetscErrorCode OptGetBool(const char *key, PetscBool def, PetscBool *val, PetscBool *set);
+PetscErrorCode OptGetString(MPI_Comm comm, const char *key, const char *def, char *val, size_t len, PetscBool *set);
+PetscErrorCode OptGetReal(MPI_Comm comm, const char *key, PetscReal def, PetscReal *val, PetscBool *set);
+PetscErrorCode OptGetInt(MPI_Comm comm, const char *key, PetscInt def, PetscInt *val, PetscBool *set);
+PetscErrorCode OptGetBool(MPI_Comm comm, const char *key, PetscBool def, PetscBool *val, PetscBool *set);
 /* A list of n reals; *count returns how many were given (error if more than max). */
-PetscErrorCode OptGetRealList(const char *key, PetscInt max, PetscReal *vals, PetscInt *count, PetscBool *set);
+PetscErrorCode OptGetRealList(MPI_Comm comm, const char *key, PetscInt max, PetscReal *vals, PetscInt *count, PetscBool *set);
 /* Choose one of the names in choices (NULL-terminated); *idx is its index. */
-PetscErrorCode OptGetChoice(const char *key, const char *const *choices, PetscInt def, PetscInt *idx, PetscBool *set);
+PetscErrorCode OptGetChoice(MPI_Comm comm, const char *key, const char *const *choices, PetscInt def, PetscInt *idx, PetscBool *set);

@@ -38,6 +38,7 @@ typedef struct {
   Geometry   geometry;
   PetscInt   dim;       /* number of grid directions: 2 (r, z) or 3 (x, y, z) */
   PetscInt   cells[3];  /* unused directions hold 1 */
+  PetscInt   layout[3]; /* ranks per direction from -da_processors_* (0: free) */
   PetscReal  domain[3];
   FDScheme   fd;
   Quadrature quadrature;

@@ -1,36 +1,49 @@
-/* The semi-implicit step in correction form: P delta = -dt M R_h(phi^n), phi^{n+1} = phi^n + delta,
- * P = (I - s Lap_2)^2, s = sqrt(beta dt M c), c = k 3/(2 sqrt 2) eps. delta = 0 exactly when
- * R_h = 0, so the steady state is the compact-FD one whatever dt, beta or the solver tolerance. */
+/* The relaxation step in correction form: K delta = -dt M R_h(phi^n), phi^{n+1} = phi^n + delta,
+ * with K = P = (I - s Lap_2)^2, s = sqrt(beta dt M c) (stabilized), or the linearized operator
+ * (linearized_step.h). delta = 0 exactly when R_h = 0, so the steady state is the compact-FD one
+ * whatever dt, beta or the solver tolerance. A StepContext holds what every image on one grid
+ * and communicator shares (model, Helmholtz set-up, Krylov solver, scratch); a step takes the
+ * context and one Image (image.h) and nothing else. */
 #pragma once
-#include "constraints.h"
+#include "image.h"
 #include "helmholtz.h"
+#include "linearized_step.h"
+
+typedef enum { STEP_STABILIZED, STEP_LINEARIZED } StepKind;
+extern const char *const StepKindNames[];
+
+/* The numerics of a step, read from -step, -dt, -mobility, -beta, -solver, -solver_tol,
+ * -ksp_step_rtol and -anderson. */
+typedef struct {
+  StepKind        kind;
+  PetscReal       dt, M, beta;
+  HelmholtzSolver solver;
+  PetscReal       solver_tol, ksp_rtol;
+  PetscInt        anderson; /* depth of each image's Anderson mixing (0: off) */
+} StepOptions;
 
 typedef struct {
-  PetscReal    dt, M, beta;
+  StepOptions  opt;
   EnergyModel *em;
-  Derivatives  dv;
-  Constraints *con;
+  Derivatives  dv;  /* the derivatives of the image being stepped */
   Helmholtz    H;
+  Linearized   lin; /* STEP_LINEARIZED only */
   Vec          R, delta, deltaA, deltaV, work;
-  /* x = K^{-1} b for the step's operator K: P (the default) or a linearized operator, which
-   * sets these two hooks; prepare is called with phi^n before the solves of a step */
-  PetscErrorCode (*solve)(void *ctx, Vec b, Vec x, PetscInt *its);
-  PetscErrorCode (*prepare)(void *ctx, Vec phi);
-  void          *ctx;
-  /* results of the last step, for the log */
-  Energies     e;          /* energies of the field the step started from */
-  PetscReal    Eaug;       /* its augmented energy */
-  PetscReal    resnorm;    /* volume-weighted L2 norm of R */
-  PetscInt     its;        /* PCG iterations summed over the step's solves */
-  double       t_model, t_solve; /* wall seconds spent in the model (energies, R_h) and in K^{-1},
-                                    summed over the run: the profile that says where a step goes */
-} Stepper;
+  double       t_model, t_solve; /* wall seconds in the model (energies, R_h) and in K^{-1}, summed
+                                    over every step taken: where a step's time goes */
+} StepContext;
 
-PetscErrorCode StepperCreate(EnergyModel *em, Constraints *con, PetscReal dt, PetscReal M, PetscReal beta, HelmholtzSolver solver, PetscReal tol, Stepper *st);
-PetscErrorCode StepperDestroy(Stepper *st);
-/* Energies (and derivatives) of phi without stepping. */
-PetscErrorCode StepperEvaluate(Stepper *st, Vec phi);
-/* One step of phi in place. */
-PetscErrorCode StepperStep(Stepper *st, Vec phi);
-/* dt M <g, P^{-1} g> for g = dA/dphi or dV/dphi of phi: the scale that sets default penalties. */
-PetscErrorCode StepperConstraintScale(Stepper *st, Vec phi, PetscReal *sA, PetscReal *sV);
+/* solver auto is the direct solve on one rank of comm, PFMG on more. */
+PetscErrorCode StepOptionsFromOptions(MPI_Comm comm, StepOptions *o);
+PetscErrorCode StepContextCreate(EnergyModel *em, const StepOptions *o, StepContext *ctx);
+PetscErrorCode StepContextDestroy(StepContext *ctx);
+/* Energies and derivatives of the image's field, and its E_aug, without stepping. */
+PetscErrorCode StepEvaluate(StepContext *ctx, Image *im);
+/* StepEvaluate, then the constrained residual's norm with the current multipliers: the figures
+ * of a state that is not stepped from (a run's final row). */
+PetscErrorCode StepMeasure(StepContext *ctx, Image *im);
+/* One step of the image in place (multiplier update, solves, Anderson mixing). */
+PetscErrorCode StepTake(StepContext *ctx, Image *im);
+/* dt M <g, P^{-1} g> for g = dA/dphi and dV/dphi of the image's field: the scales that set the
+ * default penalties. */
+PetscErrorCode StepConstraintScale(StepContext *ctx, Image *im, PetscReal *sA, PetscReal *sV);

@@ -76,51 +76,69 @@ static PetscErrorCode Report(MPI_Comm comm, const Scene *s, const Energies *e, P
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode DriverEnergy(MPI_Comm comm)
-{
+typedef struct {
   Scene       s;
   Grid        g;
   Diff        D;
   EnergyModel em;
-  Energies    e;
   Vec         phi;
-  PetscBool   json, save;
-  PetscInt    repeat;
-  char        savepath[PETSC_MAX_PATH_LEN];
-  double      best = 1e300;
+} EnergyRun;
+
+/* Options to energies; every key is checked before any grid is built. */
+static PetscErrorCode Evaluate(MPI_Comm comm, EnergyRun *r)
+{
+  Energies  e;
+  PetscBool json, save;
+  PetscInt  repeat;
+  char      savepath[PETSC_MAX_PATH_LEN];
+  double    best = 1e300;
 
   PetscFunctionBeginUser;
   PetscCall(OptionsValidate(comm));
-  PetscCall(SceneFromOptions(comm, &s));
-  PetscCall(OptGetBool("-json", PETSC_FALSE, &json, NULL));
-  PetscCall(OptGetInt("-repeat", 1, &repeat, NULL));
+  PetscCall(SceneFromOptions(comm, &r->s));
+  PetscCall(OptGetBool(comm, "-json", PETSC_FALSE, &json, NULL));
+  PetscCall(OptGetInt(comm, "-repeat", 1, &repeat, NULL));
   PetscCheck(repeat >= 1, comm, PETSC_ERR_USER_INPUT, "-repeat: expected a positive integer, got %" PetscInt_FMT, repeat);
-  PetscCall(OptGetString("-save", "", savepath, sizeof savepath, &save));
+  PetscCall(OptGetString(comm, "-save", "", savepath, sizeof savepath, &save));
   PetscCheck(!save || savepath[0], comm, PETSC_ERR_USER_INPUT, "-save: missing value, expected FILE.h5");
   if (save) PetscCall(CheckWritable(comm, savepath));
-  PetscCall(GridCheckLayout(comm, s.dim, s.cells));
-  if (s.init[0]) PetscCall(FieldCheck(comm, &s, "-init", s.init));
-  else PetscCall(ShapesCheckInside(comm, &s));
-  PetscCall(GridCreate(comm, s.dim, (PetscBool)(s.geometry == GEOM_AXISYMMETRIC), s.cells, s.domain, &g));
-  PetscCall(DiffCreate(&g, s.fd, &D));
-  PetscCall(DiffSetSkipBulk(&D, s.skip_bulk));
-  PetscCall(DMCreateGlobalVector(g.da, &phi));
-  if (s.init[0]) PetscCall(FieldRead(&g, s.init, phi));
-  else PetscCall(ShapesFillField(&s, &g, phi));
-  PetscCall(EnergyModelCreate(&g, &D, &s, &em));
-  for (PetscInt r = 0; r < repeat; r++) {
+  PetscCall(GridCheckLayout(comm, r->s.dim, r->s.cells, r->s.layout));
+  if (r->s.init[0]) PetscCall(FieldCheck(comm, &r->s, "-init", r->s.init, "phi"));
+  else PetscCall(ShapesCheckInside(comm, &r->s));
+  PetscCall(GridCreate(comm, r->s.dim, (PetscBool)(r->s.geometry == GEOM_AXISYMMETRIC), r->s.cells, r->s.domain, r->s.layout, &r->g));
+  PetscCall(DiffCreate(&r->g, r->s.fd, &r->D));
+  PetscCall(DiffSetSkipBulk(&r->D, r->s.skip_bulk));
+  PetscCall(DMCreateGlobalVector(r->g.da, &r->phi));
+  if (r->s.init[0]) PetscCall(FieldRead(&r->g, r->s.init, "phi", r->phi));
+  else PetscCall(ShapesFillField(&r->s, &r->g, r->phi));
+  PetscCall(EnergyModelCreate(&r->g, &r->D, &r->s, &r->em));
+  for (PetscInt k = 0; k < repeat; k++) {
     PetscCallMPI(MPI_Barrier(comm));
     double t0 = MPI_Wtime();
-    PetscCall(EnergyEvaluate(&em, phi, &e));
+    PetscCall(EnergyEvaluate(&r->em, r->phi, &e));
     double t = MPI_Wtime() - t0;
     PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &t, 1, MPI_DOUBLE, MPI_MAX, comm));
     best = PetscMin(best, t);
   }
-  PetscCall(Report(comm, &s, &e, json, best, g.N[0] * g.N[1] * g.N[2]));
-  if (save) PetscCall(FieldWrite(&s, &g, phi, savepath));
-  PetscCall(EnergyModelDestroy(&em));
-  PetscCall(VecDestroy(&phi));
-  PetscCall(DiffDestroy(&D));
-  PetscCall(GridDestroy(&g));
+  PetscCall(Report(comm, &r->s, &e, json, best, r->g.N[0] * r->g.N[1] * r->g.N[2]));
+  if (save) {
+    FieldData f = {r->phi, "phi", NULL};
+    PetscCall(FieldWrite(&r->s, &r->g, savepath, 1, &f));
+  }
   PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode DriverEnergy(MPI_Comm comm)
+{
+  EnergyRun r;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMemzero(&r, sizeof r));
+  PetscErrorCode ierr = Evaluate(comm, &r);
+  /* every destroy accepts what was never made, so an error part-way frees all the same */
+  PetscCall(EnergyModelDestroy(&r.em));
+  PetscCall(VecDestroy(&r.phi));
+  PetscCall(DiffDestroy(&r.D));
+  PetscCall(GridDestroy(&r.g));
+  PetscFunctionReturn(ierr);
 }

@@ -1,41 +1,172 @@
 /* HDF5 fields through PETSc's parallel viewer: dataset /phi in natural (z, y, x) order, so h5py
  * and ParaView read it as an array, with the geometry and grid as attributes that -init checks. */
 #include "field_io.h"
+#include "text_file.h"
 #include <petscviewerhdf5.h>
 #include <hdf5.h>
 #include <math.h>
 #include <stdio.h>
+#include <errno.h>
 #include <string.h>
+#include <sys/statvfs.h>
 
-PetscErrorCode FieldWrite(const Scene *s, Grid *g, Vec phi, const char *path)
+void StateAttrsReal(StateAttrs *t, const char *name, PetscReal *x)
 {
+  if (t->n < STATE_MAX_ATTRS) t->a[t->n++] = (StateAttr){name, ATTR_REAL, x};
+}
+
+void StateAttrsInt(StateAttrs *t, const char *name, PetscInt *x)
+{
+  if (t->n < STATE_MAX_ATTRS) t->a[t->n++] = (StateAttr){name, ATTR_INT, x};
+}
+
+void StateAttrsBool(StateAttrs *t, const char *name, PetscBool *x)
+{
+  if (t->n < STATE_MAX_ATTRS) t->a[t->n++] = (StateAttr){name, ATTR_BOOL, x};
+}
+
+/* Attributes are stored as doubles: h5py reads them as numbers, and PetscInt values of a run
+ * (steps, counts) are exact in a double. */
+static PetscReal AttrValue(const StateAttr *a)
+{
+  switch (a->type) {
+  case ATTR_INT:
+    return (PetscReal) * (PetscInt *)a->ptr;
+  case ATTR_BOOL:
+    return *(PetscBool *)a->ptr ? 1 : 0;
+  default:
+    return *(PetscReal *)a->ptr;
+  }
+}
+
+static void AttrSet(const StateAttr *a, PetscReal v)
+{
+  switch (a->type) {
+  case ATTR_INT:
+    *(PetscInt *)a->ptr = (PetscInt)v;
+    break;
+  case ATTR_BOOL:
+    *(PetscBool *)a->ptr = (PetscBool)(v != 0);
+    break;
+  default:
+    *(PetscReal *)a->ptr = v;
+  }
+}
+
+static PetscErrorCode WriteDataset(const Scene *s, Grid *g, PetscViewer v, const FieldData *f)
+{
+  const char *nk[3] = {"cells0", "cells1", "cells2"}, *lk[3] = {"domain0", "domain1", "domain2"};
+  char        ds[PETSC_MAX_PATH_LEN];
+
   PetscFunctionBeginUser;
-  PetscCall(FieldWriteWithState(s, g, phi, path, 0, NULL));
+  PetscCall(PetscSNPrintf(ds, sizeof ds, "/%s", f->name));
+  PetscCall(PetscObjectSetName((PetscObject)f->v, f->name));
+  PetscCall(VecView(f->v, v));
+  PetscCall(PetscViewerHDF5WriteAttribute(v, ds, "geometry", PETSC_STRING, GeometryNames[s->geometry]));
+  for (int d = 0; d < g->dim; d++) {
+    PetscCall(PetscViewerHDF5WriteAttribute(v, ds, nk[d], PETSC_INT, &g->N[d]));
+    PetscCall(PetscViewerHDF5WriteAttribute(v, ds, lk[d], PETSC_REAL, &g->L[d]));
+  }
+  for (PetscInt a = 0; f->attrs && a < f->attrs->n; a++) {
+    PetscReal x = AttrValue(&f->attrs->a[a]);
+    PetscCall(PetscViewerHDF5WriteAttribute(v, ds, f->attrs->a[a].name, PETSC_REAL, &x));
+  }
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode FieldWriteWithState(const Scene *s, Grid *g, Vec phi, const char *path, PetscInt nattr, const FieldAttr *attr)
+/* The innermost message of HDF5's error stack (the system call's, when there is one). */
+static herr_t DeepestError(unsigned n, const H5E_error2_t *e, void *buf)
 {
-  PetscViewer v;
-  char        tmp[PETSC_MAX_PATH_LEN + 8];
-  PetscMPIInt rank;
+  if (n == 0 && e->desc) snprintf((char *)buf, 256, "%s", e->desc);
+  return 0;
+}
+
+/* Why a write failed, as well as can be told: errno is not kept by HDF5 and MPI-IO, so a full
+ * disk is recognised by the free space left, and anything else is HDF5's innermost message. */
+static void FailureReason(const char *path, const char *hdf5msg, char *why, size_t len)
+{
+  char           dir[PETSC_MAX_PATH_LEN];
+  struct statvfs fs;
+  char          *slash;
+
+  snprintf(dir, sizeof dir, "%s", path);
+  slash = strrchr(dir, '/');
+  if (slash) *slash = 0;
+  else snprintf(dir, sizeof dir, ".");
+  if (!statvfs(dir, &fs) && fs.f_bavail * (double)fs.f_frsize < 65536) snprintf(why, len, "%s", strerror(ENOSPC));
+  else snprintf(why, len, "%s", hdf5msg[0] ? hdf5msg : "HDF5 error");
+}
+
+static PetscErrorCode WriteAll(const Scene *s, Grid *g, const char *tmp, PetscInt n, const FieldData *f, char *hdf5msg)
+{
+  PetscViewer    v = NULL;
+  PetscErrorCode ierr;
+  PetscMPIInt    size;
+
+  PetscFunctionBeginUser;
+  ierr = PetscViewerHDF5Open(g->comm, tmp, FILE_MODE_WRITE, &v);
+  for (PetscInt i = 0; i < n && !ierr; i++) ierr = WriteDataset(s, g, v, &f[i]);
+  if (ierr) H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, DeepestError, hdf5msg);
+  PetscCallMPI(MPI_Comm_size(g->comm, &size));
+  /* closing is collective: after a failure only a lone rank may do it (the others abort) */
+  if (v && (!ierr || size == 1)) {
+    PetscErrorCode cerr = PetscViewerDestroy(&v);
+    if (!ierr && cerr) H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, DeepestError, hdf5msg);
+    if (!ierr) ierr = cerr;
+  }
+  PetscCall(ierr);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* The one line of a failed write, then out: on one rank an ordinary error, on more an abort,
+ * since the other ranks may be waiting inside a collective HDF5 call this rank has left. */
+static PetscErrorCode WriteFailed(Grid *g, const char *path, const char *tmp, const char *hdf5msg)
+{
+  PetscMPIInt size;
+  char        why[256];
+
+  PetscFunctionBeginUser;
+  (void)remove(tmp);
+  FailureReason(path, hdf5msg, why, sizeof why);
+  PetscCallMPI(MPI_Comm_size(g->comm, &size));
+  if (size > 1) {
+    fprintf(stderr, "vesicle: error: cannot write %s: %s\n", path, why);
+    fflush(stderr);
+    MPI_Abort(g->comm, 1);
+  }
+  SETERRQ(g->comm, PETSC_ERR_FILE_WRITE, "cannot write %s: %s", path, why);
+}
+
+PetscErrorCode FieldWrite(const Scene *s, Grid *g, const char *path, PetscInt n, const FieldData *f)
+{
+  char           tmp[PETSC_MAX_PATH_LEN + 8], hdf5msg[256] = "";
+  PetscMPIInt    rank;
+  PetscErrorCode ierr;
+  H5E_auto2_t    efunc;
+  void          *edata;
+  int            err = 0;
 
   PetscFunctionBeginUser;
   PetscCall(PetscSNPrintf(tmp, sizeof tmp, "%s.tmp", path));
-  PetscCall(PetscObjectSetName((PetscObject)phi, "phi"));
-  PetscCall(PetscViewerHDF5Open(g->comm, tmp, FILE_MODE_WRITE, &v));
-  PetscCall(VecView(phi, v));
-  PetscCall(PetscViewerHDF5WriteAttribute(v, "/phi", "geometry", PETSC_STRING, GeometryNames[s->geometry]));
-  const char *nk[3] = {"cells0", "cells1", "cells2"}, *lk[3] = {"domain0", "domain1", "domain2"};
-  for (int d = 0; d < g->dim; d++) {
-    PetscCall(PetscViewerHDF5WriteAttribute(v, "/phi", nk[d], PETSC_INT, &g->N[d]));
-    PetscCall(PetscViewerHDF5WriteAttribute(v, "/phi", lk[d], PETSC_REAL, &g->L[d]));
-  }
-  for (PetscInt a = 0; a < nattr; a++) PetscCall(PetscViewerHDF5WriteAttribute(v, "/phi", attr[a].name, PETSC_REAL, &attr[a].value));
-  PetscCall(PetscViewerDestroy(&v));
+  /* the failure is reported here, in one line: neither PETSc's traceback nor HDF5's stack */
+  H5Eget_auto2(H5E_DEFAULT, &efunc, &edata);
+  H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+  PetscCall(PetscPushErrorHandler(PetscReturnErrorHandler, NULL));
+  ierr = WriteAll(s, g, tmp, n, f, hdf5msg);
+  PetscCall(PetscPopErrorHandler());
+  H5Eset_auto2(H5E_DEFAULT, efunc, edata);
+  if (ierr) PetscCall(WriteFailed(g, path, tmp, hdf5msg));
   PetscCallMPI(MPI_Comm_rank(g->comm, &rank));
-  if (!rank) PetscCheck(!rename(tmp, path), PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "cannot rename %s to %s", tmp, path);
-  PetscCallMPI(MPI_Barrier(g->comm));
+  if (!rank && rename(tmp, path)) err = errno;
+  PetscCall(CollectiveErrno(g->comm, err, path));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode CollectiveErrno(MPI_Comm comm, int err, const char *what)
+{
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Bcast(&err, 1, MPI_INT, 0, comm));
+  PetscCheck(!err, comm, PETSC_ERR_FILE_WRITE, "cannot write %s: %s", what, strerror(err));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -65,7 +196,7 @@ static int ReadNumberAttr(hid_t ds, const char *name, double *v)
 }
 
 /* The whole check on one rank, before any grid exists: an empty msg means the file fits. */
-static void CheckFile(const Scene *s, const char *key, const char *path, char *msg, size_t len)
+static void CheckFile(const Scene *s, const char *key, const char *path, const char *name, char *msg, size_t len)
 {
   FILE *fp = fopen(path, "rb");
   msg[0]   = 0;
@@ -77,10 +208,10 @@ static void CheckFile(const Scene *s, const char *key, const char *path, char *m
   H5E_BEGIN_TRY
   {
     hid_t f = H5Fis_hdf5(path) > 0 ? H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT) : -1;
-    hid_t d = f >= 0 ? H5Dopen2(f, "/phi", H5P_DEFAULT) : -1;
+    hid_t d = f >= 0 ? H5Dopen2(f, name, H5P_DEFAULT) : -1;
     char  geom[64] = "";
     if (f < 0) snprintf(msg, len, "%s: '%s' is not an HDF5 file", key, path);
-    else if (d < 0 || !ReadStringAttr(d, "geometry", geom, sizeof geom)) snprintf(msg, len, "%s: '%s' has no field /phi written by vesicle", key, path);
+    else if (d < 0 || !ReadStringAttr(d, "geometry", geom, sizeof geom)) snprintf(msg, len, "%s: '%s' has no field /%s written by vesicle", key, path, name);
     else if (strcmp(geom, GeometryNames[s->geometry])) snprintf(msg, len, "%s: '%s' was written on another grid (geometry %s, not %s)", key, path, geom, GeometryNames[s->geometry]);
     else
       for (int dir = 0; dir < s->dim && !msg[0]; dir++) {
@@ -98,77 +229,82 @@ static void CheckFile(const Scene *s, const char *key, const char *path, char *m
   H5E_END_TRY;
 }
 
-PetscErrorCode FieldCheck(MPI_Comm comm, const Scene *s, const char *key, const char *path)
+PetscErrorCode FieldCheck(MPI_Comm comm, const Scene *s, const char *key, const char *path, const char *name)
 {
   PetscMPIInt rank;
   char        msg[PETSC_MAX_PATH_LEN + 256] = "";
 
   PetscFunctionBeginUser;
   PetscCallMPI(MPI_Comm_rank(comm, &rank));
-  if (!rank) CheckFile(s, key, path, msg, sizeof msg);
+  if (!rank) CheckFile(s, key, path, name, msg, sizeof msg);
   PetscCallMPI(MPI_Bcast(msg, sizeof msg, MPI_CHAR, 0, comm));
   PetscCheck(!msg[0], comm, PETSC_ERR_USER_INPUT, "%s", msg);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode FieldRead(Grid *g, const char *path, Vec phi)
+PetscErrorCode FieldRead(Grid *g, const char *path, const char *name, Vec v)
 {
-  PetscViewer v;
+  PetscViewer viewer;
 
   PetscFunctionBeginUser;
-  PetscCall(PetscViewerHDF5Open(g->comm, path, FILE_MODE_READ, &v));
-  PetscCall(PetscObjectSetName((PetscObject)phi, "phi"));
-  PetscCall(VecLoad(phi, v));
-  PetscCall(PetscViewerDestroy(&v));
+  PetscCall(PetscViewerHDF5Open(g->comm, path, FILE_MODE_READ, &viewer));
+  PetscCall(PetscObjectSetName((PetscObject)v, name));
+  PetscCall(VecLoad(v, viewer));
+  PetscCall(PetscViewerDestroy(&viewer));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode FieldReadState(Grid *g, const char *path, PetscInt nattr, FieldAttr *attr)
+PetscErrorCode FieldReadState(Grid *g, const char *key, const char *path, const char *name, StateAttrs *t)
 {
   PetscViewer v;
+  char        ds[PETSC_MAX_PATH_LEN];
 
   PetscFunctionBeginUser;
+  PetscCall(PetscSNPrintf(ds, sizeof ds, "/%s", name));
   PetscCall(PetscViewerHDF5Open(g->comm, path, FILE_MODE_READ, &v));
-  for (PetscInt a = 0; a < nattr; a++) {
+  for (PetscInt a = 0; a < t->n; a++) {
     PetscBool has;
-    PetscCall(PetscViewerHDF5HasAttribute(v, "/phi", attr[a].name, &has));
-    PetscCheck(has, g->comm, PETSC_ERR_USER_INPUT, "-restart: checkpoint '%s' lacks '%s'", path, attr[a].name);
-    PetscCall(PetscViewerHDF5ReadAttribute(v, "/phi", attr[a].name, PETSC_REAL, NULL, &attr[a].value));
+    PetscReal x;
+    PetscCall(PetscViewerHDF5HasAttribute(v, ds, t->a[a].name, &has));
+    PetscCheck(has, g->comm, PETSC_ERR_USER_INPUT, "%s: '%s' lacks the state attribute '%s' of %s", key, path, t->a[a].name, ds);
+    PetscCall(PetscViewerHDF5ReadAttribute(v, ds, t->a[a].name, PETSC_REAL, NULL, &x));
+    AttrSet(&t->a[a], x);
   }
   PetscCall(PetscViewerDestroy(&v));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode XdmfWrite(Grid *g, const char *xmf, const char *h5name, PetscReal t)
+PetscErrorCode XdmfWrite(Grid *g, const char *xmf, const char *h5name, const char *name, PetscReal t)
 {
   PetscMPIInt rank;
-  FILE       *fp;
-  char        dims[64], org[128], sp[128], tmp[PETSC_MAX_PATH_LEN + 8];
+  char        dims[64], org[128], sp[128], text[4096];
+  int         err = 0;
 
   PetscFunctionBeginUser;
   PetscCallMPI(MPI_Comm_rank(g->comm, &rank));
-  if (rank) PetscFunctionReturn(PETSC_SUCCESS);
-  /* XDMF lists the slowest direction first; the cell centres are the nodes of a co-rectilinear mesh */
+  /* XDMF lists the slowest direction first (origin and spacing too, in both ParaView readers); the
+   * cell centres are the nodes of a co-rectilinear mesh. An r-z field is a 3D mesh one point thick
+   * at z = 0, so ParaView opens it face-on with r along x and z along y (a 2DCoRectMesh lands in
+   * its y-z plane, edge-on). The data item declares the 2D dataset (Nz, Nr) as (1, Nz, Nr), which
+   * both the "Xdmf Reader" and the "Xdmf3 Reader" of ParaView 5.11 take as is (a Function or
+   * HyperSlab wrapper loses the array in the Xdmf3 reader); the HDF5 file keeps its 2D shape. */
   if (g->dim == 2) {
-    snprintf(dims, sizeof dims, "%d %d", (int)g->N[1], (int)g->N[0]);
-    snprintf(org, sizeof org, "%.17g %.17g", 0.5 * g->h[1], 0.5 * g->h[0]);
-    snprintf(sp, sizeof sp, "%.17g %.17g", g->h[1], g->h[0]);
+    snprintf(dims, sizeof dims, "1 %d %d", (int)g->N[1], (int)g->N[0]);
+    snprintf(org, sizeof org, "0 %.17g %.17g", 0.5 * g->h[1], 0.5 * g->h[0]);
+    snprintf(sp, sizeof sp, "%.17g %.17g %.17g", g->h[0], g->h[1], g->h[0]);
   } else {
     snprintf(dims, sizeof dims, "%d %d %d", (int)g->N[2], (int)g->N[1], (int)g->N[0]);
     snprintf(org, sizeof org, "%.17g %.17g %.17g", 0.5 * g->h[2], 0.5 * g->h[1], 0.5 * g->h[0]);
     snprintf(sp, sizeof sp, "%.17g %.17g %.17g", g->h[2], g->h[1], g->h[0]);
   }
-  snprintf(tmp, sizeof tmp, "%s.tmp", xmf);
-  fp = fopen(tmp, "w");
-  PetscCheck(fp, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "cannot write %s", tmp);
-  fprintf(fp,
-          "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n  <Grid Name=\"phi\" GridType=\"Uniform\">\n   <Time Value=\"%.17g\"/>\n"
-          "   <Topology TopologyType=\"%dDCoRectMesh\" Dimensions=\"%s\"/>\n"
-          "   <Geometry GeometryType=\"%s\">\n    <DataItem Dimensions=\"%d\" Format=\"XML\">%s</DataItem>\n    <DataItem Dimensions=\"%d\" Format=\"XML\">%s</DataItem>\n   </Geometry>\n"
-          "   <Attribute Name=\"phi\" AttributeType=\"Scalar\" Center=\"Node\">\n    <DataItem Dimensions=\"%s\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">%s:/phi</DataItem>\n   </Attribute>\n"
-          "  </Grid>\n </Domain>\n</Xdmf>\n",
-          (double)t, (int)g->dim, dims, g->dim == 2 ? "ORIGIN_DXDY" : "ORIGIN_DXDYDZ", (int)g->dim, org, (int)g->dim, sp, dims, h5name);
-  fclose(fp);
-  PetscCheck(!rename(tmp, xmf), PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "cannot rename %s", tmp);
+  snprintf(text, sizeof text,
+           "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n  <Grid Name=\"%s\" GridType=\"Uniform\">\n   <Time Value=\"%.17g\"/>\n"
+           "   <Topology TopologyType=\"3DCoRectMesh\" Dimensions=\"%s\"/>\n"
+           "   <Geometry GeometryType=\"ORIGIN_DXDYDZ\">\n    <DataItem Dimensions=\"3\" Format=\"XML\">%s</DataItem>\n    <DataItem Dimensions=\"3\" Format=\"XML\">%s</DataItem>\n   </Geometry>\n"
+           "   <Attribute Name=\"%s\" AttributeType=\"Scalar\" Center=\"Node\">\n    <DataItem Dimensions=\"%s\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">%s:/%s</DataItem>\n   </Attribute>\n"
+           "  </Grid>\n </Domain>\n</Xdmf>\n",
+           name, (double)t, dims, org, sp, name, dims, h5name, name);
+  if (!rank) err = TextFileWrite(xmf, text);
+  PetscCall(CollectiveErrno(g->comm, err, xmf));
   PetscFunctionReturn(PETSC_SUCCESS);
 }

@@ -128,7 +128,7 @@ static PetscErrorCode Laplacian(EnergyModel *em, Vec u, Vec lap, Vec tmp)
 PetscErrorCode DerivativesEvaluate(EnergyModel *em, Vec phi, Derivatives *dv, Energies *e)
 {
   Vec                psi = dv->work[0], gG = dv->work[1], tmp = dv->work[2];
-  const PetscReal    cB = 3 / (2 * PETSC_SQRT2) / (8 * PETSC_PI), sm2 = 2 * PETSC_SQRT2 * em->m;
+  const PetscReal    cB = MODEL_BENDING_C;
   PetscScalar       *mu;
   const PetscScalar *f, *ps;
   PetscInt           n;
@@ -141,7 +141,7 @@ PetscErrorCode DerivativesEvaluate(EnergyModel *em, Vec phi, Derivatives *dv, En
   PetscCall(VecGetArray(dv->muE, &mu));
   PetscCall(VecGetArrayRead(phi, &f));
   PetscCall(VecGetArrayRead(psi, &ps));
-  for (PetscInt i = 0; i < n; i++) mu[i] = cB * (mu[i] - ps[i] * (3 * f[i] * f[i] - 1 + sm2 * f[i]));
+  for (PetscInt i = 0; i < n; i++) mu[i] = cB * (mu[i] - ps[i] * ModelWpp(f[i], em->m));
   PetscCall(VecRestoreArray(dv->muE, &mu));
   PetscCall(VecRestoreArrayRead(phi, &f));
   PetscCall(VecRestoreArrayRead(psi, &ps));

@@ -4,19 +4,30 @@
  * which mirrors about a grid point and is buggy in 3D in PETSc 3.18). */
 #include "grid.h"
 
-/* The factorization of the rank count that cuts the fewest faces, honouring -da_processors_*. */
-static PetscErrorCode ChooseLayout(MPI_Comm comm, PetscInt dim, const PetscInt N[3], PetscMPIInt P[3])
+PetscErrorCode GridLayoutFromOptions(PetscInt layout[3])
+{
+  const char *keys[3] = {"-da_processors_x", "-da_processors_y", "-da_processors_z"};
+
+  PetscFunctionBeginUser;
+  for (int d = 0; d < 3; d++) {
+    layout[d] = 0;
+    PetscCall(PetscOptionsGetInt(NULL, NULL, keys[d], &layout[d], NULL));
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* The factorization of the rank count that cuts the fewest faces, honouring a given layout. */
+static PetscErrorCode ChooseLayout(MPI_Comm comm, PetscInt dim, const PetscInt N[3], const PetscInt layout[3], PetscMPIInt P[3])
 {
   PetscMPIInt size;
   PetscInt    force[3] = {0, 0, 0};
-  const char *keys[3]  = {"-da_processors_x", "-da_processors_y", "-da_processors_z"};
   double      best     = -1;
 
   PetscFunctionBeginUser;
   PetscCallMPI(MPI_Comm_size(comm, &size));
   /* a forced layout is for the distributed grid; one-rank grids (tests, references) ignore it */
-  if (size > 1)
-    for (int d = 0; d < dim; d++) PetscCall(PetscOptionsGetInt(NULL, NULL, keys[d], &force[d], NULL));
+  if (size > 1 && layout)
+    for (int d = 0; d < dim; d++) force[d] = layout[d];
   P[0] = P[1] = P[2] = 1;
   for (PetscMPIInt p0 = 1; p0 <= size; p0++) {
     if (size % p0) continue;
@@ -43,16 +54,16 @@ static PetscErrorCode ChooseLayout(MPI_Comm comm, PetscInt dim, const PetscInt N
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode GridCheckLayout(MPI_Comm comm, PetscInt dim, const PetscInt N[3])
+PetscErrorCode GridCheckLayout(MPI_Comm comm, PetscInt dim, const PetscInt N[3], const PetscInt layout[3])
 {
   PetscMPIInt P[3];
 
   PetscFunctionBeginUser;
-  PetscCall(ChooseLayout(comm, dim, N, P));
+  PetscCall(ChooseLayout(comm, dim, N, layout, P));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode GridCreate(MPI_Comm comm, PetscInt dim, PetscBool axisymmetric, const PetscInt N[3], const PetscReal L[3], Grid *g)
+PetscErrorCode GridCreate(MPI_Comm comm, PetscInt dim, PetscBool axisymmetric, const PetscInt N[3], const PetscReal L[3], const PetscInt layout[3], Grid *g)
 {
   const PetscInt *l[3] = {NULL, NULL, NULL};
   PetscMPIInt     rank;
@@ -67,7 +78,7 @@ PetscErrorCode GridCreate(MPI_Comm comm, PetscInt dim, PetscBool axisymmetric, c
     g->L[d] = d < dim ? L[d] : 1;
     g->h[d] = g->L[d] / g->N[d];
   }
-  PetscCall(ChooseLayout(comm, dim, g->N, g->P));
+  PetscCall(ChooseLayout(comm, dim, g->N, layout, g->P));
   if (dim == 2) PetscCall(DMDACreate2d(comm, DM_BOUNDARY_GHOSTED, DM_BOUNDARY_GHOSTED, DMDA_STENCIL_STAR, g->N[0], g->N[1], g->P[0], g->P[1], 1, 1, NULL, NULL, &g->da));
   else PetscCall(DMDACreate3d(comm, DM_BOUNDARY_GHOSTED, DM_BOUNDARY_GHOSTED, DM_BOUNDARY_GHOSTED, DMDA_STENCIL_STAR, g->N[0], g->N[1], g->N[2], g->P[0], g->P[1], g->P[2], 1, 1, NULL, NULL, NULL, &g->da));
   PetscCall(DMSetUp(g->da));

@@ -182,15 +182,31 @@ PetscErrorCode HelmholtzSolve(Helmholtz *H, Vec f, Vec u, PetscInt *its)
   for (PetscInt c = 0; c < g->nlocal; c++) H->buf[c] = 0;
   HypreCall(HYPRE_StructVectorSetBoxValues(H->x, H->lo, H->hi, H->buf));
   HYPRE_Int herr = HYPRE_StructPCGSolve(H->pcg, H->A, H->b, H->x);
-  /* a solve that stops at maxit reports an error flag; the step stays exact in the correction
-   * form, so it is logged through the iteration count, not fatal */
-  if (herr) HYPRE_ClearAllErrors();
+  /* a solve that stops at maxit raises the convergence flag; the step stays exact in the
+   * correction form, so that one is logged through the iteration count, not fatal; any other
+   * hypre error is */
+  if (herr && HYPRE_CheckError(herr, HYPRE_ERROR_CONV)) {
+    HYPRE_ClearError(HYPRE_ERROR_CONV);
+    herr = HYPRE_GetError();
+  }
+  PetscCheck(!herr, PETSC_COMM_SELF, PETSC_ERR_LIB, "hypre error %d in the PCG solve of I - s Lap_2", (int)herr);
   HypreCall(HYPRE_StructPCGGetNumIterations(H->pcg, &n));
   HypreCall(HYPRE_StructVectorGetBoxValues(H->x, H->lo, H->hi, H->buf));
   PetscCall(VecGetArray(u, &y));
   for (PetscInt c = 0; c < g->nlocal; c++) y[c] = H->buf[c];
   PetscCall(VecRestoreArray(u, &y));
   *its = (PetscInt)n;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode HelmholtzSolveP(Helmholtz *H, Vec f, Vec u, PetscInt *its)
+{
+  PetscInt i1, i2;
+
+  PetscFunctionBeginUser;
+  PetscCall(HelmholtzSolve(H, f, u, &i1));
+  PetscCall(HelmholtzSolve(H, u, u, &i2));
+  *its = i1 + i2;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

@@ -2,16 +2,15 @@
  * as the preconditioner of a flexible GMRES (its inner PCG solves stop at a tolerance, so the
  * preconditioner is not a fixed linear map). */
 #include "linearized_step.h"
+#include "energy.h"
 
 /* y = L x = Lap_2 x - W'' x, with Lap_2 x = (x - (I - s Lap_2) x) / s. */
 static PetscErrorCode ApplyL(Linearized *ls, Vec x, Vec y)
 {
-  Helmholtz *H = &ls->st->H;
-
   PetscFunctionBeginUser;
-  PetscCall(HelmholtzApply(H, x, y));
+  PetscCall(HelmholtzApply(ls->H, x, y));
   PetscCall(VecAYPX(y, -1.0, x));
-  PetscCall(VecScale(y, 1.0 / H->s));
+  PetscCall(VecScale(y, 1.0 / ls->H->s));
   PetscCall(VecPointwiseMult(ls->t2, ls->w, x));
   PetscCall(VecAXPY(y, -1.0, ls->t2));
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -32,68 +31,60 @@ static PetscErrorCode MatMultA(Mat A, Vec x, Vec y)
 static PetscErrorCode PCApplyP(PC pc, Vec x, Vec y)
 {
   Linearized *ls;
-  PetscInt    a, b;
+  PetscInt    its;
 
   PetscFunctionBeginUser;
   PetscCall(PCShellGetContext(pc, &ls));
-  PetscCall(HelmholtzSolve(&ls->st->H, x, y, &a));
-  PetscCall(HelmholtzSolve(&ls->st->H, y, y, &b));
-  ls->st->its += a + b;
+  PetscCall(HelmholtzSolveP(ls->H, x, y, &its));
+  ls->pc_its += its;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-/* W''(phi^n) for the step about to be taken. */
-static PetscErrorCode Prepare(void *ctx, Vec phi)
+PetscErrorCode LinearizedPrepare(Linearized *ls, Vec phi)
 {
-  Linearized        *ls = (Linearized *)ctx;
   const PetscScalar *f;
   PetscScalar       *w;
   PetscInt           n;
-  PetscReal          sm2 = 2 * PETSC_SQRT2 * ls->st->em->m;
 
   PetscFunctionBeginUser;
   PetscCall(VecGetLocalSize(phi, &n));
   PetscCall(VecGetArrayRead(phi, &f));
   PetscCall(VecGetArray(ls->w, &w));
-  for (PetscInt i = 0; i < n; i++) w[i] = 3 * f[i] * f[i] - 1 + sm2 * f[i];
+  for (PetscInt i = 0; i < n; i++) w[i] = ModelWpp(f[i], ls->m);
   PetscCall(VecRestoreArray(ls->w, &w));
   PetscCall(VecRestoreArrayRead(phi, &f));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-static PetscErrorCode Solve(void *ctx, Vec b, Vec x, PetscInt *its)
+PetscErrorCode LinearizedSolve(Linearized *ls, Vec b, Vec x, PetscInt *its)
 {
-  Linearized *ls = (Linearized *)ctx;
-  PetscInt    before = ls->st->its;
-
   PetscFunctionBeginUser;
+  ls->pc_its = 0;
   PetscCall(VecSet(x, 0.0));
   PetscCall(KSPSolve(ls->ksp, b, x));
   PetscCall(KSPGetIterationNumber(ls->ksp, &ls->its));
-  /* the preconditioner added its PCG iterations to st->its; report them through *its instead */
-  *its         = ls->st->its - before;
-  ls->st->its  = before;
+  *its = ls->pc_its;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode LinearizedCreate(Stepper *st, PetscReal rtol, Linearized *ls)
+PetscErrorCode LinearizedCreate(Helmholtz *H, PetscReal m, PetscReal a, PetscReal rtol, Vec tmpl, Linearized *ls)
 {
-  const PetscReal c = 3 / (2 * PETSC_SQRT2) / (8 * PETSC_PI);
-  PetscInt        n, N;
-  PC              pc;
+  PetscInt n, N;
+  MPI_Comm comm;
+  PC       pc;
 
   PetscFunctionBeginUser;
   PetscCall(PetscMemzero(ls, sizeof *ls));
-  ls->st = st;
-  ls->a  = st->beta * st->dt * st->M * c;
-  PetscCall(VecDuplicate(st->R, &ls->w));
-  PetscCall(VecDuplicate(st->R, &ls->t1));
-  PetscCall(VecDuplicate(st->R, &ls->t2));
-  PetscCall(VecGetLocalSize(st->R, &n));
-  PetscCall(VecGetSize(st->R, &N));
-  PetscCall(MatCreateShell(st->em->grid->comm, n, n, N, N, ls, &ls->A));
+  ls->H = H, ls->m = m, ls->a = a;
+  PetscCall(PetscObjectGetComm((PetscObject)tmpl, &comm));
+  PetscCall(VecDuplicate(tmpl, &ls->w));
+  PetscCall(VecDuplicate(tmpl, &ls->t1));
+  PetscCall(VecDuplicate(tmpl, &ls->t2));
+  PetscCall(VecGetLocalSize(tmpl, &n));
+  PetscCall(VecGetSize(tmpl, &N));
+  PetscCall(MatCreateShell(comm, n, n, N, N, ls, &ls->A));
   PetscCall(MatShellSetOperation(ls->A, MATOP_MULT, (void (*)(void))MatMultA));
-  PetscCall(KSPCreate(st->em->grid->comm, &ls->ksp));
+  PetscCall(KSPCreate(comm, &ls->ksp));
   PetscCall(KSPSetOperators(ls->ksp, ls->A, ls->A));
   PetscCall(KSPSetType(ls->ksp, KSPFGMRES));
   PetscCall(KSPSetTolerances(ls->ksp, rtol, PETSC_DEFAULT, PETSC_DEFAULT, 200));
@@ -102,7 +93,6 @@ PetscErrorCode LinearizedCreate(Stepper *st, PetscReal rtol, Linearized *ls)
   PetscCall(PCShellSetContext(pc, ls));
   PetscCall(PCShellSetApply(pc, PCApplyP));
   PetscCall(KSPSetPCSide(ls->ksp, PC_RIGHT));
-  st->solve = Solve, st->prepare = Prepare, st->ctx = ls;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

@@ -6,12 +6,20 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* The errors that are the user's to fix: bad input, a run that stops (NaN, a projection that
+ * cannot converge), and files that cannot be read or written (a full disk, a missing folder). */
+static PetscBool IsUserError(PetscErrorCode n)
+{
+  return (PetscBool)(n == PETSC_ERR_USER_INPUT || n == PETSC_ERR_NOT_CONVERGED || n == PETSC_ERR_FILE_OPEN || n == PETSC_ERR_FILE_WRITE || n == PETSC_ERR_FILE_READ);
+}
+
 static PetscErrorCode ErrorHandler(MPI_Comm comm, int line, const char *fun, const char *file, PetscErrorCode n, PetscErrorType p, const char *mess, void *ctx)
 {
-  /* bad input, and a run that stops on NaN, are the user's to fix: one line, no traceback */
-  if (n == PETSC_ERR_USER_INPUT || n == PETSC_ERR_NOT_CONVERGED) {
+  /* one line, no traceback, printed by rank 0 of the communicator the error was raised on: every
+   * rank of a collective error knows it, and a rank that failed alone (PETSC_COMM_SELF) says so */
+  if (IsUserError(n)) {
     int rank = 0;
-    MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
+    if (comm != MPI_COMM_NULL) MPI_Comm_rank(comm, &rank);
     if (p == PETSC_ERROR_INITIAL && !rank) fprintf(stderr, "vesicle: error: %s\n", mess);
     return n;
   }

@@ -153,11 +153,12 @@ PetscErrorCode OptionsValidate(MPI_Comm comm)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode OptGetString(const char *key, const char *def, char *val, size_t len, PetscBool *set)
+PetscErrorCode OptGetString(MPI_Comm comm, const char *key, const char *def, char *val, size_t len, PetscBool *set)
 {
-  PetscBool flg;
+  PetscBool flg = PETSC_FALSE;
 
   PetscFunctionBeginUser;
+  (void)comm; /* reading cannot fail; the parsers that use it report on it */
   PetscCall(PetscStrncpy(val, def, len));
   PetscCall(PetscOptionsGetString(NULL, NULL, key, val, len, &flg));
   if (set) *set = flg;
@@ -175,64 +176,64 @@ static PetscBool ParseReal(const char *s, PetscReal *v)
   return PETSC_TRUE;
 }
 
-PetscErrorCode OptGetReal(const char *key, PetscReal def, PetscReal *val, PetscBool *set)
+PetscErrorCode OptGetReal(MPI_Comm comm, const char *key, PetscReal def, PetscReal *val, PetscBool *set)
 {
   char      buf[256];
-  PetscBool flg;
+  PetscBool flg = PETSC_FALSE;
 
   PetscFunctionBeginUser;
-  PetscCall(OptGetString(key, "", buf, sizeof buf, &flg));
+  PetscCall(OptGetString(comm, key, "", buf, sizeof buf, &flg));
   *val = def;
-  if (flg) PetscCheck(ParseReal(buf, val), PETSC_COMM_WORLD, PETSC_ERR_USER_INPUT, "%s: expected a number, got '%s'", key, buf);
+  if (flg) PetscCheck(ParseReal(buf, val), comm, PETSC_ERR_USER_INPUT, "%s: expected a number, got '%s'", key, buf);
   if (set) *set = flg;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode OptGetInt(const char *key, PetscInt def, PetscInt *val, PetscBool *set)
+PetscErrorCode OptGetInt(MPI_Comm comm, const char *key, PetscInt def, PetscInt *val, PetscBool *set)
 {
   PetscReal r;
-  PetscBool flg;
+  PetscBool flg = PETSC_FALSE;
 
   PetscFunctionBeginUser;
-  PetscCall(OptGetReal(key, (PetscReal)def, &r, &flg));
-  PetscCheck(r == (PetscReal)(PetscInt)r, PETSC_COMM_WORLD, PETSC_ERR_USER_INPUT, "%s: expected an integer, got %g", key, (double)r);
+  PetscCall(OptGetReal(comm, key, (PetscReal)def, &r, &flg));
+  PetscCheck(r == (PetscReal)(PetscInt)r, comm, PETSC_ERR_USER_INPUT, "%s: expected an integer, got %g", key, (double)r);
   *val = (PetscInt)r;
   if (set) *set = flg;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode OptGetBool(const char *key, PetscBool def, PetscBool *val, PetscBool *set)
+PetscErrorCode OptGetBool(MPI_Comm comm, const char *key, PetscBool def, PetscBool *val, PetscBool *set)
 {
   char      buf[64];
-  PetscBool flg;
+  PetscBool flg = PETSC_FALSE;
 
   PetscFunctionBeginUser;
   PetscCall(PetscOptionsHasName(NULL, NULL, key, &flg));
   *val = def;
   if (flg) {
-    PetscCall(OptGetString(key, "", buf, sizeof buf, NULL));
+    PetscCall(OptGetString(comm, key, "", buf, sizeof buf, NULL));
     if (!buf[0] || !strcmp(buf, "1") || !strcasecmp(buf, "true") || !strcasecmp(buf, "yes") || !strcasecmp(buf, "on")) *val = PETSC_TRUE;
     else if (!strcmp(buf, "0") || !strcasecmp(buf, "false") || !strcasecmp(buf, "no") || !strcasecmp(buf, "off")) *val = PETSC_FALSE;
-    else SETERRQ(PETSC_COMM_WORLD, PETSC_ERR_USER_INPUT, "%s: expected true or false, got '%s'", key, buf);
+    else SETERRQ(comm, PETSC_ERR_USER_INPUT, "%s: expected true or false, got '%s'", key, buf);
   }
   if (set) *set = flg;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode OptGetRealList(const char *key, PetscInt max, PetscReal *vals, PetscInt *count, PetscBool *set)
+PetscErrorCode OptGetRealList(MPI_Comm comm, const char *key, PetscInt max, PetscReal *vals, PetscInt *count, PetscBool *set)
 {
   char      buf[1024];
-  PetscBool flg;
+  PetscBool flg = PETSC_FALSE;
 
   PetscFunctionBeginUser;
-  PetscCall(OptGetString(key, "", buf, sizeof buf, &flg));
+  PetscCall(OptGetString(comm, key, "", buf, sizeof buf, &flg));
   *count = 0;
   if (flg) {
     char *save = NULL;
     for (char *tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
       PetscReal v;
-      PetscCheck(*count < max, PETSC_COMM_WORLD, PETSC_ERR_USER_INPUT, "%s: expected at most %" PetscInt_FMT " comma-separated numbers", key, max);
-      PetscCheck(ParseReal(tok, &v), PETSC_COMM_WORLD, PETSC_ERR_USER_INPUT, "%s: expected comma-separated numbers, got '%s'", key, tok);
+      PetscCheck(*count < max, comm, PETSC_ERR_USER_INPUT, "%s: expected at most %" PetscInt_FMT " comma-separated numbers", key, max);
+      PetscCheck(ParseReal(tok, &v), comm, PETSC_ERR_USER_INPUT, "%s: expected comma-separated numbers, got '%s'", key, tok);
       vals[(*count)++] = v;
     }
   }
@@ -240,13 +241,13 @@ PetscErrorCode OptGetRealList(const char *key, PetscInt max, PetscReal *vals, Pe
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode OptGetChoice(const char *key, const char *const *choices, PetscInt def, PetscInt *idx, PetscBool *set)
+PetscErrorCode OptGetChoice(MPI_Comm comm, const char *key, const char *const *choices, PetscInt def, PetscInt *idx, PetscBool *set)
 {
   char      buf[256], list[512] = "";
-  PetscBool flg;
+  PetscBool flg = PETSC_FALSE;
 
   PetscFunctionBeginUser;
-  PetscCall(OptGetString(key, "", buf, sizeof buf, &flg));
+  PetscCall(OptGetString(comm, key, "", buf, sizeof buf, &flg));
   *idx = def;
   if (flg) {
     *idx = -1;
@@ -255,7 +256,7 @@ PetscErrorCode OptGetChoice(const char *key, const char *const *choices, PetscIn
       PetscCall(PetscStrlcat(list, i ? "|" : "", sizeof list));
       PetscCall(PetscStrlcat(list, choices[i], sizeof list));
     }
-    PetscCheck(*idx >= 0, PETSC_COMM_WORLD, PETSC_ERR_USER_INPUT, "%s: expected %s, got '%s'", key, list, buf);
+    PetscCheck(*idx >= 0, comm, PETSC_ERR_USER_INPUT, "%s: expected %s, got '%s'", key, list, buf);
   }
   if (set) *set = flg;
   PetscFunctionReturn(PETSC_SUCCESS);

@@ -2,6 +2,7 @@
  * each against what the geometry allows, so bad input stops before any grid is built. */
 #include "scene.h"
 #include "options.h"
+#include "grid.h"
 #include <string.h>
 
 const char *const GeometryNames[]   = {"axisymmetric", "cartesian", NULL};
@@ -20,7 +21,7 @@ static PetscErrorCode ReadGrid(MPI_Comm comm, Scene *s)
   const char *what = s->dim == 2 ? "Lr,Lz" : "Lx,Ly,Lz";
 
   PetscFunctionBeginUser;
-  PetscCall(OptGetChoice("-geometry", GeometryNames, GEOM_AXISYMMETRIC, &idx, NULL));
+  PetscCall(OptGetChoice(comm, "-geometry", GeometryNames, GEOM_AXISYMMETRIC, &idx, NULL));
   s->geometry = (Geometry)idx;
   s->dim      = s->geometry == GEOM_AXISYMMETRIC ? 2 : 3;
   what        = s->dim == 2 ? "Lr,Lz" : "Lx,Ly,Lz";
@@ -28,7 +29,7 @@ static PetscErrorCode ReadGrid(MPI_Comm comm, Scene *s)
     s->domain[d] = d < s->dim ? 40.0 : 1.0;
     s->cells[d]  = d < s->dim ? (s->dim == 2 ? 80 : 40) : 1;
   }
-  PetscCall(OptGetRealList("-domain", 3, v, &n, &set));
+  PetscCall(OptGetRealList(comm, "-domain", 3, v, &n, &set));
   if (set) {
     USER_CHECK(n == s->dim, "-domain: expected %s (%" PetscInt_FMT " numbers for geometry %s), got %" PetscInt_FMT, what, s->dim, GeometryNames[s->geometry], n);
     for (int d = 0; d < s->dim; d++) {
@@ -37,7 +38,7 @@ static PetscErrorCode ReadGrid(MPI_Comm comm, Scene *s)
     }
   }
   what = s->dim == 2 ? "nr,nz" : "nx,ny,nz";
-  PetscCall(OptGetRealList("-cells", 3, v, &n, &set));
+  PetscCall(OptGetRealList(comm, "-cells", 3, v, &n, &set));
   if (set) {
     USER_CHECK(n == s->dim, "-cells: expected %s (%" PetscInt_FMT " integers for geometry %s), got %" PetscInt_FMT, what, s->dim, GeometryNames[s->geometry], n);
     for (int d = 0; d < s->dim; d++) {
@@ -55,16 +56,16 @@ static PetscErrorCode ReadModel(MPI_Comm comm, Scene *s)
   PetscBool set;
 
   PetscFunctionBeginUser;
-  PetscCall(OptGetChoice("-fd", FDSchemeNames, FD_C4, &idx, NULL));
+  PetscCall(OptGetChoice(comm, "-fd", FDSchemeNames, FD_C4, &idx, NULL));
   s->fd = (FDScheme)idx;
-  PetscCall(OptGetReal("-skip_bulk", SCENE_SKIP_BULK_DEFAULT, &s->skip_bulk, NULL));
+  PetscCall(OptGetReal(comm, "-skip_bulk", SCENE_SKIP_BULK_DEFAULT, &s->skip_bulk, NULL));
   USER_CHECK(s->skip_bulk >= 0, "-skip_bulk: expected a threshold >= 0 (0: off), got %g", (double)s->skip_bulk);
-  PetscCall(OptGetChoice("-quadrature", QuadratureNames, QUAD_MIDPOINT, &idx, NULL));
+  PetscCall(OptGetChoice(comm, "-quadrature", QuadratureNames, QUAD_MIDPOINT, &idx, NULL));
   s->quadrature = (Quadrature)idx;
-  PetscCall(OptGetReal("-kG", -1.0, &s->kG, NULL));
-  PetscCall(OptGetReal("-m", 0.0, &s->m, NULL));
+  PetscCall(OptGetReal(comm, "-kG", -1.0, &s->kG, NULL));
+  PetscCall(OptGetReal(comm, "-m", 0.0, &s->m, NULL));
   for (int d = 0; d < 3; d++) s->symmetry[d] = PETSC_FALSE;
-  PetscCall(OptGetString("-symmetry", "", buf, sizeof buf, &set));
+  PetscCall(OptGetString(comm, "-symmetry", "", buf, sizeof buf, &set));
   if (set && strcmp(buf, "none")) {
     char *save = NULL;
     for (char *tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
@@ -97,7 +98,7 @@ static PetscErrorCode ReadShape(MPI_Comm comm, Scene *s, PetscInt i, ShapeType t
   for (int d = 0; d < 3; d++) sh->center[d] = d < s->dim ? 0.5 * s->domain[d] : 0;
   if (axi) sh->center[0] = 0;
   snprintf(key, sizeof key, "-shape%" PetscInt_FMT "_center", i);
-  PetscCall(OptGetRealList(key, 3, v, &n, &set));
+  PetscCall(OptGetRealList(comm, key, 3, v, &n, &set));
   if (set) {
     USER_CHECK(n == s->dim, "%s: expected %s, got %" PetscInt_FMT " numbers", key, axi ? "0,z" : "x,y,z", n);
     USER_CHECK(!axi || v[0] == 0, "%s: axisymmetric shapes are centred on the axis: expected 0,z, got %g,%g", key, (double)v[0], (double)v[1]);
@@ -107,7 +108,7 @@ static PetscErrorCode ReadShape(MPI_Comm comm, Scene *s, PetscInt i, ShapeType t
   PetscInt nrad = type == SHAPE_TORUS ? 2 : 1;
   sh->radius[0] = type == SHAPE_TORUS ? 20 : 10;
   sh->radius[1] = 10;
-  PetscCall(OptGetRealList(key, 2, v, &n, &set));
+  PetscCall(OptGetRealList(comm, key, 2, v, &n, &set));
   if (set) {
     USER_CHECK(n == nrad, "%s: expected %s for a %s, got %" PetscInt_FMT " numbers", key, nrad == 2 ? "R,r" : "one radius", ShapeTypeNames[type], n);
     for (int k = 0; k < n; k++) {
@@ -116,18 +117,18 @@ static PetscErrorCode ReadShape(MPI_Comm comm, Scene *s, PetscInt i, ShapeType t
     }
   }
   snprintf(key, sizeof key, "-shape%" PetscInt_FMT "_length", i);
-  PetscCall(OptGetReal(key, 20.0, &sh->length, &set));
+  PetscCall(OptGetReal(comm, key, 20.0, &sh->length, &set));
   USER_CHECK(sh->length >= 0, "%s: expected a length >= 0, got %g", key, (double)sh->length);
   USER_CHECK(!set || type == SHAPE_CAPSULE, "%s: only a capsule has a length", key);
   snprintf(key, sizeof key, "-shape%" PetscInt_FMT "_modulation", i);
-  PetscCall(OptGetRealList(key, 2, v, &n, &set));
+  PetscCall(OptGetRealList(comm, key, 2, v, &n, &set));
   if (set) {
     USER_CHECK(type == SHAPE_CYLINDER || type == SHAPE_CAPSULE, "%s: only a cylinder or a capsule has a radius modulation", key);
     USER_CHECK(n == 2 && v[0] >= 0 && v[0] < 1 && v[1] > 0, "%s: expected amplitude,wavelength with 0 <= amplitude < 1 and wavelength > 0", key);
     sh->modulation[0] = v[0], sh->modulation[1] = v[1];
   }
   snprintf(key, sizeof key, "-shape%" PetscInt_FMT "_axis", i);
-  PetscCall(OptGetChoice(key, AxisNames, 2, &idx, &set));
+  PetscCall(OptGetChoice(comm, key, AxisNames, 2, &idx, &set));
   USER_CHECK(!set || type != SHAPE_SPHERE, "%s: a sphere has no axis", key);
   USER_CHECK(!axi || idx == 2, "%s: axisymmetric shapes have the z axis, got '%s'", key, AxisNames[idx]);
   sh->axis = axi ? 1 : idx; /* grid direction of the axis: z is direction 1 in (r, z) */
@@ -144,7 +145,7 @@ static PetscErrorCode ReadNoise(MPI_Comm comm, Scene *s)
 
   PetscFunctionBeginUser;
   s->noise = 0, s->noise_seed = 1;
-  PetscCall(OptGetRealList("-noise", 2, v, &n, &set));
+  PetscCall(OptGetRealList(comm, "-noise", 2, v, &n, &set));
   if (!set) PetscFunctionReturn(PETSC_SUCCESS);
   USER_CHECK(n >= 1, "-noise: missing value, expected a[,seed]");
   USER_CHECK(v[0] >= 0 && v[0] < PETSC_MAX_REAL, "-noise: expected an amplitude >= 0, got %g", (double)v[0]);
@@ -164,15 +165,16 @@ PetscErrorCode SceneFromOptions(MPI_Comm comm, Scene *s)
   PetscFunctionBeginUser;
   PetscCall(PetscMemzero(s, sizeof *s));
   PetscCall(ReadGrid(comm, s));
+  PetscCall(GridLayoutFromOptions(s->layout));
   PetscCall(ReadModel(comm, s));
   for (PetscInt i = 0; i < VESICLE_MAX_SHAPES; i++) {
     PetscInt idx;
     snprintf(key, sizeof key, "-shape%" PetscInt_FMT "_type", i);
-    PetscCall(OptGetChoice(key, ShapeTypeNames, 0, &idx, &set));
+    PetscCall(OptGetChoice(comm, key, ShapeTypeNames, 0, &idx, &set));
     if (!set) continue;
     PetscCall(ReadShape(comm, s, i, (ShapeType)idx, &s->shapes[s->nshapes++]));
   }
-  PetscCall(OptGetString("-init", "", s->init, sizeof s->init, &set));
+  PetscCall(OptGetString(comm, "-init", "", s->init, sizeof s->init, &set));
   USER_CHECK(!set || s->init[0], "-init: missing value, expected FILE.h5");
   USER_CHECK(!(s->init[0] && s->nshapes), "-init: the field comes either from -init or from shapes, not both");
   USER_CHECK(s->init[0] || s->nshapes, "no initial field: give shapes (-shape0_type sphere ...) or -init FILE.h5");

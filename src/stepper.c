@@ -1,137 +1,171 @@
-/* One relaxation step: derivatives of phi^n, multiplier update, R, two Helmholtz solves. */
+/* One relaxation step: derivatives of phi^n, multiplier update, the constrained residual, its
+ * correction by K^{-1}, and for the projection the multipliers that keep A and V on target. */
 #include "stepper.h"
+#include "options.h"
 
-/* x = P^{-1} b: two solves of (I - s Lap_2). */
-static PetscErrorCode SolveP(void *ctx, Vec b, Vec x, PetscInt *its)
+const char *const StepKindNames[] = {"stabilized", "linearized", NULL};
+
+#define USER_CHECK(cond, ...) PetscCheck(cond, comm, PETSC_ERR_USER_INPUT, __VA_ARGS__)
+
+PetscErrorCode StepOptionsFromOptions(MPI_Comm comm, StepOptions *o)
 {
-  Stepper *st = (Stepper *)ctx;
-  PetscInt i1, i2;
+  PetscInt    idx;
+  PetscMPIInt size;
+  /* auto: one rank needs no multigrid, the cosine-transform solve is exact and 12-17x faster */
+  const char *const solvers[] = {"auto", "pfmg", "smg", "jacobi", "fft", NULL};
 
   PetscFunctionBeginUser;
-  PetscCall(HelmholtzSolve(&st->H, b, x, &i1));
-  PetscCall(HelmholtzSolve(&st->H, x, x, &i2));
-  *its = i1 + i2;
+  PetscCall(PetscMemzero(o, sizeof *o));
+  PetscCall(OptGetChoice(comm, "-step", StepKindNames, STEP_STABILIZED, &idx, NULL));
+  o->kind = (StepKind)idx;
+  PetscCall(OptGetReal(comm, "-dt", 1.0, &o->dt, NULL));
+  USER_CHECK(o->dt > 0, "-dt: expected a positive time step, got %g", (double)o->dt);
+  PetscCall(OptGetReal(comm, "-mobility", 1.0, &o->M, NULL));
+  USER_CHECK(o->M > 0, "-mobility: expected a positive mobility, got %g", (double)o->M);
+  PetscCall(OptGetReal(comm, "-beta", 1.5, &o->beta, NULL));
+  USER_CHECK(o->beta > 0, "-beta: expected a positive stabilization (9/8 or more is stable), got %g", (double)o->beta);
+  PetscCallMPI(MPI_Comm_size(comm, &size));
+  PetscCall(OptGetChoice(comm, "-solver", solvers, 0, &idx, NULL));
+  o->solver = idx ? (HelmholtzSolver)(idx - 1) : size == 1 ? SOLVER_FFT : SOLVER_PFMG;
+  PetscCall(OptGetReal(comm, "-solver_tol", 1e-4, &o->solver_tol, NULL));
+  USER_CHECK(o->solver_tol > 0 && o->solver_tol < 1, "-solver_tol: expected a relative tolerance in (0, 1), got %g", (double)o->solver_tol);
+  PetscCall(OptGetReal(comm, "-ksp_step_rtol", 1e-3, &o->ksp_rtol, NULL));
+  USER_CHECK(o->ksp_rtol > 0 && o->ksp_rtol < 1, "-ksp_step_rtol: expected a relative tolerance in (0, 1), got %g", (double)o->ksp_rtol);
+  PetscCall(OptGetInt(comm, "-anderson", 0, &o->anderson, NULL));
+  USER_CHECK(o->anderson >= 0 && o->anderson <= 20, "-anderson: expected a mixing depth from 0 (off) to 20, got %d", (int)o->anderson);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-static PetscErrorCode ApplyPinv(Stepper *st, Vec v, PetscInt *its)
+PetscErrorCode StepContextCreate(EnergyModel *em, const StepOptions *o, StepContext *ctx)
 {
+  PetscReal a = o->beta * o->dt * o->M * MODEL_BENDING_C;
+
   PetscFunctionBeginUser;
-  PetscCall(SolveP(st, v, v, its));
+  PetscCall(PetscMemzero(ctx, sizeof *ctx));
+  ctx->opt = *o, ctx->em = em;
+  PetscCall(DerivativesCreate(em, &ctx->dv));
+  PetscCall(VecDuplicate(ctx->dv.muE, &ctx->R));
+  PetscCall(VecDuplicate(ctx->dv.muE, &ctx->delta));
+  PetscCall(VecDuplicate(ctx->dv.muE, &ctx->deltaA));
+  PetscCall(VecDuplicate(ctx->dv.muE, &ctx->deltaV));
+  PetscCall(VecDuplicate(ctx->dv.muE, &ctx->work));
+  PetscCall(HelmholtzCreate(em->grid, PetscSqrtReal(a), o->solver, o->solver_tol, 200, &ctx->H));
+  if (o->kind == STEP_LINEARIZED) PetscCall(LinearizedCreate(&ctx->H, em->m, a, o->ksp_rtol, ctx->R, &ctx->lin));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode StepperCreate(EnergyModel *em, Constraints *con, PetscReal dt, PetscReal M, PetscReal beta, HelmholtzSolver solver, PetscReal tol, Stepper *st)
+PetscErrorCode StepContextDestroy(StepContext *ctx)
 {
-  const PetscReal c = 3 / (2 * PETSC_SQRT2) / (8 * PETSC_PI);
-
   PetscFunctionBeginUser;
-  PetscCall(PetscMemzero(st, sizeof *st));
-  st->dt = dt, st->M = M, st->beta = beta, st->em = em, st->con = con;
-  PetscCall(DerivativesCreate(em, &st->dv));
-  PetscCall(VecDuplicate(st->dv.muE, &st->R));
-  PetscCall(VecDuplicate(st->dv.muE, &st->delta));
-  PetscCall(VecDuplicate(st->dv.muE, &st->deltaA));
-  PetscCall(VecDuplicate(st->dv.muE, &st->deltaV));
-  PetscCall(VecDuplicate(st->dv.muE, &st->work));
-  st->solve = SolveP, st->ctx = st;
-  PetscCall(HelmholtzCreate(em->grid, PetscSqrtReal(beta * dt * M * c), solver, tol, 200, &st->H));
+  PetscCall(LinearizedDestroy(&ctx->lin));
+  PetscCall(DerivativesDestroy(&ctx->dv));
+  PetscCall(VecDestroy(&ctx->R));
+  PetscCall(VecDestroy(&ctx->delta));
+  PetscCall(VecDestroy(&ctx->deltaA));
+  PetscCall(VecDestroy(&ctx->deltaV));
+  PetscCall(VecDestroy(&ctx->work));
+  PetscCall(HelmholtzDestroy(&ctx->H));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode StepperDestroy(Stepper *st)
-{
-  PetscFunctionBeginUser;
-  PetscCall(DerivativesDestroy(&st->dv));
-  PetscCall(VecDestroy(&st->R));
-  PetscCall(VecDestroy(&st->delta));
-  PetscCall(VecDestroy(&st->deltaA));
-  PetscCall(VecDestroy(&st->deltaV));
-  PetscCall(VecDestroy(&st->work));
-  PetscCall(HelmholtzDestroy(&st->H));
-  PetscFunctionReturn(PETSC_SUCCESS);
-}
-
-PetscErrorCode StepperEvaluate(Stepper *st, Vec phi)
+PetscErrorCode StepEvaluate(StepContext *ctx, Image *im)
 {
   double t0 = MPI_Wtime();
 
   PetscFunctionBeginUser;
-  PetscCall(DerivativesEvaluate(st->em, phi, &st->dv, &st->e));
-  st->t_model += MPI_Wtime() - t0;
-  st->Eaug = ConstraintsAugmentedEnergy(st->con, &st->e);
+  PetscCall(DerivativesEvaluate(ctx->em, im->phi, &ctx->dv, &im->e));
+  ctx->t_model += MPI_Wtime() - t0;
+  im->Eaug = ConstraintsAugmentedEnergy(&im->con, &im->e);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-/* delta = K^{-1}(-dt M b), its accumulated. */
-static PetscErrorCode Correction(Stepper *st, Vec b, Vec delta)
+static PetscErrorCode ResidualNorm(StepContext *ctx, Image *im)
+{
+  PetscReal rr;
+
+  PetscFunctionBeginUser;
+  PetscCall(ConstraintsResidual(&im->con, &im->e, &ctx->dv, ctx->R));
+  PetscCall(ModelInner(ctx->em, ctx->R, ctx->R, &rr));
+  im->resnorm = PetscSqrtReal(rr);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode StepMeasure(StepContext *ctx, Image *im)
+{
+  PetscFunctionBeginUser;
+  PetscCall(StepEvaluate(ctx, im));
+  PetscCall(ResidualNorm(ctx, im));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* delta = K^{-1}(-dt M b), the solver work added to the image's count. */
+static PetscErrorCode Correction(StepContext *ctx, Image *im, Vec b, Vec delta)
 {
   PetscInt its;
+  double   t0 = MPI_Wtime();
 
   PetscFunctionBeginUser;
-  double t0 = MPI_Wtime();
-  PetscCall(VecAXPBY(st->work, -st->dt * st->M, 0.0, b));
-  PetscCall(st->solve(st->ctx, st->work, delta, &its));
-  st->t_solve += MPI_Wtime() - t0;
-  st->its += its;
+  PetscCall(VecAXPBY(ctx->work, -ctx->opt.dt * ctx->opt.M, 0.0, b));
+  if (ctx->opt.kind == STEP_LINEARIZED) PetscCall(LinearizedSolve(&ctx->lin, ctx->work, delta, &its));
+  else PetscCall(HelmholtzSolveP(&ctx->H, ctx->work, delta, &its));
+  ctx->t_solve += MPI_Wtime() - t0;
+  im->solves += its;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 /* The projected step: the multipliers that put A and V on target after it. */
-static PetscErrorCode ProjectedStep(Stepper *st, Vec phi)
+static PetscErrorCode ProjectedStep(StepContext *ctx, Image *im)
 {
-  Constraints *c = st->con;
+  Constraints *c = &im->con;
 
   PetscFunctionBeginUser;
-  PetscCall(ConstraintsResidual(c, &st->e, &st->dv, st->R));
-  PetscCall(Correction(st, st->R, st->delta));
-  if (c->area) PetscCall(Correction(st, st->dv.gA, st->deltaA));
-  if (c->volume && !st->prepare) PetscCall(VecSet(st->deltaV, -0.5 * st->dt * st->M)); /* P^{-1} 1 = 1: zero-flux walls */
+  PetscCall(ConstraintsResidual(c, &im->e, &ctx->dv, ctx->R));
+  PetscCall(Correction(ctx, im, ctx->R, ctx->delta));
+  if (c->area) PetscCall(Correction(ctx, im, ctx->dv.gA, ctx->deltaA));
+  if (c->volume && ctx->opt.kind == STEP_STABILIZED) PetscCall(VecSet(ctx->deltaV, -0.5 * ctx->opt.dt * ctx->opt.M)); /* P^{-1} 1 = 1: zero-flux walls */
   else if (c->volume) {
-    PetscCall(VecSet(st->R, 0.5));
-    PetscCall(Correction(st, st->R, st->deltaV));
+    PetscCall(VecSet(ctx->R, 0.5));
+    PetscCall(Correction(ctx, im, ctx->R, ctx->deltaV));
   }
-  PetscCall(ConstraintsProject(c, st->em, &st->dv, phi, st->delta, st->deltaA, st->deltaV, st->work));
+  PetscCall(ConstraintsProject(c, ctx->em, &ctx->dv, im->phi, ctx->delta, ctx->deltaA, ctx->deltaV, ctx->work));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode StepperStep(Stepper *st, Vec phi)
+PetscErrorCode StepTake(StepContext *ctx, Image *im)
 {
-  PetscReal rr;
-  PetscBool project = (PetscBool)(st->con->method == CONSTRAINT_PROJECTION && (st->con->area || st->con->volume));
+  PetscBool project = (PetscBool)(im->con.method == CONSTRAINT_PROJECTION && (im->con.area || im->con.volume));
 
   PetscFunctionBeginUser;
-  PetscCall(StepperEvaluate(st, phi));
-  ConstraintsUpdate(st->con, &st->e);
-  st->its = 0;
-  if (st->prepare) PetscCall(st->prepare(st->ctx, phi));
-  if (project) PetscCall(ProjectedStep(st, phi));
+  PetscCall(AndersonBegin(&im->acc, im->phi));
+  PetscCall(StepEvaluate(ctx, im));
+  ConstraintsUpdate(&im->con, &im->e);
+  im->solves = 0;
+  if (ctx->opt.kind == STEP_LINEARIZED) PetscCall(LinearizedPrepare(&ctx->lin, im->phi));
+  if (project) PetscCall(ProjectedStep(ctx, im));
   /* the residual of phi^n with the current multipliers (after the projection found them) */
-  st->Eaug = ConstraintsAugmentedEnergy(st->con, &st->e);
-  PetscCall(ConstraintsResidual(st->con, &st->e, &st->dv, st->R));
-  PetscCall(ModelInner(st->em, st->R, st->R, &rr));
-  st->resnorm = PetscSqrtReal(rr);
+  im->Eaug = ConstraintsAugmentedEnergy(&im->con, &im->e);
+  PetscCall(ResidualNorm(ctx, im));
   if (!project) {
-    PetscCall(Correction(st, st->R, st->delta));
-    PetscCall(VecAXPY(phi, 1.0, st->delta));
+    PetscCall(Correction(ctx, im, ctx->R, ctx->delta));
+    PetscCall(VecAXPY(im->phi, 1.0, ctx->delta));
   }
+  PetscCall(AndersonMix(&im->acc, im->phi));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode StepperConstraintScale(Stepper *st, Vec phi, PetscReal *sA, PetscReal *sV)
+PetscErrorCode StepConstraintScale(StepContext *ctx, Image *im, PetscReal *sA, PetscReal *sV)
 {
   PetscInt  its;
   PetscReal vol;
 
   PetscFunctionBeginUser;
-  PetscCall(StepperEvaluate(st, phi));
-  PetscCall(VecCopy(st->dv.gA, st->delta));
-  PetscCall(ApplyPinv(st, st->delta, &its));
-  PetscCall(ModelInner(st->em, st->dv.gA, st->delta, sA));
-  *sA *= st->dt * st->M;
+  PetscCall(StepEvaluate(ctx, im));
+  PetscCall(HelmholtzSolveP(&ctx->H, ctx->dv.gA, ctx->delta, &its));
+  PetscCall(ModelInner(ctx->em, ctx->dv.gA, ctx->delta, sA));
+  *sA *= ctx->opt.dt * ctx->opt.M;
   /* P^{-1} leaves constants alone (zero-flux walls), so <1/2, P^{-1} 1/2> = whole volume / 4 */
-  PetscCall(VecSet(st->delta, 1.0));
-  PetscCall(ModelInner(st->em, st->delta, st->delta, &vol));
-  *sV = st->dt * st->M * vol / 4;
+  PetscCall(VecSet(ctx->delta, 1.0));
+  PetscCall(ModelInner(ctx->em, ctx->delta, ctx->delta, &vol));
+  *sV = ctx->opt.dt * ctx->opt.M * vol / 4;
   PetscFunctionReturn(PETSC_SUCCESS);
 }

@@ -167,7 +167,7 @@ def multigrid(runs, check):
                 args = ["-geometry", "cartesian", "-domain", "20,20,20", "-cells", "%d,%d,%d" % (n, n, n), "-symmetry", "x,y,z",
                         "-shape0_type", "sphere", "-shape0_center", "0,0,0"]
             s, _ = runs.relax(args + ["-shape0_radius", "10", "-steps", "5", "-every", "0", "-progress", "0", "-solver", "pfmg"])
-            its.append(s["mg_its_per_step"] / 2)
+            its.append(s["solver_its_per_step"] / 2)
         check(max(its) <= 1.5 * min(its), "multigrid %s: PCG-PFMG iterations per solve %s on %s cells per direction (need max <= 1.5 min)"
               % (geom, " ".join("%.1f" % i for i in its), ", ".join(map(str, sizes))))
 

@@ -9,6 +9,9 @@
 #include "checks.h"
 #include <string.h>
 
+/* -da_processors_* of the command line, for the grids on PETSC_COMM_WORLD */
+static PetscInt world_layout[3];
+
 static CheckCount counts;
 #define Check(...) CheckLine(&counts, __VA_ARGS__)
 
@@ -73,7 +76,7 @@ static PetscErrorCode OpError(FDScheme fd, PetscInt dim, PetscBool axi, const Pe
   PetscInt  ord[3] = {0, 0, 0};
 
   PetscFunctionBeginUser;
-  PetscCall(GridCreate(PETSC_COMM_WORLD, dim, axi, N, L, &g));
+  PetscCall(GridCreate(PETSC_COMM_WORLD, dim, axi, N, L, world_layout, &g));
   PetscCall(DiffCreate(&g, fd, &D));
   PetscCall(DMCreateGlobalVector(g.da, &F));
   PetscCall(VecDuplicate(F, &exact));
@@ -223,7 +226,7 @@ static PetscErrorCode TestTransform(void)
     PetscInt  N[3] = {19, 24, 13};
     PetscReal L[3] = {5, 7, 3};
     Grid      g;
-    PetscCall(GridCreate(PETSC_COMM_SELF, dim, (PetscBool)(dim == 2), N, L, &g));
+    PetscCall(GridCreate(PETSC_COMM_SELF, dim, (PetscBool)(dim == 2), N, L, NULL, &g));
     for (int s = 0; s < 2; s++) {
       FDScheme  fd = s ? FD_E2 : FD_C4;
       Diff      D;
@@ -276,8 +279,8 @@ static PetscErrorCode TestRanks(void)
     Grid      gp, gs;
     Diff      Dp, Ds;
     Vec       Fp, Fs, ap, as;
-    PetscCall(GridCreate(PETSC_COMM_WORLD, dim, (PetscBool)(dim == 2), N, L, &gp));
-    PetscCall(GridCreate(PETSC_COMM_SELF, dim, (PetscBool)(dim == 2), N, L, &gs));
+    PetscCall(GridCreate(PETSC_COMM_WORLD, dim, (PetscBool)(dim == 2), N, L, world_layout, &gp));
+    PetscCall(GridCreate(PETSC_COMM_SELF, dim, (PetscBool)(dim == 2), N, L, NULL, &gs));
     PetscCall(DiffCreate(&gp, FD_C4, &Dp));
     PetscCall(DiffCreate(&gs, FD_C4, &Ds));
     PetscCall(DMCreateGlobalVector(gp.da, &Fp));
@@ -442,8 +445,8 @@ static PetscErrorCode SkipLinesLayout(PetscInt dim, PetscInt split)
 
   PetscFunctionBeginUser;
   PetscCall(SplitAlong(split));
-  PetscCall(GridCreate(PETSC_COMM_WORLD, dim, (PetscBool)(dim == 2), N, L, &gp));
-  PetscCall(GridCreate(PETSC_COMM_SELF, dim, (PetscBool)(dim == 2), N, L, &gs));
+  PetscCall(GridCreate(PETSC_COMM_WORLD, dim, (PetscBool)(dim == 2), N, L, world_layout, &gp));
+  PetscCall(GridCreate(PETSC_COMM_SELF, dim, (PetscBool)(dim == 2), N, L, NULL, &gs));
   PetscCall(DiffCreate(&gp, FD_C4, &Dp));
   PetscCall(DiffCreate(&gs, FD_C4, &Ds));
   PetscCall(DiffCreate(&gs, FD_C4, &Doff));
@@ -548,37 +551,36 @@ static PetscErrorCode SkipRelax(const SkipScene *c, MPI_Comm comm, PetscReal tau
   Grid        g;
   Diff        D;
   EnergyModel em;
-  Stepper     st;
-  Constraints con;
-  Vec         phi;
+  StepContext ctx;
+  StepOptions so = {STEP_STABILIZED, 0.8, 1, 1.5, SOLVER_PFMG, 1e-10, 1e-3, 0};
+  Image       im;
   PetscReal   sA, sV;
 
   PetscFunctionBeginUser;
   PetscCall(SkipSceneFill(c, &s));
-  PetscCall(PetscMemzero(&con, sizeof con));
-  PetscCall(GridCreate(comm, s.dim, (PetscBool)(s.dim == 2), s.cells, s.domain, &g));
+  PetscCall(GridCreate(comm, s.dim, (PetscBool)(s.dim == 2), s.cells, s.domain, world_layout, &g));
   PetscCall(DiffCreate(&g, FD_C4, &D));
   PetscCall(DiffSetSkipBulk(&D, tau));
   PetscCall(EnergyModelCreate(&g, &D, &s, &em));
-  PetscCall(DMCreateGlobalVector(g.da, &phi));
-  PetscCall(ShapesFillField(&s, &g, phi));
-  PetscCall(EnergyEvaluate(&em, phi, &out->e0));
-  PetscCall(StepperCreate(&em, &con, 0.8, 1, 1.5, SOLVER_PFMG, 1e-10, &st));
-  PetscCall(StepperConstraintScale(&st, phi, &sA, &sV));
-  con.method = CONSTRAINT_AUGMENTED, con.area = con.volume = PETSC_TRUE;
-  con.A0 = out->e0.A, con.V0 = out->e0.V, con.M1 = 0.5 / sA, con.M2 = 1 / sV;
+  PetscCall(StepContextCreate(&em, &so, &ctx));
+  PetscCall(ImageCreate(ctx.R, 0, &im));
+  PetscCall(ShapesFillField(&s, &g, im.phi));
+  PetscCall(EnergyEvaluate(&em, im.phi, &out->e0));
+  PetscCall(StepConstraintScale(&ctx, &im, &sA, &sV));
+  im.con.method = CONSTRAINT_AUGMENTED, im.con.area = im.con.volume = PETSC_TRUE;
+  im.con.A0 = out->e0.A, im.con.V0 = out->e0.V, im.con.M1 = 0.5 / sA, im.con.M2 = 1 / sV;
   for (int n = 0; n < SKIP_STEPS; n++) {
-    PetscCall(StepperStep(&st, phi));
-    out->res[n] = st.resnorm;
+    PetscCall(StepTake(&ctx, &im));
+    out->res[n] = im.resnorm;
   }
-  PetscCall(StepperEvaluate(&st, phi));
-  out->e1 = st.e;
-  PetscCall(GatherField(&g, phi, &out->phi));
+  PetscCall(StepEvaluate(&ctx, &im));
+  out->e1 = im.e;
+  PetscCall(GatherField(&g, im.phi, &out->phi));
   PetscInt64 lines = 0, skipped = 0;
   for (PetscInt d = 0; d < g.dim; d++) lines += D.nlines[d], skipped += D.nskipped[d];
   out->skipped = lines ? (PetscReal)skipped / (PetscReal)lines : 0;
-  PetscCall(StepperDestroy(&st));
-  PetscCall(VecDestroy(&phi));
+  PetscCall(ImageDestroy(&im));
+  PetscCall(StepContextDestroy(&ctx));
   PetscCall(EnergyModelDestroy(&em));
   PetscCall(DiffDestroy(&D));
   PetscCall(GridDestroy(&g));
@@ -657,6 +659,7 @@ int main(int argc, char **argv)
   const char *what = argc > 1 ? argv[1] : "";
 
   PetscCall(PetscInitialize(&argc, &argv, NULL, NULL));
+  PetscCall(GridLayoutFromOptions(world_layout));
   if (!strcmp(what, "orders")) PetscCall(TestOrders());
   else if (!strcmp(what, "transform")) PetscCall(TestTransform());
   else if (!strcmp(what, "ranks")) PetscCall(TestRanks());

@@ -7,6 +7,9 @@
 #include "checks.h"
 #include <string.h>
 
+/* -da_processors_* of the command line, for the grids on PETSC_COMM_WORLD */
+static PetscInt world_layout[3];
+
 static CheckCount counts;
 #define Check(...) CheckLine(&counts, __VA_ARGS__)
 
@@ -69,7 +72,7 @@ static PetscErrorCode Gap(const Case *c, PetscReal h, PetscReal *gap)
   s.shapes[0].type = c->type, s.shapes[0].length = c->length, s.shapes[0].axis = c->dim == 2 ? 1 : 2;
   s.shapes[0].radius[0] = c->radius[0], s.shapes[0].radius[1] = c->radius[1];
   for (int d = 0; d < 3; d++) s.shapes[0].center[d] = c->center[d];
-  PetscCall(GridCreate(PETSC_COMM_WORLD, s.dim, (PetscBool)(c->dim == 2), s.cells, s.domain, &g));
+  PetscCall(GridCreate(PETSC_COMM_WORLD, s.dim, (PetscBool)(c->dim == 2), s.cells, s.domain, world_layout, &g));
   PetscCall(DiffCreate(&g, FD_C4, &D));
   PetscCall(EnergyModelCreate(&g, &D, &s, &em));
   PetscCall(DerivativesCreate(&em, &dv));
@@ -125,6 +128,7 @@ int main(int argc, char **argv)
   const char *what = argc > 1 ? argv[1] : "";
 
   PetscCall(PetscInitialize(&argc, &argv, NULL, NULL));
+  PetscCall(GridLayoutFromOptions(world_layout));
   if (!strcmp(what, "gradient")) PetscCall(TestGradient());
   else SETERRQ(PETSC_COMM_WORLD, PETSC_ERR_ARG_WRONG, "usage: test_model gradient");
   PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%d passed, %d failed\n", counts.passed, counts.failed));

@@ -78,12 +78,12 @@ def bench_scene(binary, tmp, scene, tier, runs):
 def scene_row(scene, summary, log, runs):
     """One row of the table from a main run and the scene's sweep."""
     cells = math.prod(summary["cells"])
-    its = [r["mg_its"] for r in log if r["mg_its"] > 0] or [0]  # the final row takes no step
+    its = [r["solver_its"] for r in log if r["solver_its"] > 0] or [0]  # the final row takes no step
     return {"scene": scene, "solver": summary["solver"], "cells": cells, "dt": summary["dt"], "steps": summary["steps"],
             "status": summary["status"], "wall_s": summary["wall_s"],
             "ns_per_step_cell": 1e9 * summary["wall_s"] / max(summary["steps"], 1) / cells,
             "solve_share": summary["solve_s"] / max(summary["wall_s"], 1e-9),
-            "pcg_its": summary["mg_its_per_step"], "pcg_min": min(its), "pcg_max": max(its),
+            "pcg_its": summary["solver_its_per_step"], "pcg_min": min(its), "pcg_max": max(its),
             "E_B": summary["E_B"], "E_G": summary["E_G"], "rises": rises(log),
             "energy_increases": summary["energy_increases"],
             "dt_monotone": max((dt for dt, r in runs.items() if r[0] != "diverged" and r[2] == 0),

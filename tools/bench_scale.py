@@ -46,7 +46,7 @@ def run(binary, tmp, n, steps, ranks, solver):
     with open(out / "log.csv", newline="") as f:
         rows = list(csv.DictReader(f))
     walls = [float(r["wall_s"]) for r in rows]
-    its = [float(r["mg_its"]) for r in rows if float(r["mg_its"]) > 0]
+    its = [float(r["solver_its"]) for r in rows if float(r["solver_its"]) > 0]
     shutil.rmtree(out)
     # ru_maxrss is in KiB on Linux: the largest process of the tree, i.e. one rank
     return (walls[-1] - walls[0]) / (len(walls) - 1), 1024 * usage.ru_maxrss, sum(its) / len(its)

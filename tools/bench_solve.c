@@ -8,6 +8,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* -da_processors_* of the command line, for the grids on PETSC_COMM_WORLD */
+static PetscInt world_layout[3];
+
 static const char help[] = "bench_solve [-quick] [-sizes_rz 80x66,160x132|none] [-sizes_3d 32,64|32x32x64|none]\n"
                            "  [-s S] [-dx H] [-tol T] [-repeats N] [-csv FILE] [-triad_csv FILE] [-triad_mb MB]\n"
                            "  times (I - s Lap_2) u = f with mirror walls; PETSc options take the prefixes gamg_, pjacobi_\n";
@@ -299,7 +302,7 @@ static PetscErrorCode ProblemCreate(MPI_Comm comm, const Config *cfg, const Size
   PetscCall(PetscMemzero(p, sizeof *p));
   PetscCallMPI(MPI_Comm_size(comm, &size));
   for (int d = 0; d < 3; d++) L[d] = sz->N[d] * cfg->dx;
-  PetscCall(GridCreate(comm, sz->dim, (PetscBool)(sz->dim == 2), sz->N, L, &p->g));
+  PetscCall(GridCreate(comm, sz->dim, (PetscBool)(sz->dim == 2), sz->N, L, world_layout, &p->g));
   p->geometry = sz->dim == 2 ? "rz" : "3d";
   p->cells    = sz->N[0] * sz->N[1] * sz->N[2];
   if (sz->dim == 2) PetscCall(PetscSNPrintf(p->grid, sizeof p->grid, "%" PetscInt_FMT "x%" PetscInt_FMT, sz->N[0], sz->N[1]));
@@ -593,7 +596,7 @@ static PetscErrorCode Run(MPI_Comm comm)
   PetscFunctionBeginUser;
   PetscCall(ConfigLoad(&cfg));
   for (int g = 0; g < 2; g++)
-    for (PetscInt n = 0; n < cfg.nsizes[g]; n++) PetscCall(GridCheckLayout(comm, g ? 3 : 2, cfg.sizes[g][n].N));
+    for (PetscInt n = 0; n < cfg.nsizes[g]; n++) PetscCall(GridCheckLayout(comm, g ? 3 : 2, cfg.sizes[g][n].N, world_layout));
   PetscCall(TriadMeasure(comm, cfg.triad_mb, &tr)); /* first, before the solvers' memory is in use */
   for (PetscInt g = 0; g < 2; g++) PetscCall(MeasureGeometry(comm, &cfg, g, &t));
   PetscCall(PrintMarkdown(comm, &cfg, &t, &tr));
@@ -611,6 +614,7 @@ int main(int argc, char **argv)
   PetscErrorCode ierr;
 
   PetscCall(PetscInitialize(&argc, &argv, NULL, help));
+  PetscCall(GridLayoutFromOptions(world_layout));
   PetscCall(HYPRE_Init());
   ierr = Run(PETSC_COMM_WORLD);
   HYPRE_Finalize();

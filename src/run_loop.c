@@ -1,0 +1,161 @@
+/* The run loop and its stop tests. The steady state is declared when the energy change per unit
+ * time, the residual relative to its first value and the constraint errors are all small. */
+#include "run.h"
+#include "options.h"
+#include <math.h>
+#include <string.h>
+
+#define USER_CHECK(cond, ...) PetscCheck(cond, comm, PETSC_ERR_USER_INPUT, __VA_ARGS__)
+
+PetscErrorCode RunOptionsFromOptions(MPI_Comm comm, RunOptions *o)
+{
+  char      outdir[PETSC_MAX_PATH_LEN];
+  PetscBool out;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMemzero(o, sizeof *o));
+  PetscCall(OptGetInt(comm, "-steps", 1000, &o->steps, NULL));
+  USER_CHECK(o->steps >= 0, "-steps: expected a number of steps >= 0, got %d", (int)o->steps);
+  PetscCall(OptGetReal(comm, "-t_end", 0, &o->t_end, &o->has_t_end));
+  USER_CHECK(!o->has_t_end || o->t_end > 0, "-t_end: expected a positive time, got %g", (double)o->t_end);
+  PetscCall(OptGetReal(comm, "-tol", 1e-9, &o->tol, NULL));
+  USER_CHECK(o->tol >= 0, "-tol: expected a tolerance >= 0, got %g", (double)o->tol);
+  PetscCall(OptGetReal(comm, "-ctol", 1e-8, &o->ctol, NULL));
+  USER_CHECK(o->ctol > 0, "-ctol: expected a positive tolerance, got %g", (double)o->ctol);
+  PetscCall(OptGetReal(comm, "-rtol", 1e-3, &o->rtol, NULL));
+  USER_CHECK(o->rtol > 0, "-rtol: expected a positive tolerance, got %g", (double)o->rtol);
+  PetscCall(OptGetInt(comm, "-every", 100, &o->every, NULL));
+  USER_CHECK(o->every >= 0, "-every: expected a snapshot interval >= 0, got %d", (int)o->every);
+  PetscCall(OptGetInt(comm, "-checkpoint_every", 100, &o->ckpt_every, NULL));
+  USER_CHECK(o->ckpt_every >= 1, "-checkpoint_every: expected an interval >= 1, got %d", (int)o->ckpt_every);
+  PetscCall(OptGetReal(comm, "-progress", 5, &o->progress, NULL));
+  PetscCall(OptGetString(comm, "-restart", "", o->dir, sizeof o->dir, &o->restart));
+  PetscCall(OptGetString(comm, "-out", "", outdir, sizeof outdir, &out));
+  if (out) PetscCall(PetscStrncpy(o->dir, outdir, sizeof o->dir));
+  USER_CHECK(!(out && o->restart), "-out: give either -out DIR (a new run) or -restart DIR (continue one), not both");
+  USER_CHECK(o->dir[0], "-out: expected the output folder of the run (-out DIR)");
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+void RunInit(Run *run, MPI_Comm comm, const RunOptions *o, PetscReal dt, PetscBool time_history)
+{
+  run->comm = comm, run->o = *o, run->dt = dt, run->time_history = time_history;
+  memset(&run->rs, 0, sizeof run->rs);
+  EnergyHistoryInit(&run->hist);
+}
+
+void RunStateAttrs(Run *run, StateAttrs *t)
+{
+  RunState *rs = &run->rs;
+  StateAttrsInt(t, "step", &rs->step);
+  StateAttrsReal(t, "t", &rs->t);
+  StateAttrsReal(t, "Eprev", &rs->Eprev);
+  StateAttrsReal(t, "wall_s", &rs->wall);
+  StateAttrsInt(t, "increases", &rs->increases);
+  StateAttrsInt(t, "its_total", &rs->its_total);
+  StateAttrsReal(t, "res0", &rs->res0);
+}
+
+void RunResume(Run *run)
+{
+  run->rs.wall_before = run->rs.wall;
+}
+
+double RunWall(const Run *run)
+{
+  return run->rs.wall_before + (run->rs.t0 > 0 ? MPI_Wtime() - run->rs.t0 : 0);
+}
+
+static PetscBool Finite(PetscReal x)
+{
+  return (PetscBool)(isfinite((double)x) != 0);
+}
+
+static PetscErrorCode Progress(Run *run, const RunProblem *p, double *last, PetscInt first, PetscInt target)
+{
+  double now = MPI_Wtime();
+  char   mid[512] = "";
+
+  PetscFunctionBeginUser;
+  if (run->o.progress <= 0 || now - *last < run->o.progress) PetscFunctionReturn(PETSC_SUCCESS);
+  *last       = now;
+  double rate = (run->rs.step - first) / (now - run->rs.t0);
+  PetscCall(p->progress(p->ctx, run, mid, sizeof mid));
+  PetscCall(PetscFPrintf(run->comm, stderr, "%s: step %d/%d  t %.4g  %s  %.3g steps/s  about %.0f s left\n", p->name, (int)run->rs.step, (int)target, (double)run->rs.t, mid, rate, rate > 0 ? (target - run->rs.step) / rate : 0.0));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* The energy-rise count and the steady test of a step just taken. */
+static PetscErrorCode Judge(Run *run, const RunProblem *p, const RunStep *st, PetscBool *converged)
+{
+  RunState *rs = &run->rs;
+  PetscReal dE = st->E - rs->Eprev;
+
+  PetscFunctionBeginUser;
+  if (run->time_history) EnergyHistoryAdd(&run->hist, st->E);
+  if (rs->step > 0 && dE > 1e-13 * PetscAbsReal(st->E)) {
+    if (!rs->increases) PetscCall(PetscFPrintf(run->comm, stderr, "%s: warning: E_aug rose by %.3e at step %d (counted in summary.json as energy_increases)\n", p->name, (double)dE, (int)rs->step));
+    rs->increases++;
+  }
+  if (rs->step == 0) rs->res0 = st->residual;
+  *converged = (PetscBool)(rs->step > 0 && PetscAbsReal(dE) < run->o.tol * run->dt * PetscAbsReal(st->E) && st->residual <= run->o.rtol * rs->res0 && st->constraints_met);
+  rs->Eprev = st->E;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode RunLoop(Run *run, const RunProblem *p, const char **status)
+{
+  RunState *rs     = &run->rs;
+  PetscInt  first  = rs->step, target = run->o.steps;
+  double    last   = MPI_Wtime();
+
+  PetscFunctionBeginUser;
+  if (run->o.has_t_end) target = (PetscInt)ceil((double)(run->o.t_end / run->dt) - 1e-9);
+  *status = "steps";
+  while (rs->step < target) {
+    RunStep   st = {0, 0, PETSC_FALSE, 0};
+    PetscBool converged = PETSC_FALSE;
+    PetscCall(p->advance(p->ctx, run, &st));
+    rs->its_total += st.its;
+    PetscCall(p->log(p->ctx, run, &st));
+    PetscCheck(Finite(st.E) && Finite(st.residual), run->comm, PETSC_ERR_NOT_CONVERGED, "step %d: the field became NaN or Inf (dt = %.6g too large for this scene? try a smaller -dt or a larger -beta); the last good state is %s/checkpoint.h5", (int)rs->step, (double)run->dt, run->o.dir);
+    PetscCall(Judge(run, p, &st, &converged));
+    rs->step++;
+    rs->t = rs->step * run->dt;
+    if (run->o.every && rs->step % run->o.every == 0) {
+      char stem[32];
+      PetscCall(PetscSNPrintf(stem, sizeof stem, "snap_%06d", (int)rs->step));
+      PetscCall(p->snapshot(p->ctx, run, stem));
+    }
+    if (rs->step % run->o.ckpt_every == 0) {
+      rs->wall = RunWall(run);
+      PetscCall(p->checkpoint(p->ctx, run));
+    }
+    PetscCall(Progress(run, p, &last, first, target));
+    if (converged) {
+      *status = "converged";
+      break;
+    }
+  }
+  if (*status[0] == 's' && run->o.has_t_end) *status = "t_end";
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscBool RunEnergyToGo(const Run *run, PetscReal *togo, PetscReal *tau)
+{
+  *togo = *tau = 0;
+  if (!run->time_history) return PETSC_FALSE;
+  return EnergyToGo(&run->hist, run->dt, togo, tau);
+}
+
+PetscErrorCode RunReportEnergyToGo(Run *run, const char *name, const char *status)
+{
+  PetscReal togo, tau;
+
+  PetscFunctionBeginUser;
+  if (!RunEnergyToGo(run, &togo, &tau) || togo < 1e-6) PetscFunctionReturn(PETSC_SUCCESS);
+  if (!strcmp(status, "converged"))
+    PetscCall(PetscFPrintf(run->comm, stderr, "%s: warning: steady by -tol and -rtol, but E_aug still falls: about %.1e of it to go over a time scale of %.3g (summary.json E_to_go); a smaller -rtol goes on\n", name, (double)togo, (double)tau));
+  else PetscCall(PetscFPrintf(run->comm, stderr, "%s: E_aug still falls: about %.1e of it to go over a time scale of %.3g (summary.json E_to_go)\n", name, (double)togo, (double)tau));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
