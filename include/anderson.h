@@ -24,3 +24,5 @@ PetscErrorCode AndersonReset(Anderson *a);
 PetscErrorCode AndersonBegin(Anderson *a, Vec phi);
 /* After a step (phi = G(x)): replace phi by the mixed iterate. */
 PetscErrorCode AndersonMix(Anderson *a, Vec phi);
+/* The SPD n x n solve A x = b in place (x into b, A overwritten); PETSC_FALSE on a pivot <= 0. */
+PetscBool AndersonSolveSmall(PetscInt n, PetscReal *A, PetscReal *b);

@@ -54,9 +54,9 @@ PetscErrorCode AndersonBegin(Anderson *a, Vec phi)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-/* Solve the n x n symmetric positive system in place by Gaussian elimination (no pivoting needed:
- * the shifted Gram matrix is positive definite); PETSC_FALSE if a pivot vanishes. */
-static PetscBool SolveSmall(PetscInt n, PetscReal *A, PetscReal *b)
+/* Gaussian elimination without pivoting: the shifted Gram matrix is positive definite, so a pivot
+ * that is not positive means it is not, and the mixing is skipped rather than trusted. */
+PetscBool AndersonSolveSmall(PetscInt n, PetscReal *A, PetscReal *b)
 {
   for (PetscInt k = 0; k < n; k++) {
     if (!(A[k * n + k] > 0)) return PETSC_FALSE;
@@ -84,7 +84,7 @@ static PetscErrorCode LeastSquares(Anderson *a, PetscBool *ok)
   PetscReal trace = 0;
   for (PetscInt i = 0; i < n; i++) trace += a->gram[i * n + i];
   for (PetscInt i = 0; i < n; i++) a->gram[i * n + i] += ANDERSON_SHIFT * trace, a->gamma[i] = a->rhs[i];
-  *ok = SolveSmall(n, a->gram, a->gamma);
+  *ok = AndersonSolveSmall(n, a->gram, a->gamma);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

@@ -1,10 +1,16 @@
 /* Checks of the model's functional derivatives: <mu, eta> against the directional derivative of
  * the discrete energy (fourth-order differences in epsilon), on three grids, in r-z and 3D, with
  * and without m and k_G, for shapes cut by walls; the gap must shrink at the scheme's order.
- * usage: test_model gradient */
+ * area_volume does the same for dA/dphi and dV/dphi = 1/2; energy_to_go checks the Aitken
+ * estimate on exact exponentials and the histories it must refuse; anderson checks the mixing's
+ * small solve and its end-to-end gain on a linear fixed-point map.
+ * usage: test_model gradient | area_volume | energy_to_go | anderson */
 #include "functional_derivative.h"
 #include "shapes.h"
+#include "energy_to_go.h"
+#include "anderson.h"
 #include "checks.h"
+#include <math.h>
 #include <string.h>
 
 static CheckCount counts;
@@ -17,6 +23,16 @@ typedef struct {
   PetscReal   L[3], center[3], radius[2], length, m, kG;
   PetscBool   sym[3];
 } Case;
+
+/* fields smooth under mirroring: shapes centred on a wall, or 12 eps or more from it */
+static const Case cases[] = {
+  {"r-z torus on the wall z = 0, m = 0", 2, SHAPE_TORUS, {30, 20, 0}, {0, 0, 0}, {12, 6}, 0, 0, -1, {0, 1, 0}},
+  {"r-z sphere on the axis and wall z, m = 0.1", 2, SHAPE_SPHERE, {20, 20, 0}, {0, 0, 0}, {8, 0}, 0, 0.1, -1, {0, 1, 0}},
+  {"r-z sphere, k_G = 0, m = -0.05", 2, SHAPE_SPHERE, {20, 44, 0}, {0, 22, 0}, {8, 0}, 0, -0.05, 0, {0, 0, 0}},
+  {"3D sphere in a corner, m = 0.1", 3, SHAPE_SPHERE, {20, 20, 20}, {0, 0, 0}, {8, 0}, 0, 0.1, -1, {1, 1, 1}},
+  {"3D torus in a corner, m = 0", 3, SHAPE_TORUS, {24, 24, 16}, {0, 0, 0}, {8, 4}, 0, 0, -1, {1, 1, 1}},
+  {"3D sphere off the walls, k_G = -0.5", 3, SHAPE_SPHERE, {20, 20, 30}, {0, 0, 15}, {8, 0}, 0, 0, -0.5, {1, 1, 0}},
+};
 
 /* A smooth mirror-even perturbation carried by the membrane: (1 - phi^2)^2 keeps it off the
  * bulk and off the centre of a shape, where the tanh of a distance has a kink of size
@@ -43,73 +59,103 @@ static PetscErrorCode Perturbation(Grid *g, Vec phi, Vec eta)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-/* Relative gap |dE/de - <mu, eta>| / |<mu, eta>| at spacing h. */
-static PetscErrorCode Gap(const Case *c, PetscReal h, PetscReal *gap)
-{
+/* One case at spacing h: the scene, grid, model, phi, the perturbation eta, and the derivatives. */
+typedef struct {
   Scene       s;
   Grid        g;
   Diff        D;
   EnergyModel em;
   Derivatives dv;
-  Energies    e, ep[4];
+  Energies    e;
   Vec         phi, eta, tmp;
-  PetscReal   mueta, eps = 1e-3, w[4] = {1, -8, 8, -1}, st[4] = {-2, -1, 1, 2};
+} Model;
+
+static PetscErrorCode SceneOfCase(const Case *c, PetscReal h, Scene *s)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscMemzero(s, sizeof *s));
+  s->geometry = c->dim == 2 ? GEOM_AXISYMMETRIC : GEOM_CARTESIAN;
+  s->dim = c->dim, s->fd = FD_C4, s->kG = c->kG, s->m = c->m;
+  s->quadrature = QUAD_CORRECTED;
+  for (int d = 0; d < 3; d++) {
+    s->domain[d] = d < c->dim ? c->L[d] : 1;
+    s->cells[d]  = d < c->dim ? (PetscInt)(c->L[d] / h + 0.5) : 1;
+    s->symmetry[d] = c->sym[d];
+  }
+  s->nshapes = 1;
+  s->shapes[0].type = c->type, s->shapes[0].length = c->length, s->shapes[0].axis = c->dim == 2 ? 1 : 2;
+  s->shapes[0].radius[0] = c->radius[0], s->shapes[0].radius[1] = c->radius[1];
+  for (int d = 0; d < 3; d++) s->shapes[0].center[d] = c->center[d];
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* M is not to be moved once created: its model points at its grid and differences. */
+static PetscErrorCode ModelCreate(const Case *c, PetscReal h, Model *M)
+{
+  PetscFunctionBeginUser;
+  PetscCall(SceneOfCase(c, h, &M->s));
+  PetscCall(GridCreate(PETSC_COMM_WORLD, M->s.dim, (PetscBool)(c->dim == 2), M->s.cells, M->s.domain, &M->g));
+  PetscCall(DiffCreate(&M->g, FD_C4, &M->D));
+  PetscCall(EnergyModelCreate(&M->g, &M->D, &M->s, &M->em));
+  PetscCall(DerivativesCreate(&M->em, &M->dv));
+  PetscCall(DMCreateGlobalVector(M->g.da, &M->phi));
+  PetscCall(VecDuplicate(M->phi, &M->eta));
+  PetscCall(VecDuplicate(M->phi, &M->tmp));
+  PetscCall(ShapesFillField(&M->s, &M->g, M->phi));
+  PetscCall(Perturbation(&M->g, M->phi, M->eta));
+  PetscCall(DerivativesEvaluate(&M->em, M->phi, &M->dv, &M->e));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode ModelDestroy(Model *M)
+{
+  PetscFunctionBeginUser;
+  PetscCall(VecDestroy(&M->phi));
+  PetscCall(VecDestroy(&M->eta));
+  PetscCall(VecDestroy(&M->tmp));
+  PetscCall(DerivativesDestroy(&M->dv));
+  PetscCall(EnergyModelDestroy(&M->em));
+  PetscCall(DiffDestroy(&M->D));
+  PetscCall(GridDestroy(&M->g));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* d/de of E, A and V along phi + e eta at e = 0, by the fourth-order difference of step eps:
+ * exact for a quartic in e (A, E_G, V), O(eps^4) for E_B (a sextic). */
+static PetscErrorCode DirectionalDerivative(Model *M, PetscReal eps, Energies *d)
+{
+  const PetscReal w[4] = {1, -8, 8, -1}, st[4] = {-2, -1, 1, 2};
+  Energies        ep;
 
   PetscFunctionBeginUser;
-  PetscCall(PetscMemzero(&s, sizeof s));
-  s.geometry = c->dim == 2 ? GEOM_AXISYMMETRIC : GEOM_CARTESIAN;
-  s.dim = c->dim, s.fd = FD_C4, s.kG = c->kG, s.m = c->m;
-  s.quadrature = QUAD_CORRECTED;
-  for (int d = 0; d < 3; d++) {
-    s.domain[d] = d < c->dim ? c->L[d] : 1;
-    s.cells[d]  = d < c->dim ? (PetscInt)(c->L[d] / h + 0.5) : 1;
-    s.symmetry[d] = c->sym[d];
-  }
-  s.nshapes = 1;
-  s.shapes[0].type = c->type, s.shapes[0].length = c->length, s.shapes[0].axis = c->dim == 2 ? 1 : 2;
-  s.shapes[0].radius[0] = c->radius[0], s.shapes[0].radius[1] = c->radius[1];
-  for (int d = 0; d < 3; d++) s.shapes[0].center[d] = c->center[d];
-  PetscCall(GridCreate(PETSC_COMM_WORLD, s.dim, (PetscBool)(c->dim == 2), s.cells, s.domain, &g));
-  PetscCall(DiffCreate(&g, FD_C4, &D));
-  PetscCall(EnergyModelCreate(&g, &D, &s, &em));
-  PetscCall(DerivativesCreate(&em, &dv));
-  PetscCall(DMCreateGlobalVector(g.da, &phi));
-  PetscCall(VecDuplicate(phi, &eta));
-  PetscCall(VecDuplicate(phi, &tmp));
-  PetscCall(ShapesFillField(&s, &g, phi));
-  PetscCall(Perturbation(&g, phi, eta));
-  PetscCall(DerivativesEvaluate(&em, phi, &dv, &e));
-  PetscCall(ModelInner(&em, dv.muE, eta, &mueta));
-  PetscReal dE = 0;
+  d->E = d->A = d->V = 0;
   for (int q = 0; q < 4; q++) {
-    PetscCall(VecWAXPY(tmp, st[q] * eps, eta, phi));
-    PetscCall(EnergyEvaluate(&em, tmp, &ep[q]));
-    dE += w[q] * ep[q].E;
+    PetscCall(VecWAXPY(M->tmp, st[q] * eps, M->eta, M->phi));
+    PetscCall(EnergyEvaluate(&M->em, M->tmp, &ep));
+    d->E += w[q] * ep.E, d->A += w[q] * ep.A, d->V += w[q] * ep.V;
   }
-  dE /= 12 * eps;
-  *gap = PetscAbsReal(dE - mueta) / PetscAbsReal(mueta);
-  PetscCall(VecDestroy(&phi));
-  PetscCall(VecDestroy(&eta));
-  PetscCall(VecDestroy(&tmp));
-  PetscCall(DerivativesDestroy(&dv));
-  PetscCall(EnergyModelDestroy(&em));
-  PetscCall(DiffDestroy(&D));
-  PetscCall(GridDestroy(&g));
+  d->E /= 12 * eps, d->A /= 12 * eps, d->V /= 12 * eps;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* Relative gap |dE/de - <mu, eta>| / |<mu, eta>| at spacing h. */
+static PetscErrorCode Gap(const Case *c, PetscReal h, PetscReal *gap)
+{
+  Model     M;
+  Energies  d;
+  PetscReal mueta;
+
+  PetscFunctionBeginUser;
+  PetscCall(ModelCreate(c, h, &M));
+  PetscCall(ModelInner(&M.em, M.dv.muE, M.eta, &mueta));
+  PetscCall(DirectionalDerivative(&M, 1e-3, &d));
+  *gap = PetscAbsReal(d.E - mueta) / PetscAbsReal(mueta);
+  PetscCall(ModelDestroy(&M));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 static PetscErrorCode TestGradient(void)
 {
-  /* fields smooth under mirroring: shapes centred on a wall, or 12 eps or more from it */
-  const Case cases[] = {
-    {"r-z torus on the wall z = 0, m = 0", 2, SHAPE_TORUS, {30, 20, 0}, {0, 0, 0}, {12, 6}, 0, 0, -1, {0, 1, 0}},
-    {"r-z sphere on the axis and wall z, m = 0.1", 2, SHAPE_SPHERE, {20, 20, 0}, {0, 0, 0}, {8, 0}, 0, 0.1, -1, {0, 1, 0}},
-    {"r-z sphere, k_G = 0, m = -0.05", 2, SHAPE_SPHERE, {20, 44, 0}, {0, 22, 0}, {8, 0}, 0, -0.05, 0, {0, 0, 0}},
-    {"3D sphere in a corner, m = 0.1", 3, SHAPE_SPHERE, {20, 20, 20}, {0, 0, 0}, {8, 0}, 0, 0.1, -1, {1, 1, 1}},
-    {"3D torus in a corner, m = 0", 3, SHAPE_TORUS, {24, 24, 16}, {0, 0, 0}, {8, 4}, 0, 0, -1, {1, 1, 1}},
-    {"3D sphere off the walls, k_G = -0.5", 3, SHAPE_SPHERE, {20, 20, 30}, {0, 0, 15}, {8, 0}, 0, 0, -0.5, {1, 1, 0}},
-  };
-
   PetscFunctionBeginUser;
   for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
     PetscReal gap[3];
@@ -120,13 +166,413 @@ static PetscErrorCode TestGradient(void)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+/* At one spacing: the relative gaps of <dA/dphi, eta> and <1/2, eta> from dA/de and dV/de, V's
+ * round-off scale, and how far EnergyAreaVolume (the projection's A and V) is from EnergyEvaluate. */
+typedef struct {
+  PetscReal A, V, Vround, agree;
+} AreaVolumeGap;
+
+/* A(phi + e eta) is a quartic in e and V linear, so the difference in e is exact for any step:
+ * a step of 1 keeps the differences of the sums well above their round-off. The sums' round-off,
+ * a random walk over N cells, sets V's gap at about sqrt(N) u V / |dV/de|. */
+static PetscErrorCode AreaVolumeGaps(const Case *c, PetscReal h, AreaVolumeGap *gap)
+{
+  Model     M;
+  Energies  d;
+  PetscReal gAeta, heta, A, V, N;
+
+  PetscFunctionBeginUser;
+  PetscCall(ModelCreate(c, h, &M));
+  PetscCall(ModelInner(&M.em, M.dv.gA, M.eta, &gAeta));
+  PetscCall(VecSet(M.tmp, 0.5));
+  PetscCall(ModelInner(&M.em, M.tmp, M.eta, &heta));
+  PetscCall(EnergyAreaVolume(&M.em, M.phi, &A, &V));
+  gap->agree = PetscMax(PetscAbsReal(A - M.e.A) / M.e.A, PetscAbsReal(V - M.e.V) / M.e.V);
+  PetscCall(DirectionalDerivative(&M, 1.0, &d));
+  N           = (PetscReal)M.s.cells[0] * M.s.cells[1] * M.s.cells[2];
+  gap->A      = PetscAbsReal(d.A - gAeta) / PetscAbsReal(gAeta);
+  gap->V      = PetscAbsReal(d.V - heta) / PetscAbsReal(heta);
+  gap->Vround = PetscSqrtReal(N) * PETSC_MACHINE_EPSILON * M.e.V / PetscAbsReal(heta);
+  PetscCall(ModelDestroy(&M));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* gA takes the Laplacian from the compact D2 (and D1_r / r in r-z) where the discrete A's exact
+ * gradient has W^-1 D1^T W D1 (W: the weights): two fourth-order approximations of one operator,
+ * so the gap must shrink at order 4 (measured 4.04 to 4.24; the bar 3.9 allows for the approach to
+ * the asymptote). V's gap is round-off only (measured at most 0.54 of its scale), and the two
+ * evaluations of A and V are the same sums in the same order (measured 0; reordered, they would
+ * differ by about sqrt(N) u, below 1e-12 on these grids). */
+static PetscErrorCode TestAreaVolume(void)
+{
+  PetscFunctionBeginUser;
+  for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+    AreaVolumeGap g[3];
+    PetscReal     vr = 0, ag = 0;
+    for (int r = 0; r < 3; r++) {
+      PetscCall(AreaVolumeGaps(&cases[c], 0.5 / (1 << r), &g[r]));
+      vr = PetscMax(vr, g[r].V / g[r].Vround), ag = PetscMax(ag, g[r].agree);
+    }
+    PetscReal p1 = PetscLog2Real(g[0].A / g[1].A), p2 = PetscLog2Real(g[1].A / g[2].A);
+    Check((PetscBool)(PetscMin(p1, p2) >= 3.9 && g[2].A < 5e-5), "area   %-44s gap |dA - <gA,eta>| / |<gA,eta>| = %.2e %.2e %.2e at h = 1/2, 1/4, 1/8, orders %.2f %.2f (need >= 3.9, last < 5e-5)", cases[c].name, (double)g[0].A, (double)g[1].A, (double)g[2].A, (double)p1, (double)p2);
+    Check((PetscBool)(vr < 2), "volume %-44s gap |dV - <1/2,eta>| / |<1/2,eta>| = %.2e %.2e %.2e, at most %.2f of the round-off scale sqrt(N) u V / |<1/2,eta>| (need < 2)", cases[c].name, (double)g[0].V, (double)g[1].V, (double)g[2].V, (double)vr);
+    Check((PetscBool)(ag < 1e-12), "A, V   %-44s EnergyAreaVolume against EnergyEvaluate: relative difference at most %.2e (need < 1e-12)", cases[c].name, (double)ag);
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* E_n = E_inf + a exp(-n dt / tau) for n < N. */
+typedef struct {
+  PetscReal Einf, a, tau, dt;
+  PetscInt  N;
+} Decay;
+
+static PetscReal DecayE(const Decay *c, PetscInt n)
+{
+  return c->Einf + c->a * PetscExpReal(-(PetscReal)n * c->dt / c->tau);
+}
+
+static void DecayHistory(const Decay *c, EnergyHistory *h)
+{
+  EnergyHistoryInit(h);
+  for (PetscInt n = 0; n < c->N; n++) EnergyHistoryAdd(h, DecayE(c, n));
+}
+
+/* Aitken's estimate is exact for a pure exponential, so its error is the round-off of the samples
+ * it differences: u |E| / d1 in d1 (d1 = E[last - k] - E[last]), amplified by 1 / (1 - q) in
+ * q / (1 - q) and by 1 / |log q| ~ 1 / (1 - q) in tau; the bar is 10 times that scale (one ulp of
+ * each sample and the three-sample propagation give up to ~6). The decays take in a stride of 2
+ * and of 8 (N > 1024, with the newest sample not stored: the estimate is that of the last stored
+ * one), a negative E (rel is relative to |E|), tau 25 times the run (q near 1), and the shortest
+ * history with an estimate (20 samples: window 2). */
+static PetscErrorCode TestEnergyToGoDecays(void)
+{
+  const Decay decays[] = {
+    {2, 1, 5, 0.01, 300},
+    {-1, 0.5, 2, 0.05, 200},
+    {3, 2, 100, 0.1, 1501},
+    {1, 1, 1000, 0.1, 5000},
+    {1, 1, 500, 0.02, 1000},
+    {2, 1, 5, 0.1, 20},
+  };
+
+  PetscFunctionBeginUser;
+  for (size_t c = 0; c < sizeof decays / sizeof decays[0]; c++) {
+    const Decay  *D = &decays[c];
+    EnergyHistory h;
+    PetscReal     rel, tau;
+    DecayHistory(D, &h);
+    PetscBool ok = EnergyToGo(&h, D->dt, &rel, &tau);
+    PetscInt  ns = h.stride * (h.n - 1), k = h.n / 10;
+    PetscReal E = DecayE(D, ns), exact = (E - D->Einf) / PetscAbsReal(E);
+    PetscReal q = PetscExpReal(-(PetscReal)(k * h.stride) * D->dt / D->tau), d1 = (E - D->Einf) * (1 / q - 1);
+    PetscReal scale = PETSC_MACHINE_EPSILON * PetscAbsReal(E) / d1 / (1 - q);
+    PetscReal erel = PetscAbsReal(rel / exact - 1), etau = PetscAbsReal(tau / D->tau - 1);
+    Check((PetscBool)(ok && erel < 10 * scale && etau < 10 * scale), "energy_to_go decay E_inf %g a %g tau %g dt %g N %d (stride %d, last stored step %d): rel %.6e against %.6e, error %.2e; tau %.6g, error %.2e (need PETSC_TRUE, errors < 10 x round-off scale %.2e)", (double)D->Einf, (double)D->a, (double)D->tau, (double)D->dt, (int)D->N, (int)h.stride, (int)ns, (double)rel, (double)exact, (double)erel, (double)tau, (double)etau, (double)scale);
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* E_n = 1 - 0.5 exp(-n / 100) cos(pi n / P + 0.3), with P the window k = N / 10: the three samples
+ * alternate about 1, and the newest is below, so d1 > 0 and only d2 > d1 can refuse it. */
+static void Oscillating(PetscInt N, EnergyHistory *h)
+{
+  EnergyHistoryInit(h);
+  for (PetscInt n = 0; n < N; n++) EnergyHistoryAdd(h, 1 - 0.5 * PetscExpReal(-0.01 * n) * PetscCosReal(PETSC_PI * n / (N / 10) + 0.3));
+}
+
+/* d1 and d2 of EnergyToGo, to show which of its tests a history meets (n >= 3). */
+static void Increments(const EnergyHistory *h, PetscReal *d1, PetscReal *d2)
+{
+  PetscInt k = PetscMax(h->n / 10, 1), last = h->n - 1;
+  *d1 = h->E[last - k] - h->E[last], *d2 = h->E[last - 2 * k] - h->E[last - k];
+}
+
+static void CheckRefused(const char *what, const EnergyHistory *h, PetscReal dt)
+{
+  PetscReal rel, tau, d1, d2;
+  PetscBool ok = EnergyToGo(h, dt, &rel, &tau);
+  Increments(h, &d1, &d2);
+  Check((PetscBool)!ok, "energy_to_go %s: %s, d1 %.2e d2 %.2e (need PETSC_FALSE)", what, ok ? "PETSC_TRUE" : "PETSC_FALSE", (double)d1, (double)d2);
+}
+
+static void CheckNothingToGo(const char *what, const EnergyHistory *h, PetscReal dt)
+{
+  PetscReal rel, tau;
+  PetscBool ok = EnergyToGo(h, dt, &rel, &tau);
+  Check((PetscBool)(ok && rel == 0 && tau == 0), "energy_to_go %s: %s, rel %g, tau %g (need PETSC_TRUE, 0, 0)", what, ok ? "PETSC_TRUE" : "PETSC_FALSE", (double)rel, (double)tau);
+}
+
+/* The histories that must not give an estimate (the 20-sample decay, window 2, is among the
+ * decays above), and the two at round-off that must give 0. */
+static void TestEnergyToGoRefusals(void)
+{
+  const Decay   rising = {1, -0.5, 5, 0.1, 200}, faster = {2, -0.01, -5, 0.1, 200}, shortd = {2, 1, 5, 0.1, 19};
+  const Decay   flat = {3, 0, 1, 0.1, 200}, done = {1, 1, 1, 1, 200};
+  EnergyHistory h;
+
+  DecayHistory(&rising, &h), CheckRefused("rising E = 1 - 0.5 exp(-t/5)", &h, rising.dt);
+  DecayHistory(&faster, &h), CheckRefused("falling ever faster E = 2 - 0.01 exp(t/5)", &h, faster.dt);
+  Oscillating(200, &h), CheckRefused("oscillating with half-period the window", &h, 0.1);
+  DecayHistory(&shortd, &h), CheckRefused("a decay of 19 samples (window 1)", &h, shortd.dt);
+  DecayHistory(&flat, &h), CheckNothingToGo("constant E = 3", &h, flat.dt);
+  DecayHistory(&done, &h), CheckNothingToGo("decayed to round-off E = 1 + exp(-n), 200 steps", &h, done.dt);
+}
+
+static PetscErrorCode TestEnergyToGo(void)
+{
+  PetscFunctionBeginUser;
+  PetscCall(TestEnergyToGoDecays());
+  TestEnergyToGoRefusals();
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* Solve A x = b (n <= 5) for b = A x_true with a copy of A; the backward error
+ * |b - A x|_inf / (|A|_inf |x|_inf) and the forward error |x - x_true|_inf / |x_true|_inf. */
+static void SolveKnown(PetscInt n, const PetscReal *A, const PetscReal *xt, PetscBool *ok, PetscReal *back, PetscReal *fwd)
+{
+  PetscReal M[25], x[5], Anorm = 0, r = 0, xn = 0, e = 0, xtn = 0;
+
+  for (PetscInt i = 0; i < n; i++) {
+    x[i] = 0;
+    for (PetscInt j = 0; j < n; j++) x[i] += A[i * n + j] * xt[j];
+  }
+  for (PetscInt i = 0; i < n * n; i++) M[i] = A[i];
+  *ok = AndersonSolveSmall(n, M, x);
+  for (PetscInt i = 0; i < n; i++) {
+    PetscReal ri = 0, ai = 0;
+    for (PetscInt j = 0; j < n; j++) ri += A[i * n + j] * (x[j] - xt[j]), ai += PetscAbsReal(A[i * n + j]);
+    r = PetscMax(r, PetscAbsReal(ri)), Anorm = PetscMax(Anorm, ai), xn = PetscMax(xn, PetscAbsReal(x[i]));
+    e = PetscMax(e, PetscAbsReal(x[i] - xt[i])), xtn = PetscMax(xtn, PetscAbsReal(xt[i]));
+  }
+  *back = r / (Anorm * xn), *fwd = e / xtn;
+}
+
+/* The forward error is bounded by cond_inf(A) u at a backward error of u: cond_inf is 26.8 for
+ * Lehmer's 5x5 min(i,j)/max(i,j) and 943656 for Hilbert's 5x5 (both from the exact inverses).
+ * Elimination without pivoting on an SPD matrix has a backward error of order n u. */
+static PetscErrorCode TestAndersonSolve(void)
+{
+  const PetscReal xt[5] = {1, -2, 3, -4, 5}, u = PETSC_MACHINE_EPSILON;
+  PetscReal       lehmer[25], hilbert[25], back, fwd;
+  PetscBool       ok;
+
+  PetscFunctionBeginUser;
+  for (PetscInt i = 0; i < 5; i++)
+    for (PetscInt j = 0; j < 5; j++) {
+      lehmer[i * 5 + j]  = (PetscReal)(PetscMin(i, j) + 1) / (PetscMax(i, j) + 1);
+      hilbert[i * 5 + j] = 1.0 / (i + j + 1);
+    }
+  SolveKnown(5, lehmer, xt, &ok, &back, &fwd);
+  Check((PetscBool)(ok && back < 5 * u && fwd < 26.8 * u), "anderson solve Lehmer 5x5: backward error %.2e, forward error %.2e (need PETSC_TRUE, < 5 u = %.1e, < cond u = %.1e)", (double)back, (double)fwd, (double)(5 * u), (double)(26.8 * u));
+  SolveKnown(5, hilbert, xt, &ok, &back, &fwd);
+  Check((PetscBool)(ok && back < 5 * u && fwd < 943656 * u), "anderson solve Hilbert 5x5: backward error %.2e, forward error %.2e (need PETSC_TRUE, < 5 u = %.1e, < cond u = %.1e)", (double)back, (double)fwd, (double)(5 * u), (double)(943656 * u));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* Matrices that are not positive definite, with the pivot that is not positive: first, second
+ * (exactly 0: the Gram matrix of two equal differences, unshifted), second (negative), last (of
+ * five, after four positive), and a NaN (which a test "pivot <= 0" would let through). */
+static PetscErrorCode TestAndersonBreakdown(void)
+{
+  PetscReal zero[4] = {0, 1, 1, 1}, equal[4] = {1, 1, 1, 1}, indef[4] = {1, 2, 2, 1}, nan[4] = {NAN, 0, 0, 1};
+  PetscReal lehmer[25], M[25], b[5] = {1, 1, 1, 1, 1};
+  struct {
+    const char *name;
+    PetscInt    n;
+    PetscReal  *A;
+  } bad[] = {
+    {"[[0, 1], [1, 1]] (first pivot 0)", 2, zero},
+    {"[[1, 1], [1, 1]] (second pivot 0)", 2, equal},
+    {"[[1, 2], [2, 1]] (second pivot -3)", 2, indef},
+    {"Lehmer 5x5, A_55 less twice its last pivot (last pivot < 0)", 5, lehmer},
+    {"[[NaN, 0], [0, 1]]", 2, nan},
+  };
+
+  PetscFunctionBeginUser;
+  for (PetscInt i = 0; i < 25; i++) lehmer[i] = M[i] = (PetscReal)(PetscMin(i / 5, i % 5) + 1) / (PetscMax(i / 5, i % 5) + 1);
+  PetscCheck(AndersonSolveSmall(5, M, b), PETSC_COMM_SELF, PETSC_ERR_PLIB, "the Lehmer matrix is SPD");
+  lehmer[24] -= 2 * M[24]; /* M[24] is the last pivot after elimination */
+  for (size_t c = 0; c < sizeof bad / sizeof bad[0]; c++) {
+    PetscReal x[5] = {1, 1, 1, 1, 1};
+    for (PetscInt i = 0; i < bad[c].n * bad[c].n; i++) M[i] = bad[c].A[i];
+    PetscBool ok = AndersonSolveSmall(bad[c].n, M, x);
+    Check((PetscBool)!ok, "anderson solve %s: %s (need PETSC_FALSE)", bad[c].name, ok ? "PETSC_TRUE" : "PETSC_FALSE");
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* x -> G x + b with G = Q diag(d) Q, Q = I - 2 u u^T (|u| = 1): symmetric, not diagonal, with
+ * the eigenvalues d; b is set so that the fixed point is xs. */
+typedef struct {
+  Vec u, d, xs, b;
+} LinearMap;
+
+#define MAP_N 20
+
+static PetscErrorCode Reflect(const LinearMap *L, Vec x)
+{
+  PetscScalar ux;
+
+  PetscFunctionBeginUser;
+  PetscCall(VecDot(x, L->u, &ux));
+  PetscCall(VecAXPY(x, -2 * ux, L->u));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* y = G y. */
+static PetscErrorCode MapLinear(const LinearMap *L, Vec y)
+{
+  PetscFunctionBeginUser;
+  PetscCall(Reflect(L, y));
+  PetscCall(VecPointwiseMult(y, L->d, y));
+  PetscCall(Reflect(L, y));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* x = G x + b: the step. */
+static PetscErrorCode MapApply(const LinearMap *L, Vec x)
+{
+  PetscFunctionBeginUser;
+  PetscCall(MapLinear(L, x));
+  PetscCall(VecAXPY(x, 1.0, L->b));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* G's eigenvalues are d; u is a generic direction, so that G is not diagonal. */
+static PetscErrorCode MapCreate(const PetscReal *d, LinearMap *L)
+{
+  PetscReal unorm;
+
+  PetscFunctionBeginUser;
+  PetscCall(VecCreateSeq(PETSC_COMM_SELF, MAP_N, &L->u));
+  PetscCall(VecDuplicate(L->u, &L->d));
+  PetscCall(VecDuplicate(L->u, &L->xs));
+  PetscCall(VecDuplicate(L->u, &L->b));
+  for (PetscInt i = 0; i < MAP_N; i++) {
+    PetscCall(VecSetValue(L->u, i, 1 + 0.1 * i, INSERT_VALUES));
+    PetscCall(VecSetValue(L->d, i, d[i], INSERT_VALUES));
+    PetscCall(VecSetValue(L->xs, i, 1 + PetscSinReal((PetscReal)i), INSERT_VALUES));
+  }
+  for (int v = 0; v < 3; v++) {
+    Vec w = v == 0 ? L->u : v == 1 ? L->d : L->xs;
+    PetscCall(VecAssemblyBegin(w));
+    PetscCall(VecAssemblyEnd(w));
+  }
+  PetscCall(VecNormalize(L->u, &unorm));
+  PetscCall(VecCopy(L->xs, L->b));
+  PetscCall(MapLinear(L, L->b));
+  PetscCall(VecAYPX(L->b, -1.0, L->xs)); /* b = xs - G xs */
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode MapDestroy(LinearMap *L)
+{
+  PetscFunctionBeginUser;
+  PetscCall(VecDestroy(&L->u));
+  PetscCall(VecDestroy(&L->d));
+  PetscCall(VecDestroy(&L->xs));
+  PetscCall(VecDestroy(&L->b));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* |x - xs| / |xs|. */
+static PetscErrorCode MapError(const LinearMap *L, Vec x, Vec work, PetscReal *err)
+{
+  PetscReal xn;
+
+  PetscFunctionBeginUser;
+  PetscCall(VecWAXPY(work, -1.0, L->xs, x));
+  PetscCall(VecNorm(work, NORM_2, err));
+  PetscCall(VecNorm(L->xs, NORM_2, &xn));
+  *err /= xn;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* Iterate from x = 0 with Anderson of this depth (0: plain) until the error is below tol or for
+ * at most maxit steps; the steps taken, the error reached and Anderson's restarts. */
+static PetscErrorCode MapIterate(const LinearMap *L, PetscInt depth, PetscReal tol, PetscInt maxit, PetscInt *its, PetscReal *err, PetscInt *restarts)
+{
+  Anderson a;
+  Vec      x, work;
+
+  PetscFunctionBeginUser;
+  PetscCall(VecDuplicate(L->u, &x));
+  PetscCall(VecDuplicate(L->u, &work));
+  PetscCall(VecSet(x, 0));
+  PetscCall(AndersonCreate(x, depth, &a));
+  PetscCall(MapError(L, x, work, err));
+  for (*its = 0; *its < maxit && *err >= tol; ++*its) {
+    PetscCall(AndersonBegin(&a, x));
+    PetscCall(MapApply(L, x));
+    PetscCall(AndersonMix(&a, x));
+    PetscCall(MapError(L, x, work, err));
+  }
+  *restarts = a.restarts;
+  PetscCall(AndersonDestroy(&a));
+  PetscCall(VecDestroy(&x));
+  PetscCall(VecDestroy(&work));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* Anderson against the plain iteration from x = 0 to an error 1e-10 of the fixed point: the plain
+ * one must still be far (7 orders) after as many steps, and need ten times as many or more. */
+static PetscErrorCode AndersonAgainstPlain(const char *name, const PetscReal *d, PetscInt depth, PetscInt bar)
+{
+  LinearMap L;
+  PetscInt  its, pits, r, pr;
+  PetscReal err, perr, pfar;
+
+  PetscFunctionBeginUser;
+  PetscCall(MapCreate(d, &L));
+  PetscCall(MapIterate(&L, depth, 1e-10, 100000, &its, &err, &r));
+  PetscCall(MapIterate(&L, 0, 0, its, &pits, &pfar, &pr));
+  PetscCall(MapIterate(&L, 0, 1e-10, 100000, &pits, &perr, &pr));
+  Check((PetscBool)(err < 1e-10 && its <= bar && pfar > 1e-3 && pits > 10 * its), "anderson mix %s, depth %d: error |x - x*| / |x*| %.1e after %d steps (%d restarts); plain iteration %.2e after as many, 1e-10 after %d (need < 1e-10 within %d steps; plain > 1e-3 and > 10 times the steps)", name, (int)depth, (double)err, (int)its, (int)r, (double)pfar, (int)pits, (int)bar);
+  PetscCall(MapDestroy(&L));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* Four slow modes (0.999 to 0.99: the plain iteration needs ~2e4 steps), and the other sixteen
+ * either at one eigenvalue or at -0.5 and 0.05 to 0.9. With five distinct eigenvalues, depth 5
+ * spans the error's Krylov space: about 6 steps in exact arithmetic, 17 measured (the differences
+ * grow nearly dependent and the Gram shift 1e-12 trace then slows it: 4 steps stall at 1.3e-9).
+ * With depth 20 = n Anderson is GMRES (Walker & Ni): about n + 1 = 21 steps in exact arithmetic,
+ * 29 measured (23 with the shift set to 0).
+ * With depth 5 and the spread spectrum the window truncates the Krylov space: 1415 steps measured,
+ * still 13 times fewer than plain. The bars are about 1.3 to 1.5 times the measured counts. */
+static PetscErrorCode TestAndersonMap(void)
+{
+  PetscReal clustered[MAP_N] = {0.999, 0.998, 0.995, 0.99}, spread[MAP_N] = {0.999, 0.998, 0.995, 0.99, -0.5};
+
+  PetscFunctionBeginUser;
+  for (PetscInt i = 4; i < MAP_N; i++) clustered[i] = 0.5;
+  for (PetscInt i = 5; i < MAP_N; i++) spread[i] = 0.05 + 0.85 * (i - 5) / (MAP_N - 6);
+  PetscCall(AndersonAgainstPlain("x -> G x + b, 20 entries, eigenvalues 0.999 0.998 0.995 0.99 and 0.5 (x16)", clustered, 5, 25));
+  PetscCall(AndersonAgainstPlain("x -> G x + b, 20 entries, eigenvalues 0.999 0.998 0.995 0.99 -0.5, 0.05 to 0.9 (x15)", spread, 20, 40));
+  PetscCall(AndersonAgainstPlain("x -> G x + b, 20 entries, eigenvalues 0.999 0.998 0.995 0.99 -0.5, 0.05 to 0.9 (x15)", spread, 5, 1800));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode TestAnderson(void)
+{
+  PetscFunctionBeginUser;
+  PetscCall(TestAndersonSolve());
+  PetscCall(TestAndersonBreakdown());
+  PetscCall(TestAndersonMap());
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 int main(int argc, char **argv)
 {
   const char *what = argc > 1 ? argv[1] : "";
 
   PetscCall(PetscInitialize(&argc, &argv, NULL, NULL));
   if (!strcmp(what, "gradient")) PetscCall(TestGradient());
-  else SETERRQ(PETSC_COMM_WORLD, PETSC_ERR_ARG_WRONG, "usage: test_model gradient");
+  else if (!strcmp(what, "area_volume")) PetscCall(TestAreaVolume());
+  else if (!strcmp(what, "energy_to_go")) PetscCall(TestEnergyToGo());
+  else if (!strcmp(what, "anderson")) PetscCall(TestAnderson());
+  else SETERRQ(PETSC_COMM_WORLD, PETSC_ERR_ARG_WRONG, "usage: test_model gradient | area_volume | energy_to_go | anderson");
   PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%d passed, %d failed\n", counts.passed, counts.failed));
   PetscCall(PetscFinalize());
   return counts.failed ? 1 : 0;
