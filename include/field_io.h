@@ -34,10 +34,11 @@ typedef struct {
   const StateAttrs *attrs;
 } FieldData;
 
-/* Write n datasets on the grid's communicator to path (through path.tmp). On failure: one line
- * naming path and the reason, path.tmp removed, path untouched; a PETSC_ERR_FILE_WRITE error on
- * one rank, and on more ranks an abort of all of them (a rank that failed inside HDF5's
- * collective calls cannot be waited for). */
+/* Write n datasets on the grid's communicator to path (through path.tmp). Too little room in the
+ * folder is a PETSC_ERR_FILE_WRITE error on every rank before anything is written; a write that
+ * fails all the same prints one line naming path and the reason, removes path.tmp and aborts
+ * every rank (a rank that failed inside HDF5's collective calls cannot be waited for). path
+ * itself is never touched by a failure. */
 PetscErrorCode FieldWrite(const Scene *s, Grid *g, const char *path, PetscInt n, const FieldData *f);
 /* Read dataset name of a file FieldCheck accepted into v. */
 PetscErrorCode FieldRead(Grid *g, const char *path, const char *name, Vec v);

@@ -81,9 +81,8 @@ static herr_t DeepestError(unsigned n, const H5E_error2_t *e, void *buf)
   return 0;
 }
 
-/* Why a write failed, as well as can be told: errno is not kept by HDF5 and MPI-IO, so a full
- * disk is recognised by the free space left, and anything else is HDF5's innermost message. */
-static void FailureReason(const char *path, const char *hdf5msg, char *why, size_t len)
+/* Bytes free in the folder of path, or -1 if unknown. */
+static double FreeBytes(const char *path)
 {
   char           dir[PETSC_MAX_PATH_LEN];
   struct statvfs fs;
@@ -93,48 +92,65 @@ static void FailureReason(const char *path, const char *hdf5msg, char *why, size
   slash = strrchr(dir, '/');
   if (slash) *slash = 0;
   else snprintf(dir, sizeof dir, ".");
-  if (!statvfs(dir, &fs) && fs.f_bavail * (double)fs.f_frsize < 65536) snprintf(why, len, "%s", strerror(ENOSPC));
+  return statvfs(dir, &fs) ? -1 : (double)fs.f_bavail * (double)fs.f_frsize;
+}
+
+/* Why a write failed, as well as can be told: errno is not kept by HDF5 and MPI-IO, so a full
+ * disk is recognised by the free space left, and anything else is HDF5's innermost message. */
+static void FailureReason(const char *path, const char *hdf5msg, char *why, size_t len)
+{
+  double room = FreeBytes(path);
+  if (room >= 0 && room < 65536) snprintf(why, len, "%s", strerror(ENOSPC));
   else snprintf(why, len, "%s", hdf5msg[0] ? hdf5msg : "HDF5 error");
+}
+
+/* A full disk is found before HDF5 is asked to write: a write that fails inside HDF5 leaves its
+ * file open in HDF5's tables (closing it at MPI_Finalize can crash) and the other ranks inside a
+ * collective call, so only an abort gets out of it. The estimate is the data plus an allowance
+ * for HDF5's metadata and attributes (measured: 2 to 5 kB per dataset) and the file's own. */
+static PetscErrorCode CheckRoom(Grid *g, const char *path, PetscInt n)
+{
+  PetscMPIInt rank;
+  double      need = (double)n * ((double)g->N[0] * g->N[1] * g->N[2] * sizeof(PetscScalar) + 8192) + 8192, room = 0;
+  int         full = 0;
+
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(g->comm, &rank));
+  if (!rank) room = FreeBytes(path), full = room >= 0 && room < need;
+  PetscCallMPI(MPI_Bcast(&full, 1, MPI_INT, 0, g->comm));
+  PetscCallMPI(MPI_Bcast(&room, 1, MPI_DOUBLE, 0, g->comm));
+  PetscCheck(!full, g->comm, PETSC_ERR_FILE_WRITE, "cannot write %s: %s (it needs about %.0f kB, %.0f kB are free)", path, strerror(ENOSPC), need / 1024, room / 1024);
+  PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 static PetscErrorCode WriteAll(const Scene *s, Grid *g, const char *tmp, PetscInt n, const FieldData *f, char *hdf5msg)
 {
-  PetscViewer    v = NULL;
-  PetscErrorCode ierr;
-  PetscMPIInt    size;
+  PetscViewer    v    = NULL;
+  PetscErrorCode ierr = PetscViewerHDF5Open(g->comm, tmp, FILE_MODE_WRITE, &v);
 
   PetscFunctionBeginUser;
-  ierr = PetscViewerHDF5Open(g->comm, tmp, FILE_MODE_WRITE, &v);
   for (PetscInt i = 0; i < n && !ierr; i++) ierr = WriteDataset(s, g, v, &f[i]);
+  /* closing is collective, and after a failure it may not complete: the process aborts instead */
+  if (!ierr) ierr = PetscViewerDestroy(&v);
   if (ierr) H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, DeepestError, hdf5msg);
-  PetscCallMPI(MPI_Comm_size(g->comm, &size));
-  /* closing is collective: after a failure only a lone rank may do it (the others abort) */
-  if (v && (!ierr || size == 1)) {
-    PetscErrorCode cerr = PetscViewerDestroy(&v);
-    if (!ierr && cerr) H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, DeepestError, hdf5msg);
-    if (!ierr) ierr = cerr;
-  }
   PetscCall(ierr);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-/* The one line of a failed write, then out: on one rank an ordinary error, on more an abort,
- * since the other ranks may be waiting inside a collective HDF5 call this rank has left. */
+/* The one line of a failed write, then out by an abort: the other ranks may be waiting inside
+ * a collective HDF5 call this rank has left, and even a lone rank's HDF5 holds the failed file
+ * open (its shutdown at MPI_Finalize can crash on it). */
 static PetscErrorCode WriteFailed(Grid *g, const char *path, const char *tmp, const char *hdf5msg)
 {
-  PetscMPIInt size;
-  char        why[256];
+  char why[256];
 
   PetscFunctionBeginUser;
   (void)remove(tmp);
   FailureReason(path, hdf5msg, why, sizeof why);
-  PetscCallMPI(MPI_Comm_size(g->comm, &size));
-  if (size > 1) {
-    fprintf(stderr, "vesicle: error: cannot write %s: %s\n", path, why);
-    fflush(stderr);
-    MPI_Abort(g->comm, 1);
-  }
-  SETERRQ(g->comm, PETSC_ERR_FILE_WRITE, "cannot write %s: %s", path, why);
+  fprintf(stderr, "vesicle: error: cannot write %s: %s\n", path, why);
+  fflush(stderr);
+  MPI_Abort(g->comm, 1);
+  SETERRQ(g->comm, PETSC_ERR_FILE_WRITE, "cannot write %s: %s", path, why); /* not reached */
 }
 
 PetscErrorCode FieldWrite(const Scene *s, Grid *g, const char *path, PetscInt n, const FieldData *f)
@@ -148,6 +164,7 @@ PetscErrorCode FieldWrite(const Scene *s, Grid *g, const char *path, PetscInt n,
 
   PetscFunctionBeginUser;
   PetscCall(PetscSNPrintf(tmp, sizeof tmp, "%s.tmp", path));
+  PetscCall(CheckRoom(g, path, n));
   /* the failure is reported here, in one line: neither PETSc's traceback nor HDF5's stack */
   H5Eget_auto2(H5E_DEFAULT, &efunc, &edata);
   H5Eset_auto2(H5E_DEFAULT, NULL, NULL);

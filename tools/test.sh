@@ -10,8 +10,8 @@ if [ "${1:-}" = "--sanitize" ]; then
   # suppressions see which library an allocation came from
   export ASAN_OPTIONS=detect_leaks=1:fast_unwind_on_malloc=0 LSAN_OPTIONS="suppressions=$PWD/tests/lsan.supp:print_suppressions=0"
   export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-  cd build-asan && ctest -L unit --output-on-failure
+  cd build-asan && ctest -j "$(nproc)" -L unit --output-on-failure
 else
   bash tools/build.sh >/dev/null
-  cd build && ctest --output-on-failure
+  cd build && ctest -j "$(nproc)" --output-on-failure
 fi
