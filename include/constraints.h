@@ -39,10 +39,12 @@ PetscBool ConstraintsMet(const Constraints *c, const Energies *e, PetscReal ctol
  * deltaV to -dt M times dA/dphi, dV/dphi: a 2 x 2 Newton iteration on the multipliers' increments
  * (V is linear, A nearly so), which are added to gamma and dp. Solving for the increments keeps an
  * inexact solve (FGMRES, PCG) from biasing the fixed point: delta0 = 0 only where R = 0. It stops
- * at the summation round-off of A and V on this grid (CONSTRAINT_PROJECT_TOL below); failing to
- * get there is a PETSC_ERR_NOT_CONVERGED error, and phi and the multipliers are then unchanged.
- * phi is updated in place; work is a scratch vector. */
-PetscErrorCode ConstraintsProject(Constraints *c, EnergyModel *em, const Derivatives *dv, Vec phi, Vec delta0, Vec deltaA, Vec deltaV, Vec work);
+ * at the summation round-off of A and V on this grid (ConstraintsProjectTolerance, or a few
+ * times it once Newton stalls at the evaluation noise). A target out of one step's reach (a
+ * noisy start, far from A0) is not an error: the best of 30 iterates is taken and *miss is its
+ * larger relative constraint error (0 when the projection converged), for the caller to report;
+ * later steps get there. phi is updated in place; work is a scratch vector. */
+PetscErrorCode ConstraintsProject(Constraints *c, EnergyModel *em, const Derivatives *dv, Vec phi, Vec delta0, Vec deltaA, Vec deltaV, Vec work, PetscReal *miss);
 /* The relative tolerance of the projection on a grid of n cells: a sum of n positive terms
  * carries a rounding error of about sqrt(n) machine epsilons (a random walk), so a fixed 1e-14
  * is below round-off on large grids; 8 sqrt(n) eps is 1.3e-13 at 5280 cells, 7.3e-12 at 256^3. */

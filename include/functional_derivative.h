@@ -11,8 +11,8 @@ typedef struct {
 
 PetscErrorCode DerivativesCreate(EnergyModel *em, Derivatives *dv);
 PetscErrorCode DerivativesDestroy(Derivatives *dv);
-/* Energies and derivatives of phi in one pass over the derivatives of phi. With skip_gauss the
- * Gaussian term of mu is left out (k_G = 0); E_G is still evaluated (the topology diagnostic). */
+/* Energies and derivatives of phi in one pass over the derivatives of phi. With k_G = 0 the
+ * Gaussian term of mu is not added; E_G is still evaluated (the topology diagnostic). */
 PetscErrorCode DerivativesEvaluate(EnergyModel *em, Vec phi, Derivatives *dv, Energies *e);
 /* <a, b> over the whole vesicle: the model's quadrature times the symmetry factor. */
 PetscErrorCode ModelInner(EnergyModel *em, Vec a, Vec b, PetscReal *ab);

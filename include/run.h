@@ -19,6 +19,7 @@ typedef struct {
 /* What a run carries from step to step, and what a checkpoint restores (RunStateAttrs). */
 typedef struct {
   PetscInt  step, increases, its_total;
+  PetscInt  misses; /* steps whose constraint projection could not reach the targets */
   PetscReal t, Eprev, res0;
   PetscReal wall;        /* wall seconds of the whole run, as of the last checkpoint written or read */
   double    wall_before; /* wall seconds before this process took over */
@@ -31,6 +32,7 @@ typedef struct {
   PetscReal residual;        /* volume-weighted L2 norm of the residual */
   PetscBool constraints_met; /* within -ctol */
   PetscInt  its;             /* linear-solver work of the step */
+  PetscReal miss;            /* the constraint error a projection could not remove (0: none) */
 } RunStep;
 
 typedef struct Run Run;

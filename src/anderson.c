@@ -1,5 +1,5 @@
 /* Anderson mixing with a ring buffer of update differences; the least-squares problem is tiny
- * (depth <= 10), so it is solved through its Gram matrix with a relative diagonal shift. */
+ * (depth <= 20, -anderson's limit), so it is solved through its Gram matrix with a relative diagonal shift. */
 #include "anderson.h"
 
 /* Drop the history once the update grows this much over the best one: mixing then extrapolates

@@ -99,34 +99,65 @@ static PetscErrorCode ProjectJacobian(const Constraints *c, EnergyModel *em, con
 }
 
 #define PROJECT_MAXIT 30
+/* The evaluation noise of A can exceed the tolerance a little (measured: 0.6 of it on 16^3
+ * cells): a Newton update that no longer halves the error is at that noise, accepted within
+ * this factor of the tolerance. */
+#define PROJECT_NOISE 64
 
-PetscErrorCode ConstraintsProject(Constraints *c, EnergyModel *em, const Derivatives *dv, Vec phi, Vec delta0, Vec deltaA, Vec deltaV, Vec work)
+/* work = phi + delta0 + x0 deltaA + x1 deltaV, the constraint errors F there, the larger relative
+ * one (the convergence test) and the sum of their squares (the merit of a backtracking step: it
+ * credits a step that fixes the reachable volume while the area cannot improve). */
+static PetscErrorCode ProjectEvaluate(const Constraints *c, EnergyModel *em, Vec phi, Vec delta0, Vec deltaA, Vec deltaV, Vec work, const PetscReal x[2], PetscReal F[2], PetscReal *rel, PetscReal *merit)
+{
+  PetscReal A, V, eA, eV;
+
+  PetscFunctionBeginUser;
+  PetscCall(VecWAXPY(work, 1.0, phi, delta0));
+  if (c->area) PetscCall(VecAXPY(work, x[0], deltaA));
+  if (c->volume) PetscCall(VecAXPY(work, x[1], deltaV));
+  PetscCall(EnergyAreaVolume(em, work, &A, &V));
+  F[0]   = c->area ? A - c->A0 : 0;
+  F[1]   = c->volume ? V - c->V0 : 0;
+  eA     = c->area ? PetscAbsReal(F[0] / c->A0) : 0;
+  eV     = c->volume ? PetscAbsReal(F[1] / c->V0) : 0;
+  *rel   = PetscMax(eA, eV);
+  *merit = eA * eA + eV * eV;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* Newton with backtracking: far from a reachable target (A along the corrections is close to a
+ * parabola, which may not reach A0) a full Newton step can run away to Inf; halving it until the
+ * error falls keeps the iterates bounded. Near the solution the full step is taken, so a
+ * converging projection is plain Newton. */
+PetscErrorCode ConstraintsProject(Constraints *c, EnergyModel *em, const Derivatives *dv, Vec phi, Vec delta0, Vec deltaA, Vec deltaV, Vec work, PetscReal *miss)
 {
   Grid     *g = em->grid;
-  PetscReal J[2][2], x[2] = {0, 0}, F[2] = {0, 0}; /* x: the increments of gamma and dp */
-  PetscReal tol = ConstraintsProjectTolerance((PetscInt64)g->N[0] * g->N[1] * g->N[2]);
-  PetscBool done = PETSC_FALSE;
+  PetscReal J[2][2], x[2] = {0, 0}, F[2], xt[2], Ft[2] = {0, 0}; /* x: the increments of gamma and dp */
+  PetscReal tol = ConstraintsProjectTolerance((PetscInt64)g->N[0] * g->N[1] * g->N[2]), rel, merit, relt = PETSC_MAX_REAL, meritt = PETSC_MAX_REAL, prev = PETSC_MAX_REAL;
+  PetscBool done = PETSC_FALSE, moved = PETSC_TRUE;
 
   PetscFunctionBeginUser;
   PetscCall(ProjectJacobian(c, em, dv, deltaA, deltaV, work, J));
-  for (int it = 0; it <= PROJECT_MAXIT && !done; it++) {
-    PetscReal A, V, det, dx[2];
-    PetscCall(VecWAXPY(work, 1.0, phi, delta0));
-    if (c->area) PetscCall(VecAXPY(work, x[0], deltaA));
-    if (c->volume) PetscCall(VecAXPY(work, x[1], deltaV));
-    PetscCall(EnergyAreaVolume(em, work, &A, &V));
-    F[0] = c->area ? A - c->A0 : 0;
-    F[1] = c->volume ? V - c->V0 : 0;
-    done = (PetscBool)(PetscAbsReal(F[0]) <= tol * c->A0 && PetscAbsReal(F[1]) <= tol * c->V0);
-    if (done || it == PROJECT_MAXIT) break; /* work holds the field of the current x */
-    det = J[0][0] * J[1][1] - J[0][1] * J[1][0];
+  PetscReal det = J[0][0] * J[1][1] - J[0][1] * J[1][0];
+  PetscCall(ProjectEvaluate(c, em, phi, delta0, deltaA, deltaV, work, x, F, &rel, &merit));
+  for (int it = 0; it < PROJECT_MAXIT && moved; it++) {
+    done = (PetscBool)(rel <= tol || (rel <= PROJECT_NOISE * tol && rel > 0.5 * prev));
+    if (done) break; /* work holds the field of x */
     PetscCheck(det != 0, g->comm, PETSC_ERR_NOT_CONVERGED, "the constraint projection is singular (no membrane left?)");
-    dx[0] = (J[1][1] * F[0] - J[0][1] * F[1]) / det;
-    dx[1] = (J[0][0] * F[1] - J[1][0] * F[0]) / det;
-    x[0] -= dx[0], x[1] -= dx[1];
+    PetscReal dx[2] = {(J[1][1] * F[0] - J[0][1] * F[1]) / det, (J[0][0] * F[1] - J[1][0] * F[0]) / det};
+    moved = PETSC_FALSE;
+    for (int half = 0, lambda = 1; half < 20 && !moved; half++, lambda *= 2) {
+      xt[0] = x[0] - dx[0] / lambda, xt[1] = x[1] - dx[1] / lambda;
+      PetscCall(ProjectEvaluate(c, em, phi, delta0, deltaA, deltaV, work, xt, Ft, &relt, &meritt));
+      /* at the noise level every step is taken: the error no longer falls reliably there */
+      moved = (PetscBool)(!PetscIsInfOrNanReal(meritt) && (meritt < merit || rel <= PROJECT_NOISE * tol));
+    }
+    if (moved) prev = rel, rel = relt, merit = meritt, x[0] = xt[0], x[1] = xt[1], F[0] = Ft[0], F[1] = Ft[1];
   }
-  PetscCheck(done, g->comm, PETSC_ERR_NOT_CONVERGED, "the constraint projection did not converge in %d iterations: |A/A0 - 1| = %.2e, |V/V0 - 1| = %.2e, tolerance %.2e (a step too large for the constraints? try a smaller -dt)", PROJECT_MAXIT,
-             c->area ? (double)PetscAbsReal(F[0] / c->A0) : 0.0, c->volume ? (double)PetscAbsReal(F[1] / c->V0) : 0.0, (double)tol);
+  done = (PetscBool)(rel <= tol || (rel <= PROJECT_NOISE * tol && rel > 0.5 * prev));
+  *miss = done ? 0 : rel;
+  /* out of one step's reach (a start far from the targets): the best iterate, reported */
+  if (!moved) PetscCall(ProjectEvaluate(c, em, phi, delta0, deltaA, deltaV, work, x, F, &rel, &merit));
   PetscCall(VecCopy(work, phi));
   if (c->area) c->gamma += x[0];
   if (c->volume) c->dp += x[1];

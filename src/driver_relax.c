@@ -30,45 +30,45 @@ typedef struct {
 
 /* The options as given (before any is read, since reading marks them used), minus the run's
  * folder, as the lines of an options file. */
-static PetscErrorCode TakeOptions(MPI_Comm comm, Relax *R)
+static PetscErrorCode TakeOptions(MPI_Comm comm, Relax *rx)
 {
   PetscInt n;
   char   **names, **values;
 
   PetscFunctionBeginUser;
   PetscCall(PetscOptionsLeftGet(NULL, &n, &names, &values));
-  R->given[0] = 0;
+  rx->given[0] = 0;
   for (PetscInt i = 0; i < n; i++) {
     char line[1024];
     if (!strcmp(names[i], "out") || !strcmp(names[i], "restart") || !strncmp(names[i], "options_file", 12)) continue;
     PetscCall(PetscSNPrintf(line, sizeof line, "-%s %s\n", names[i], values[i] ? values[i] : ""));
-    PetscCall(PetscStrlcat(R->given, line, sizeof R->given));
+    PetscCall(PetscStrlcat(rx->given, line, sizeof rx->given));
   }
   PetscCall(PetscOptionsLeftRestore(NULL, &n, &names, &values));
-  PetscCheck(strlen(R->given) < sizeof R->given - 1, comm, PETSC_ERR_USER_INPUT, "too many options to record in run.opts (%d bytes)", (int)sizeof R->given);
+  PetscCheck(strlen(rx->given) < sizeof rx->given - 1, comm, PETSC_ERR_USER_INPUT, "too many options to record in run.opts (%d bytes)", (int)sizeof rx->given);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 static const char *LogHeader = "step,t,E,E_aug,E_B,E_G,A,V,gamma,dp,residual,solver_its,wall_s,euler\n";
 
-static PetscErrorCode LogRow(Relax *R, PetscInt its)
+static PetscErrorCode LogRow(Relax *rx, PetscInt its)
 {
-  const Energies *e = &R->im.e;
+  const Energies *e = &rx->im.e;
   char            row[1024];
 
   PetscFunctionBeginUser;
-  PetscCall(PetscSNPrintf(row, sizeof row, "%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.6e,%d,%.3f,%.6f\n", (int)R->run.rs.step, (double)R->run.rs.t, (double)e->E, (double)R->im.Eaug, (double)e->EB, (double)e->EG, (double)e->A, (double)e->V,
-                          (double)R->im.con.gamma, (double)R->im.con.dp, (double)R->im.resnorm, (int)its, RunWall(&R->run), (double)TopologyEuler(e->EGunit)));
-  PetscCall(OutputLogRow(&R->run.out, row));
+  PetscCall(PetscSNPrintf(row, sizeof row, "%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.6e,%d,%.3f,%.6f\n", (int)rx->run.rs.step, (double)rx->run.rs.t, (double)e->E, (double)rx->im.Eaug, (double)e->EB, (double)e->EG, (double)e->A, (double)e->V,
+                          (double)rx->im.con.gamma, (double)rx->im.con.dp, (double)rx->im.resnorm, (int)its, RunWall(&rx->run), (double)TopologyEuler(e->EGunit)));
+  PetscCall(OutputLogRow(&rx->run.out, row));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 /* The image's constraint state as checkpoint attributes, after the run's. */
-static void CheckpointAttrs(Relax *R, StateAttrs *t)
+static void CheckpointAttrs(Relax *rx, StateAttrs *t)
 {
-  Constraints *c = &R->im.con;
+  Constraints *c = &rx->im.con;
   t->n           = 0;
-  RunStateAttrs(&R->run, t);
+  RunStateAttrs(&rx->run, t);
   StateAttrsReal(t, "gamma", &c->gamma);
   StateAttrsReal(t, "dp", &c->dp);
   StateAttrsReal(t, "A0", &c->A0);
@@ -78,50 +78,50 @@ static void CheckpointAttrs(Relax *R, StateAttrs *t)
   StateAttrsBool(t, "started", &c->started);
 }
 
-static PetscErrorCode WriteCheckpoint(Relax *R)
+static PetscErrorCode WriteCheckpoint(Relax *rx)
 {
   StateAttrs t;
   FieldData  f;
 
   PetscFunctionBeginUser;
-  CheckpointAttrs(R, &t);
-  f = (FieldData){R->im.phi, "phi", &t};
-  PetscCall(OutputWriteFields(&R->run.out, &R->s, &R->g, "checkpoint", 1, &f, PETSC_FALSE, R->run.rs.t));
+  CheckpointAttrs(rx, &t);
+  f = (FieldData){rx->im.phi, "phi", &t};
+  PetscCall(OutputWriteFields(&rx->run.out, &rx->s, &rx->g, "checkpoint", 1, &f, PETSC_FALSE, rx->run.rs.t));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-static PetscErrorCode ReadCheckpoint(Relax *R)
+static PetscErrorCode ReadCheckpoint(Relax *rx)
 {
   StateAttrs t;
   char       path[PETSC_MAX_PATH_LEN];
 
   PetscFunctionBeginUser;
-  CheckpointAttrs(R, &t);
-  PetscCall(PetscSNPrintf(path, sizeof path, "%s/checkpoint.h5", R->run.o.dir));
-  PetscCall(FieldRead(&R->g, path, "phi", R->im.phi));
-  PetscCall(FieldReadState(&R->g, "-restart", path, "phi", &t));
-  RunResume(&R->run);
+  CheckpointAttrs(rx, &t);
+  PetscCall(PetscSNPrintf(path, sizeof path, "%s/checkpoint.h5", rx->run.o.dir));
+  PetscCall(FieldRead(&rx->g, path, "phi", rx->im.phi));
+  PetscCall(FieldReadState(&rx->g, "-restart", path, "phi", &t));
+  RunResume(&rx->run);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-static PetscErrorCode WriteSnapshot(Relax *R, const char *stem)
+static PetscErrorCode WriteSnapshot(Relax *rx, const char *stem)
 {
-  FieldData f = {R->im.phi, "phi", NULL};
+  FieldData f = {rx->im.phi, "phi", NULL};
 
   PetscFunctionBeginUser;
-  PetscCall(OutputWriteFields(&R->run.out, &R->s, &R->g, stem, 1, &f, PETSC_TRUE, R->run.rs.t));
+  PetscCall(OutputWriteFields(&rx->run.out, &rx->s, &rx->g, stem, 1, &f, PETSC_TRUE, rx->run.rs.t));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 /* The run loop's view of the problem. */
 static PetscErrorCode Advance(void *ctx, Run *run, RunStep *st)
 {
-  Relax *R = (Relax *)ctx;
+  Relax *rx = (Relax *)ctx;
 
   PetscFunctionBeginUser;
-  PetscCall(StepTake(&R->ctx, &R->im));
-  st->E = R->im.Eaug, st->residual = R->im.resnorm, st->its = R->im.solves;
-  st->constraints_met = ConstraintsMet(&R->im.con, &R->im.e, run->o.ctol);
+  PetscCall(StepTake(&rx->ctx, &rx->im));
+  st->E = rx->im.Eaug, st->residual = rx->im.resnorm, st->its = rx->im.solves, st->miss = rx->im.miss;
+  st->constraints_met = ConstraintsMet(&rx->im.con, &rx->im.e, run->o.ctol);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -145,11 +145,11 @@ static PetscErrorCode Checkpoint(void *ctx, Run *run)
 
 static PetscErrorCode ProgressText(void *ctx, Run *run, char *buf, size_t len)
 {
-  Relax *R = (Relax *)ctx;
+  Relax *rx = (Relax *)ctx;
 
   PetscFunctionBeginUser;
   (void)run;
-  PetscCall(PetscSNPrintf(buf, len, "E %.10f  residual %.3e", (double)R->im.e.E, (double)R->im.resnorm));
+  PetscCall(PetscSNPrintf(buf, len, "E %.10f  residual %.3e", (double)rx->im.e.E, (double)rx->im.resnorm));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -161,48 +161,48 @@ static const char *Num(char *buf, size_t len, PetscReal x)
   return buf;
 }
 
-static PetscErrorCode WriteSummary(Relax *R, const char *status)
+static PetscErrorCode WriteSummary(Relax *rx, const char *status)
 {
-  const Energies    *e = &R->im.e;
-  const Constraints *c = &R->im.con;
-  const RunState    *rs = &R->run.rs;
+  const Energies    *e = &rx->im.e;
+  const Constraints *c = &rx->im.con;
+  const RunState    *rs = &rx->run.rs;
   PetscInt           ncomp;
   char               text[4096], cells[64], b[15][32];
   PetscReal          togo, tau;
 
   PetscFunctionBeginUser;
-  PetscCall(TopologyComponents(&R->s, &R->g, R->im.phi, &ncomp));
-  if (!RunEnergyToGo(&R->run, &togo, &tau)) togo = tau = (PetscReal)NAN;
-  PetscCall(PetscSNPrintf(cells, sizeof cells, R->s.dim == 3 ? "%d, %d, %d" : "%d, %d", (int)R->s.cells[0], (int)R->s.cells[1], (int)R->s.cells[2]));
+  PetscCall(TopologyComponents(&rx->s, &rx->g, rx->im.phi, &ncomp));
+  if (!RunEnergyToGo(&rx->run, &togo, &tau)) togo = tau = (PetscReal)NAN;
+  PetscCall(PetscSNPrintf(cells, sizeof cells, rx->s.dim == 3 ? "%d, %d, %d" : "%d, %d", (int)rx->s.cells[0], (int)rx->s.cells[1], (int)rx->s.cells[2]));
   snprintf(text, sizeof text,
            "{\"status\": \"%s\", \"E\": %s, \"E_aug\": %s, \"E_B\": %s, \"E_G\": %s, \"A\": %s, \"V\": %s, \"v\": %s,\n"
            " \"A0\": %.17g, \"V0\": %.17g, \"dA_rel\": %s, \"dV_rel\": %s, \"gamma\": %s, \"dp\": %s,\n"
            " \"euler\": %s, \"components\": %d, \"residual\": %s, \"steps\": %d, \"t\": %.17g, \"wall_s\": %.3f,\n"
-           " \"solver_its_per_step\": %.3f, \"energy_increases\": %d, \"step\": \"%s\", \"constraint_method\": \"%s\", \"dt\": %.17g, \"mobility\": %.17g, \"beta\": %.17g, \"M1\": %.17g, \"M2\": %.17g,\n"
+           " \"solver_its_per_step\": %.3f, \"energy_increases\": %d, \"projection_misses\": %d, \"step\": \"%s\", \"constraint_method\": \"%s\", \"dt\": %.17g, \"mobility\": %.17g, \"beta\": %.17g, \"M1\": %.17g, \"M2\": %.17g,\n"
            " \"geometry\": \"%s\", \"cells\": [%s], \"fd\": \"%s\", \"kG\": %.17g, \"m\": %.17g, \"solver\": \"%s\",\n"
            " \"anderson\": %d, \"anderson_restarts\": %d, \"model_s\": %.3f, \"solve_s\": %.3f, \"E_to_go\": %s, \"tau_to_go\": %s}\n",
-           status, Num(b[0], 32, e->E), Num(b[1], 32, R->im.Eaug), Num(b[2], 32, e->EB), Num(b[3], 32, e->EG), Num(b[4], 32, e->A), Num(b[5], 32, e->V), Num(b[6], 32, e->v), (double)c->A0, (double)c->V0, Num(b[7], 32, c->area ? e->A / c->A0 - 1 : 0),
-           Num(b[8], 32, c->volume ? e->V / c->V0 - 1 : 0), Num(b[9], 32, c->gamma), Num(b[10], 32, c->dp), Num(b[11], 32, TopologyEuler(e->EGunit)), (int)ncomp, Num(b[12], 32, R->im.resnorm), (int)rs->step, (double)rs->t, RunWall(&R->run),
-           rs->step ? (double)rs->its_total / rs->step : 0.0, (int)rs->increases, StepKindNames[R->so.kind], ConstraintMethodNames[c->method], (double)R->so.dt, (double)R->so.M, (double)R->so.beta, (double)c->M1, (double)c->M2, GeometryNames[R->s.geometry], cells,
-           FDSchemeNames[R->s.fd], (double)R->s.kG, (double)R->s.m, HelmholtzSolverNames[R->so.solver], (int)R->so.anderson, (int)R->im.acc.restarts, R->ctx.t_model, R->ctx.t_solve, Num(b[13], 32, togo), Num(b[14], 32, tau));
-  PetscCall(OutputWriteText(&R->run.out, "summary.json", text));
+           status, Num(b[0], 32, e->E), Num(b[1], 32, rx->im.Eaug), Num(b[2], 32, e->EB), Num(b[3], 32, e->EG), Num(b[4], 32, e->A), Num(b[5], 32, e->V), Num(b[6], 32, e->v), (double)c->A0, (double)c->V0, Num(b[7], 32, c->area ? e->A / c->A0 - 1 : 0),
+           Num(b[8], 32, c->volume ? e->V / c->V0 - 1 : 0), Num(b[9], 32, c->gamma), Num(b[10], 32, c->dp), Num(b[11], 32, TopologyEuler(e->EGunit)), (int)ncomp, Num(b[12], 32, rx->im.resnorm), (int)rs->step, (double)rs->t, RunWall(&rx->run),
+           rs->step ? (double)rs->its_total / rs->step : 0.0, (int)rs->increases, (int)rs->misses, StepKindNames[rx->so.kind], ConstraintMethodNames[c->method], (double)rx->so.dt, (double)rx->so.M, (double)rx->so.beta, (double)c->M1, (double)c->M2, GeometryNames[rx->s.geometry], cells,
+           FDSchemeNames[rx->s.fd], (double)rx->s.kG, (double)rx->s.m, HelmholtzSolverNames[rx->so.solver], (int)rx->so.anderson, (int)rx->im.acc.restarts, rx->ctx.t_model, rx->ctx.t_solve, Num(b[13], 32, togo), Num(b[14], 32, tau));
+  PetscCall(OutputWriteText(&rx->run.out, "summary.json", text));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 /* Targets and penalties of a new run: the initial field's A and V unless given, and penalties
  * that remove a constraint error in about one step unless given. */
-static PetscErrorCode SetUpConstraints(MPI_Comm comm, Relax *R)
+static PetscErrorCode SetUpConstraints(MPI_Comm comm, Relax *rx)
 {
-  const ConstraintOptions *o = &R->co;
-  Constraints             *c = &R->im.con;
+  const ConstraintOptions *o = &rx->co;
+  Constraints             *c = &rx->im.con;
   PetscReal                sA, sV;
 
   PetscFunctionBeginUser;
   c->area = o->area, c->volume = o->volume, c->method = o->method;
-  if (R->run.o.restart) PetscFunctionReturn(PETSC_SUCCESS);
-  PetscCall(StepConstraintScale(&R->ctx, &R->im, &sA, &sV));
-  const Energies *e    = &R->im.e;
-  PetscReal       tiny = 1e-8 * PetscPowReal(R->g.h[0], R->g.dim - 1);
+  if (rx->run.o.restart) PetscFunctionReturn(PETSC_SUCCESS);
+  PetscCall(StepConstraintScale(&rx->ctx, &rx->im, &sA, &sV));
+  const Energies *e    = &rx->im.e;
+  PetscReal       tiny = 1e-8 * PetscPowReal(rx->g.h[0], rx->g.dim - 1);
   USER_CHECK(!(o->area || o->volume) || (e->A > tiny && e->V > 0), "-constrain: the initial field has no membrane (A = %g, V = %g): nothing to constrain", (double)e->A, (double)e->V);
   c->A0 = o->setA0 ? o->A0 : e->A;
   c->V0 = o->setV0 ? o->V0 : e->V;
@@ -212,105 +212,105 @@ static PetscErrorCode SetUpConstraints(MPI_Comm comm, Relax *R)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-static PetscErrorCode Finish(Relax *R, const char *status)
+static PetscErrorCode Finish(Relax *rx, const char *status)
 {
-  const Energies    *e = &R->im.e;
-  const Constraints *c = &R->im.con;
+  const Energies    *e = &rx->im.e;
+  const Constraints *c = &rx->im.con;
 
   PetscFunctionBeginUser;
   /* the final state's row: its energies, no step taken from it (and no multiplier update: a
    * restart from this checkpoint does that first) */
-  PetscCall(StepMeasure(&R->ctx, &R->im));
-  PetscCall(LogRow(R, 0));
-  R->run.rs.wall = RunWall(&R->run);
-  PetscCall(WriteCheckpoint(R));
-  PetscCall(WriteSnapshot(R, "final"));
-  PetscCall(WriteSummary(R, status));
-  PetscCall(RunReportEnergyToGo(&R->run, "relax", status));
-  PetscCall(PetscFPrintf(R->g.comm, stderr, "relax: %s after %d steps, t = %.6g: E = %.10f (E_B %.10f, E_G %.10f), dA/A0 = %.2e, dV/V0 = %.2e, %.1f s; see %s\n", status, (int)R->run.rs.step, (double)R->run.rs.t, (double)e->E, (double)e->EB, (double)e->EG,
-                         c->area ? (double)(e->A / c->A0 - 1) : 0.0, c->volume ? (double)(e->V / c->V0 - 1) : 0.0, RunWall(&R->run), R->run.o.dir));
+  PetscCall(StepMeasure(&rx->ctx, &rx->im));
+  PetscCall(LogRow(rx, 0));
+  rx->run.rs.wall = RunWall(&rx->run);
+  PetscCall(WriteCheckpoint(rx));
+  PetscCall(WriteSnapshot(rx, "final"));
+  PetscCall(WriteSummary(rx, status));
+  PetscCall(RunReportEnergyToGo(&rx->run, "relax", status));
+  PetscCall(PetscFPrintf(rx->g.comm, stderr, "relax: %s after %d steps, t = %.6g: E = %.10f (E_B %.10f, E_G %.10f), dA/A0 = %.2e, dV/V0 = %.2e, %.1f s; see %s\n", status, (int)rx->run.rs.step, (double)rx->run.rs.t, (double)e->E, (double)e->EB, (double)e->EG,
+                         c->area ? (double)(e->A / c->A0 - 1) : 0.0, c->volume ? (double)(e->V / c->V0 - 1) : 0.0, RunWall(&rx->run), rx->run.o.dir));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 /* Every key, and the folder, is checked before anything is built or written. */
-static PetscErrorCode ReadInput(MPI_Comm comm, Relax *R, RunOptions *ro)
+static PetscErrorCode ReadInput(MPI_Comm comm, Relax *rx, RunOptions *ro)
 {
   PetscFunctionBeginUser;
-  PetscCall(TakeOptions(comm, R));
+  PetscCall(TakeOptions(comm, rx));
   PetscCall(OptionsValidate(comm));
-  PetscCall(SceneFromOptions(comm, &R->s));
-  PetscCall(StepOptionsFromOptions(comm, &R->so));
-  PetscCall(ConstraintOptionsFromOptions(comm, &R->co));
+  PetscCall(SceneFromOptions(comm, &rx->s));
+  PetscCall(StepOptionsFromOptions(comm, &rx->so));
+  PetscCall(ConstraintOptionsFromOptions(comm, &rx->co));
   PetscCall(RunOptionsFromOptions(comm, ro));
-  PetscCall(GridCheckLayout(comm, R->s.dim, R->s.cells, R->s.layout));
-  if (R->s.init[0]) PetscCall(FieldCheck(comm, &R->s, "-init", R->s.init, "phi"));
-  else PetscCall(ShapesCheckInside(comm, &R->s));
+  PetscCall(GridCheckLayout(comm, rx->s.dim, rx->s.cells, rx->s.layout));
+  if (rx->s.init[0]) PetscCall(FieldCheck(comm, &rx->s, "-init", rx->s.init, "phi"));
+  else PetscCall(ShapesCheckInside(comm, &rx->s));
   PetscCall(OutputCheckFolder(comm, ro->dir, ro->restart, "checkpoint.h5", "relax"));
   if (ro->restart) {
     char ck[PETSC_MAX_PATH_LEN];
     PetscCall(PetscSNPrintf(ck, sizeof ck, "%s/checkpoint.h5", ro->dir));
-    PetscCall(FieldCheck(comm, &R->s, "-restart", ck, "phi"));
+    PetscCall(FieldCheck(comm, &rx->s, "-restart", ck, "phi"));
   }
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 /* Everything before the first step; user-input errors all come before the folder is made. */
-static PetscErrorCode SetUp(MPI_Comm comm, Relax *R)
+static PetscErrorCode SetUp(MPI_Comm comm, Relax *rx)
 {
   RunOptions ro;
 
   PetscFunctionBeginUser;
-  PetscCall(ReadInput(comm, R, &ro));
-  RunInit(&R->run, comm, &ro, R->so.dt, (PetscBool)(R->so.anderson == 0));
-  PetscCall(GridCreate(comm, R->s.dim, (PetscBool)(R->s.geometry == GEOM_AXISYMMETRIC), R->s.cells, R->s.domain, R->s.layout, &R->g));
-  PetscCall(DiffCreate(&R->g, R->s.fd, &R->D));
-  PetscCall(DiffSetSkipBulk(&R->D, R->s.skip_bulk));
-  PetscCall(EnergyModelCreate(&R->g, &R->D, &R->s, &R->em));
-  PetscCall(StepContextCreate(&R->em, &R->so, &R->ctx));
-  PetscCall(ImageCreate(R->ctx.R, R->so.anderson, &R->im));
-  if (ro.restart) PetscCall(ReadCheckpoint(R));
-  else if (R->s.init[0]) PetscCall(FieldRead(&R->g, R->s.init, "phi", R->im.phi));
-  else PetscCall(ShapesFillField(&R->s, &R->g, R->im.phi));
-  PetscCall(SetUpConstraints(comm, R));
-  PetscCall(OutputOpen(comm, ro.dir, ro.restart, &R->run.out));
+  PetscCall(ReadInput(comm, rx, &ro));
+  RunInit(&rx->run, comm, &ro, rx->so.dt, (PetscBool)(rx->so.anderson == 0));
+  PetscCall(GridCreate(comm, rx->s.dim, (PetscBool)(rx->s.geometry == GEOM_AXISYMMETRIC), rx->s.cells, rx->s.domain, rx->s.layout, &rx->g));
+  PetscCall(DiffCreate(&rx->g, rx->s.fd, &rx->D));
+  PetscCall(DiffSetSkipBulk(&rx->D, rx->s.skip_bulk));
+  PetscCall(EnergyModelCreate(&rx->g, &rx->D, &rx->s, &rx->em));
+  PetscCall(StepContextCreate(&rx->em, &rx->so, &rx->ctx));
+  PetscCall(ImageCreate(rx->ctx.R, rx->so.anderson, &rx->im));
+  if (ro.restart) PetscCall(ReadCheckpoint(rx));
+  else if (rx->s.init[0]) PetscCall(FieldRead(&rx->g, rx->s.init, "phi", rx->im.phi));
+  else PetscCall(ShapesFillField(&rx->s, &rx->g, rx->im.phi));
+  PetscCall(SetUpConstraints(comm, rx));
+  PetscCall(OutputOpen(comm, ro.dir, ro.restart, &rx->run.out));
   if (!ro.restart) {
-    char opts[sizeof R->given + 128];
-    PetscCall(PetscSNPrintf(opts, sizeof opts, "# the options of this run; vesicle relax -restart reads them first\n%s", R->given));
-    PetscCall(OutputWriteText(&R->run.out, "run.opts", opts));
+    char opts[sizeof rx->given + 128];
+    PetscCall(PetscSNPrintf(opts, sizeof opts, "# the options of this run; vesicle relax -restart reads them first\n%s", rx->given));
+    PetscCall(OutputWriteText(&rx->run.out, "run.opts", opts));
   }
-  PetscCall(OutputLogOpen(&R->run.out, "log.csv", LogHeader, ro.restart, R->run.rs.step));
-  R->run.rs.t0 = MPI_Wtime();
-  if (!ro.restart) PetscCall(WriteCheckpoint(R));
+  PetscCall(OutputLogOpen(&rx->run.out, "log.csv", LogHeader, ro.restart, rx->run.rs.step));
+  rx->run.rs.t0 = MPI_Wtime();
+  if (!ro.restart) PetscCall(WriteCheckpoint(rx));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 /* Frees what SetUp made, also after an error part-way (every destroy accepts what is not there). */
-static PetscErrorCode CleanUp(Relax *R)
+static PetscErrorCode CleanUp(Relax *rx)
 {
   PetscFunctionBeginUser;
-  PetscCall(OutputClose(&R->run.out));
-  PetscCall(ImageDestroy(&R->im));
-  PetscCall(StepContextDestroy(&R->ctx));
-  PetscCall(EnergyModelDestroy(&R->em));
-  PetscCall(DiffDestroy(&R->D));
-  PetscCall(GridDestroy(&R->g));
+  PetscCall(OutputClose(&rx->run.out));
+  PetscCall(ImageDestroy(&rx->im));
+  PetscCall(StepContextDestroy(&rx->ctx));
+  PetscCall(EnergyModelDestroy(&rx->em));
+  PetscCall(DiffDestroy(&rx->D));
+  PetscCall(GridDestroy(&rx->g));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 PetscErrorCode DriverRelax(MPI_Comm comm)
 {
-  Relax      *R;
+  Relax      *rx;
   const char *status = "steps";
   RunProblem  p;
 
   PetscFunctionBeginUser;
-  PetscCall(PetscCalloc1(1, &R));
-  p                   = (RunProblem){"relax", R, Advance, Log, Snapshot, Checkpoint, ProgressText};
-  PetscErrorCode ierr = SetUp(comm, R);
-  if (!ierr) ierr = RunLoop(&R->run, &p, &status);
-  if (!ierr) ierr = Finish(R, status);
-  else if (ierr == PETSC_ERR_NOT_CONVERGED && R->run.rs.t0 > 0) PetscCall(WriteSummary(R, "diverged")); /* the NaN stop; the checkpoint stays */
-  PetscCall(CleanUp(R));
-  PetscCall(PetscFree(R));
+  PetscCall(PetscCalloc1(1, &rx));
+  p                   = (RunProblem){"relax", rx, Advance, Log, Snapshot, Checkpoint, ProgressText};
+  PetscErrorCode ierr = SetUp(comm, rx);
+  if (!ierr) ierr = RunLoop(&rx->run, &p, &status);
+  if (!ierr) ierr = Finish(rx, status);
+  else if (ierr == PETSC_ERR_NOT_CONVERGED && rx->run.rs.t0 > 0) PetscCall(WriteSummary(rx, "diverged")); /* the NaN stop; the checkpoint stays */
+  PetscCall(CleanUp(rx));
+  PetscCall(PetscFree(rx));
   PetscFunctionReturn(ierr);
 }

@@ -42,7 +42,7 @@ int main(int argc, char **argv)
       return 0;
     }
   if (argc < 2 || argv[1][0] == '-') {
-    fprintf(stderr, "vesicle: error: expected a command first (energy); see vesicle --help\n");
+    fprintf(stderr, "vesicle: error: expected a command first (energy or relax); see vesicle --help\n");
     return 2;
   }
   if (!strcmp(argv[1], "energy")) cmd = DriverEnergy;
@@ -67,6 +67,10 @@ int main(int argc, char **argv)
   /* a restart reads the run's own options first; the command line overrides them */
   char **args = malloc((size_t)(argc + 3) * sizeof *args), restart_opts[4096];
   int    nargs = 0;
+  if (!args) {
+    fprintf(stderr, "vesicle: error: out of memory\n");
+    return 1;
+  }
   args[nargs++] = argv[0];
   for (int i = 1; i + 1 < argc; i++)
     if (!strcmp(argv[i], "-restart")) {

@@ -54,6 +54,7 @@ void RunStateAttrs(Run *run, StateAttrs *t)
   StateAttrsInt(t, "increases", &rs->increases);
   StateAttrsInt(t, "its_total", &rs->its_total);
   StateAttrsReal(t, "res0", &rs->res0);
+  StateAttrsInt(t, "projection_misses", &rs->misses);
 }
 
 void RunResume(Run *run)
@@ -97,6 +98,10 @@ static PetscErrorCode Judge(Run *run, const RunProblem *p, const RunStep *st, Pe
     if (!rs->increases) PetscCall(PetscFPrintf(run->comm, stderr, "%s: warning: E_aug rose by %.3e at step %d (counted in summary.json as energy_increases)\n", p->name, (double)dE, (int)rs->step));
     rs->increases++;
   }
+  if (st->miss > 0) {
+    if (!rs->misses) PetscCall(PetscFPrintf(run->comm, stderr, "%s: warning: step %d: the constraint projection could not reach the targets in one step (constraint error %.2e left; counted in summary.json as projection_misses)\n", p->name, (int)rs->step, (double)st->miss));
+    rs->misses++;
+  }
   if (rs->step == 0) rs->res0 = st->residual;
   *converged = (PetscBool)(rs->step > 0 && PetscAbsReal(dE) < run->o.tol * run->dt * PetscAbsReal(st->E) && st->residual <= run->o.rtol * rs->res0 && st->constraints_met);
   rs->Eprev = st->E;
@@ -113,7 +118,7 @@ PetscErrorCode RunLoop(Run *run, const RunProblem *p, const char **status)
   if (run->o.has_t_end) target = (PetscInt)ceil((double)(run->o.t_end / run->dt) - 1e-9);
   *status = "steps";
   while (rs->step < target) {
-    RunStep   st = {0, 0, PETSC_FALSE, 0};
+    RunStep   st = {0, 0, PETSC_FALSE, 0, 0};
     PetscBool converged = PETSC_FALSE;
     PetscCall(p->advance(p->ctx, run, &st));
     rs->its_total += st.its;

@@ -127,7 +127,7 @@ static PetscErrorCode ProjectedStep(StepContext *ctx, Image *im)
     PetscCall(VecSet(ctx->R, 0.5));
     PetscCall(Correction(ctx, im, ctx->R, ctx->deltaV));
   }
-  PetscCall(ConstraintsProject(c, ctx->em, &ctx->dv, im->phi, ctx->delta, ctx->deltaA, ctx->deltaV, ctx->work));
+  PetscCall(ConstraintsProject(c, ctx->em, &ctx->dv, im->phi, ctx->delta, ctx->deltaA, ctx->deltaV, ctx->work, &im->miss));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -139,7 +139,7 @@ PetscErrorCode StepTake(StepContext *ctx, Image *im)
   PetscCall(AndersonBegin(&im->acc, im->phi));
   PetscCall(StepEvaluate(ctx, im));
   ConstraintsUpdate(&im->con, &im->e);
-  im->solves = 0;
+  im->solves = 0, im->miss = 0;
   if (ctx->opt.kind == STEP_LINEARIZED) PetscCall(LinearizedPrepare(&ctx->lin, im->phi));
   if (project) PetscCall(ProjectedStep(ctx, im));
   /* the residual of phi^n with the current multipliers (after the projection found them) */

@@ -1,0 +1,239 @@
+/* Checks of the step's parts and of the state a run writes: the constraint projection converges
+ * to its round-off tolerance and reports a target it cannot reach (taking its best iterate); a
+ * field file's state attributes of every type come back bit for bit,
+ * with every dataset; text files are whole or absent.
+ * usage: test_step projection | state   (either on 1 or 2 ranks) */
+#include "stepper.h"
+#include "shapes.h"
+#include "field_io.h"
+#include "text_file.h"
+#include "checks.h"
+#include <errno.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+/* -da_processors_* of the command line, for the grids on PETSC_COMM_WORLD */
+static PetscInt world_layout[3];
+
+static CheckCount counts;
+#define Check(...) CheckLine(&counts, __VA_ARGS__)
+
+typedef struct {
+  Scene       s;
+  Grid        g;
+  Diff        D;
+  EnergyModel em;
+  StepContext ctx;
+  Image       im;
+} Setup;
+
+/* A sphere R = 10 on the axis and the z = 0 plane (r-z, h = 1/2), or its 3D octant (h = 1). */
+static PetscErrorCode SetupCreate(PetscInt dim, StepKind kind, Setup *u)
+{
+  StepOptions so = {kind, 1.0, 1, 1.5, SOLVER_PFMG, 1e-8, 1e-6, 0};
+  Scene      *s  = &u->s;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMemzero(u, sizeof *u));
+  s->geometry = dim == 2 ? GEOM_AXISYMMETRIC : GEOM_CARTESIAN;
+  s->dim = dim, s->fd = FD_C4, s->kG = -1, s->m = -0.05, s->quadrature = QUAD_CORRECTED;
+  for (int d = 0; d < 3; d++) {
+    s->domain[d]   = d < dim ? 16 : 1;
+    s->cells[d]    = d < dim ? (dim == 2 ? 32 : 16) : 1;
+    s->symmetry[d] = (PetscBool)(dim == 3 || d == 1);
+  }
+  s->nshapes = 1, s->shapes[0].type = SHAPE_SPHERE, s->shapes[0].radius[0] = 10;
+  PetscCall(GridCreate(PETSC_COMM_WORLD, dim, (PetscBool)(dim == 2), s->cells, s->domain, world_layout, &u->g));
+  PetscCall(DiffCreate(&u->g, FD_C4, &u->D));
+  PetscCall(EnergyModelCreate(&u->g, &u->D, s, &u->em));
+  PetscCall(StepContextCreate(&u->em, &so, &u->ctx));
+  PetscCall(ImageCreate(u->ctx.R, 0, &u->im));
+  PetscCall(ShapesFillField(s, &u->g, u->im.phi));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode SetupDestroy(Setup *u)
+{
+  PetscFunctionBeginUser;
+  PetscCall(ImageDestroy(&u->im));
+  PetscCall(StepContextDestroy(&u->ctx));
+  PetscCall(EnergyModelDestroy(&u->em));
+  PetscCall(DiffDestroy(&u->D));
+  PetscCall(GridDestroy(&u->g));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* Targets a relative (dA, dV) off the field's own: one projected step must land on them to the
+ * projection's tolerance. */
+static PetscErrorCode ProjectionLands(PetscInt dim, StepKind kind, PetscReal dA, PetscReal dV)
+{
+  Setup     u;
+  Energies  e;
+  PetscReal tol;
+
+  PetscFunctionBeginUser;
+  PetscCall(SetupCreate(dim, kind, &u));
+  PetscCall(EnergyEvaluate(&u.em, u.im.phi, &e));
+  u.im.con = (Constraints){CONSTRAINT_PROJECTION, PETSC_TRUE, PETSC_TRUE, e.A * (1 + dA), e.V * (1 + dV), 0, 0, 0, 0, PETSC_FALSE};
+  PetscCall(StepTake(&u.ctx, &u.im));
+  PetscCall(EnergyEvaluate(&u.em, u.im.phi, &e));
+  tol = ConstraintsProjectTolerance((PetscInt64)u.g.N[0] * u.g.N[1] * u.g.N[2]);
+  PetscReal eA = PetscAbsReal(e.A / u.im.con.A0 - 1), eV = PetscAbsReal(e.V / u.im.con.V0 - 1);
+  Check((PetscBool)(eA <= tol && eV <= tol), "projection %s %s, targets off by %.0e (A), %.0e (V): after one step |A/A0 - 1| = %.1e, |V/V0 - 1| = %.1e (need <= %.1e, 8 sqrt(N) eps)", dim == 2 ? "r-z" : "3D", StepKindNames[kind], (double)dA, (double)dV, (double)eA, (double)eV, (double)tol);
+  PetscCall(SetupDestroy(&u));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* An area a tenth of the field's cannot be reached by adding multiples of the area correction
+ * (A along it is a parabola with a positive minimum): the projection must not pretend. It takes
+ * the best of its iterates, reports that iterate's constraint error, and leaves phi and the
+ * multipliers consistent with it; the volume, linear, is still met. */
+static PetscErrorCode ProjectionMisses(PetscInt dim)
+{
+  Setup     u;
+  Energies  e;
+  PetscReal A1, V1;
+
+  PetscFunctionBeginUser;
+  PetscCall(SetupCreate(dim, STEP_STABILIZED, &u));
+  PetscCall(EnergyEvaluate(&u.em, u.im.phi, &e));
+  u.im.con = (Constraints){CONSTRAINT_PROJECTION, PETSC_TRUE, PETSC_TRUE, 0.1 * e.A, e.V, 0, 0, 0, 0, PETSC_TRUE};
+  PetscCall(StepTake(&u.ctx, &u.im));
+  PetscCall(EnergyAreaVolume(&u.em, u.im.phi, &A1, &V1));
+  PetscReal eA = PetscAbsReal(A1 / u.im.con.A0 - 1), eV = PetscAbsReal(V1 / u.im.con.V0 - 1);
+  /* the volume is traded against the unreachable area by the merit the backtracking minimises
+   * (measured 4e-5 to 6e-5), so it is not at round-off; the area must have improved on the 9 of
+   * the field the step started from */
+  Check((PetscBool)(u.im.miss > 0.5 && PetscAbsReal(eA - u.im.miss) <= 1e-12 && eA < 9 && eV <= 1e-3 && u.im.con.gamma != 0),
+        "projection %s, an area target of A/10: miss %.4f reported (need > 0.5: out of reach), the field's |A/A0 - 1| = %.4f (need = miss, < 9 where it started), |V/V0 - 1| = %.1e (need <= 1e-3), gamma moved to %.3g", dim == 2 ? "r-z" : "3D", (double)u.im.miss, (double)eA, (double)eV,
+        (double)u.im.con.gamma);
+  PetscCall(SetupDestroy(&u));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode TestProjection(void)
+{
+  PetscFunctionBeginUser;
+  for (PetscInt dim = 2; dim <= 3; dim++) {
+    PetscCall(ProjectionLands(dim, STEP_STABILIZED, 1e-3, -2e-3));
+    PetscCall(ProjectionLands(dim, STEP_LINEARIZED, -5e-3, 1e-2));
+    PetscCall(ProjectionMisses(dim));
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* A table of every attribute type, with values a careless conversion would change. */
+typedef struct {
+  PetscReal third, tiny, big, neg;
+  PetscInt  step, count;
+  PetscBool on, off;
+} State;
+
+static void StateTable(State *x, StateAttrs *t)
+{
+  t->n = 0;
+  StateAttrsReal(t, "third", &x->third);
+  StateAttrsReal(t, "tiny", &x->tiny);
+  StateAttrsReal(t, "big", &x->big);
+  StateAttrsReal(t, "neg", &x->neg);
+  StateAttrsInt(t, "step", &x->step);
+  StateAttrsInt(t, "count", &x->count);
+  StateAttrsBool(t, "on", &x->on);
+  StateAttrsBool(t, "off", &x->off);
+}
+
+/* Two datasets with their own state written together come back bit for bit. */
+static PetscErrorCode StateRoundTrip(PetscInt dim, const char *dir)
+{
+  Setup      u;
+  State      a[2] = {{1.0 / 3, 4.9e-324, 1.7e308, -2.5e-17, 123456789, 1 << 30, PETSC_TRUE, PETSC_FALSE}, {0.1, -1e-300, 6.02e23, -0.0, 0, 7, PETSC_FALSE, PETSC_TRUE}}, b[2];
+  StateAttrs ta[2], tb[2];
+  Vec        second, back;
+  char       path[PETSC_MAX_PATH_LEN];
+  PetscReal  d0, d1;
+
+  PetscFunctionBeginUser;
+  PetscCall(SetupCreate(dim, STEP_STABILIZED, &u));
+  PetscCall(VecDuplicate(u.im.phi, &second));
+  PetscCall(VecDuplicate(u.im.phi, &back));
+  PetscCall(VecCopy(u.im.phi, second));
+  PetscCall(VecScale(second, -0.7));
+  PetscCall(VecShift(second, 1.0 / 3));
+  PetscCall(PetscMemzero(b, sizeof b));
+  for (int i = 0; i < 2; i++) StateTable(&a[i], &ta[i]), StateTable(&b[i], &tb[i]);
+  FieldData f[2] = {{u.im.phi, "phi", &ta[0]}, {second, "image_001", &ta[1]}};
+  PetscCall(PetscSNPrintf(path, sizeof path, "%s/state_%dd.h5", dir, (int)dim));
+  PetscCall(FieldWrite(&u.s, &u.g, path, 2, f));
+  PetscCall(FieldCheck(PETSC_COMM_WORLD, &u.s, "-restart", path, "image_001"));
+  PetscCall(FieldReadState(&u.g, "-restart", path, "phi", &tb[0]));
+  PetscCall(FieldReadState(&u.g, "-restart", path, "image_001", &tb[1]));
+  PetscCall(FieldRead(&u.g, path, "phi", back));
+  PetscCall(VecAXPY(back, -1.0, u.im.phi));
+  PetscCall(VecNorm(back, NORM_INFINITY, &d0));
+  PetscCall(FieldRead(&u.g, path, "image_001", back));
+  PetscCall(VecAXPY(back, -1.0, second));
+  PetscCall(VecNorm(back, NORM_INFINITY, &d1));
+  PetscBool same = (PetscBool)(!memcmp(&a[0], &b[0], sizeof a[0]) && !memcmp(&a[1], &b[1], sizeof a[1]));
+  Check(same, "state %dD: 8 attributes (real, int, bool) of 2 datasets written and read back bit for bit (1/3, 4.9e-324, 1.7e308, -0.0, 2^30, ...)", (int)dim);
+  Check((PetscBool)(d0 == 0 && d1 == 0), "state %dD: both datasets read back bit for bit (max differences %.1e, %.1e)", (int)dim, (double)d0, (double)d1);
+  PetscCall(VecDestroy(&second));
+  PetscCall(VecDestroy(&back));
+  PetscCall(SetupDestroy(&u));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* A text file that cannot be written leaves nothing: no file, no temporary. */
+static PetscErrorCode TextFiles(const char *dir)
+{
+  char path[PETSC_MAX_PATH_LEN], tmp[PETSC_MAX_PATH_LEN + 8], back[64] = "";
+  int  err;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscSNPrintf(path, sizeof path, "%s/text.json", dir));
+  err = TextFileWrite(path, "{\"a\": 1}\n");
+  FILE *fp = fopen(path, "r");
+  if (fp) {
+    if (!fgets(back, sizeof back, fp)) back[0] = 0;
+    fclose(fp);
+  }
+  Check((PetscBool)(!err && !strcmp(back, "{\"a\": 1}\n")), "text file written whole (errno %d, read back '%.20s')", err, back);
+  PetscCall(PetscSNPrintf(path, sizeof path, "%s/no/such/folder/text.json", dir));
+  PetscCall(PetscSNPrintf(tmp, sizeof tmp, "%s.tmp", path));
+  err = TextFileWrite(path, "x");
+  Check((PetscBool)(err == ENOENT && access(path, F_OK) && access(tmp, F_OK)), "text file into a missing folder: errno %d (need %d, ENOENT) and no file or temporary left", err, ENOENT);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode TestState(void)
+{
+  char        dir[PETSC_MAX_PATH_LEN] = "";
+  PetscMPIInt rank;
+
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(PETSC_COMM_WORLD, &rank));
+  if (!rank) PetscCheck(mkdtemp(strcpy(dir, "/tmp/vesicle-state-XXXXXX")), PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "cannot make a temporary folder");
+  PetscCallMPI(MPI_Bcast(dir, sizeof dir, MPI_CHAR, 0, PETSC_COMM_WORLD));
+  for (PetscInt dim = 2; dim <= 3; dim++) PetscCall(StateRoundTrip(dim, dir));
+  if (!rank) PetscCall(TextFiles(dir));
+  if (!rank) {
+    char cmd[PETSC_MAX_PATH_LEN + 16];
+    snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
+    if (system(cmd)) PetscCall(PetscPrintf(PETSC_COMM_SELF, "could not remove %s\n", dir));
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+int main(int argc, char **argv)
+{
+  const char *what = argc > 1 ? argv[1] : "";
+
+  PetscCall(PetscInitialize(&argc, &argv, NULL, NULL));
+  PetscCall(GridLayoutFromOptions(world_layout));
+  if (!strcmp(what, "projection")) PetscCall(TestProjection());
+  else if (!strcmp(what, "state")) PetscCall(TestState());
+  else SETERRQ(PETSC_COMM_WORLD, PETSC_ERR_ARG_WRONG, "usage: test_step projection|state");
+  PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%d passed, %d failed\n", counts.passed, counts.failed));
+  PetscCall(PetscFinalize());
+  return counts.failed ? 1 : 0;
+}
