@@ -6,11 +6,15 @@
 #include "output.h"
 #include "energy_to_go.h"
 
-/* Run control, read from -steps, -t_end, -tol, -rtol, -ctol, -every, -checkpoint_every,
+/* -etol's default: steady only when the decrease of E_aug still to come is below this fraction
+ * of E (measured on the validation scenes: see RunOptionsFromOptions). */
+#define RUN_ETOL_DEFAULT 1e-6
+
+/* Run control, read from -steps, -t_end, -tol, -rtol, -ctol, -etol, -every, -checkpoint_every,
  * -progress, -out and -restart. */
 typedef struct {
   PetscInt  steps, every, ckpt_every;
-  PetscReal t_end, tol, rtol, ctol, progress;
+  PetscReal t_end, tol, rtol, ctol, etol, progress;
   PetscBool has_t_end;
   char      dir[PETSC_MAX_PATH_LEN];
   PetscBool restart;

@@ -49,6 +49,7 @@ static const KeyInfo keys[] = {
   {"tol", "REAL", "1e-9", "", "relax: steady state when |E_aug(n) - E_aug(n-1)| / (dt |E_aug(n)|) < tol, the residual's volume-weighted L2 norm is below rtol times its first value, and every constraint on has |A/A0 - 1|, |V/V0 - 1| < ctol. A slow mode can pass this early: summary.json E_to_go is the decrease of E_aug still to come (Aitken extrapolation of its history; null with -anderson, whose iterates are no time history), and a warning says when a steady run has more than 1e-6 of it to go"},
   {"rtol", "REAL", "1e-3", "", "relax: residual tolerance of the steady state (see -tol)"},
   {"ctol", "REAL", "1e-8", "", "relax: constraint tolerance of the steady state (see -tol)"},
+  {"etol", "REAL", "1e-6", "", "relax: the steady state also needs E_to_go, the decrease of E_aug still to come relative to E, below this (a slow mode passes the local test early); 0: off, and with -anderson it does not apply"},
   {"every", "N", "100", "", "relax: snapshot interval in steps (0: none)"},
   {"checkpoint_every", "N", "100", "", "relax: checkpoint interval in steps (and at the end)"},
   {"constrain", "area,volume | area | volume | none", "area,volume", "", "relax: constraints by the augmented Lagrangian"},

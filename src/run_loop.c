@@ -24,6 +24,8 @@ PetscErrorCode RunOptionsFromOptions(MPI_Comm comm, RunOptions *o)
   USER_CHECK(o->ctol > 0, "-ctol: expected a positive tolerance, got %g", (double)o->ctol);
   PetscCall(OptGetReal(comm, "-rtol", 1e-3, &o->rtol, NULL));
   USER_CHECK(o->rtol > 0, "-rtol: expected a positive tolerance, got %g", (double)o->rtol);
+  PetscCall(OptGetReal(comm, "-etol", RUN_ETOL_DEFAULT, &o->etol, NULL));
+  USER_CHECK(o->etol >= 0, "-etol: expected a tolerance >= 0 (0: off), got %g", (double)o->etol);
   PetscCall(OptGetInt(comm, "-every", 100, &o->every, NULL));
   USER_CHECK(o->every >= 0, "-every: expected a snapshot interval >= 0, got %d", (int)o->every);
   PetscCall(OptGetInt(comm, "-checkpoint_every", 100, &o->ckpt_every, NULL));
@@ -86,6 +88,18 @@ static PetscErrorCode Progress(Run *run, const RunProblem *p, double *last, Pets
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+/* The local test passes a slow mode long before its end (a torus: E_G 6 % off): while E_aug
+ * still decays geometrically with more than etol of it to go, or its history is too short to
+ * tell, the run goes on. A history that rises or oscillates has no decrease to come to speak of,
+ * and does not hold a run back. */
+static PetscBool SlowModeLeft(const Run *run)
+{
+  PetscReal togo, tau;
+
+  if (run->hist.n < 20) return PETSC_TRUE; /* EnergyToGo's shortest window */
+  return (PetscBool)(EnergyToGo(&run->hist, run->dt, &togo, &tau) && togo > run->o.etol);
+}
+
 /* The energy-rise count and the steady test of a step just taken. */
 static PetscErrorCode Judge(Run *run, const RunProblem *p, const RunStep *st, PetscBool *converged)
 {
@@ -104,6 +118,7 @@ static PetscErrorCode Judge(Run *run, const RunProblem *p, const RunStep *st, Pe
   }
   if (rs->step == 0) rs->res0 = st->residual;
   *converged = (PetscBool)(rs->step > 0 && PetscAbsReal(dE) < run->o.tol * run->dt * PetscAbsReal(st->E) && st->residual <= run->o.rtol * rs->res0 && st->constraints_met);
+  if (*converged && run->time_history && run->o.etol > 0) *converged = (PetscBool)!SlowModeLeft(run);
   rs->Eprev = st->E;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
