@@ -1,0 +1,40 @@
+/* The geometry of a string of images phi_0 .. phi_{n-1} for the simplified string method (E, Ren,
+ * Vanden-Eijnden 2007): arc lengths in the model's volume-weighted L2 norm, re-placement of the
+ * images at equal arc length by interpolation in that parameter, and unit tangents. No stepping. */
+#pragma once
+#include "functional_derivative.h"
+
+/* How the path between images is interpolated in the arc-length parameter s: piecewise linear
+ * (the paper's), or the natural cubic spline through all n images. */
+typedef enum { PATH_LINEAR, PATH_CUBIC } PathInterp;
+extern const char *const PathInterpNames[];
+
+/* s[0] = 0, s[i] = s[i-1] + ||phi_i - phi_{i-1}||, ||.||^2 = ModelInner (2 pi r dr dz in r-z, times
+ * the symmetry factor): the chord lengths of the polygon through the images. Every image and work
+ * live on the model's grid (n >= 2). Coinciding images are measured (a zero segment), not refused. */
+PetscErrorCode PathArcLength(EnergyModel *em, PetscInt n, Vec *phi, Vec work, PetscReal *s);
+
+/* Replaces phi_1 .. phi_{n-2} by the path interpolated at s = alpha_j s[n-1], alpha_j = j/(n-1);
+ * phi_0 and phi_{n-1} are not touched (bit for bit). s (n entries) returns the arc lengths of the
+ * images before, by PathArcLength; work holds max(n - 2, 1) scratch vectors laid out like the
+ * images.
+ * Every new image is sum_k w_jk phi_k with weights that depend only on s and sum to 1 (linear: its
+ * two neighbours; cubic: all n, from the spline's n x n weight matrix, formed once per call, so
+ * n vector updates per image), so a constraint affine in phi, such as the volume
+ * V = int (1 + phi)/2, keeps on the new images the value the old ones share, to round-off; the
+ * area, not affine, is not kept.
+ * Accuracy, h = 1/(n-1): the parameter is the chords' length, which falls short of the arc by
+ * (kappa ds)^2/24 per segment, so on an uneven string the new images land O(h^2) off equal arc
+ * length with either kind (a second call, on the nearly even result, evens the segments 35 to
+ * 1100 times more). Cubic's natural ends (S'' = 0) miss the path's curvature: O(h^2) from the
+ * path in the end cells, O(h^4) away from them. Measured on a translating sphere from an uneven
+ * start (tests/test_string.c): linear order 1.9-2.0 against the equal-arc reference, cubic
+ * 2.1-2.3 with 0.37-0.53 of linear's error, cubic's middle half 4.5-5 from the path.
+ * n < 2, or two consecutive images that coincide (a zero segment: no arc-length parameter), is
+ * an error naming the images. */
+PetscErrorCode PathReparametrize(EnergyModel *em, PathInterp kind, PetscInt n, Vec *phi, Vec *work, PetscReal *s);
+
+/* The unit tangent at image i: phi_{i+1} - phi_{i-1} for interior images (second order on an
+ * evenly spaced path, as reparametrized ones are), phi_1 - phi_0 and phi_{n-1} - phi_{n-2} at
+ * the ends (first order), normalised with ModelInner. Coinciding images are an error. */
+PetscErrorCode PathTangent(EnergyModel *em, PetscInt n, Vec *phi, PetscInt i, Vec tau);

@@ -1,0 +1,176 @@
+/* Path geometry of the string method: chord arc lengths of the images in the model's L2 norm,
+ * their re-placement at equal arc length as fixed linear combinations (linear or natural cubic
+ * spline weights in that parameter), and unit tangents. */
+#include "string_path.h"
+
+const char *const PathInterpNames[] = {"linear", "cubic", NULL};
+
+/* A vector of another grid would only show as a wrong norm (or a crash) far from here; the check
+ * is collective so that a mismatch on one rank stops every rank. */
+static PetscErrorCode CheckImages(EnergyModel *em, PetscInt n, Vec *phi)
+{
+  MPI_Comm comm = em->grid->comm;
+  PetscInt bad  = -1;
+
+  PetscFunctionBeginUser;
+  PetscCheck(n >= 2, comm, PETSC_ERR_ARG_OUTOFRANGE, "a path needs at least 2 images, got %" PetscInt_FMT, n);
+  for (PetscInt i = 0; i < n && bad < 0; i++) {
+    PetscInt nl = -1;
+    if (phi[i]) PetscCall(VecGetLocalSize(phi[i], &nl));
+    if (nl != em->grid->nlocal) bad = i;
+  }
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &bad, 1, MPIU_INT, MPI_MAX, comm));
+  PetscCheck(bad < 0, comm, PETSC_ERR_ARG_WRONG, "image %" PetscInt_FMT " of the path is missing or not a vector of the model's grid", bad);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode Distance(EnergyModel *em, Vec a, Vec b, Vec work, PetscReal *d)
+{
+  PetscReal d2 = 0;
+
+  PetscFunctionBeginUser;
+  PetscCall(VecWAXPY(work, -1.0, a, b));
+  PetscCall(ModelInner(em, work, work, &d2));
+  *d = PetscSqrtReal(d2);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode PathArcLength(EnergyModel *em, PetscInt n, Vec *phi, Vec work, PetscReal *s)
+{
+  PetscFunctionBeginUser;
+  PetscCall(CheckImages(em, n, phi));
+  s[0] = 0;
+  for (PetscInt i = 1; i < n; i++) {
+    PetscReal d = 0;
+    PetscCall(Distance(em, phi[i - 1], phi[i], work, &d));
+    s[i] = s[i - 1] + d;
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* A segment below the round-off of the path's length cannot be told from zero: the parameter
+ * would not be single-valued there and the spline's divided differences would be noise. */
+static PetscErrorCode CheckSegments(MPI_Comm comm, PetscInt n, const PetscReal *s)
+{
+  PetscFunctionBeginUser;
+  PetscCheck(!PetscIsInfOrNanReal(s[n - 1]), comm, PETSC_ERR_FP, "the path's arc length is not finite: an image holds a NaN or an Inf");
+  for (PetscInt i = 1; i < n; i++)
+    PetscCheck(s[i] - s[i - 1] > PETSC_MACHINE_EPSILON * s[n - 1], comm, PETSC_ERR_ARG_WRONG, "images %" PetscInt_FMT " and %" PetscInt_FMT " of the path coincide (segment length %g of a path %g long): the arc-length parameter is not defined there", i - 1, i, (double)(s[i] - s[i - 1]), (double)s[n - 1]);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* The cell [s_i, s_{i+1}] holding t, searched from the last one found: the targets increase. */
+static PetscInt CellOf(PetscInt n, const PetscReal *s, PetscReal t, PetscInt i)
+{
+  while (i < n - 2 && s[i + 1] < t) i++;
+  return i;
+}
+
+static PetscReal Target(PetscInt n, const PetscReal *s, PetscInt j)
+{
+  return (PetscReal)j / (n - 1) * s[n - 1];
+}
+
+/* Row j of W: the new image j as (1 - b) phi_i + b phi_{i+1}. */
+static void LinearWeights(PetscInt n, const PetscReal *s, PetscScalar *W)
+{
+  for (PetscInt j = 1, i = 0; j < n - 1; j++) {
+    PetscReal t = Target(n, s, j), b;
+    i                = CellOf(n, s, t, i);
+    b                = (t - s[i]) / (s[i + 1] - s[i]);
+    W[j * n + i]     = 1 - b;
+    W[j * n + i + 1] = b;
+  }
+}
+
+/* C = dM/dy, n x n: the natural spline's moments M_i = S''(s_i) are linear in the values y, from
+ * h_{i-1} M_{i-1} + 2 (h_{i-1} + h_i) M_i + h_i M_{i+1} = 6 (y_{i+1} - y_i)/h_i - 6 (y_i - y_{i-1})/h_{i-1}
+ * with M_0 = M_{n-1} = 0; the tridiagonal system (diagonally dominant, so no pivoting) is solved
+ * for the n columns of its right side at once. */
+static PetscErrorCode SplineMoments(PetscInt n, const PetscReal *s, PetscReal *C)
+{
+  PetscReal *c; /* the elimination's modified superdiagonal */
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscCalloc1(n, &c));
+  for (PetscInt i = 1; i < n - 1; i++) {
+    PetscReal hl = s[i] - s[i - 1], hr = s[i + 1] - s[i], *row = C + i * n, *prev = C + (i - 1) * n;
+    PetscReal piv = 2 * (hl + hr) - hl * c[i - 1];
+    row[i - 1] = 6 / hl, row[i] = -6 / hl - 6 / hr, row[i + 1] = 6 / hr;
+    for (PetscInt k = 0; k < n; k++) row[k] = (row[k] - hl * prev[k]) / piv;
+    c[i] = hr / piv;
+  }
+  for (PetscInt i = n - 3; i >= 1; i--)
+    for (PetscInt k = 0; k < n; k++) C[i * n + k] -= c[i] * C[(i + 1) * n + k];
+  PetscCall(PetscFree(c));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* Row j of W: S(t) = a y_i + b y_{i+1} + h^2/6 ((a^3 - a) M_i + (b^3 - b) M_{i+1}) on cell i, with
+ * a = (s_{i+1} - t)/h, b = 1 - a. The rows of C sum to zero (a constant has no curvature), so each
+ * row of W sums to a + b = 1. */
+static PetscErrorCode CubicWeights(PetscInt n, const PetscReal *s, PetscScalar *W)
+{
+  PetscReal *C;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscCalloc1(n * n, &C));
+  PetscCall(SplineMoments(n, s, C));
+  for (PetscInt j = 1, i = 0; j < n - 1; j++) {
+    PetscReal t = Target(n, s, j), h, a, b, ca, cb;
+    i  = CellOf(n, s, t, i);
+    h  = s[i + 1] - s[i];
+    a  = (s[i + 1] - t) / h, b = 1 - a;
+    ca = h * h / 6 * (a * a * a - a), cb = h * h / 6 * (b * b * b - b);
+    for (PetscInt k = 0; k < n; k++) W[j * n + k] = ca * C[i * n + k] + cb * C[(i + 1) * n + k];
+    W[j * n + i] += a;
+    W[j * n + i + 1] += b;
+  }
+  PetscCall(PetscFree(C));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* out = sum_k w_k phi_k over the weights' support only: two images for linear, not n. */
+static PetscErrorCode Combine(PetscInt n, const PetscScalar *w, Vec *phi, Vec out)
+{
+  PetscInt k0 = 0, k1 = n - 1;
+
+  PetscFunctionBeginUser;
+  while (k0 < k1 && w[k0] == 0) k0++;
+  while (k1 > k0 && w[k1] == 0) k1--;
+  PetscCall(VecSet(out, 0));
+  PetscCall(VecMAXPY(out, k1 - k0 + 1, w + k0, phi + k0));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode PathReparametrize(EnergyModel *em, PathInterp kind, PetscInt n, Vec *phi, Vec *work, PetscReal *s)
+{
+  PetscScalar *W;
+
+  PetscFunctionBeginUser;
+  PetscCheck(kind == PATH_LINEAR || kind == PATH_CUBIC, em->grid->comm, PETSC_ERR_ARG_OUTOFRANGE, "unknown path interpolation %d", (int)kind);
+  PetscCall(PathArcLength(em, n, phi, work[0], s));
+  PetscCall(CheckSegments(em->grid->comm, n, s));
+  PetscCall(PetscCalloc1(n * n, &W));
+  if (kind == PATH_LINEAR) LinearWeights(n, s, W);
+  else PetscCall(CubicWeights(n, s, W));
+  /* every new image is made from the old ones before any is overwritten */
+  for (PetscInt j = 1; j < n - 1; j++) PetscCall(Combine(n, W + j * n, phi, work[j - 1]));
+  for (PetscInt j = 1; j < n - 1; j++) PetscCall(VecCopy(work[j - 1], phi[j]));
+  PetscCall(PetscFree(W));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode PathTangent(EnergyModel *em, PetscInt n, Vec *phi, PetscInt i, Vec tau)
+{
+  PetscInt  a = PetscMax(i - 1, 0), b = PetscMin(i + 1, n - 1);
+  PetscReal norm = 0;
+
+  PetscFunctionBeginUser;
+  PetscCall(CheckImages(em, n, phi));
+  PetscCheck(i >= 0 && i < n, em->grid->comm, PETSC_ERR_ARG_OUTOFRANGE, "no image %" PetscInt_FMT " on a path of %" PetscInt_FMT, i, n);
+  PetscCall(Distance(em, phi[a], phi[b], tau, &norm));
+  PetscCheck(norm > 0, em->grid->comm, PETSC_ERR_ARG_WRONG, "images %" PetscInt_FMT " and %" PetscInt_FMT " of the path coincide: no tangent at image %" PetscInt_FMT, a, b, i);
+  PetscCall(VecScale(tau, 1 / norm));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
