@@ -6,9 +6,9 @@
 #include "output.h"
 #include "energy_to_go.h"
 
-/* -etol's default: steady only when the decrease of E_aug still to come is below this fraction
- * of E (measured on the validation scenes: see RunOptionsFromOptions). */
-#define RUN_ETOL_DEFAULT 1e-6
+/* -etol's default: steady only when the energy still to come, estimated from the residual's rate
+ * (ResidualToGo), is below this fraction of E. */
+#define RUN_ETOL_DEFAULT 1e-8
 
 /* Run control, read from -steps, -t_end, -tol, -rtol, -ctol, -etol, -every, -checkpoint_every,
  * -progress, -out and -restart. */
@@ -59,7 +59,8 @@ struct Run {
   Output        out;
   PetscReal     dt;           /* time per step */
   PetscBool     time_history; /* the steps follow a time history (not Anderson's iterates) */
-  EnergyHistory hist;         /* since this process began: not checkpointed */
+  EnergyHistory   hist;       /* since this process began: not checkpointed */
+  ResidualHistory rhist;      /* the same */
 };
 
 PetscErrorCode RunOptionsFromOptions(MPI_Comm comm, RunOptions *o);

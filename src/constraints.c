@@ -25,7 +25,7 @@ PetscErrorCode ConstraintOptionsFromOptions(MPI_Comm comm, ConstraintOptions *o)
       else SETERRQ(comm, PETSC_ERR_USER_INPUT, "-constrain: expected area, volume, area,volume or none, got '%s'", tok);
     }
   }
-  PetscCall(OptGetChoice(comm, "-constraint_method", ConstraintMethodNames, CONSTRAINT_AUGMENTED, &idx, NULL));
+  PetscCall(OptGetChoice(comm, "-constraint_method", ConstraintMethodNames, CONSTRAINT_PROJECTION, &idx, NULL));
   o->method = (ConstraintMethod)idx;
   PetscCall(OptGetReal(comm, "-A0", 0, &o->A0, &o->setA0));
   PetscCall(OptGetReal(comm, "-V0", 0, &o->V0, &o->setV0));

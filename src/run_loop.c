@@ -14,7 +14,7 @@ PetscErrorCode RunOptionsFromOptions(MPI_Comm comm, RunOptions *o)
 
   PetscFunctionBeginUser;
   PetscCall(PetscMemzero(o, sizeof *o));
-  PetscCall(OptGetInt(comm, "-steps", 1000, &o->steps, NULL));
+  PetscCall(OptGetInt(comm, "-steps", 100000, &o->steps, NULL));
   USER_CHECK(o->steps >= 0, "-steps: expected a number of steps >= 0, got %d", (int)o->steps);
   PetscCall(OptGetReal(comm, "-t_end", 0, &o->t_end, &o->has_t_end));
   USER_CHECK(!o->has_t_end || o->t_end > 0, "-t_end: expected a positive time, got %g", (double)o->t_end);
@@ -22,7 +22,7 @@ PetscErrorCode RunOptionsFromOptions(MPI_Comm comm, RunOptions *o)
   USER_CHECK(o->tol >= 0, "-tol: expected a tolerance >= 0, got %g", (double)o->tol);
   PetscCall(OptGetReal(comm, "-ctol", 1e-8, &o->ctol, NULL));
   USER_CHECK(o->ctol > 0, "-ctol: expected a positive tolerance, got %g", (double)o->ctol);
-  PetscCall(OptGetReal(comm, "-rtol", 1e-3, &o->rtol, NULL));
+  PetscCall(OptGetReal(comm, "-rtol", 1e-4, &o->rtol, NULL));
   USER_CHECK(o->rtol > 0, "-rtol: expected a positive tolerance, got %g", (double)o->rtol);
   PetscCall(OptGetReal(comm, "-etol", RUN_ETOL_DEFAULT, &o->etol, NULL));
   USER_CHECK(o->etol >= 0, "-etol: expected a tolerance >= 0 (0: off), got %g", (double)o->etol);
@@ -44,6 +44,7 @@ void RunInit(Run *run, MPI_Comm comm, const RunOptions *o, PetscReal dt, PetscBo
   run->comm = comm, run->o = *o, run->dt = dt, run->time_history = time_history;
   memset(&run->rs, 0, sizeof run->rs);
   EnergyHistoryInit(&run->hist);
+  ResidualHistoryInit(&run->rhist);
 }
 
 void RunStateAttrs(Run *run, StateAttrs *t)
@@ -88,16 +89,13 @@ static PetscErrorCode Progress(Run *run, const RunProblem *p, double *last, Pets
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-/* The local test passes a slow mode long before its end (a torus: E_G 6 % off): while E_aug
- * still decays geometrically with more than etol of it to go, or its history is too short to
- * tell, the run goes on. A history that rises or oscillates has no decrease to come to speak of,
- * and does not hold a run back. */
-static PetscBool SlowModeLeft(const Run *run)
+/* The local test passes a slow mode long before its end (a torus: E_G 6 % off): the run goes on
+ * while the energy still to come, from the residual's rate, exceeds etol, or cannot be told yet. */
+static PetscBool SlowModeLeft(const Run *run, PetscReal E)
 {
-  PetscReal togo, tau;
+  PetscReal est;
 
-  if (run->hist.n < 20) return PETSC_TRUE; /* EnergyToGo's shortest window */
-  return (PetscBool)(EnergyToGo(&run->hist, run->dt, &togo, &tau) && togo > run->o.etol);
+  return (PetscBool)(!ResidualToGo(&run->rhist, E, &est) || est > run->o.etol);
 }
 
 /* The energy-rise count and the steady test of a step just taken. */
@@ -108,6 +106,7 @@ static PetscErrorCode Judge(Run *run, const RunProblem *p, const RunStep *st, Pe
 
   PetscFunctionBeginUser;
   if (run->time_history) EnergyHistoryAdd(&run->hist, st->E);
+  ResidualHistoryAdd(&run->rhist, st->residual, rs->step > 0 ? dE : 0);
   if (rs->step > 0 && dE > 1e-13 * PetscAbsReal(st->E)) {
     if (!rs->increases) PetscCall(PetscFPrintf(run->comm, stderr, "%s: warning: E_aug rose by %.3e at step %d (counted in summary.json as energy_increases)\n", p->name, (double)dE, (int)rs->step));
     rs->increases++;
@@ -118,7 +117,7 @@ static PetscErrorCode Judge(Run *run, const RunProblem *p, const RunStep *st, Pe
   }
   if (rs->step == 0) rs->res0 = st->residual;
   *converged = (PetscBool)(rs->step > 0 && PetscAbsReal(dE) < run->o.tol * run->dt * PetscAbsReal(st->E) && st->residual <= run->o.rtol * rs->res0 && st->constraints_met);
-  if (*converged && run->time_history && run->o.etol > 0) *converged = (PetscBool)!SlowModeLeft(run);
+  if (*converged && run->o.etol > 0) *converged = (PetscBool)!SlowModeLeft(run, st->E);
   rs->Eprev = st->E;
   PetscFunctionReturn(PETSC_SUCCESS);
 }

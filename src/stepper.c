@@ -16,9 +16,12 @@ PetscErrorCode StepOptionsFromOptions(MPI_Comm comm, StepOptions *o)
 
   PetscFunctionBeginUser;
   PetscCall(PetscMemzero(o, sizeof *o));
-  PetscCall(OptGetChoice(comm, "-step", StepKindNames, STEP_STABILIZED, &idx, NULL));
+  PetscCall(OptGetChoice(comm, "-step", StepKindNames, STEP_LINEARIZED, &idx, NULL));
   o->kind = (StepKind)idx;
-  PetscCall(OptGetReal(comm, "-dt", 1.0, &o->dt, NULL));
+  /* measured over the validation scenes (tools/report/README.md): the linearized step needs the
+   * fewest solves per unit time at dt 80 without raising E_aug; the stabilized one is stable to
+   * about 1.6 */
+  PetscCall(OptGetReal(comm, "-dt", o->kind == STEP_LINEARIZED ? 80.0 : 1.0, &o->dt, NULL));
   USER_CHECK(o->dt > 0, "-dt: expected a positive time step, got %g", (double)o->dt);
   PetscCall(OptGetReal(comm, "-mobility", 1.0, &o->M, NULL));
   USER_CHECK(o->M > 0, "-mobility: expected a positive mobility, got %g", (double)o->M);

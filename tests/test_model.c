@@ -322,11 +322,42 @@ static void TestEnergyToGoRefusals(void)
   DecayHistory(&done, &h), CheckNothingToGo("decayed to round-off E = 1 + exp(-n), 200 steps", &h, done.dt);
 }
 
+/* ResidualToGo on r_n = q^n, E_n = E_inf + c q^n: |dE| is largest at the window's first step,
+ * so the estimate is c q^(n - W + 1) / |E_n| with W = max(20, n/10) steps (stride 1: n <= 1024),
+ * the true remainder c q^n / |E_n| times q^(1 - W): cautious by design. With the stride doubled
+ * (n > 1024) the window's edges fall on samples, so only the bracket is checked there. */
+static void TestResidualToGo(void)
+{
+  const PetscReal q = 0.995, c = 0.3, Einf = 1.2;
+  const PetscInt  Ns[3] = {300, 1000, 5000};
+
+  for (int t = 0; t < 3; t++) {
+    ResidualHistory h;
+    PetscInt        N = Ns[t], W = PetscMax(20, N / 10);
+    PetscReal       est, En = Einf + c * PetscPowReal(q, N), exact = c * PetscPowReal(q, N - W + 1) / En, truth = c * PetscPowReal(q, N) / En;
+    ResidualHistoryInit(&h);
+    for (PetscInt n = 1; n <= N; n++) ResidualHistoryAdd(&h, PetscPowReal(q, n), c * (PetscPowReal(q, n) - PetscPowReal(q, n - 1)));
+    PetscBool ok = ResidualToGo(&h, En, &est);
+    if (N <= RESIDUAL_HISTORY) Check((PetscBool)(ok && PetscAbsReal(est / exact - 1) < 1e-12), "ResidualToGo, q = %g, %d steps: estimate %.6e, exact %.6e (rel. diff %.1e, need < 1e-12: q^n round-off); true remainder %.3e", (double)q, (int)N, (double)est, (double)exact, (double)PetscAbsReal(est / exact - 1), (double)truth);
+    else Check((PetscBool)(ok && est >= truth && est <= truth * PetscPowReal(q, -2.0 * W)), "ResidualToGo, q = %g, %d steps (stride %d): estimate %.3e within [true %.3e, true q^-2W %.3e]", (double)q, (int)N, (int)h.stride, (double)est, (double)truth, (double)(truth * PetscPowReal(q, -2.0 * W)));
+  }
+  /* a residual that does not fall, or a history of 20 steps, gives no estimate: not steady */
+  ResidualHistory h;
+  PetscReal       est;
+  ResidualHistoryInit(&h);
+  for (PetscInt n = 1; n <= 200; n++) ResidualHistoryAdd(&h, 1e-6 * (1 + 1e-3 * n), 1e-12);
+  Check((PetscBool)!ResidualToGo(&h, 1.0, &est), "ResidualToGo: a residual that grows gives no estimate (refused)");
+  ResidualHistoryInit(&h);
+  for (PetscInt n = 1; n <= 20; n++) ResidualHistoryAdd(&h, PetscPowReal(0.5, n), 1e-12);
+  Check((PetscBool)!ResidualToGo(&h, 1.0, &est), "ResidualToGo: 20 steps are too few to tell (refused)");
+}
+
 static PetscErrorCode TestEnergyToGo(void)
 {
   PetscFunctionBeginUser;
   PetscCall(TestEnergyToGoDecays());
   TestEnergyToGoRefusals();
+  TestResidualToGo();
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
