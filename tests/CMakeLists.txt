@@ -37,7 +37,7 @@ add_test(NAME model_anderson COMMAND test_model anderson)
 set_tests_properties(model_anderson PROPERTIES LABELS unit)
 
 set(RELAX ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_relax.py $<TARGET_FILE:vesicle>)
-foreach(t physics:regression steady:regression anderson:regression restart:unit multigrid:convergence validation:regression bad-input:unit torus:regression)
+foreach(t defaults:regression physics:regression steady:regression anderson:regression restart:unit multigrid:convergence validation:regression bad-input:unit torus:regression)
   string(REPLACE ":" ";" pair ${t})
   list(GET pair 0 what)
   list(GET pair 1 label)

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """End-to-end checks of `vesicle relax` through its command line and output folder.
 
-usage: check_relax.py VESICLE physics|steady|anderson|restart|multigrid|validation|bad-input|ranks|fft|torus [--mpiexec "CMD -n"]
+usage: check_relax.py VESICLE physics|steady|anderson|restart|multigrid|validation|bad-input|ranks|fft|torus|defaults [--mpiexec "CMD -n"]
 Each check prints one line (ok/FAIL) and the run ends with 'N passed, N failed'.
 """
 import argparse
@@ -15,7 +15,7 @@ import subprocess
 import sys
 import tempfile
 
-from checks import Checks
+from checks import Checks, with_earlier_defaults
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 INPUT = os.path.join(os.path.dirname(HERE), "input")
@@ -41,14 +41,14 @@ class Runs:
         self.n += 1
         return os.path.join(self.top, "run%d" % self.n)
 
-    def raw(self, args, ranks=None):
-        cmd = (self.mpi + [str(ranks)] if ranks else []) + [self.vesicle, "relax"] + args
+    def raw(self, args, ranks=None, earlier=True):
+        cmd = (self.mpi + [str(ranks)] if ranks else []) + [self.vesicle, "relax"] + (with_earlier_defaults(args) if earlier else args)
         p = subprocess.run(cmd, capture_output=True, text=True)
         return p.returncode, p.stdout, p.stderr
 
-    def relax(self, args, out=None, ranks=None):
+    def relax(self, args, out=None, ranks=None, earlier=True):
         out = out or self.folder()
-        rc, _, err = self.raw(args + ["-out", out], ranks)
+        rc, _, err = self.raw(args + ["-out", out], ranks, earlier)
         if rc != 0:
             raise RuntimeError("vesicle relax failed (%d): %s" % (rc, err.strip()[-500:]))
         return summary(out), out
@@ -174,7 +174,8 @@ def multigrid(runs, check):
 
 def validation(runs, check):
     """The paper's Appendix B scenes at CI size: topology kept or changed as the paper says."""
-    s, out = runs.relax(["-options_file", os.path.join(INPUT, "two_spheres_rz.opts"), "-every", "0", "-progress", "0"])
+    # the scene as a user runs it: its own step, and the defaults' steady test
+    s, out = runs.relax(["-options_file", os.path.join(INPUT, "two_spheres_rz.opts"), "-every", "0", "-progress", "0"], earlier=False)
     dB, dG = s["E_B"] / PAPER_PAIR[0] - 1, s["E_G"] / PAPER_PAIR[1] - 1
     check(s["status"] == "converged" and s["components"] == 2 and abs(s["euler"] - 4) < 0.3 and s["energy_increases"] == 0
           and max(abs(dB), abs(dG)) < 0.005,
@@ -210,6 +211,29 @@ def validation(runs, check):
     check(s["components"] == 2 and s["energy_increases"] == 0,
           "two spheres, 3D, eps = 2h: components %d, energy increases %d in 300 steps (need 2, 0), E_B %.4f, E_G %.4f"
           % (s["components"], s["energy_increases"], s["E_B"], s["E_G"]))
+
+
+# Steady states of scenes run with the defaults alone, measured 2026-12-16 to a residual 1e-12 of
+# the first (three runs agreeing to 1e-11): a sphere with m* = -0.05 (k_G = 0) and a prolate
+# capsule (L = 1.753 R, k_G = 0), both constraints, h = eps/2, half boxes.
+DEFAULT_SCENES = (
+    ("sphere, m* = -0.05", ["-domain", "24,24", "-cells", "48,48", "-symmetry", "z", "-shape0_type", "sphere", "-shape0_center", "0,0",
+                             "-shape0_radius", "10", "-m", "-0.05", "-kG", "0"], 2.2415699743763),
+    ("prolate capsule", ["-domain", "24,40", "-cells", "48,80", "-symmetry", "z", "-shape0_type", "capsule", "-shape0_center", "0,0",
+                         "-shape0_radius", "10", "-shape0_length", "17.53", "-kG", "0"], 1.18681289203),
+)
+
+
+def defaults(runs, check):
+    """A new user's run, no step options: the defaults get to the steady state, and 'converged'
+    is not said far from it (the local test alone stopped these 2.5e-6 to 1.5e-8 short)."""
+    for name, args, Einf in DEFAULT_SCENES:
+        s, _ = runs.relax(args + ["-every", "0", "-progress", "0"], earlier=False)
+        err = s["E"] / Einf - 1
+        check(s["status"] == "converged" and abs(err) < 1e-7 and abs(s["dA_rel"]) < 1e-12 and abs(s["dV_rel"]) < 1e-12,
+              "defaults, %s: %s after %d %s steps of dt %g (%.1f s), E = %.10f, %.1e from the steady state (need converged, within 1e-7: the "
+              "binding test measured within 8.6e-8), dA/A0 %.1e, dV/V0 %.1e (need < 1e-12)"
+              % (name, s["status"], s["steps"], s["step"], s["dt"], s["wall_s"], s["E"], err, s["dA_rel"], s["dV_rel"]))
 
 
 def torus(runs, check):
@@ -352,12 +376,12 @@ def fft(runs, check):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("vesicle")
-    ap.add_argument("what", choices=["physics", "steady", "anderson", "restart", "multigrid", "validation", "bad-input", "ranks", "fft", "torus"])
+    ap.add_argument("what", choices=["physics", "steady", "anderson", "restart", "multigrid", "validation", "bad-input", "ranks", "fft", "torus", "defaults"])
     ap.add_argument("--mpiexec", default="mpiexec --allow-run-as-root --oversubscribe -n")
     a = ap.parse_args()
     check, runs = Checks(), Runs(a.vesicle, shlex.split(a.mpiexec))
     try:
-        {"physics": physics, "steady": steady, "anderson": anderson, "restart": restart, "multigrid": multigrid, "validation": validation,
+        {"defaults": defaults, "physics": physics, "steady": steady, "anderson": anderson, "restart": restart, "multigrid": multigrid, "validation": validation,
          "bad-input": bad_input, "ranks": ranks, "fft": fft, "torus": torus}[a.what](runs, check)
     finally:
         runs.close()

@@ -15,7 +15,7 @@ import shutil
 import subprocess
 import tempfile
 
-from checks import Checks
+from checks import Checks, with_earlier_defaults
 
 KEYS = ("E_B", "E_G", "A", "V")
 SPHERE = ["-shape0_type", "sphere", "-shape0_radius", "10", "-m", "0.05"]
@@ -27,7 +27,8 @@ RELAX = ["-steps", "10", "-every", "0", "-progress", "0", "-solver_tol", "1e-12"
 
 
 def run(vesicle, command, args, out=None):
-    cmd = [vesicle, command] + args + (["-out", out] if out else ["-json"])
+    args = args + (["-out", out] if out else ["-json"])
+    cmd = [vesicle, command] + (with_earlier_defaults(args) if command == "relax" else args)
     p = subprocess.run(cmd, capture_output=True, text=True)
     if p.returncode != 0:
         raise RuntimeError("`%s` failed: %s" % (" ".join(cmd), p.stderr.strip()))

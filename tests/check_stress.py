@@ -28,7 +28,7 @@ import subprocess
 import tempfile
 import time
 
-from checks import Checks
+from checks import Checks, with_earlier_defaults
 from check_relax import INPUT, SPHERE, log, summary
 
 TIMEOUT = 120          # s per run: every run here takes under 15 s; a hang is a failure
@@ -48,6 +48,8 @@ class Runs:
 
     def raw(self, cmd_args, ranks=None):
         """(exit code or None on timeout, stdout, stderr, seconds)."""
+        if cmd_args[0] == "relax":
+            cmd_args = ["relax"] + with_earlier_defaults(cmd_args[1:])
         cmd = (self.mpi + [str(ranks)] if ranks else []) + [self.vesicle] + cmd_args
         t0 = time.time()
         try:

@@ -14,7 +14,7 @@ import sys
 import tempfile
 import time
 
-from benchlib import finish, load_summary, machine, markdown, parse_args
+from benchlib import finish, load_summary, machine, markdown, parse_args, EARLIER_DEFAULTS
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 SCENE = ("-geometry axisymmetric -domain 24,24 -symmetry z -shape0_type sphere -shape0_center 0,0 "
@@ -29,7 +29,7 @@ TIERS = {"full": ([24, 48, 96, 192], 384), "quick": ([24, 48], 96)}
 def relax(binary, tmp, fd, n):
     """One run to steady state; returns its summary."""
     out = tmp / f"{fd}_{n}"
-    cmd = [str(binary), "relax", *SCENE.split(), "-fd", fd, "-cells", f"{n},{n}", "-out", str(out)]
+    cmd = [str(binary), "relax", *EARLIER_DEFAULTS, *SCENE.split(), "-fd", fd, "-cells", f"{n},{n}", "-out", str(out)]
     proc = subprocess.run(cmd, capture_output=True, text=True)
     if proc.returncode != 0:
         sys.exit(f"bench_accuracy: `{' '.join(cmd)}` failed: {proc.stderr.strip()}")

@@ -14,7 +14,7 @@ import sys
 import tempfile
 import time
 
-from benchlib import finish, load_summary, machine, markdown, parse_args
+from benchlib import finish, load_summary, machine, markdown, parse_args, EARLIER_DEFAULTS
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 SOLVERS = ["pfmg", "fft"]  # the multigrid every rank count can use, and the one-rank direct solve
@@ -33,7 +33,7 @@ DIVERGED = "the field became NaN or Inf"
 def relax(binary, tmp, scene, steps, dt=None, solver="auto"):
     """One relaxation run; returns its summary (dict) and log rows (list of dicts of floats)."""
     name = f"{scene}_{dt or 'own'}_{solver}"
-    cmd = [str(binary), "relax", "-options_file", str(ROOT / "input" / f"{scene}.opts"),
+    cmd = [str(binary), "relax", *EARLIER_DEFAULTS, "-options_file", str(ROOT / "input" / f"{scene}.opts"),
            "-out", str(tmp / name), "-steps", str(steps), "-every", "0", "-progress", "0",
            "-solver", solver, *PAPER_STEP, "-dt", str(dt or PAPER_DT[scene])]
     proc = subprocess.run(cmd, capture_output=True, text=True)

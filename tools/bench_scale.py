@@ -17,7 +17,7 @@ import sys
 import tempfile
 import time
 
-from benchlib import finish, machine, markdown, parse_args
+from benchlib import finish, machine, markdown, parse_args, EARLIER_DEFAULTS
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 MPIEXEC = "mpiexec --allow-run-as-root --oversubscribe -n"
@@ -34,7 +34,7 @@ def run(binary, tmp, n, steps, ranks, solver):
     # the octant of a sphere of radius 0.4 L, L = n h with h = eps / 2
     side = n / 2
     cmd = ([*shlex.split(MPIEXEC), str(ranks)] if ranks > 1 else []) + [
-        str(binary), "relax", "-options_file", str(ROOT / "input" / "octant_sphere.opts"),
+        str(binary), "relax", *EARLIER_DEFAULTS, "-options_file", str(ROOT / "input" / "octant_sphere.opts"),
         "-domain", f"{side:g},{side:g},{side:g}", "-cells", f"{n},{n},{n}",
         "-shape0_radius", f"{0.4 * side:g}", "-steps", str(steps), "-every", "0",
         "-checkpoint_every", str(10 * steps), "-progress", "0", "-solver", solver, "-out", str(out)]

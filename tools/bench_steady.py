@@ -14,7 +14,7 @@ import sys
 import tempfile
 import time
 
-from benchlib import finish, load_summary, machine, markdown, parse_args
+from benchlib import finish, load_summary, machine, markdown, parse_args, EARLIER_DEFAULTS
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 SPHERE = ("-geometry axisymmetric -domain 24,24 -cells 48,48 -symmetry z -shape0_type sphere "
@@ -41,7 +41,7 @@ PLAIN = "stabilized dt 0.8"
 
 def relax(binary, tmp, scene_opts, method_opts, steps, name):
     """One run to steady state or `steps`; returns (summary, log rows as dicts of floats)."""
-    cmd = [str(binary), "relax", *scene_opts.split(), *method_opts.split(), "-steps", str(steps),
+    cmd = [str(binary), "relax", *EARLIER_DEFAULTS, *scene_opts.split(), *method_opts.split(), "-steps", str(steps),
            "-tol", "1e-12", "-every", "0", "-progress", "0", "-out", str(tmp / name)]
     proc = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT)
     if proc.returncode != 0:

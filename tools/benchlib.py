@@ -54,3 +54,9 @@ def machine():
     with open("/proc/cpuinfo") as f:
         cpu = next((l.split(":", 1)[1].strip() for l in f if l.startswith("model name")), "unknown")
     return f"date: {time.strftime('%Y-%m-%d %H:%M:%S %Z')}, cpu: {cpu}"
+
+
+# The relax defaults the report was measured with (the stabilized step, the augmented Lagrangian,
+# dt 1, the local steady test), put before each run's own options so that a re-run measures the
+# same thing; tests/checks.py keeps the same list for the tests.
+EARLIER_DEFAULTS = ["-step", "stabilized", "-constraint_method", "augmented", "-dt", "1", "-rtol", "1e-3", "-etol", "0", "-steps", "1000"]

@@ -35,6 +35,7 @@ sys.path[:0] = [str(HERE), str(HERE.parent / "tests")]
 import bench_relax as bench  # noqa: E402  the scenes, the monotone test, the summary reader
 from check_relax import SPHERE  # noqa: E402
 from check_stress import climb  # noqa: E402
+from benchlib import EARLIER_DEFAULTS  # noqa: E402
 
 ROOT = bench.ROOT
 TIMEOUT = 1800  # s per run; a hang is reported as such
@@ -63,7 +64,7 @@ class Runner:
         args = args + ["-steps", str(steps), "-progress", "0"]
         if "-every" not in args:
             args += ["-every", "0"]
-        cmd = [str(self.binary), "relax", *args, "-out", str(out)]
+        cmd = [str(self.binary), "relax", *EARLIER_DEFAULTS, *args, "-out", str(out)]
         shown = " ".join(shlex.quote(os.path.relpath(a, ROOT) if a.startswith(str(ROOT) + "/") else a) for a in [self.shown, "relax", *args, "-out", "DIR"])
         print(f"[{n}] {shown}", flush=True)
         t0 = time.time()
