@@ -1,8 +1,9 @@
 #!/usr/bin/python3
 """What a scene does not need, and that leaving it out changes nothing: a term with zero modulus
-(against a modulus so small its contribution is below round-off), a symmetry plane against the full
-domain (identical to round-off), the axisymmetric grid against 3D (agreement within the
-discretization error, which falls at the scheme's order). Bulk lines: test_differences skip.
+(against a modulus so small its contribution is below round-off, and against the term switched on),
+a symmetry plane against the full domain (identical to round-off), the axisymmetric grid against 3D
+(agreement within the discretization error, which falls at the scheme's order). Bulk lines:
+test_differences skip.
 
 usage: check_skip.py VESICLE
 Each check prints one line (ok/FAIL) with the measured figures, then 'N passed, N failed'.
@@ -48,20 +49,61 @@ def mirror(vesicle, check, top):
           % (rel(o, w), o["wall_s"], w["wall_s"], w["wall_s"] / max(o["wall_s"], 1e-9)))
     o = run(vesicle, "relax", SPHERE + OCTANT + RELAX, os.path.join(top, "octant"))
     w = run(vesicle, "relax", SPHERE + WHOLE + RELAX, os.path.join(top, "whole"))
-    check(rel(o, w) < 1e-10, "symmetry: 10 relax steps on the octant = on the whole box: max rel. difference %.1e "
-          "(need < 1e-10; PCG to 1e-12 on different boxes); %.2f s against %.2f s (%.1fx)"
+    # measured 3.5e-13: the solve is the direct FFT one on one rank (-solver auto), so -solver_tol
+    # plays no part; the gap is round-off of two grids' sums and transforms over 10 steps
+    check(rel(o, w) < 5e-12, "symmetry: 10 relax steps on the octant = on the whole box: max rel. difference %.1e "
+          "(need < 5e-12: round-off of different boxes and FFT plans); %.2f s against %.2f s (%.1fx)"
           % (rel(o, w), o["wall_s"], w["wall_s"], w["wall_s"] / max(o["wall_s"], 1e-9)))
 
 
 def zero_modulus(vesicle, check, top):
-    """k_G = 0 skips adding mu_G; k_G = 1e-300 does the same work with a contribution that vanishes
-    in double precision, so the two runs must agree exactly (1e-10 would be the tolerance)."""
+    """k_G = 0: mu_G is not added to the chemical potential, and E_G is still evaluated.
+
+    What the skip saves: one vector update per evaluation (src/functional_derivative.c adds
+    k_G mu_G with one VecAXPY; the Gaussian integrand is computed whatever k_G, because E_G with
+    unit modulus is the topology diagnostic `euler`). That is below the timing noise, so it is not
+    timed: the model times are printed, not checked. What can go wrong instead, and is checked:
+    (1) the skip changes the flow where the term vanishes: k_G = 1e-300 adds the term with a
+        contribution below round-off, so the two runs must agree bit for bit up to the round-off
+        of separate processes;
+    (2) the Gaussian integral is skipped with the term: with k_G = 0 the summary must report
+        E_G = 0 and E = E_B exactly, and euler = 4 x the unit-modulus integral, the same number
+        the 1e-300 run's E_G / 1e-300 gives (the same field, by (1)), about 2 for a sphere;
+    (3) the term does nothing when it is on (a skip taken for any k_G, or a mu_G lost on the way):
+        at finite eps mu_G is non-zero on this sphere, so a k_G = -1 run must leave a different
+        field, with a lower Gaussian energy and a lower k_G = -1 energy than the k_G = 0 field
+        evaluated with k_G = -1 (a flow along the whole gradient against one that ignores the
+        Gaussian part). Measured 2026-12-16: E_G -0.50695 against -0.49406, E -0.25151 against
+        -0.24495 (the k_G = 0 flow lowers E_B and lets |E_G| fall; the k_G = -1 flow trades 6.3e-3
+        of E_B for 1.3e-2 of E_G)."""
     args = SPHERE + OCTANT + RELAX + ["-constrain", "volume"]
     zero = run(vesicle, "relax", args + ["-kG", "0"], os.path.join(top, "kG0"))
     tiny = run(vesicle, "relax", args + ["-kG", "1e-300"], os.path.join(top, "kGtiny"))
+    on = run(vesicle, "relax", args + ["-kG", "-1"], os.path.join(top, "kG-1"))
     d = max(abs(zero[k] - tiny[k]) / abs(tiny[k]) for k in ("E", "E_B", "A", "V"))
-    check(d < 1e-10, "skip: k_G = 0 (mu_G not added) = k_G = 1e-300 after 10 steps: max rel. difference %.1e (need < 1e-10); "
-          "model time %.3f s against %.3f s" % (d, zero["model_s"], tiny["model_s"]))
+    # measured 0 (bit for bit, also in 10 repeated pairs); 2e-14: the runs are separate processes
+    # whose FFTW_MEASURE plans are timed anew and can differ, which moves the round-off (identical
+    # runs measured up to 2.3e-15 apart: check_stress.py's noise restart); the term at k_G = -1
+    # moves the same figures by 2.5e-2
+    check(d < 2e-14, "skip: k_G = 0 (mu_G not added) = k_G = 1e-300 after 10 steps: max rel. difference of E, E_B, A, V %.1e "
+          "(need < 2e-14: round-off of separate FFTW plans); model time %.3f s against %.3f s (one VecAXPY per step: not timed)"
+          % (d, zero["model_s"], tiny["model_s"]))
+    unit = tiny["E_G"] / 1e-300  # the unit-modulus Gaussian integral of the 1e-300 run's field
+    du = abs(zero["euler"] / (4 * unit) - 1)
+    # E_G = k_G x the integral: exactly 0; the quotient by 1e-300 and back rounds twice (2.2e-16)
+    check(zero["E_G"] == 0 and zero["E"] == zero["E_B"] and du < 1e-15 and abs(zero["euler"] - 2) < 0.3,
+          "skip: k_G = 0 still evaluates the Gaussian integral: E_G %g, E - E_B %g (need 0, 0), euler %.6f = 4 E_G(1e-300) / 1e-300 "
+          "to %.1e (need < 1e-15), a sphere (need 2 +- 0.3)" % (zero["E_G"], zero["E"] - zero["E_B"], zero["euler"], du))
+    # the k_G = 0 field's energies under k_G = -1: E_G = -euler / 4 (euler = 4 x the unit integral)
+    eg0, e0 = -zero["euler"] / 4, zero["E_B"] - zero["euler"] / 4
+    dG, dE, dB = on["E_G"] - eg0, on["E"] - e0, on["E_B"] - zero["E_B"]
+    # without mu_G both differences would be 0 to round-off, as in the first check; a sign error
+    # in mu_G would make them positive; -1e-3 is a sixth of the smaller measured (-6.6e-3) and
+    # leaves the step's details room to change
+    check(dG < -1e-3 and dE < -1e-3,
+          "skip: k_G = -1 adds mu_G: after 10 steps E_G %.5f against %.5f for the k_G = 0 field (%+.2e), E %.5f against %.5f (%+.2e) "
+          "(need both < -1e-3, a flow along the whole gradient ends lower), at the cost of E_B %+.2e"
+          % (on["E_G"], eg0, dG, on["E"], e0, dE, dB))
 
 
 def axisymmetric(vesicle, check):
