@@ -25,6 +25,14 @@ OCTANT = ["-geometry", "cartesian", "-domain", "20,20,20", "-shape0_type", "sphe
           "-shape0_center", "0,0,0", "-shape0_radius", "10"]
 PAPER_SPHERE_EG = -5.000525e-1  # the paper's Table, spectral on 80 x 80
 KEYS = ("E_B", "E_G", "A", "V")
+# energies.json holds 10 significant digits, whose rounding is up to 5e-10 relative (measured
+# 2026-12-16: at most 3.9e-10): 1e-9. The torus' and the cylinder's E_G are round-off, in the
+# reference (up to 2.2e-16) as here (up to 5.3e-17): 1e-15 absolute.
+REF_REL, REF_ABS = 1e-9, 1e-15
+# |E_G| of a shape with no Gaussian energy (torus, cylinder) in r-z: round-off of a sum that
+# cancels; measured 2026-12-16 at most 5.3e-17 (c4, 40 to 160 cells), 1.4e-17 (spectral torus),
+# 0 (cylinder); the reference's own values of the same sums reach 2.2e-16
+ROUNDOFF_EG = 1e-15
 
 
 
@@ -51,23 +59,24 @@ def regression(vesicle, check):
         args = ["-domain", "40,40", "-cells", "%d,%d" % tuple(n), "-fd", e["scheme"]] + SHAPES_RZ[e["shape"]]
         got = energy(vesicle, args)
         worst = max(abs(got[k] - e[k]) / max(abs(e[k]), 1e-4) for k in KEYS)
-        ok = all(close(got[k], e[k], 1e-8, 1e-12) for k in KEYS)
-        check(ok, "reference r-z %-8s %-8s %3dx%-3d E_B %.10f E_G %+.10f (max rel. diff %.1e, need 1e-8 or 1e-12 abs.)"
+        ok = all(close(got[k], e[k], REF_REL, REF_ABS) for k in KEYS)
+        check(ok, "reference r-z %-8s %-8s %3dx%-3d E_B %.10f E_G %+.10f (max rel. diff %.1e, need 1e-9 or 1e-15 abs.)"
               % (e["shape"], e["scheme"], n[0], n[1], got["E_B"], got["E_G"], worst))
         if e["scheme"] == "spectral" and n == [80, 80]:
             if e["shape"] == "sphere":
                 check(abs(got["E_G"] - PAPER_SPHERE_EG) <= 5e-8,
                       "paper's Table: spectral sphere E_G %.7e (paper -5.000525e-1)" % got["E_G"])
             else:
-                check(abs(got["E_G"]) < 1e-12, "paper's Table: spectral %s |E_G| = %.1e < 1e-12" % (e["shape"], abs(got["E_G"])))
+                check(abs(got["E_G"]) < ROUNDOFF_EG, "paper's Table: spectral %s |E_G| = %.1e < 1e-15 (round-off)" % (e["shape"], abs(got["E_G"])))
     for e in ref["cartesian"]:
         n = e["cells"]
         base = OCTANT + ["-cells", "%d,%d,%d" % tuple(n), "-fd", e["scheme"]]
         for sym, factor in ((["-symmetry", "x,y,z"], 8), ([], 1)):
             got = energy(vesicle, base + sym)
-            ok = all(close(got[k], factor * e[k], 1e-8, 1e-12) for k in KEYS)
-            check(ok, "reference 3D octant sphere %-8s %d^3 %s E_B %.10f E_G %+.10f (need 1e-8)"
-                  % (e["scheme"], n[0], "whole sphere (x8)" if sym else "octant alone    ", got["E_B"], got["E_G"]))
+            worst = max(abs(got[k] - factor * e[k]) / abs(factor * e[k]) for k in KEYS)
+            ok = all(close(got[k], factor * e[k], REF_REL, REF_ABS) for k in KEYS)
+            check(ok, "reference 3D octant sphere %-8s %d^3 %s E_B %.10f E_G %+.10f (max rel. diff %.1e, need 1e-9)"
+                  % (e["scheme"], n[0], "whole sphere (x8)" if sym else "octant alone    ", got["E_B"], got["E_G"], worst))
 
 
 def orders(errs):
@@ -94,7 +103,7 @@ def gauss_bonnet(vesicle, check):
     worst = 0.0
     for n in (40, 80, 160):
         worst = max(worst, abs(energy(vesicle, ["-domain", "40,40", "-cells", "%d,%d" % (n, n)] + SHAPES_RZ["torus"])["E_G"]))
-    check(worst < 1e-12, "Gauss-Bonnet r-z torus: |E_G| <= %.1e on 40, 80, 160 cells (need < 1e-12)" % worst)
+    check(worst < ROUNDOFF_EG, "Gauss-Bonnet r-z torus: |E_G| <= %.1e on 40, 80, 160 cells (need < 1e-15, round-off)" % worst)
     cart = [("octant sphere", -0.5, ["-domain", "20,20,20"], (20, 20, 20),
              ["-shape0_type", "sphere", "-shape0_center", "0,0,0", "-shape0_radius", "10"]),
             ("torus (1/8)", 0.0, ["-domain", "36,36,16"], (36, 36, 16),

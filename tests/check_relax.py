@@ -25,6 +25,9 @@ PAPER_PAIR = (1.941, -1.023)  # the paper's Appendix B: E_B, E_G of the two sphe
 PAPER_TORUS = (1.831, -4.813e-2)  # the paper's Appendix B: E_B, E_G of the torus at its run's final time
 # E at the steady state of input/torus_paper.opts (measured 2026-12-16 with Anderson to a residual 3.6e-12)
 TORUS_PAPER_STEADY_E = 1.782672751588385
+# E_B where E_G reaches the paper's -0.04813 on torus_paper's path, as tests/README.md quotes it
+# (measured 2026-12-16: 1.8309985734 at step 217289; a fixed 220000 steps, reproducible to round-off)
+TORUS_PAPER_CROSSING_EB = 1.8309986
 SPHERE = ["-domain", "24,24", "-cells", "48,48", "-symmetry", "z", "-shape0_type", "sphere",
           "-shape0_center", "0,0", "-shape0_radius", "10", "-quadrature", "corrected", "-every", "0",
           "-progress", "0"]
@@ -69,12 +72,15 @@ def physics(runs, check):
     """Each term's sign and scale on a sphere, and the constraints at steady state."""
     s0, _ = runs.relax(SPHERE + ["-m", "0", "-constrain", "none", "-steps", "0"])
     r0 = (3 * s0["V"] / (4 * math.pi)) ** (1 / 3)
-    for kG, need_steady in (("0", True), ("-1", False)):
+    # measured 2026-12-16: -2.7e-6 with k_G = 0 (converged: the tanh profile settling at finite
+    # eps), 4.3e-4 with k_G = -1 (not converged after 2000 steps: the phase-field Gaussian term's
+    # finite-eps force swells the sphere); each bound about 10x, resp. 2.3x, its measured figure
+    for kG, need_steady, bound in (("0", True, 3e-5), ("-1", False, 1e-3)):
         s, _ = runs.relax(SPHERE + ["-m", "0", "-kG", kG, "-constrain", "none", "-steps", "2000"])
         r1 = (3 * s["V"] / (4 * math.pi)) ** (1 / 3)
-        check((s["status"] == "converged" or not need_steady) and abs(r1 / r0 - 1) < 1e-3,
-              "m = 0, k_G = %s: a free sphere is stationary: volume radius %.6f -> %.6f (%.1e, need < 1e-3), %s after %d steps%s"
-              % (kG, r0, r1, r1 / r0 - 1, s["status"], s["steps"], " (need converged)" if need_steady else ""))
+        check((s["status"] == "converged" or not need_steady) and abs(r1 / r0 - 1) < bound,
+              "m = 0, k_G = %s: a free sphere is stationary: volume radius %.6f -> %.6f (%.1e, need < %.0e), %s after %d steps%s"
+              % (kG, r0, r1, r1 / r0 - 1, bound, s["status"], s["steps"], " (need converged)" if need_steady else ""))
     # The balance is the bending force: with k_G = -k the phase-field Gaussian term adds a force
     # at finite eps (R = 20, m = -0.025: dp = -1.227e-5 against -1.480e-5 with k_G = 0).
     for m0 in (0.5, -0.5):
@@ -91,8 +97,10 @@ def physics(runs, check):
         check(abs(devs[1]) < abs(devs[0]), "m R = %+.1f: the deviation shrinks with lambda = eps/R: %+.2f %% at R = 10, %+.2f %% at R = 20"
               % (m0, 100 * devs[0], 100 * devs[1]))
     s, _ = runs.relax(SPHERE + ["-m", "-0.05", "-kG", "0", "-constrain", "area,volume", "-steps", "5000"])
-    check(s["status"] == "converged" and abs(s["dA_rel"]) < 1e-6 and abs(s["dV_rel"]) < 1e-6,
-          "area and volume constrained: dA/A0 = %.1e, dV/V0 = %.1e at steady state (need < 1e-6)" % (s["dA_rel"], s["dV_rel"]))
+    # 1e-8: -ctol's default, which the steady-state test requires of each constraint (measured
+    # -4.7e-9 and -7.8e-9)
+    check(s["status"] == "converged" and abs(s["dA_rel"]) <= 1e-8 and abs(s["dV_rel"]) <= 1e-8,
+          "area and volume constrained: dA/A0 = %.1e, dV/V0 = %.1e at steady state (need <= 1e-8, -ctol)" % (s["dA_rel"], s["dV_rel"]))
     s, out = runs.relax(SPHERE + ["-m", "-0.05", "-kG", "-1", "-constrain", "area,volume", "-constraint_method", "projection", "-steps", "200"])
     worst = max(max(abs(float(r["A"]) / s["A0"] - 1), abs(float(r["V"]) / s["V0"] - 1)) for r in log(out)[1:])
     check(worst < 1e-13, "projection: A and V on target after every step of 200: max relative error %.1e (need < 1e-13)" % worst)
@@ -112,8 +120,11 @@ def steady(runs, check):
                   ["-dt", "20", "-step", "linearized", "-constraint_method", "projection", "-ksp_step_rtol", "1e-10"]):
         s, _ = runs.relax(base + extra)
         d = max(abs(s[k] / ref[k] - 1) for k in ("E", "E_B", "A", "V"))
-        check(d < 1e-8 and s["status"] == ref["status"] == "converged" and all(math.isfinite(s[k]) for k in ("E", "A", "V")),
-              "steady state with %s = with -dt 1.6 -anderson 5 (projection, -solver_tol 1e-4): max rel. difference of E, E_B, A, V %.1e (need < 1e-8); %d and %d steps"
+        # measured 2026-12-16: 3.1e-12 to 9.5e-12 (earlier 2.2e-12 to 1.5e-11): each run stops at
+        # a residual 1e-8 of its first value, a little short of the fixed point along the slow
+        # mode; 1e-10 is about 10x the largest
+        check(d < 1e-10 and s["status"] == ref["status"] == "converged" and all(math.isfinite(s[k]) for k in ("E", "A", "V")),
+              "steady state with %s = with -dt 1.6 -anderson 5 (projection, -solver_tol 1e-4): max rel. difference of E, E_B, A, V %.1e (need < 1e-10); %d and %d steps"
               % (" ".join(extra), d, s["steps"], ref["steps"]))
 
 
@@ -146,8 +157,11 @@ def restart(runs, check):
     s = summary(part_dir)
     d = max(abs(s[k] / full[k] - 1) for k in ("E", "E_aug", "A", "V"))
     rows = [int(r["step"]) for r in log(part_dir)]
-    check(rc == 0 and d < 1e-10 and rows == list(range(61)),
-          "restart at step 30 of 60 = uninterrupted run: max rel. difference %.1e (need < 1e-10); log.csv steps 0..60 once each: %s" % (d, rows == list(range(61))))
+    # measured 0 (bit for bit); 1e-13: the restarted process times its own FFTW_MEASURE plans,
+    # which can move the round-off (identical runs measured up to 2.3e-15 apart), while one step
+    # more or less moves E by 4.7e-5 at step 60
+    check(rc == 0 and d < 1e-13 and rows == list(range(61)),
+          "restart at step 30 of 60 = uninterrupted run: max rel. difference %.1e (need < 1e-13); log.csv steps 0..60 once each: %s" % (d, rows == list(range(61))))
     rc, _, err = runs.raw(["-restart", part_dir, "-steps", "80", "-dt", "0.8"])
     check(rc == 0 and summary(part_dir)["steps"] == 80, "a restart continues further with -steps 80 (%s)" % err.strip().splitlines()[-1][:100])
     files = sorted(os.listdir(part_dir))
@@ -172,8 +186,23 @@ def multigrid(runs, check):
               % (geom, " ".join("%.1f" % i for i in its), ", ".join(map(str, sizes))))
 
 
+def quoted(check, what, s, figures):
+    """This code's figures as tests/README.md quotes them: each within half a unit of its last
+    quoted digit, i.e. the value rounds to the quoted figure. figures: (key, quoted text)."""
+    parts, ok = [], True
+    for key, text in figures:
+        half = 0.5 * 10.0 ** -len(text.split(".")[1])
+        gap = s[key] - float(text)
+        ok = ok and abs(gap) <= half
+        parts.append("%s %.7f (quoted %s: %+.1e, need within %.0e)" % (key, s[key], text, gap, half))
+    check(ok, "%s: %s" % (what, ", ".join(parts)))
+
+
 def validation(runs, check):
-    """The paper's Appendix B scenes at CI size: topology kept or changed as the paper says."""
+    """The paper's Appendix B scenes at CI size: topology kept or changed as the paper says, and
+    the energies tests/README.md quotes for these runs (to their last digit: the converged runs
+    stop within ~10 steps of the same place, which moves E_B by ~2e-6, and the fixed-length runs
+    repeat to round-off, so half a unit of the quoted 4th decimal is the bound that matters)."""
     s, out = runs.relax(["-options_file", os.path.join(INPUT, "two_spheres_rz.opts"), "-every", "0", "-progress", "0"])
     dB, dG = s["E_B"] / PAPER_PAIR[0] - 1, s["E_G"] / PAPER_PAIR[1] - 1
     check(s["status"] == "converged" and s["components"] == 2 and abs(s["euler"] - 4) < 0.3 and s["energy_increases"] == 0
@@ -182,14 +211,21 @@ def validation(runs, check):
           "E_B %.4f (paper %.3f: %+.2f %%), E_G %.4f (paper %.3f: %+.2f %%; need within 0.5 %%), energy increases %d"
           % (s["status"], s["steps"], s["components"], s["euler"], s["E_B"], PAPER_PAIR[0], 100 * dB, s["E_G"], PAPER_PAIR[1], 100 * dG,
              s["energy_increases"]))
+    # measured 2026-12-16: 1.9406265, -1.0227108 after 3028 steps
+    quoted(check, "two spheres, r-z: this code's quoted steady state", s, (("E_B", "1.9406"), ("E_G", "-1.0227")))
     s, out = runs.relax(["-options_file", os.path.join(INPUT, "two_spheres_3d.opts"), "-step", "stabilized", "-constraint_method", "augmented", "-dt", "0.8", "-steps", "600", "-every", "0", "-progress", "0"])
     check(s["components"] == 2 and abs(s["euler"] - 4) < 0.3,
           "two spheres, 3D, eps = h, k_G = -k: stay two: components %d, euler %.3f, E_B %.4f, E_G %.4f, %s after %d steps"
           % (s["components"], s["euler"], s["E_B"], s["E_G"], s["status"], s["steps"]))
+    # a fixed 600 steps (measured 2026-12-16: 2.0161309, -1.0590567), so quoted to 5 decimals
+    quoted(check, "two spheres, 3D, eps = h, after 600 steps", s, (("E_B", "2.01613"), ("E_G", "-1.05906")))
     s, out = runs.relax(["-options_file", os.path.join(INPUT, "close_spheres_kG0.opts"), "-steps", "12000", "-every", "0", "-progress", "0"])
     check(s["components"] == 1 and abs(s["euler"] - 2) < 0.3 and s["energy_increases"] == 0,
           "close spheres, k_G = 0: merge within 12000 steps: components %d, euler %.3f (need 1, 2 +- 0.3), E_B %.4f, energy increases %d"
           % (s["components"], s["euler"], s["E_B"], s["energy_increases"]))
+    # with k_G = 0, euler (4 x the unit-modulus Gaussian integral) is this run's Gaussian figure;
+    # measured 2026-12-16: E_B 1.7843975, euler 2.2457060 after the fixed 12000 steps
+    quoted(check, "close spheres, k_G = 0, after 12000 steps", s, (("E_B", "1.7844"), ("euler", "2.25")))
     # the dumbbell test at CI size (R = 10, v = 0.737): the pair merged with k_G = 0 and relaxed to its
     # steady state, then relaxed with k_G = -k, stays one vesicle (a thin, just-merged neck does not:
     # measured, it divides again)
@@ -201,15 +237,22 @@ def validation(runs, check):
           "dumbbell (R = 10): merged with k_G = 0 (%s, %d steps, E_B %.4f), then with k_G = -k %s after %d steps: components %d, euler %.3f "
           "(need converged, 1, 2 +- 0.3), E_B %.4f, E_G %.4f" % (merged["status"], merged["steps"], merged["E_B"], s["status"], s["steps"],
                                                                s["components"], s["euler"], s["E_B"], s["E_G"]))
+    # measured 2026-12-16: merged E_B 1.6095923 (3292 steps); then E_B 1.6335093, E_G -0.5495398 (1632 steps)
+    quoted(check, "dumbbell (R = 10), merged with k_G = 0", merged, (("E_B", "1.6096"),))
+    quoted(check, "dumbbell (R = 10), then k_G = -k", s, (("E_B", "1.6335"), ("E_G", "-0.5495")))
     s, out = runs.relax(["-options_file", os.path.join(INPUT, "torus.opts"), "-steps", "1000", "-every", "0", "-progress", "0"])
     check(s["components"] == 1 and abs(s["euler"]) < 0.3 and s["energy_increases"] == 0,
           "torus: stays a torus: components %d, euler %.3f (need 1, 0 +- 0.3), E_B %.4f (paper 1.831), E_G %.4f, energy increases %d"
           % (s["components"], s["euler"], s["E_B"], s["E_G"], s["energy_increases"]))
+    # measured 2026-12-16: E_B 1.8305256, euler 0.1501936 after the fixed 1000 steps
+    quoted(check, "torus, after 1000 steps", s, (("E_B", "1.8305"), ("euler", "0.15")))
     # where the gap between R_h and grad E_h is small (eps = 2h), the 3D energy is monotone too
     s, out = runs.relax(["-options_file", os.path.join(INPUT, "two_spheres_3d.opts"), "-step", "stabilized", "-constraint_method", "augmented", "-dt", "0.8", "-cells", "40,40,66", "-steps", "300", "-every", "0", "-progress", "0"])
     check(s["components"] == 2 and s["energy_increases"] == 0,
           "two spheres, 3D, eps = 2h: components %d, energy increases %d in 300 steps (need 2, 0), E_B %.4f, E_G %.4f"
           % (s["components"], s["energy_increases"], s["E_B"], s["E_G"]))
+    # measured 2026-12-16: 2.0245007, -1.0583971 after the fixed 300 steps
+    quoted(check, "two spheres, 3D, eps = 2h, after 300 steps", s, (("E_B", "2.0245"), ("E_G", "-1.0584")))
 
 
 def torus(runs, check):
@@ -221,8 +264,13 @@ def torus(runs, check):
     check(p is not None and abs(p["E_B"] - PAPER_TORUS[0]) < 5e-4,
           "torus, spectral, the paper's grid: where E_G reaches %.5f (step %s), E_B = %s (paper %.3f, need within 5e-4, its last digit)"
           % (PAPER_TORUS[1], "%.0f" % p["step"] if p else "never", "%.7f" % p["E_B"] if p else "-", PAPER_TORUS[0]))
-    check(s["components"] == 1 and abs(s["euler"]) < 0.3 and s["energy_increases"] == 0 and abs(s["dA_rel"]) < 1e-6 and abs(s["dV_rel"]) < 1e-6,
-          "torus, spectral: components %d, euler %.3f (need 1, 0 +- 0.3), energy increases %d (need 0), dA/A0 %.1e, dV/V0 %.1e (need < 1e-6)"
+    gap = p["E_B"] - TORUS_PAPER_CROSSING_EB if p else math.nan
+    check(abs(gap) <= 5e-8, "torus, spectral: that E_B %s against this code's quoted %.7f: %+.1e (need within 5e-8, its last digit)"
+          % ("%.10f" % p["E_B"] if p else "-", TORUS_PAPER_CROSSING_EB, gap))
+    # dA/A0, dV/V0 measured 2026-12-16: -7.9e-14, 2.0e-12 after 220000 augmented-Lagrangian steps;
+    # 2e-11 is 10x the larger
+    check(s["components"] == 1 and abs(s["euler"]) < 0.3 and s["energy_increases"] == 0 and abs(s["dA_rel"]) < 2e-11 and abs(s["dV_rel"]) < 2e-11,
+          "torus, spectral: components %d, euler %.3f (need 1, 0 +- 0.3), energy increases %d (need 0), dA/A0 %.1e, dV/V0 %.1e (need < 2e-11)"
           % (s["components"], s["euler"], s["energy_increases"], s["dA_rel"], s["dV_rel"]))
     true = (s["E_aug"] - TORUS_PAPER_STEADY_E) / abs(s["E_aug"])
     est = s["E_to_go"]
@@ -308,7 +356,8 @@ def ranks(runs, check):
     for d in "xy":
         two, _ = runs.relax(args + ["-solver", "pfmg", "-da_processors_" + d, "2"], ranks=2)
         diff = max(abs(two[k] / one[k] - 1) for k in ("E", "E_B", "E_G", "A", "V"))
-        check(diff < 1e-10, "ranks: 40 steps (pfmg) on 2 ranks split along %s = 1 rank: max rel. difference %.1e (need < 1e-10)" % (d, diff))
+        # measured 6.2e-15 and 8.3e-15: the same PCG iterations, sums in another order; 1e-13 ~ 10x
+        check(diff < 1e-13, "ranks: 40 steps (pfmg) on 2 ranks split along %s = 1 rank: max rel. difference %.1e (need < 1e-13)" % (d, diff))
     auto1, _ = runs.relax(args)
     auto2, _ = runs.relax(args + ["-da_processors_y", "2"], ranks=2)
     diff = max(abs(auto2[k] / auto1[k] - 1) for k in ("E", "E_B", "E_G", "A", "V"))
@@ -337,15 +386,19 @@ def fft(runs, check):
         s, out = runs.relax(base + ["-solver", "fft"])
         d = max(abs(s[k] / ref[k] - 1) for k in ("E", "E_B", "A", "V"))
         gap = trajectory_gap(ref_out, out)
-        check(s["status"] == ref["status"] == "converged" and d < 1e-10 and gap < 1e-7,
-              "fft %s: steady state = pfmg's to %.1e (need < 1e-10), %d and %d steps; every step's E, E_aug, A, V to %.1e (need < 1e-7)"
+        # steady states measured 2.5e-13 to 3.2e-13 (r-z) and 4.5e-13 (3D) in repeated runs: each
+        # stops where |dE_aug| / (dt |E_aug|) < 1e-13, the two 0 to 5 steps apart, short of the
+        # fixed point along the slow mode by about that much; 5e-12 is about 10x
+        check(s["status"] == ref["status"] == "converged" and d < 5e-12 and gap < 1e-7,
+              "fft %s: steady state = pfmg's to %.1e (need < 5e-12), %d and %d steps; every step's E, E_aug, A, V to %.1e (need < 1e-7)"
               % (name, d, s["steps"], ref["steps"], gap))
     # the linearized step multiplies by the assembled operator and preconditions with the FFT pair;
     # its steady state differs from dt 0.8's only by the stopping test, as in `steady`
     ref = refs["r-z sphere"]
     s, _ = runs.relax(SPHERE + flow + ["-dt", "4", "-step", "linearized", "-solver", "fft"])
     d = max(abs(s[k] / ref[k] - 1) for k in ("E", "E_B", "A", "V"))
-    check(s["status"] == "converged" and d < 1e-8, "fft r-z sphere, -step linearized -dt 4: steady state = pfmg's at dt 0.8 to %.1e (need < 1e-8), %d steps"
+    # measured 1.1e-10: where the -tol 1e-13 test stops two different paths along the slow mode; 1e-9 ~ 10x
+    check(s["status"] == "converged" and d < 1e-9, "fft r-z sphere, -step linearized -dt 4: steady state = pfmg's at dt 0.8 to %.1e (need < 1e-9), %d steps"
           % (d, s["steps"]))
 
 

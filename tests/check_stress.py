@@ -138,12 +138,13 @@ def noise_cases(runs, check):
           "noise: applied (E_B %.4g, noise-free %.4g) and seeded (seed 8 vs 7: E_B differs by %.1e relative, need > 1e-4)"
           % (one["E_B"], clean["E_B"], abs(other["E_B"] / one["E_B"] - 1)))
     uniform(runs, check, rz)
-    # measured 2.4e-15 for every split: the round-off of the sums
+    # measured 2.0e-15, 2.2e-15, 8.9e-16 (2026-12-16; 2.4e-15 before): the round-off of the sums
+    # in another order; 2e-14 is about 10x the largest
     for label, base, split in (("r-z split r", rz, "x"), ("r-z split z", rz, "y"), ("3D split z", d3, "z")):
         a = runs.energy(base + ["-noise", "0.1,7"])
         b = runs.energy(base + ["-noise", "0.1,7", "-da_processors_" + split, "2"], ranks=2)
         d = max(abs(b[k] / a[k] - 1) for k in ("E_B", "E_G", "A", "V"))
-        check(d < 1e-12, "noise: %-12s 2 ranks = 1 rank: max rel. difference of E_B, E_G, A, V %.1e (need < 1e-12)" % (label, d))
+        check(d < 2e-14, "noise: %-12s 2 ranks = 1 rank: max rel. difference of E_B, E_G, A, V %.1e (need < 2e-14)" % (label, d))
     # a restart reads -noise back from run.opts but must continue the checkpoint, not perturb it
     args = SPHERE + ["-noise", "0.1", "-constrain", "volume", "-checkpoint_every", "10"]
     _, _, full, _, _ = runs.relax(args + ["-steps", "60"])
@@ -152,7 +153,9 @@ def noise_cases(runs, check):
     rc, _, err, _ = runs.raw(["relax", "-restart", part, "-steps", "60"])
     s = summary(part)
     d = max(abs(s[k] / full[k] - 1) for k in ("E", "E_aug", "A", "V"))
-    check(rc == 0 and d < 1e-12, "noise: 30 steps + restart to 60 = 60 steps (noise not re-applied): max rel. difference %.1e (need < 1e-12)" % d)
+    # measured 1.8e-15, and 2.3e-15, 1.6e-15, 2.2e-15 in three repeats: each process times its own
+    # FFTW_MEASURE plans, which moves the round-off; re-applied noise would put E_B back near 4e3
+    check(rc == 0 and d < 2e-14, "noise: 30 steps + restart to 60 = 60 steps (noise not re-applied): max rel. difference %.1e (need < 2e-14)" % d)
     # Healing. The noise excites the l = 2 shape mode of the sphere, whose bending relaxation
     # time is ~10^4 steps at R = 10 (it goes as R^4): at 1500 steps the noisy run is 5.3e-7
     # (volume) and 4.0e-7 (area and volume, projection) above the noise-free steady state and
@@ -210,7 +213,9 @@ def geometry_cases(runs, check):
     whole, _ = run_ok(runs, check, "same, -symmetry z", SPHERE, 500, 20, 1e-6)
     if half and whole:
         d = abs(2 * half["E_B"] / whole["E_B"] - 1)
-        check(d < 1e-12, "sphere cut by the wall at its centre = half the symmetric one: 2 E_B / E_B(symmetry) - 1 = %.1e (need < 1e-12)" % d)
+        # measured 4.4e-16 (in 4 repeats); 2e-14: two processes, whose FFTW_MEASURE plans may
+        # differ, and identical 500-step runs measured up to 1.8e-15 apart
+        check(d < 2e-14, "sphere cut by the wall at its centre = half the symmetric one: 2 E_B / E_B(symmetry) - 1 = %.1e (need < 2e-14)" % d)
     # the mirror image across z = 24 overlaps the sphere: one fused vesicle through the wall;
     # monotone (measured 0 increases in 500 steps)
     cut = SPHERE[:4] + ["-shape0_type", "sphere", "-shape0_center", "0,18", "-shape0_radius", "10"] + SPHERE[12:]
@@ -258,7 +263,8 @@ def long_run(runs, check):
         return
     A0, V0 = s["A0"], s["V0"]
     drift = max(max(abs(r["A"] / A0 - 1), abs(r["V"] / V0 - 1)) for r in rows[1000:])
-    check(drift < 1e-8, "long run: max |A/A0 - 1|, |V/V0 - 1| over steps 1000-%d: %.1e (need < 1e-8)" % (n, drift))
+    # measured 4.9e-11; 5e-10 is 10x (under 1e-8 a drift 200 times the measured one would pass)
+    check(drift < 5e-10, "long run: max |A/A0 - 1|, |V/V0 - 1| over steps 1000-%d: %.1e (need < 5e-10)" % (n, drift))
     mid, end = rows[n // 2], rows[n]
     creep = climb(rows, 100)
     check(creep < 2e-5 and end["residual"] < mid["residual"],
