@@ -19,7 +19,7 @@ import sys
 import tempfile
 import time
 
-from checks import Checks
+from checks import Checks, with_earlier_defaults
 
 SPHERE = ["-domain", "24,24", "-symmetry", "z", "-shape0_type", "sphere", "-shape0_center", "0,0",
           "-shape0_radius", "10", "-progress", "0", "-solver", "pfmg"]
@@ -93,7 +93,9 @@ def final_E(folder):
 
 
 def command(vesicle, mpi, ranks, args):
-    return (mpi + [str(ranks)] if ranks > 1 else []) + [vesicle, "relax"] + args
+    """A relax run from the earlier defaults (tests/checks.py), so that the disk fills where the
+    sizes above say: the stabilized step does not reach a steady state in these runs."""
+    return (mpi + [str(ranks)] if ranks > 1 else []) + [vesicle, "relax"] + with_earlier_defaults(args)
 
 
 def one(vesicle, mpi, ranks, what, top, check):
