@@ -59,8 +59,9 @@ struct Run {
   Output        out;
   PetscReal     dt;           /* time per step */
   PetscBool     time_history; /* the steps follow a time history (not Anderson's iterates) */
-  EnergyHistory   hist;       /* since this process began: not checkpointed */
-  ResidualHistory rhist;      /* the same */
+  EnergyHistory   hist;       /* the histories the steady test and E_to_go read: checkpointed */
+  ResidualHistory rhist;      /* (RunHistoryPack), so a restart continues the run exactly */
+  Vec             packed;     /* the histories as a vector on rank 0, for the checkpoint file */
 };
 
 PetscErrorCode RunOptionsFromOptions(MPI_Comm comm, RunOptions *o);
@@ -70,6 +71,12 @@ void RunInit(Run *run, MPI_Comm comm, const RunOptions *o, PetscReal dt, PetscBo
 void RunStateAttrs(Run *run, StateAttrs *t);
 /* After a checkpoint was read into the state: the clock goes on from its wall time. */
 void RunResume(Run *run);
+/* The histories as a vector on comm (all of it on rank 0: they are the same on every rank), to
+ * write as one more dataset of a checkpoint; RunHistoryUnpack restores them from it after a
+ * read. The vector is the run's own (destroyed by RunDestroy). */
+PetscErrorCode RunHistoryPack(Run *run, Vec *v);
+PetscErrorCode RunHistoryUnpack(Run *run);
+PetscErrorCode RunDestroy(Run *run);
 double RunWall(const Run *run);
 /* Steps until the step limit, the end time or the steady state; *status is steps, t_end or
  * converged. A NaN or Inf is a PETSC_ERR_NOT_CONVERGED error naming the step. */

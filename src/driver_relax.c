@@ -78,21 +78,27 @@ static void CheckpointAttrs(Relax *rx, StateAttrs *t)
   StateAttrsBool(t, "started", &c->started);
 }
 
+/* The field with the run's and the image's state, and the run's histories (so that a restart
+ * goes on exactly where the run was, the steady test included). */
 static PetscErrorCode WriteCheckpoint(Relax *rx)
 {
   StateAttrs t;
-  FieldData  f;
+  Vec        hist;
+  FieldData  f[2];
 
   PetscFunctionBeginUser;
   CheckpointAttrs(rx, &t);
-  f = (FieldData){rx->im.phi, "phi", &t};
-  PetscCall(OutputWriteFields(&rx->run.out, &rx->s, &rx->g, "checkpoint", 1, &f, PETSC_FALSE, rx->run.rs.t));
+  PetscCall(RunHistoryPack(&rx->run, &hist));
+  f[0] = (FieldData){rx->im.phi, "phi", &t};
+  f[1] = (FieldData){hist, "run_history", NULL};
+  PetscCall(OutputWriteFields(&rx->run.out, &rx->s, &rx->g, "checkpoint", 2, f, PETSC_FALSE, rx->run.rs.t));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 static PetscErrorCode ReadCheckpoint(Relax *rx)
 {
   StateAttrs t;
+  Vec        hist;
   char       path[PETSC_MAX_PATH_LEN];
 
   PetscFunctionBeginUser;
@@ -100,6 +106,9 @@ static PetscErrorCode ReadCheckpoint(Relax *rx)
   PetscCall(PetscSNPrintf(path, sizeof path, "%s/checkpoint.h5", rx->run.o.dir));
   PetscCall(FieldRead(&rx->g, path, "phi", rx->im.phi));
   PetscCall(FieldReadState(&rx->g, "-restart", path, "phi", &t));
+  PetscCall(RunHistoryPack(&rx->run, &hist)); /* the vector to read into */
+  PetscCall(FieldRead(&rx->g, path, "run_history", hist));
+  PetscCall(RunHistoryUnpack(&rx->run));
   RunResume(&rx->run);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -289,6 +298,7 @@ static PetscErrorCode CleanUp(Relax *rx)
 {
   PetscFunctionBeginUser;
   PetscCall(OutputClose(&rx->run.out));
+  PetscCall(RunDestroy(&rx->run));
   PetscCall(ImageDestroy(&rx->im));
   PetscCall(StepContextDestroy(&rx->ctx));
   PetscCall(EnergyModelDestroy(&rx->em));

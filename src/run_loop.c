@@ -65,6 +65,63 @@ void RunResume(Run *run)
   run->rs.wall_before = run->rs.wall;
 }
 
+/* The histories' layout in the packed vector: E, res, dEmax, then their counters. */
+#define PACKED_LEN (ENERGY_HISTORY + 2 * RESIDUAL_HISTORY + 7)
+
+PetscErrorCode RunHistoryPack(Run *run, Vec *v)
+{
+  PetscMPIInt  rank;
+  PetscScalar *a;
+
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(run->comm, &rank));
+  if (!run->packed) PetscCall(VecCreateMPI(run->comm, rank ? 0 : PACKED_LEN, PACKED_LEN, &run->packed));
+  PetscCall(VecGetArray(run->packed, &a));
+  if (!rank) {
+    const EnergyHistory *e = &run->hist;
+    const ResidualHistory *r = &run->rhist;
+    for (PetscInt i = 0; i < ENERGY_HISTORY; i++) a[i] = e->E[i];
+    for (PetscInt i = 0; i < RESIDUAL_HISTORY; i++) a[ENERGY_HISTORY + i] = r->res[i], a[ENERGY_HISTORY + RESIDUAL_HISTORY + i] = r->dEmax[i];
+    PetscScalar *c = a + ENERGY_HISTORY + 2 * RESIDUAL_HISTORY;
+    c[0] = e->n, c[1] = e->stride, c[2] = e->seen, c[3] = r->n, c[4] = r->stride, c[5] = r->seen, c[6] = r->pending;
+  }
+  PetscCall(VecRestoreArray(run->packed, &a));
+  *v = run->packed;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode RunHistoryUnpack(Run *run)
+{
+  PetscMPIInt        rank;
+  const PetscScalar *a;
+  PetscReal         *buf;
+
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(run->comm, &rank));
+  PetscCall(PetscMalloc1(PACKED_LEN, &buf));
+  PetscCall(VecGetArrayRead(run->packed, &a));
+  if (!rank)
+    for (PetscInt i = 0; i < PACKED_LEN; i++) buf[i] = a[i];
+  PetscCall(VecRestoreArrayRead(run->packed, &a));
+  PetscCallMPI(MPI_Bcast(buf, PACKED_LEN, MPIU_REAL, 0, run->comm));
+  EnergyHistory   *e = &run->hist;
+  ResidualHistory *r = &run->rhist;
+  for (PetscInt i = 0; i < ENERGY_HISTORY; i++) e->E[i] = buf[i];
+  for (PetscInt i = 0; i < RESIDUAL_HISTORY; i++) r->res[i] = buf[ENERGY_HISTORY + i], r->dEmax[i] = buf[ENERGY_HISTORY + RESIDUAL_HISTORY + i];
+  const PetscReal *c = buf + ENERGY_HISTORY + 2 * RESIDUAL_HISTORY;
+  e->n = (PetscInt)c[0], e->stride = (PetscInt)c[1], e->seen = (PetscInt)c[2];
+  r->n = (PetscInt)c[3], r->stride = (PetscInt)c[4], r->seen = (PetscInt)c[5], r->pending = c[6];
+  PetscCall(PetscFree(buf));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode RunDestroy(Run *run)
+{
+  PetscFunctionBeginUser;
+  PetscCall(VecDestroy(&run->packed));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 double RunWall(const Run *run)
 {
   return run->rs.wall_before + (run->rs.t0 > 0 ? MPI_Wtime() - run->rs.t0 : 0);

@@ -162,6 +162,24 @@ def restart(runs, check):
     # more or less moves E by 4.7e-5 at step 60
     check(rc == 0 and d < 1e-13 and rows == list(range(61)),
           "restart at step 30 of 60 = uninterrupted run: max rel. difference %.1e (need < 1e-13); log.csv steps 0..60 once each: %s" % (d, rows == list(range(61))))
+    # every attribute of the checkpoint comes back: the run's counters and the image's constraint
+    # state, as the summary reports them (the wall time only accumulates)
+    keys = ("steps", "t", "energy_increases", "projection_misses", "solver_its_per_step", "gamma", "dp", "A0", "V0", "M1", "M2")
+    off = [k for k in keys if not (s[k] == full[k] or abs(s[k] - full[k]) <= 1e-13 * abs(full[k]))]
+    check(rc == 0 and not off and s["wall_s"] > 0,
+          "restart: %s as the uninterrupted run's (need within 1e-13; off: %s), wall %.2f s accumulated" % (", ".join(keys), ", ".join(off) or "none", s["wall_s"]))
+    # the steady test's state (the first residual, the last energy and the histories its binding
+    # estimate reads, all in the checkpoint) ends a restarted run where the uninterrupted one
+    # converges: with the defaults, whose test reads the histories
+    sph = SPHERE + ["-m", "-0.05", "-kG", "0"]
+    whole, _ = runs.relax(sph, earlier=False)
+    half_dir = runs.folder()
+    runs.relax(sph + ["-steps", str(whole["steps"] // 2)], out=half_dir, earlier=False)
+    rc2, _, _ = runs.raw(["-restart", half_dir, "-steps", "100000"])
+    h = summary(half_dir)
+    check(rc2 == 0 and whole["status"] == h["status"] == "converged" and h["steps"] == whole["steps"] and abs(h["E"] / whole["E"] - 1) < 1e-13,
+          "restart of a converging run at step %d: %s at step %d, the uninterrupted run %s at step %d (need the same step), E rel. diff %.1e"
+          % (whole["steps"] // 2, h["status"], h["steps"], whole["status"], whole["steps"], abs(h["E"] / whole["E"] - 1)))
     rc, _, err = runs.raw(["-restart", part_dir, "-steps", "80", "-dt", "0.8"])
     check(rc == 0 and summary(part_dir)["steps"] == 80, "a restart continues further with -steps 80 (%s)" % err.strip().splitlines()[-1][:100])
     files = sorted(os.listdir(part_dir))
