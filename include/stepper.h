@@ -28,7 +28,7 @@ typedef struct {
   Derivatives  dv;  /* the derivatives of the image being stepped */
   Helmholtz    H;
   Linearized   lin; /* STEP_LINEARIZED only */
-  Vec          R, delta, deltaA, deltaV, work;
+  Vec          R, delta, deltaA, deltaV, work, normal;
   double       t_model, t_solve; /* wall seconds in the model (energies, R_h) and in K^{-1}, summed
                                     over every step taken: where a step's time goes */
 } StepContext;
@@ -44,6 +44,12 @@ PetscErrorCode StepEvaluate(StepContext *ctx, Image *im);
 PetscErrorCode StepMeasure(StepContext *ctx, Image *im);
 /* One step of the image in place (multiplier update, solves, Anderson mixing). */
 PetscErrorCode StepTake(StepContext *ctx, Image *im);
+/* The step of a string image: the residual's L2 component along the unit tangent tau (unit in
+ * ModelInner) is removed before the correction, and with exact constraints that of the directions
+ * dA/dphi and dV/dphi too, so that the fixed points are the L2 minimal energy path, not the path
+ * of the preconditioner's metric (project first, then precondition); resnorm is then the norm of
+ * the normal residual. */
+PetscErrorCode StepTakeNormal(StepContext *ctx, Image *im, Vec tau);
 /* dt M <g, P^{-1} g> for g = dA/dphi and dV/dphi of the image's field: the scales that set the
  * default penalties. */
 PetscErrorCode StepConstraintScale(StepContext *ctx, Image *im, PetscReal *sA, PetscReal *sV);

@@ -52,6 +52,7 @@ PetscErrorCode StepContextCreate(EnergyModel *em, const StepOptions *o, StepCont
   PetscCall(VecDuplicate(ctx->dv.muE, &ctx->deltaA));
   PetscCall(VecDuplicate(ctx->dv.muE, &ctx->deltaV));
   PetscCall(VecDuplicate(ctx->dv.muE, &ctx->work));
+  PetscCall(VecDuplicate(ctx->dv.muE, &ctx->normal));
   PetscCall(HelmholtzCreate(em->grid, PetscSqrtReal(a), o->solver, o->solver_tol, 200, &ctx->H));
   if (o->kind == STEP_LINEARIZED) PetscCall(LinearizedCreate(&ctx->H, em->m, a, o->ksp_rtol, ctx->R, &ctx->lin));
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -67,6 +68,7 @@ PetscErrorCode StepContextDestroy(StepContext *ctx)
   PetscCall(VecDestroy(&ctx->deltaA));
   PetscCall(VecDestroy(&ctx->deltaV));
   PetscCall(VecDestroy(&ctx->work));
+  PetscCall(VecDestroy(&ctx->normal));
   PetscCall(HelmholtzDestroy(&ctx->H));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -82,12 +84,27 @@ PetscErrorCode StepEvaluate(StepContext *ctx, Image *im)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-static PetscErrorCode ResidualNorm(StepContext *ctx, Image *im)
+/* out = v - <v, tau> tau, the part of v L2-normal to the unit tangent tau (out may be v). */
+static PetscErrorCode Normal(StepContext *ctx, Vec tau, Vec v, Vec out)
+{
+  PetscReal a;
+
+  PetscFunctionBeginUser;
+  PetscCall(ModelInner(ctx->em, v, tau, &a));
+  if (out != v) PetscCall(VecCopy(v, out));
+  PetscCall(VecAXPY(out, -a, tau));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* ctx->R = the constrained residual with the current multipliers (its part normal to tau when
+ * there is one), and its norm. */
+static PetscErrorCode Residual(StepContext *ctx, Image *im, Vec tau)
 {
   PetscReal rr;
 
   PetscFunctionBeginUser;
   PetscCall(ConstraintsResidual(&im->con, &im->e, &ctx->dv, ctx->R));
+  if (tau) PetscCall(Normal(ctx, tau, ctx->R, ctx->R));
   PetscCall(ModelInner(ctx->em, ctx->R, ctx->R, &rr));
   im->resnorm = PetscSqrtReal(rr);
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -97,7 +114,7 @@ PetscErrorCode StepMeasure(StepContext *ctx, Image *im)
 {
   PetscFunctionBeginUser;
   PetscCall(StepEvaluate(ctx, im));
-  PetscCall(ResidualNorm(ctx, im));
+  PetscCall(Residual(ctx, im, NULL));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -116,25 +133,29 @@ static PetscErrorCode Correction(StepContext *ctx, Image *im, Vec b, Vec delta)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-/* The projected step: the multipliers that put A and V on target after it. */
-static PetscErrorCode ProjectedStep(StepContext *ctx, Image *im)
+/* The projected step: the multipliers that put A and V on target after it. With a tangent, every
+ * direction the step moves along (the residual, dA/dphi, dV/dphi) is taken normal to it first;
+ * the Jacobian of A and V still uses the full dA/dphi, since A's change is what it predicts. */
+static PetscErrorCode ProjectedStep(StepContext *ctx, Image *im, Vec tau)
 {
   Constraints *c = &im->con;
 
   PetscFunctionBeginUser;
-  PetscCall(ConstraintsResidual(c, &im->e, &ctx->dv, ctx->R));
+  PetscCall(Residual(ctx, im, tau));
   PetscCall(Correction(ctx, im, ctx->R, ctx->delta));
-  if (c->area) PetscCall(Correction(ctx, im, ctx->dv.gA, ctx->deltaA));
-  if (c->volume && ctx->opt.kind == STEP_STABILIZED) PetscCall(VecSet(ctx->deltaV, -0.5 * ctx->opt.dt * ctx->opt.M)); /* P^{-1} 1 = 1: zero-flux walls */
+  if (c->area && tau) PetscCall(Normal(ctx, tau, ctx->dv.gA, ctx->normal));
+  if (c->area) PetscCall(Correction(ctx, im, tau ? ctx->normal : ctx->dv.gA, ctx->deltaA));
+  if (c->volume && ctx->opt.kind == STEP_STABILIZED && !tau) PetscCall(VecSet(ctx->deltaV, -0.5 * ctx->opt.dt * ctx->opt.M)); /* P^{-1} 1 = 1: zero-flux walls */
   else if (c->volume) {
     PetscCall(VecSet(ctx->R, 0.5));
+    if (tau) PetscCall(Normal(ctx, tau, ctx->R, ctx->R));
     PetscCall(Correction(ctx, im, ctx->R, ctx->deltaV));
   }
   PetscCall(ConstraintsProject(c, ctx->em, &ctx->dv, im->phi, ctx->delta, ctx->deltaA, ctx->deltaV, ctx->work, &im->miss));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode StepTake(StepContext *ctx, Image *im)
+static PetscErrorCode Step(StepContext *ctx, Image *im, Vec tau)
 {
   PetscBool project = (PetscBool)(im->con.method == CONSTRAINT_PROJECTION && (im->con.area || im->con.volume));
 
@@ -144,15 +165,29 @@ PetscErrorCode StepTake(StepContext *ctx, Image *im)
   ConstraintsUpdate(&im->con, &im->e);
   im->solves = 0, im->miss = 0;
   if (ctx->opt.kind == STEP_LINEARIZED) PetscCall(LinearizedPrepare(&ctx->lin, im->phi));
-  if (project) PetscCall(ProjectedStep(ctx, im));
+  if (project) PetscCall(ProjectedStep(ctx, im, tau));
   /* the residual of phi^n with the current multipliers (after the projection found them) */
   im->Eaug = ConstraintsAugmentedEnergy(&im->con, &im->e);
-  PetscCall(ResidualNorm(ctx, im));
+  PetscCall(Residual(ctx, im, tau));
   if (!project) {
     PetscCall(Correction(ctx, im, ctx->R, ctx->delta));
     PetscCall(VecAXPY(im->phi, 1.0, ctx->delta));
   }
   PetscCall(AndersonMix(&im->acc, im->phi));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode StepTake(StepContext *ctx, Image *im)
+{
+  PetscFunctionBeginUser;
+  PetscCall(Step(ctx, im, NULL));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode StepTakeNormal(StepContext *ctx, Image *im, Vec tau)
+{
+  PetscFunctionBeginUser;
+  PetscCall(Step(ctx, im, tau));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

@@ -62,7 +62,7 @@ add_test(NAME docs_keys COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR
 set_tests_properties(docs_keys PROPERTIES LABELS unit)
 add_executable(test_step test_step.c)
 target_link_libraries(test_step PRIVATE vesicle_core)
-foreach(what projection state)
+foreach(what projection state normal)
   add_test(NAME step_${what} COMMAND test_step ${what})
   set_tests_properties(step_${what} PROPERTIES LABELS unit)
   add_test(NAME step_${what}_ranks COMMAND ${MPIRUN} 2 $<TARGET_FILE:test_step> ${what})

@@ -2,7 +2,9 @@
  * to its round-off tolerance and reports a target it cannot reach (taking its best iterate); a
  * field file's state attributes of every type come back bit for bit,
  * with every dataset; text files are whole or absent.
- * usage: test_step projection | state   (either on 1 or 2 ranks) */
+ * The string's step (StepTakeNormal) projects the residual normal to a tangent before it
+ * preconditions.
+ * usage: test_step projection | state | normal   (either on 1 or 2 ranks) */
 #include "stepper.h"
 #include "shapes.h"
 #include "field_io.h"
@@ -109,6 +111,105 @@ static PetscErrorCode ProjectionMisses(PetscInt dim)
         "projection %s, an area target of A/10: miss %.4f reported (need > 0.5: out of reach), the field's |A/A0 - 1| = %.4f (need = miss, < 9 where it started), |V/V0 - 1| = %.1e (need <= 1e-3), gamma moved to %.3g", dim == 2 ? "r-z" : "3D", (double)u.im.miss, (double)eA, (double)eV,
         (double)u.im.con.gamma);
   PetscCall(SetupDestroy(&u));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* tau: a smooth unit field carried by the membrane (not a multiple of the residual). */
+static PetscErrorCode SmoothTangent(Setup *u, Vec tau)
+{
+  PetscScalar       *a;
+  const PetscScalar *f;
+  Grid              *g = &u->g;
+  PetscReal          nn;
+
+  PetscFunctionBeginUser;
+  PetscCall(VecGetArray(tau, &a));
+  PetscCall(VecGetArrayRead(u->im.phi, &f));
+  for (PetscInt k = 0; k < g->xm[2]; k++)
+    for (PetscInt j = 0; j < g->xm[1]; j++)
+      for (PetscInt i = 0; i < g->xm[0]; i++) {
+        PetscInt  n = i + g->xm[0] * (j + g->xm[1] * k);
+        PetscReal b = 1 - f[n] * f[n];
+        a[n]        = b * b * (PetscCosReal(PETSC_PI * g->x[1][j] / g->L[1]) + 0.4);
+      }
+  PetscCall(VecRestoreArrayRead(u->im.phi, &f));
+  PetscCall(VecRestoreArray(tau, &a));
+  PetscCall(ModelInner(&u->em, tau, tau, &nn));
+  PetscCall(VecScale(tau, 1 / PetscSqrtReal(nn)));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* The string's step projects first and preconditions after: P delta = -dt M (R - <R, tau> tau), so
+ * <P delta, tau> = 0 (P is symmetric in the model's inner product with the midpoint rule), where
+ * the plain step's is of the order of |P delta|; a tangent along the residual leaves the field as
+ * it is. */
+static PetscErrorCode NormalStep(PetscInt dim)
+{
+  Setup     u;
+  Vec       tau, before, Pd;
+  PetscReal pt, pn, rr, moved;
+
+  PetscFunctionBeginUser;
+  StepOptions so = {STEP_STABILIZED, 1.0, 1, 1.5, SOLVER_PFMG, 1e-13, 1e-6, 0}; /* P^{-1} to round-off */
+
+  PetscCall(SetupCreate(dim, STEP_STABILIZED, &u));
+  u.s.quadrature = QUAD_MIDPOINT;
+  PetscCall(StepContextDestroy(&u.ctx));
+  PetscCall(EnergyModelDestroy(&u.em));
+  PetscCall(EnergyModelCreate(&u.g, &u.D, &u.s, &u.em));
+  PetscCall(StepContextCreate(&u.em, &so, &u.ctx));
+  PetscCall(VecDuplicate(u.im.phi, &tau));
+  PetscCall(VecDuplicate(u.im.phi, &before));
+  PetscCall(VecDuplicate(u.im.phi, &Pd));
+  PetscCall(SmoothTangent(&u, tau));
+  for (int normal = 0; normal < 2; normal++) {
+    PetscCall(ShapesFillField(&u.s, &u.g, u.im.phi));
+    PetscCall(VecCopy(u.im.phi, before));
+    if (normal) PetscCall(StepTakeNormal(&u.ctx, &u.im, tau));
+    else PetscCall(StepTake(&u.ctx, &u.im));
+    PetscCall(VecAYPX(before, -1.0, u.im.phi)); /* delta */
+    PetscCall(HelmholtzApply(&u.ctx.H, before, Pd));
+    PetscCall(HelmholtzApply(&u.ctx.H, Pd, Pd));
+    PetscCall(ModelInner(&u.em, Pd, tau, &pt));
+    PetscCall(ModelInner(&u.em, Pd, Pd, &pn));
+    pt /= PetscSqrtReal(pn);
+    if (normal) Check((PetscBool)(PetscAbsReal(pt) < 1e-12), "normal step %s: <P delta, tau> / |P delta| = %.1e (need < 1e-12; the plain step's is above)", dim == 2 ? "r-z" : "3D", (double)pt);
+    else Check((PetscBool)(PetscAbsReal(pt) > 1e-3), "plain step %s: <P delta, tau> / |P delta| = %.2e (need > 1e-3: the test can tell)", dim == 2 ? "r-z" : "3D", (double)pt);
+  }
+  /* a tangent along the residual itself: nothing is left to move */
+  PetscCall(ShapesFillField(&u.s, &u.g, u.im.phi));
+  PetscCall(StepMeasure(&u.ctx, &u.im));
+  PetscCall(ConstraintsResidual(&u.im.con, &u.im.e, &u.ctx.dv, tau));
+  PetscCall(ModelInner(&u.em, tau, tau, &rr));
+  PetscCall(VecScale(tau, 1 / PetscSqrtReal(rr)));
+  PetscCall(VecCopy(u.im.phi, before));
+  PetscCall(StepTakeNormal(&u.ctx, &u.im, tau));
+  PetscCall(VecAXPY(before, -1.0, u.im.phi));
+  PetscCall(VecNorm(before, NORM_INFINITY, &moved));
+  Check((PetscBool)(moved < 1e-14 && u.im.resnorm < 1e-12 * PetscSqrtReal(rr)), "normal step %s with tau along the residual: phi moved by %.1e (need < 1e-14), normal residual %.1e of the full one (need < 1e-12)", dim == 2 ? "r-z" : "3D", (double)moved, (double)(u.im.resnorm / PetscSqrtReal(rr)));
+  /* with exact constraints the directions the multipliers move along are normal too, and A and
+   * V still land on their targets */
+  Energies  e;
+  PetscReal A1, V1, tol = ConstraintsProjectTolerance((PetscInt64)u.g.N[0] * u.g.N[1] * u.g.N[2]);
+  PetscCall(ShapesFillField(&u.s, &u.g, u.im.phi));
+  PetscCall(SmoothTangent(&u, tau));
+  PetscCall(EnergyEvaluate(&u.em, u.im.phi, &e));
+  u.im.con = (Constraints){CONSTRAINT_PROJECTION, PETSC_TRUE, PETSC_TRUE, e.A * (1 + 1e-3), e.V * (1 - 2e-3), 0, 0, 0, 0, PETSC_FALSE};
+  PetscCall(StepTakeNormal(&u.ctx, &u.im, tau));
+  PetscCall(EnergyAreaVolume(&u.em, u.im.phi, &A1, &V1));
+  PetscReal eA = PetscAbsReal(A1 / u.im.con.A0 - 1), eV = PetscAbsReal(V1 / u.im.con.V0 - 1);
+  Check((PetscBool)(eA <= tol && eV <= tol && u.im.miss == 0), "normal step %s with exact constraints: |A/A0 - 1| = %.1e, |V/V0 - 1| = %.1e (need <= %.1e)", dim == 2 ? "r-z" : "3D", (double)eA, (double)eV, (double)tol);
+  PetscCall(VecDestroy(&tau));
+  PetscCall(VecDestroy(&before));
+  PetscCall(VecDestroy(&Pd));
+  PetscCall(SetupDestroy(&u));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode TestNormal(void)
+{
+  PetscFunctionBeginUser;
+  for (PetscInt dim = 2; dim <= 3; dim++) PetscCall(NormalStep(dim));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -232,7 +333,8 @@ int main(int argc, char **argv)
   PetscCall(GridLayoutFromOptions(world_layout));
   if (!strcmp(what, "projection")) PetscCall(TestProjection());
   else if (!strcmp(what, "state")) PetscCall(TestState());
-  else SETERRQ(PETSC_COMM_WORLD, PETSC_ERR_ARG_WRONG, "usage: test_step projection|state");
+  else if (!strcmp(what, "normal")) PetscCall(TestNormal());
+  else SETERRQ(PETSC_COMM_WORLD, PETSC_ERR_ARG_WRONG, "usage: test_step projection|state|normal");
   PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%d passed, %d failed\n", counts.passed, counts.failed));
   PetscCall(PetscFinalize());
   return counts.failed ? 1 : 0;
