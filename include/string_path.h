@@ -5,7 +5,9 @@
 #include "functional_derivative.h"
 
 /* How the path between images is interpolated in the arc-length parameter s: piecewise linear
- * (the paper's), or the natural cubic spline through all n images. */
+ * (the paper's), or the cubic spline through all n images with not-a-knot ends (one cubic over the
+ * first two cells and one over the last two; on 3 images the parabola through them, on 2 the
+ * line). */
 typedef enum { PATH_LINEAR, PATH_CUBIC } PathInterp;
 extern const char *const PathInterpNames[];
 
@@ -25,11 +27,16 @@ PetscErrorCode PathArcLength(EnergyModel *em, PetscInt n, Vec *phi, Vec work, Pe
  * area, not affine, is not kept.
  * Accuracy, h = 1/(n-1): the parameter is the chords' length, which falls short of the arc by
  * (kappa ds)^2/24 per segment, so on an uneven string the new images land O(h^2) off equal arc
- * length with either kind (a second call, on the nearly even result, evens the segments 35 to
- * 1100 times more). Cubic's natural ends (S'' = 0) miss the path's curvature: O(h^2) from the
- * path in the end cells, O(h^4) away from them. Measured on a translating sphere from an uneven
- * start (tests/test_string.c): linear order 1.9-2.0 against the equal-arc reference, cubic
- * 2.1-2.3 with 0.37-0.53 of linear's error, cubic's middle half 4.5-5 from the path.
+ * length with either kind (a second call, on the nearly even result, evens the segments 20 to
+ * 1000 times more; where the path's curvature kappa does not vary along it, as on a translation,
+ * that landing error then goes). The linear images are O(h^2) from the path (the chords' sag),
+ * the cubic ones O(h^4) at every image, the end cells included (natural ends, S'' = 0, would miss
+ * the path's curvature there: O(h^2)). Measured on a translating sphere from an uneven start
+ * (tests/test_string.c, n = 11, 21, 41, 2026-12-16): against the equal-arc reference linear order
+ * 1.9-2.0, cubic 3.3 then 2.0 (the landing) with 0.18 of linear's error from n = 21; cubic's
+ * distance from the path orders 3.35, 3.80 (its worst image the last but one, in the coarsest
+ * cells; 4.8 over the middle half); after a second call cubic's error against the reference is
+ * that distance, orders 3.38, 3.80. n = 2 moves nothing.
  * n < 2, or two consecutive images that coincide (a zero segment: no arc-length parameter), is
  * an error naming the images. */
 PetscErrorCode PathReparametrize(EnergyModel *em, PathInterp kind, PetscInt n, Vec *phi, Vec *work, PetscReal *s);

@@ -1,5 +1,5 @@
 /* Path geometry of the string method: chord arc lengths of the images in the model's L2 norm,
- * their re-placement at equal arc length as fixed linear combinations (linear or natural cubic
+ * their re-placement at equal arc length as fixed linear combinations (linear or not-a-knot cubic
  * spline weights in that parameter), and unit tangents. */
 #include "string_path.h"
 
@@ -83,25 +83,70 @@ static void LinearWeights(PetscInt n, const PetscReal *s, PetscScalar *W)
   }
 }
 
-/* C = dM/dy, n x n: the natural spline's moments M_i = S''(s_i) are linear in the values y, from
- * h_{i-1} M_{i-1} + 2 (h_{i-1} + h_i) M_i + h_i M_{i+1} = 6 (y_{i+1} - y_i)/h_i - 6 (y_i - y_{i-1})/h_{i-1}
- * with M_0 = M_{n-1} = 0; the tridiagonal system (diagonally dominant, so no pivoting) is solved
- * for the n columns of its right side at once. */
+/* The moments M_i = S''(s_i) are linear in the values y: C = dM/dy, n x n. S' continuous at the
+ * interior knots gives, for 1 <= i <= n-2,
+ *   h_{i-1} M_{i-1} + 2 (h_{i-1} + h_i) M_i + h_i M_{i+1} = r_i = 6 (y_{i+1} - y_i)/h_i - 6 (y_i - y_{i-1})/h_{i-1}.
+ * Not-a-knot ends (S''' continuous at s_1 and at s_{n-2}: one cubic spans the first two cells,
+ * one the last two) make M linear over those cells, M_0 = ((h_0 + h_1) M_1 - h_0 M_2)/h_1 and its
+ * mirror. Natural ends (M_0 = 0) would put the path's curvature to zero there: an O(h^2) error in
+ * the end cells, where not-a-knot's is O(h^4) like the rest. */
+
+/* Row i of the system left for M_1 .. M_{n-2} (n >= 4) once M_0, M_{n-1} are substituted, rows 1
+ * and n-2 scaled by h_1/(h_0 + h_1) and its mirror: coefficients abc of M_{i-1}, M_i, M_{i+1}, and
+ * d r_i/dy in row (zero on entry). Every row is strictly diagonally dominant (h_0 + 2 h_1 >
+ * |h_1 - h_0| on the end rows), so the elimination needs no pivoting. */
+static void MomentRow(PetscInt n, const PetscReal *s, PetscInt i, PetscReal abc[3], PetscReal *row)
+{
+  PetscReal hl = s[i] - s[i - 1], hr = s[i + 1] - s[i], scale = 1;
+
+  abc[0] = hl, abc[1] = 2 * (hl + hr), abc[2] = hr;
+  if (i == 1) abc[0] = 0, abc[1] = hl + 2 * hr, abc[2] = hr - hl, scale = hr / (hl + hr);
+  if (i == n - 2) abc[0] = hl - hr, abc[1] = 2 * hl + hr, abc[2] = 0, scale = hl / (hl + hr);
+  row[i - 1] = 6 * scale / hl, row[i + 1] = 6 * scale / hr;
+  row[i]     = -row[i - 1] - row[i + 1]; /* a constant has no curvature: the row sums to zero */
+}
+
+/* M_0 and M_{n-1} from their neighbours: M linear over the first two cells and the last two. */
+static void EndMoments(PetscInt n, const PetscReal *s, PetscReal *C)
+{
+  PetscReal h0 = s[1] - s[0], h1 = s[2] - s[1], hm = s[n - 2] - s[n - 3], hn = s[n - 1] - s[n - 2];
+
+  for (PetscInt k = 0; k < n; k++) {
+    C[k]               = ((h0 + h1) * C[n + k] - h0 * C[2 * n + k]) / h1;
+    C[(n - 1) * n + k] = ((hm + hn) * C[(n - 2) * n + k] - hn * C[(n - 3) * n + k]) / hm;
+  }
+}
+
+/* n = 3: both conditions are the one at s_1, so the spline is the parabola through the three
+ * images, M_0 = M_1 = M_2 = 2 y[s_0, s_1, s_2] = r_1/(3 (h_0 + h_1)). */
+static void ParabolaMoments(const PetscReal *s, PetscReal *C)
+{
+  PetscReal h0 = s[1] - s[0], h1 = s[2] - s[1];
+
+  C[3] = 2 / (h0 * (h0 + h1)), C[5] = 2 / (h1 * (h0 + h1)), C[4] = -C[3] - C[5];
+  for (PetscInt k = 0; k < 3; k++) C[k] = C[6 + k] = C[3 + k];
+}
+
+/* The tridiagonal system solved for the n columns of its right side at once; n = 2 leaves C = 0
+ * (the line through the two images; PathReparametrize has no image to move then anyway). */
 static PetscErrorCode SplineMoments(PetscInt n, const PetscReal *s, PetscReal *C)
 {
   PetscReal *c; /* the elimination's modified superdiagonal */
 
   PetscFunctionBeginUser;
+  if (n == 3) ParabolaMoments(s, C);
+  if (n < 4) PetscFunctionReturn(PETSC_SUCCESS);
   PetscCall(PetscCalloc1(n, &c));
   for (PetscInt i = 1; i < n - 1; i++) {
-    PetscReal hl = s[i] - s[i - 1], hr = s[i + 1] - s[i], *row = C + i * n, *prev = C + (i - 1) * n;
-    PetscReal piv = 2 * (hl + hr) - hl * c[i - 1];
-    row[i - 1] = 6 / hl, row[i] = -6 / hl - 6 / hr, row[i + 1] = 6 / hr;
-    for (PetscInt k = 0; k < n; k++) row[k] = (row[k] - hl * prev[k]) / piv;
-    c[i] = hr / piv;
+    PetscReal abc[3], piv, *row = C + i * n, *prev = C + (i - 1) * n;
+    MomentRow(n, s, i, abc, row);
+    piv = abc[1] - abc[0] * c[i - 1];
+    for (PetscInt k = 0; k < n; k++) row[k] = (row[k] - abc[0] * prev[k]) / piv;
+    c[i] = abc[2] / piv;
   }
   for (PetscInt i = n - 3; i >= 1; i--)
     for (PetscInt k = 0; k < n; k++) C[i * n + k] -= c[i] * C[(i + 1) * n + k];
+  EndMoments(n, s, C);
   PetscCall(PetscFree(c));
   PetscFunctionReturn(PETSC_SUCCESS);
 }

@@ -40,7 +40,9 @@ typedef struct {
 typedef struct {
   PetscReal S;
   PetscReal err[2][NRUNS];     /* max over new images of ||phi_j - reference_j|| / S */
-  PetscReal shape[2][NRUNS];   /* max over the middle half of the distance to the path / S */
+  PetscReal err2[2][NRUNS];    /* the same after a second reparametrization */
+  PetscReal shape[2][NRUNS];   /* max over new images of the distance to the path / S */
+  PetscReal mid[2][NRUNS];     /* the same over the middle half */
   PetscReal spread[2][NRUNS];  /* (max - min) / mean of the new images' segment lengths */
   PetscReal spread2[2][NRUNS]; /* the same after a second reparametrization */
   PetscReal tan_mid[NRUNS], tan_end[NRUNS]; /* tangent errors, interior and end images */
@@ -205,18 +207,21 @@ static PetscErrorCode Spread(Family *f, PetscInt n, Vec *phi, PetscReal *s, Pets
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-/* The new images against the family at equal arc length, and (middle half) against the path. */
-static PetscErrorCode ImageErrors(Family *f, PetscInt n, Vec *phi, PetscReal *err, PetscReal *shape)
+/* The new images against the family at equal arc length, and (if shape) against the path, over
+ * all of them and (mid) over the middle half. */
+static PetscErrorCode ImageErrors(Family *f, PetscInt n, Vec *phi, PetscReal *err, PetscReal *shape, PetscReal *mid)
 {
   PetscFunctionBeginUser;
-  *err = *shape = 0;
+  *err = 0;
+  if (shape) *shape = *mid = 0;
   for (PetscInt j = 1; j < n - 1; j++) {
     PetscReal z = EqualArcCentre(f, (PetscReal)j / (n - 1)), d;
     PetscCall(DistanceTo(f, phi[j], z, &d));
     *err = PetscMax(*err, d / f->S[FINE]);
-    if (4 * j < n || 4 * j > 3 * n) continue;
+    if (!shape) continue;
     PetscCall(DistanceToPath(f, phi[j], z, 2 * TRAVEL / (n - 1), &d));
     *shape = PetscMax(*shape, d / f->S[FINE]);
+    if (4 * j >= n && 4 * j <= 3 * n) *mid = PetscMax(*mid, d / f->S[FINE]);
   }
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -251,10 +256,11 @@ static PetscErrorCode Reparametrized(Family *f, PathInterp kind, PetscInt r, Fig
   PetscCall(PathReparametrize(&f->em, kind, n, phi, work, s));
   PetscCall(SameEnds(n, phi, first, last, &R->ends));
   PetscCall(Spread(f, n, phi, s, &F->spread[kind][r]));
-  PetscCall(ImageErrors(f, n, phi, &F->err[kind][r], &F->shape[kind][r]));
+  PetscCall(ImageErrors(f, n, phi, &F->err[kind][r], &F->shape[kind][r], &F->mid[kind][r]));
   PetscCall(PathReparametrize(&f->em, kind, n, phi, work, s));
   PetscCall(SameEnds(n, phi, first, last, &R->ends));
   PetscCall(Spread(f, n, phi, s, &F->spread2[kind][r]));
+  PetscCall(ImageErrors(f, n, phi, &F->err2[kind][r], NULL, NULL));
   PetscCall(PetscFree(s));
   PetscCall(VecDestroy(&first));
   PetscCall(VecDestroy(&last));
@@ -386,20 +392,39 @@ static void CheckSpacing(const char *geo, const Figures *F)
 
 static void CheckImages(const char *geo, const Figures *F)
 {
-  PetscReal pl[NRUNS - 1], pc[NRUNS - 1], ps[NRUNS - 1];
+  PetscReal pl[NRUNS - 1], pc[NRUNS - 1], pa[NRUNS - 1], pm[NRUNS - 1], p2[NRUNS - 1], ratio[NRUNS];
   PetscBool better = PETSC_TRUE;
 
   Orders(F->err[PATH_LINEAR], pl);
   Orders(F->err[PATH_CUBIC], pc);
-  Orders(F->shape[PATH_CUBIC], ps);
-  for (int r = 0; r < NRUNS; r++) better = (PetscBool)(better && F->err[PATH_CUBIC][r] <= 0.6 * F->err[PATH_LINEAR][r]);
+  Orders(F->shape[PATH_CUBIC], pa);
+  Orders(F->mid[PATH_CUBIC], pm);
+  Orders(F->err2[PATH_CUBIC], p2);
+  for (int r = 0; r < NRUNS; r++) {
+    ratio[r] = F->err[PATH_CUBIC][r] / F->err[PATH_LINEAR][r];
+    better   = (PetscBool)(better && ratio[r] <= (r ? 0.25 : 0.6));
+  }
   Check(AtLeast(pl, 1.8), "%s linear max ||phi_j - ref_j|| / S, n = 11, 21, 41: %.2e %.2e %.2e, orders %.2f %.2f (need >= 1.8)", geo, (double)F->err[0][0], (double)F->err[0][1], (double)F->err[0][2], (double)pl[0], (double)pl[1]);
   /* Cubic is second order against the equal-arc reference: its parameter is the same chord
-   * length (where along the path an image lands is off by O(h^2)), and its natural end S'' = 0
-   * misses the path's curvature (an O(h^2) shape error in the last, coarsest, cells). */
-  Check((PetscBool)(AtLeast(pc, 1.8) && better), "%s cubic  max ||phi_j - ref_j|| / S: %.2e %.2e %.2e, orders %.2f %.2f (need >= 1.8, chords and natural ends) and <= 0.6 x linear's", geo, (double)F->err[1][0], (double)F->err[1][1], (double)F->err[1][2], (double)pc[0], (double)pc[1]);
-  /* away from the ends the spline's distance to the path shows its own fourth order */
-  Check(AtLeast(ps, 3.5), "%s cubic  middle half, distance to the path / S: %.2e %.2e %.2e, orders %.2f %.2f (need >= 3.5; linear's %.2e %.2e %.2e)", geo, (double)F->shape[1][0], (double)F->shape[1][1], (double)F->shape[1][2], (double)ps[0], (double)ps[1], (double)F->shape[0][0], (double)F->shape[0][1], (double)F->shape[0][2]);
+   * length, so where along the path an image lands is off by O(h^2). At n = 11 its worst image is
+   * still the end cells' distance from the path (below), whence the order 3.3 to n = 21; from
+   * there on the landing alone, 0.18 of linear's error (linear's own is its chords' O(h^2) sag
+   * from the path). With natural ends the ratios were 0.53, 0.40, 0.37: the bound is 0.6 at
+   * n = 11 and 0.25 from n = 21. */
+  Check((PetscBool)(AtLeast(pc, 1.8) && better), "%s cubic  max ||phi_j - ref_j|| / S: %.2e %.2e %.2e, orders %.2f %.2f (need >= 1.8, chords), %.2f %.2f %.2f x linear's (need <= 0.6 at n = 11, 0.25 at 21, 41)", geo, (double)F->err[1][0], (double)F->err[1][1], (double)F->err[1][2], (double)pc[0], (double)pc[1], (double)ratio[0], (double)ratio[1], (double)ratio[2]);
+  /* Not-a-knot ends make the spline's distance from the path fourth order at every image. The
+   * worst is the last but one, in the coarsest cells: 2 L/(n - 1) = 1.6 eps at n = 11, and the end
+   * cubic spans two of them, more than the path's radius of curvature (about 2 eps), so the order
+   * from 11 to 21 is 3.35, from 21 to 41 3.80 (3.92 from 41 to 81, measured outside the test: too
+   * slow for it on 2 ranks). Natural ends measured 8.47e-3, 1.87e-3, 4.59e-4 here (2.18, 2.03). */
+  Check((PetscBool)(pa[0] >= 3.2 && pa[1] >= 3.5), "%s cubic  every image, distance to the path / S: %.2e %.2e %.2e, orders %.2f %.2f (need >= 3.2 from 11 to 21, >= 3.5 from 21 to 41; linear's %.2e %.2e %.2e)", geo, (double)F->shape[1][0], (double)F->shape[1][1], (double)F->shape[1][2], (double)pa[0], (double)pa[1], (double)F->shape[0][0], (double)F->shape[0][1], (double)F->shape[0][2]);
+  /* away from the ends the order is higher still */
+  Check(AtLeast(pm, 3.5), "%s cubic  middle half, distance to the path / S: %.2e %.2e %.2e, orders %.2f %.2f (need >= 3.5; linear's %.2e %.2e %.2e)", geo, (double)F->mid[1][0], (double)F->mid[1][1], (double)F->mid[1][2], (double)pm[0], (double)pm[1], (double)F->mid[0][0], (double)F->mid[0][1], (double)F->mid[0][2]);
+  /* A second call starts from a nearly even string, on which equal chords are equal arcs up to
+   * the variation of the path's curvature along it, and a translation's does not vary: the landing
+   * error goes, and what is left is the spline's distance from the path, with its orders. Linear's
+   * error, its chords' sag, stays what it was. */
+  Check((PetscBool)(p2[0] >= 3.2 && p2[1] >= 3.5), "%s cubic  after a second call, max ||phi_j - ref_j|| / S: %.2e %.2e %.2e, orders %.2f %.2f (need >= 3.2, 3.5 as for the distance to the path; linear's %.2e %.2e %.2e)", geo, (double)F->err2[1][0], (double)F->err2[1][1], (double)F->err2[1][2], (double)p2[0], (double)p2[1], (double)F->err2[0][0], (double)F->err2[0][1], (double)F->err2[0][2]);
 }
 
 static void CheckTangents(const char *geo, const Figures *F, const RoundOff *R)
@@ -515,11 +540,61 @@ static PetscErrorCode TestRefusals(void)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+/* w_k = prod_{m != k} (t - s_m)/(s_k - s_m): the polynomial through the n points at t */
+static void Lagrange(PetscInt n, const PetscReal *s, PetscReal t, PetscScalar *w)
+{
+  for (PetscInt k = 0; k < n; k++) {
+    w[k] = 1;
+    for (PetscInt m = 0; m < n; m++)
+      if (m != k) w[k] *= (t - s[m]) / (s[k] - s[m]);
+  }
+}
+
+/* On 3 images not-a-knot's two conditions are one and on 4 they leave no freedom: the spline is
+ * the parabola, the cubic, through all the images, in the old images' arc lengths. Lagrange's form
+ * is an independent formula for it. */
+static PetscErrorCode TestFewImages(void)
+{
+  Family   *f;
+  Vec      *phi, *old, *work;
+  PetscReal s[4], gap[2] = {0, 0};
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscNew(&f));
+  PetscCall(FamilyCreate(PETSC_COMM_WORLD, 2, world_layout, f));
+  PetscCall(VecDuplicateVecs(f->a, 4, &phi));
+  PetscCall(VecDuplicateVecs(f->a, 4, &old));
+  PetscCall(VecDuplicateVecs(f->a, 2, &work));
+  for (PetscInt n = 3; n <= 4; n++) {
+    PetscCall(UnevenImages(f, n, old));
+    for (PetscInt i = 0; i < n; i++) PetscCall(VecCopy(old[i], phi[i]));
+    PetscCall(PathReparametrize(&f->em, PATH_CUBIC, n, phi, work, s));
+    for (PetscInt j = 1; j < n - 1; j++) {
+      PetscScalar w[4];
+      PetscReal   d;
+      Lagrange(n, s, (PetscReal)j / (n - 1) * s[n - 1], w);
+      PetscCall(VecSet(f->b, 0));
+      PetscCall(VecMAXPY(f->b, n, w, old));
+      PetscCall(VecAXPY(f->b, -1.0, phi[j]));
+      PetscCall(Norm(f, f->b, &d));
+      gap[n - 3] = PetscMax(gap[n - 3], d / s[n - 1]);
+    }
+  }
+  Check((PetscBool)(gap[0] <= 1e-14 && gap[1] <= 1e-14), "cubic on 3 and 4 images = the parabola and the cubic through them (Lagrange in s): max ||phi_j - P(j S/(n-1))|| / S = %.1e, %.1e (need <= 1e-14)", (double)gap[0], (double)gap[1]);
+  PetscCall(VecDestroyVecs(2, &work));
+  PetscCall(VecDestroyVecs(4, &old));
+  PetscCall(VecDestroyVecs(4, &phi));
+  PetscCall(FamilyDestroy(f));
+  PetscCall(PetscFree(f));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 int main(int argc, char **argv)
 {
   PetscCall(PetscInitialize(&argc, &argv, NULL, NULL));
   PetscCall(GridLayoutFromOptions(world_layout));
   for (PetscInt dim = 2; dim <= 3; dim++) PetscCall(TestGeometry(dim));
+  PetscCall(TestFewImages());
   PetscCall(TestRefusals());
   PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%d passed, %d failed\n", counts.passed, counts.failed));
   PetscCall(PetscFinalize());
