@@ -125,6 +125,12 @@ static PetscErrorCode ProjectEvaluate(const Constraints *c, EnergyModel *em, Vec
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+/* Converged: at the tolerance, or stalled at the evaluation noise within PROJECT_NOISE of it. */
+static PetscBool ProjectConverged(PetscReal rel, PetscReal prev, PetscReal tol)
+{
+  return (PetscBool)(rel <= tol || (rel <= PROJECT_NOISE * tol && rel > 0.5 * prev));
+}
+
 /* Newton with backtracking: far from a reachable target (A along the corrections is close to a
  * parabola, which may not reach A0) a full Newton step can run away to Inf; halving it until the
  * error falls keeps the iterates bounded. Near the solution the full step is taken, so a
@@ -141,7 +147,7 @@ PetscErrorCode ConstraintsProject(Constraints *c, EnergyModel *em, const Derivat
   PetscReal det = J[0][0] * J[1][1] - J[0][1] * J[1][0];
   PetscCall(ProjectEvaluate(c, em, phi, delta0, deltaA, deltaV, work, x, F, &rel, &merit));
   for (int it = 0; it < PROJECT_MAXIT && moved; it++) {
-    done = (PetscBool)(rel <= tol || (rel <= PROJECT_NOISE * tol && rel > 0.5 * prev));
+    done = ProjectConverged(rel, prev, tol);
     if (done) break; /* work holds the field of x */
     PetscCheck(det != 0, g->comm, PETSC_ERR_NOT_CONVERGED, "the constraint projection is singular (no membrane left?)");
     PetscReal dx[2] = {(J[1][1] * F[0] - J[0][1] * F[1]) / det, (J[0][0] * F[1] - J[1][0] * F[0]) / det};
@@ -154,7 +160,7 @@ PetscErrorCode ConstraintsProject(Constraints *c, EnergyModel *em, const Derivat
     }
     if (moved) prev = rel, rel = relt, merit = meritt, x[0] = xt[0], x[1] = xt[1], F[0] = Ft[0], F[1] = Ft[1];
   }
-  done = (PetscBool)(rel <= tol || (rel <= PROJECT_NOISE * tol && rel > 0.5 * prev));
+  done = ProjectConverged(rel, prev, tol);
   *miss = done ? 0 : rel;
   /* out of one step's reach (a start far from the targets): the best iterate, reported */
   if (!moved) PetscCall(ProjectEvaluate(c, em, phi, delta0, deltaA, deltaV, work, x, F, &rel, &merit));

@@ -56,7 +56,9 @@ def machine():
     return f"date: {time.strftime('%Y-%m-%d %H:%M:%S %Z')}, cpu: {cpu}"
 
 
+
 # The relax defaults the report was measured with (the stabilized step, the augmented Lagrangian,
 # dt 1, the local steady test), put before each run's own options so that a re-run measures the
-# same thing; tests/checks.py keeps the same list for the tests.
-EARLIER_DEFAULTS = ["-step", "stabilized", "-constraint_method", "augmented", "-dt", "1", "-rtol", "1e-3", "-etol", "0", "-steps", "1000"]
+# same thing: the tests' own list, so the two cannot drift apart.
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent.parent / "tests"))
+from checks import EARLIER_DEFAULTS  # noqa: E402,F401
