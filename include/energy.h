@@ -34,6 +34,10 @@ typedef struct {
 PetscErrorCode EnergyModelCreate(Grid *g, Diff *D, const Scene *s, EnergyModel *em);
 PetscErrorCode EnergyModelDestroy(EnergyModel *em);
 PetscErrorCode EnergyEvaluate(EnergyModel *em, Vec phi, Energies *e);
+/* The Gaussian energy per unit volume with k_G / k = 1, in 8 pi k / eps^3: E_G = k_G times the
+ * model's quadrature of dens (times the symmetry factor). Leaves the derivatives of phi in the
+ * model (d1: grad phi), for callers that read the field's geometry next. */
+PetscErrorCode EnergyGaussianDensity(EnergyModel *em, Vec phi, Vec dens);
 /* A and V alone (first derivatives only), for the constraint projection. */
 PetscErrorCode EnergyAreaVolume(EnergyModel *em, Vec phi, PetscReal *A, PetscReal *V);
 /* Reduced volume v = 6 sqrt(pi) V / A^(3/2). */

@@ -63,6 +63,11 @@ PetscErrorCode StepTakeClimbing(StepContext *ctx, Image *im, Vec tau);
  * of an L2 minimal energy path (and at a stationary point), independently of how the path was
  * found. Uses the context's scratch. */
 PetscErrorCode StepNormalGradient(StepContext *ctx, Image *im, Vec tau, PetscReal *g);
+/* The same constrained gradient itself, into out (NULL: the context's residual vector), with the
+ * least-squares multipliers in the code's convention, mult = {gamma, dp} (R = dE/dphi + gamma
+ * dA/dphi + dp dV/dphi; 0 for a constraint that is off), and its norm g: the force field's
+ * dEbar/dphi (forces.h). Leaves the derivatives of the image's field in the model. */
+PetscErrorCode StepConstrainedGradient(StepContext *ctx, Image *im, Vec tau, Vec out, PetscReal mult[2], PetscReal *g);
 /* dt M <g, P^{-1} g> for g = dA/dphi and dV/dphi of the image's field: the scales that set the
  * default penalties. */
 PetscErrorCode StepConstraintScale(StepContext *ctx, Image *im, PetscReal *sA, PetscReal *sV);

@@ -86,75 +86,127 @@ PetscReal ReducedVolume(PetscReal A, PetscReal V)
   return A > 0 ? 6 * PetscSqrtReal(PETSC_PI) * V / PetscPowReal(A, 1.5) : 0;
 }
 
+/* The arrays of phi and its derivatives that the integrands read, for one pass over the cells. */
+typedef struct {
+  const PetscScalar *f, *g0, *g1, *g2, *h00, *h11, *h22, *h01, *h02, *h12;
+} Arrays;
+
+static PetscErrorCode ArraysGet(EnergyModel *em, Vec phi, Arrays *a)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscMemzero(a, sizeof *a));
+  PetscCall(VecGetArrayRead(phi, &a->f));
+  PetscCall(VecGetArrayRead(em->d1[0], &a->g0));
+  PetscCall(VecGetArrayRead(em->d1[1], &a->g1));
+  PetscCall(VecGetArrayRead(em->d2[0], &a->h00));
+  PetscCall(VecGetArrayRead(em->d2[1], &a->h11));
+  PetscCall(VecGetArrayRead(em->mixed[0], &a->h01));
+  if (em->grid->dim == 3) {
+    PetscCall(VecGetArrayRead(em->d1[2], &a->g2));
+    PetscCall(VecGetArrayRead(em->d2[2], &a->h22));
+    PetscCall(VecGetArrayRead(em->mixed[1], &a->h02));
+    PetscCall(VecGetArrayRead(em->mixed[2], &a->h12));
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode ArraysRestore(EnergyModel *em, Vec phi, Arrays *a)
+{
+  PetscFunctionBeginUser;
+  PetscCall(VecRestoreArrayRead(phi, &a->f));
+  PetscCall(VecRestoreArrayRead(em->d1[0], &a->g0));
+  PetscCall(VecRestoreArrayRead(em->d1[1], &a->g1));
+  PetscCall(VecRestoreArrayRead(em->d2[0], &a->h00));
+  PetscCall(VecRestoreArrayRead(em->d2[1], &a->h11));
+  PetscCall(VecRestoreArrayRead(em->mixed[0], &a->h01));
+  if (em->grid->dim == 3) {
+    PetscCall(VecRestoreArrayRead(em->d1[2], &a->g2));
+    PetscCall(VecRestoreArrayRead(em->d2[2], &a->h22));
+    PetscCall(VecRestoreArrayRead(em->mixed[1], &a->h02));
+    PetscCall(VecRestoreArrayRead(em->mixed[2], &a->h12));
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* Psi_G = 2 g^T adj(H) g, the Laplacian and |grad phi|^2 at cell n (r_i: its radius in r-z). */
+static inline void PointTerms(const Arrays *a, PetscBool axi, PetscReal r_i, PetscInt n, PetscReal *lap, PetscReal *psiG, PetscReal *grad2)
+{
+  if (axi) {
+    PetscReal g0 = a->g0[n], g1 = a->g1[n], pr = g0 / r_i;
+    *lap   = a->h00[n] + pr + a->h11[n];
+    *psiG  = 2 * pr * (a->h11[n] * g0 * g0 - 2 * a->h01[n] * g0 * g1 + a->h00[n] * g1 * g1);
+    *grad2 = g0 * g0 + g1 * g1;
+  } else {
+    PetscReal xx = a->h00[n], yy = a->h11[n], zz = a->h22[n], xy = a->h01[n], xz = a->h02[n], yz = a->h12[n];
+    PetscReal gx = a->g0[n], gy = a->g1[n], gz = a->g2[n];
+    PetscReal axx = yy * zz - yz * yz, ayy = xx * zz - xz * xz, azz = xx * yy - xy * xy;
+    PetscReal axy = xz * yz - xy * zz, axz = xy * yz - xz * yy, ayz = xy * xz - xx * yz;
+    *lap   = xx + yy + zz;
+    *psiG  = 2 * (axx * gx * gx + ayy * gy * gy + azz * gz * gz + 2 * (axy * gx * gy + axz * gx * gz + ayz * gy * gz));
+    *grad2 = gx * gx + gy * gy + gz * gz;
+  }
+}
+
+/* E_G's coefficient with k_G / k = 1, in units of 8 pi k */
+#define GAUSS_C (35 / (16 * PETSC_SQRT2) / (8 * PETSC_PI))
+
 PetscErrorCode EnergyEvaluate(EnergyModel *em, Vec phi, Energies *e)
 {
-  Grid              *g = em->grid;
-  const PetscScalar *f, *g0, *g1, *g2 = NULL, *h00, *h11, *h22 = NULL, *h01, *h02 = NULL, *h12 = NULL;
-  PetscReal          loc[4] = {0, 0, 0, 0}, tot[4];
-  const PetscReal    cA = 3 / (4 * PETSC_SQRT2), sm = PETSC_SQRT2 * em->m;
-  PetscBool          axi = g->axisymmetric;
+  Grid           *g = em->grid;
+  Arrays          a;
+  PetscReal       loc[4] = {0, 0, 0, 0}, tot[4];
+  const PetscReal cA = 3 / (4 * PETSC_SQRT2), sm = PETSC_SQRT2 * em->m;
+  PetscBool       axi = g->axisymmetric;
 
   PetscFunctionBeginUser;
   PetscCall(ComputeDerivatives(em, phi));
-  PetscCall(VecGetArrayRead(phi, &f));
-  PetscCall(VecGetArrayRead(em->d1[0], &g0));
-  PetscCall(VecGetArrayRead(em->d1[1], &g1));
-  PetscCall(VecGetArrayRead(em->d2[0], &h00));
-  PetscCall(VecGetArrayRead(em->d2[1], &h11));
-  PetscCall(VecGetArrayRead(em->mixed[0], &h01));
-  if (g->dim == 3) {
-    PetscCall(VecGetArrayRead(em->d1[2], &g2));
-    PetscCall(VecGetArrayRead(em->d2[2], &h22));
-    PetscCall(VecGetArrayRead(em->mixed[1], &h02));
-    PetscCall(VecGetArrayRead(em->mixed[2], &h12));
-  }
+  PetscCall(ArraysGet(em, phi, &a));
   PetscReal wz = g->dim == 3 ? g->h[1] * g->h[2] : g->h[1];
   for (PetscInt k = 0; k < g->xm[2]; k++)
     for (PetscInt j = 0; j < g->xm[1]; j++)
       for (PetscInt i = 0; i < g->xm[0]; i++) {
         PetscInt  n = i + g->xm[0] * (j + g->xm[1] * k);
-        PetscReal p = f[n], lap, psiG, grad2, W = em->wr[i] * wz;
-        if (axi) {
-          PetscReal pr = g0[n] / g->x[0][i];
-          lap          = h00[n] + pr + h11[n];
-          psiG         = 2 * pr * (h11[n] * g0[n] * g0[n] - 2 * h01[n] * g0[n] * g1[n] + h00[n] * g1[n] * g1[n]);
-          grad2        = g0[n] * g0[n] + g1[n] * g1[n];
-        } else {
-          PetscReal xx = h00[n], yy = h11[n], zz = h22[n], xy = h01[n], xz = h02[n], yz = h12[n];
-          PetscReal gx = g0[n], gy = g1[n], gz = g2[n];
-          PetscReal axx = yy * zz - yz * yz, ayy = xx * zz - xz * xz, azz = xx * yy - xy * xy;
-          PetscReal axy = xz * yz - xy * zz, axz = xy * yz - xz * yy, ayz = xy * xz - xx * yz;
-          lap   = xx + yy + zz;
-          psiG  = 2 * (axx * gx * gx + ayy * gy * gy + azz * gz * gz + 2 * (axy * gx * gy + axz * gx * gz + ayz * gy * gz));
-          grad2 = gx * gx + gy * gy + gz * gz;
-        }
+        PetscReal p = a.f[n], lap, psiG, grad2, W = em->wr[i] * wz;
+        PointTerms(&a, axi, g->x[0][i], n, &lap, &psiG, &grad2);
         PetscReal psiB = lap - (p * p - 1) * (p + sm);
         loc[0] += W * psiB * psiB;
         loc[1] += W * psiG;
         loc[2] += W * (0.5 * (1 - p * p) * (1 - p * p) + grad2);
         loc[3] += W * 0.5 * (1 + p);
       }
-  PetscCall(VecRestoreArrayRead(phi, &f));
-  PetscCall(VecRestoreArrayRead(em->d1[0], &g0));
-  PetscCall(VecRestoreArrayRead(em->d1[1], &g1));
-  PetscCall(VecRestoreArrayRead(em->d2[0], &h00));
-  PetscCall(VecRestoreArrayRead(em->d2[1], &h11));
-  PetscCall(VecRestoreArrayRead(em->mixed[0], &h01));
-  if (g->dim == 3) {
-    PetscCall(VecRestoreArrayRead(em->d1[2], &g2));
-    PetscCall(VecRestoreArrayRead(em->d2[2], &h22));
-    PetscCall(VecRestoreArrayRead(em->mixed[1], &h02));
-    PetscCall(VecRestoreArrayRead(em->mixed[2], &h12));
-  }
+  PetscCall(ArraysRestore(em, phi, &a));
   PetscCallMPI(MPI_Allreduce(loc, tot, 4, MPIU_REAL, MPIU_SUM, g->comm));
   const PetscReal unit = 8 * PETSC_PI; /* energies in 8 pi k, k = 1 */
-  e->EB = em->symfactor * cA * tot[0] / unit;
-  e->EGunit = em->symfactor * 35 / (16 * PETSC_SQRT2) * tot[1] / unit;
+  e->EB     = em->symfactor * cA * tot[0] / unit;
+  e->EGunit = em->symfactor * GAUSS_C * tot[1];
   e->EG     = em->kG * e->EGunit;
-  e->E  = e->EB + e->EG;
-  e->A  = em->symfactor * cA * tot[2];
-  e->V  = em->symfactor * tot[3];
-  e->v  = ReducedVolume(e->A, e->V);
+  e->E      = e->EB + e->EG;
+  e->A      = em->symfactor * cA * tot[2];
+  e->V      = em->symfactor * tot[3];
+  e->v      = ReducedVolume(e->A, e->V);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode EnergyGaussianDensity(EnergyModel *em, Vec phi, Vec dens)
+{
+  Grid        *g = em->grid;
+  Arrays       a;
+  PetscScalar *d;
+
+  PetscFunctionBeginUser;
+  PetscCall(ComputeDerivatives(em, phi));
+  PetscCall(ArraysGet(em, phi, &a));
+  PetscCall(VecGetArray(dens, &d));
+  for (PetscInt k = 0; k < g->xm[2]; k++)
+    for (PetscInt j = 0; j < g->xm[1]; j++)
+      for (PetscInt i = 0; i < g->xm[0]; i++) {
+        PetscInt  n = i + g->xm[0] * (j + g->xm[1] * k);
+        PetscReal lap, psiG, grad2;
+        PointTerms(&a, g->axisymmetric, g->x[0][i], n, &lap, &psiG, &grad2);
+        d[n] = GAUSS_C * psiG;
+      }
+  PetscCall(VecRestoreArray(dens, &d));
+  PetscCall(ArraysRestore(em, phi, &a));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

@@ -221,10 +221,10 @@ static PetscErrorCode Project(StepContext *ctx, Vec tau, Vec v, Vec out)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode StepNormalGradient(StepContext *ctx, Image *im, Vec tau, PetscReal *g)
+PetscErrorCode StepConstrainedGradient(StepContext *ctx, Image *im, Vec tau, Vec out, PetscReal mult[2], PetscReal *g)
 {
   const Constraints *c = &im->con;
-  Vec                r = ctx->R, a = ctx->normal, v = ctx->work;
+  Vec                r = out ? out : ctx->R, a = ctx->normal, v = ctx->work;
   PetscReal          G[2][2] = {{0, 0}, {0, 0}}, b[2] = {0, 0}, x[2] = {0, 0}, rr, det;
 
   PetscFunctionBeginUser;
@@ -248,9 +248,22 @@ PetscErrorCode StepNormalGradient(StepContext *ctx, Image *im, Vec tau, PetscRea
     x[0] = (b[0] * G[1][1] - b[1] * G[0][1]) / det;
     x[1] = (G[0][0] * b[1] - G[1][0] * b[0]) / det;
   }
-  for (PetscInt p = 0; p < m; p++) PetscCall(VecAXPY(r, -x[p], d[k[p]]));
+  mult[0] = mult[1] = 0;
+  for (PetscInt p = 0; p < m; p++) {
+    PetscCall(VecAXPY(r, -x[p], d[k[p]]));
+    mult[k[p]] = -x[p]; /* R = dE/dphi + gamma dA/dphi + dp dV/dphi */
+  }
   PetscCall(ModelInner(ctx->em, r, r, &rr));
   *g = PetscSqrtReal(rr);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode StepNormalGradient(StepContext *ctx, Image *im, Vec tau, PetscReal *g)
+{
+  PetscReal mult[2];
+
+  PetscFunctionBeginUser;
+  PetscCall(StepConstrainedGradient(ctx, im, tau, NULL, mult, g));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
