@@ -51,6 +51,16 @@ PetscErrorCode XdmfWrite(Grid *g, const char *xmf, const char *h5name, const cha
 /* One XDMF file that ParaView steps through as a time series: dataset names[i] of h5name at time
  * t[i], every one shown as the attribute attr (a string's images, t the image's index). */
 PetscErrorCode XdmfWriteSeries(Grid *g, const char *xmf, const char *h5name, PetscInt n, const char *const *names, const char *attr, const PetscReal *t);
+/* One attribute of an XDMF grid: dataset of the HDF5 file h5 (relative to the .xmf), shown as
+ * name; a vector's dataset holds 3 values per cell. */
+typedef struct {
+  const char *h5, *dataset, *name;
+  PetscBool   vector;
+} XdmfAttribute;
+
+/* n grids at times t[i], grid i showing the attributes a[i nattr .. (i + 1) nattr) (named after
+ * the first one's dataset); with series, as a temporal collection ParaView steps through. */
+PetscErrorCode XdmfWriteCollection(Grid *g, const char *xmf, PetscInt n, PetscInt nattr, const XdmfAttribute *a, const PetscReal *t, PetscBool series);
 /* Check, before any grid is built, that path holds dataset name written by vesicle on the
  * scene's geometry and grid; anything else is a one-line user-input error naming key. */
 PetscErrorCode FieldCheck(MPI_Comm comm, const Scene *s, const char *key, const char *path, const char *name);

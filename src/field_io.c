@@ -108,13 +108,18 @@ static void FailureReason(const char *path, const char *hdf5msg, char *why, size
  * file open in HDF5's tables (closing it at MPI_Finalize can crash) and the other ranks inside a
  * collective call, so only an abort gets out of it. The estimate is the data plus an allowance
  * for HDF5's metadata and attributes (measured: 2 to 5 kB per dataset) and the file's own. */
-static PetscErrorCode CheckRoom(Grid *g, const char *path, PetscInt n)
+static PetscErrorCode CheckRoom(Grid *g, const char *path, PetscInt n, const FieldData *f)
 {
   PetscMPIInt rank;
-  double      need = (double)n * ((double)g->N[0] * g->N[1] * g->N[2] * sizeof(PetscScalar) + 8192) + 8192, room = 0;
+  double      need = 8192, room = 0;
   int         full = 0;
 
   PetscFunctionBeginUser;
+  for (PetscInt i = 0; i < n; i++) {
+    PetscInt size;
+    PetscCall(VecGetSize(f[i].v, &size)); /* a vector field holds several values per cell */
+    need += (double)size * sizeof(PetscScalar) + 8192;
+  }
   PetscCallMPI(MPI_Comm_rank(g->comm, &rank));
   if (!rank) room = FreeBytes(path), full = room >= 0 && room < need;
   PetscCallMPI(MPI_Bcast(&full, 1, MPI_INT, 0, g->comm));
@@ -164,7 +169,7 @@ PetscErrorCode FieldWrite(const Scene *s, Grid *g, const char *path, PetscInt n,
 
   PetscFunctionBeginUser;
   PetscCall(PetscSNPrintf(tmp, sizeof tmp, "%s.tmp", path));
-  PetscCall(CheckRoom(g, path, n));
+  PetscCall(CheckRoom(g, path, n, f));
   /* the failure is reported here, in one line: neither PETSc's traceback nor HDF5's stack */
   H5Eget_auto2(H5E_DEFAULT, &efunc, &edata);
   H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
@@ -311,50 +316,64 @@ static void XdmfMesh(Grid *g, char dims[64], char org[128], char sp[128])
   }
 }
 
-/* One uniform grid showing dataset name of h5name at time t, as the attribute attr. */
-static int XdmfGrid(Grid *g, char *text, size_t len, const char *h5name, const char *name, const char *attr, PetscReal t, const char *indent)
+/* One uniform grid at time t with the attributes a[0..nattr) (a vector's dataset holds 3 values
+ * per cell, last: ParaView's glyphs need three components, also in r-z). */
+static int XdmfGrid(Grid *g, char *text, size_t len, PetscInt nattr, const XdmfAttribute *a, PetscReal t, const char *indent)
 {
   char dims[64], org[128], sp[128];
+  int  k;
 
   XdmfMesh(g, dims, org, sp);
-  return snprintf(text, len,
-                  "%s<Grid Name=\"%s\" GridType=\"Uniform\">\n%s <Time Value=\"%.17g\"/>\n"
-                  "%s <Topology TopologyType=\"3DCoRectMesh\" Dimensions=\"%s\"/>\n"
-                  "%s <Geometry GeometryType=\"ORIGIN_DXDYDZ\">\n%s  <DataItem Dimensions=\"3\" Format=\"XML\">%s</DataItem>\n%s  <DataItem Dimensions=\"3\" Format=\"XML\">%s</DataItem>\n%s </Geometry>\n"
-                  "%s <Attribute Name=\"%s\" AttributeType=\"Scalar\" Center=\"Node\">\n%s  <DataItem Dimensions=\"%s\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">%s:/%s</DataItem>\n%s </Attribute>\n"
-                  "%s</Grid>\n",
-                  indent, name, indent, (double)t, indent, dims, indent, indent, org, indent, sp, indent, indent, attr, indent, dims, h5name, name, indent, indent);
+  k = snprintf(text, len,
+               "%s<Grid Name=\"%s\" GridType=\"Uniform\">\n%s <Time Value=\"%.17g\"/>\n"
+               "%s <Topology TopologyType=\"3DCoRectMesh\" Dimensions=\"%s\"/>\n"
+               "%s <Geometry GeometryType=\"ORIGIN_DXDYDZ\">\n%s  <DataItem Dimensions=\"3\" Format=\"XML\">%s</DataItem>\n%s  <DataItem Dimensions=\"3\" Format=\"XML\">%s</DataItem>\n%s </Geometry>\n",
+               indent, a[0].dataset, indent, (double)t, indent, dims, indent, indent, org, indent, sp, indent);
+  for (PetscInt i = 0; i < nattr && (size_t)k < len; i++)
+    k += snprintf(text + k, len - k,
+                  "%s <Attribute Name=\"%s\" AttributeType=\"%s\" Center=\"Node\">\n%s  <DataItem Dimensions=\"%s%s\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">%s:/%s</DataItem>\n%s </Attribute>\n",
+                  indent, a[i].name, a[i].vector ? "Vector" : "Scalar", indent, dims, a[i].vector ? " 3" : "", a[i].h5, a[i].dataset, indent);
+  if ((size_t)k < len) k += snprintf(text + k, len - k, "%s</Grid>\n", indent);
+  return k;
 }
 
 PetscErrorCode XdmfWrite(Grid *g, const char *xmf, const char *h5name, const char *name, PetscReal t)
 {
-  PetscMPIInt rank;
-  char        text[4096];
-  int         err = 0, k;
+  XdmfAttribute a = {h5name, name, name, PETSC_FALSE};
 
   PetscFunctionBeginUser;
-  PetscCallMPI(MPI_Comm_rank(g->comm, &rank));
-  k = snprintf(text, sizeof text, "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n");
-  k += XdmfGrid(g, text + k, sizeof text - k, h5name, name, name, t, "  ");
-  snprintf(text + k, sizeof text - k, " </Domain>\n</Xdmf>\n");
-  if (!rank) err = TextFileWrite(xmf, text);
-  PetscCall(CollectiveErrno(g->comm, err, xmf));
+  PetscCall(XdmfWriteCollection(g, xmf, 1, 1, &a, &t, PETSC_FALSE));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 PetscErrorCode XdmfWriteSeries(Grid *g, const char *xmf, const char *h5name, PetscInt n, const char *const *names, const char *attr, const PetscReal *t)
 {
+  XdmfAttribute *a;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMalloc1(n, &a));
+  for (PetscInt i = 0; i < n; i++) a[i] = (XdmfAttribute){h5name, names[i], attr, PETSC_FALSE};
+  PetscCall(XdmfWriteCollection(g, xmf, n, 1, a, t, PETSC_TRUE));
+  PetscCall(PetscFree(a));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode XdmfWriteCollection(Grid *g, const char *xmf, PetscInt n, PetscInt nattr, const XdmfAttribute *a, const PetscReal *t, PetscBool series)
+{
   PetscMPIInt rank;
-  size_t      len = 1024 + 2048 * (size_t)n;
+  size_t      len = 1024 + (1024 + 512 * (size_t)nattr) * (size_t)n;
   char       *text;
   int         err = 0, k;
 
   PetscFunctionBeginUser;
   PetscCallMPI(MPI_Comm_rank(g->comm, &rank));
   PetscCall(PetscMalloc1(len, &text));
-  k = snprintf(text, len, "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n  <Grid Name=\"%s\" GridType=\"Collection\" CollectionType=\"Temporal\">\n", attr);
-  for (PetscInt i = 0; i < n; i++) k += XdmfGrid(g, text + k, len - k, h5name, names[i], attr, t[i], "   ");
-  snprintf(text + k, len - k, "  </Grid>\n </Domain>\n</Xdmf>\n");
+  k = snprintf(text, len, "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n");
+  if (series) k += snprintf(text + k, len - k, "  <Grid Name=\"%s\" GridType=\"Collection\" CollectionType=\"Temporal\">\n", a[0].name);
+  for (PetscInt i = 0; i < n; i++) k += XdmfGrid(g, text + k, len - k, nattr, a + i * nattr, t[i], series ? "   " : "  ");
+  if (series) k += snprintf(text + k, len - k, "  </Grid>\n");
+  k += snprintf(text + k, len - k, " </Domain>\n</Xdmf>\n");
+  PetscCheck((size_t)k < len, g->comm, PETSC_ERR_PLIB, "%s: XDMF buffer too small", xmf);
   if (!rank) err = TextFileWrite(xmf, text);
   PetscCall(PetscFree(text));
   PetscCall(CollectiveErrno(g->comm, err, xmf));
