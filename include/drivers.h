@@ -5,3 +5,4 @@
 PetscErrorCode DriverEnergy(MPI_Comm comm);
 PetscErrorCode DriverRelax(MPI_Comm comm);
 PetscErrorCode DriverString(MPI_Comm comm);
+PetscErrorCode DriverForces(MPI_Comm comm);

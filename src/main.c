@@ -42,14 +42,15 @@ int main(int argc, char **argv)
       return 0;
     }
   if (argc < 2 || argv[1][0] == '-') {
-    fprintf(stderr, "vesicle: error: expected a command first (energy, relax or string); see vesicle --help\n");
+    fprintf(stderr, "vesicle: error: expected a command first (energy, relax, string or forces); see vesicle --help\n");
     return 2;
   }
   if (!strcmp(argv[1], "energy")) cmd = DriverEnergy;
   else if (!strcmp(argv[1], "relax")) cmd = DriverRelax;
   else if (!strcmp(argv[1], "string")) cmd = DriverString;
+  else if (!strcmp(argv[1], "forces")) cmd = DriverForces;
   else {
-    fprintf(stderr, "vesicle: error: unknown command '%s', expected energy, relax or string; see vesicle --help\n", argv[1]);
+    fprintf(stderr, "vesicle: error: unknown command '%s', expected energy, relax, string or forces; see vesicle --help\n", argv[1]);
     return 2;
   }
   /* PETSc would abort with a traceback on an unreadable options file: say it in one line */

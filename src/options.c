@@ -39,7 +39,7 @@ static const KeyInfo keys[] = {
   {"save", "FILE.h5", "none", "", "energy: also write the field to FILE.h5 (readable by -init)"},
   {"json", NULL, "off", "", "print exactly one JSON object on stdout"},
   {"repeat", "N", "1", "", "energy: evaluate N times and report the fastest (benchmarks)"},
-  {"out", "DIR", "none", "", "relax, string: output folder (must not exist): log.csv, summary.json, final.h5 (string: mep.csv, string.h5), snapshots, checkpoint.h5"},
+  {"out", "DIR", "none", "", "relax, string, forces: output folder (must not exist): log.csv, summary.json, final.h5 (string: mep.csv, string.h5, forces.h5, forces.csv; forces: forces.h5), snapshots, checkpoint.h5"},
   {"restart", "DIR", "none", "", "relax, string: continue the run in DIR from its checkpoint up to -steps / -t_end (counted from the run's start)"},
   {"dt", "REAL", "80 (linearized) | 1 (stabilized)", "tau", "relax, string: time step dt*; the linearized step's default was measured over the validation scenes (fewest solves per unit time without an energy rise; 160 saves 10 % more), the stabilized step is stable to about 1.6"},
   {"mobility", "REAL", "1", "", "relax, string: mobility M* = 8 pi k M tau / eps^3"},
@@ -76,7 +76,8 @@ static const KeyInfo keys[] = {
   {"init_path", "FILE,FILE,... | DIR", "built in", "", "string: the first path: field files written by vesicle in path order, or a relax folder (its snap_*.h5 in order, then final.h5), re-sampled at equal arc length; without it, the k_G = 0 merge of the scene's shapes (touching spheres grow a neck into a dumbbell)"},
   {"init_merge_steps", "N", "20000", "", "string: largest number of steps of the built-in path's merge"},
   {"init_merge_rtol", "REAL", "1e-2", "", "string: the built-in path's merge stops once one vesicle is left and its residual has fallen to this fraction of its peak after the merge (the neck then widens slowly; the string's free end finishes it)"},
-  {"kappa_kT", "REAL", "20", "k_BT", "string: bending rigidity k in k_BT, for the barriers in k_BT (E in 8 pi k)"},
+  {"kappa_kT", "REAL", "20", "k_BT", "string: bending rigidity k in k_BT, for the barriers in k_BT and the protein force in pN (E in 8 pi k)"},
+  {"eps_nm", "REAL", "0.8333", "nm", "string, forces: the interface width eps in nm, for the neck radius and the protein force (the paper: 6 eps = 5 nm, the bilayer's thickness)"},
 };
 static const size_t nkeys = sizeof(keys) / sizeof(keys[0]);
 
@@ -119,7 +120,9 @@ PetscErrorCode OptionsPrintHelp(FILE *out)
                "  energy   evaluate E_B, E_G, E, A, V and the reduced volume v of the initial field\n"
                "  relax    constrained Allen-Cahn relaxation of the initial field (-out DIR)\n"
                "  string   minimal energy path between two states by the string method: its saddle\n"
-               "           and barriers (-out DIR)\n\n"
+               "           and barriers, the necks, force fields and protein force along it (-out DIR)\n"
+               "  forces   the force field f = -(dEbar/dphi) grad phi that holds a field in equilibrium,\n"
+               "           and its neck (-init FILE.h5 -out DIR)\n\n"
                "Lengths are in units of eps, energies in units of 8 pi k. Every key can be given in a\n"
                "scene file (input/*.opts) and overridden on the command line. PETSc and hypre options\n"
                "(-log_view, -malloc_debug, ...) pass through.\n\nkeys:\n");
