@@ -1,8 +1,10 @@
 /* What a string run is asked for (-images, -reparam, -string_ends, -climb, -climb_rtol,
- * -init_path, -init_merge_steps, -init_merge_rtol, -kappa_kT) and where its first path comes from: field files written by vesicle (a
- * relax run's snapshots, picked at equal arc length), or, built in, the k_G = 0 merge of the
- * scene's shapes (two spheres grow a neck into a dumbbell), which needs no earlier run. */
+ * -init_path, -init_merge_steps, -init_merge_rtol, -kappa_kT, -eps_nm) and where its first path
+ * comes from: field files written by vesicle (a relax run's snapshots, picked at equal arc
+ * length), or, built in, the k_G = 0 merge of the scene's shapes (two spheres grow a neck into
+ * a dumbbell), which needs no earlier run. */
 #pragma once
+#include "protein_force.h"
 #include "stepper.h"
 #include "string_path.h"
 
@@ -26,7 +28,8 @@ typedef struct {
   PetscInt   tangent;    /* StringTangent */
   PetscReal  ends_rtol; /* relax: the ends' residual relative to its first */
   PetscInt   ends_steps;
-  PetscReal  climb_rtol, kappa_kT;
+  PetscReal  climb_rtol;
+  ProteinUnits units;                       /* -kappa_kT, -eps_nm: the barriers in k_BT, the neck in nm */
   PetscInt   merge_steps;                   /* the built-in path's merge: largest number of steps */
   PetscReal  merge_rtol;                    /* and its residual, relative to its peak after the merge */
   PetscInt   nfiles;                        /* -init_path: the files, in path order (0: built in) */

@@ -11,6 +11,7 @@
 #include "topology.h"
 #include "string_method.h"
 #include "string_init.h"
+#include "path_analysis.h"
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -39,6 +40,7 @@ typedef struct {
   PetscInt          climber; /* the string method's state as the checkpoint holds it */
   PetscReal         res_max;
   double            setup_s; /* the first path and the ends' relaxation: before the iterations */
+  PathAnalysis      pa;      /* what the final string says: necks, forces, the protein curve */
   char              given[16384];
 } Str;
 
@@ -281,6 +283,68 @@ static PetscErrorCode ProgressText(void *ctx, Run *run, char *buf, size_t len)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+/* forces.h5 (force_NNN: the vector f, force_normal_NNN) from group 0, and string.xmf showing
+ * phi, f and its normal part of every image, a series ParaView steps through. */
+static PetscErrorCode WriteForces(Str *st)
+{
+  PetscInt       n = st->n;
+  FieldData     *f;
+  XdmfAttribute *a;
+  char         (*names)[3][24];
+  PetscReal     *t;
+  PetscErrorCode ierr = PETSC_SUCCESS;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMalloc4(2 * n, &f, 3 * n, &a, n, &names, n, &t));
+  for (PetscInt i = 0; i < n; i++) {
+    PetscCall(PetscSNPrintf(names[i][0], sizeof names[i][0], "image_%03d", (int)i));
+    PetscCall(PetscSNPrintf(names[i][1], sizeof names[i][1], "force_%03d", (int)i));
+    PetscCall(PetscSNPrintf(names[i][2], sizeof names[i][2], "force_normal_%03d", (int)i));
+    if (st->group == 0) f[2 * i] = (FieldData){st->pa.f[i], names[i][1], NULL}, f[2 * i + 1] = (FieldData){st->pa.fn[i], names[i][2], NULL};
+    a[3 * i]     = (XdmfAttribute){"string.h5", names[i][0], "phi", PETSC_FALSE};
+    a[3 * i + 1] = (XdmfAttribute){"forces.h5", names[i][1], "force", PETSC_TRUE};
+    a[3 * i + 2] = (XdmfAttribute){"forces.h5", names[i][2], "force_normal", PETSC_FALSE};
+    t[i]         = (PetscReal)i;
+  }
+  if (st->group == 0) {
+    char xmf[PETSC_MAX_PATH_LEN];
+    ierr = OutputWriteFields(&st->run.out, &st->s, &st->g, "forces", 2 * n, f, PETSC_FALSE, 0);
+    if (!ierr) ierr = OutputPath(&st->run.out, "string.xmf", xmf);
+    if (!ierr) ierr = XdmfWriteCollection(&st->g, xmf, n, 3, a, t, PETSC_TRUE);
+  }
+  PetscCall(PetscFree4(f, a, names, t));
+  PetscCall(Agree(st, ierr));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* A CSV field: the number, or nothing where there is none (no neck, no curve). */
+static const char *Csv(char buf[32], PetscReal x)
+{
+  if (isfinite(x)) snprintf(buf, 32, "%.10g", (double)x);
+  else buf[0] = 0;
+  return buf;
+}
+
+/* forces.csv: the protein-force curve of the fission branch, from the saddle to the fused end. */
+static PetscErrorCode WriteProteinCurve(Str *st)
+{
+  const ProteinCurve *pc = &st->pa.pc;
+  size_t              len = 256 + 160 * (size_t)(pc->n + 1), k;
+  char               *text, b[5][32];
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMalloc1(len, &text));
+  k = (size_t)snprintf(text, len, "image,alpha,neck_r_nm,dE_kT,slope_pN,f_p_pN\n");
+  for (PetscInt j = 0; j < pc->n && k < len; j++) {
+    PetscInt i = pc->image[j];
+    k += (size_t)snprintf(text + k, len - k, "%d,%s,%s,%s,%s,%s\n", (int)i, Csv(b[0], st->sm.s[i] / st->sm.length), Csv(b[1], pc->r_nm[j]), Csv(b[2], pc->dE_kT[j]), Csv(b[3], pc->slope_pN[j]), Csv(b[4], pc->fp_pN[j]));
+  }
+  PetscCheck(k < len, st->comm, PETSC_ERR_PLIB, "forces.csv: buffer too small");
+  PetscCall(OutputWriteText(&st->run.out, "forces.csv", text));
+  PetscCall(PetscFree(text));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 /* The saddle: the climbing image, or the spline's maximum through the final energies. */
 static PetscErrorCode SaddleOf(Str *st, PetscReal *E, PetscReal *alpha, PetscInt *image, PetscReal *res)
 {
@@ -304,15 +368,19 @@ static PetscErrorCode SaddleOf(Str *st, PetscReal *E, PetscReal *alpha, PetscInt
 
 static PetscErrorCode WriteMep(Str *st)
 {
-  size_t len = 256 + 512 * (size_t)st->n, k;
-  char  *text;
+  size_t len = 256 + 768 * (size_t)st->n, k;
+  char  *text, b[6][32];
 
   PetscFunctionBeginUser;
   PetscCall(PetscMalloc1(len, &text));
-  k = (size_t)snprintf(text, len, "image,alpha,E,E_B,E_G,A,V,v,euler,components,residual,residual_full,normal_gradient\n");
-  for (PetscInt i = 0; i < st->n && k < len; i++)
-    k += (size_t)snprintf(text + k, len - k, "%d,%.10f,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.6f,%d,%.6e,%.6e,%.6e\n", (int)i, (double)(st->sm.s[i] / st->sm.length), (double)Fig(st, F_E, i), (double)Fig(st, F_EB, i), (double)Fig(st, F_EG, i), (double)Fig(st, F_A, i), (double)Fig(st, F_V, i), (double)Fig(st, F_V_RED, i),
-                          (double)TopologyEuler(Fig(st, F_EGUNIT, i)), (int)Fig(st, F_COMPONENTS, i), (double)st->sm.res[i], (double)Fig(st, F_RESFULL, i), (double)Fig(st, F_NGRAD, i));
+  k = (size_t)snprintf(text, len, "image,alpha,E,E_B,E_G,A,V,v,euler,components,residual,residual_full,normal_gradient,neck_r,neck_z,neck_Z,E_G_neck,E_G_neck_sharp,force_max\n");
+  for (PetscInt i = 0; i < st->n && k < len; i++) {
+    const Neck *nk = &st->pa.neck[i];
+    PetscReal   none = (PetscReal)NAN;
+    k += (size_t)snprintf(text + k, len - k, "%d,%.10f,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.6f,%d,%.6e,%.6e,%.6e,%s,%s,%s,%s,%s,%s\n", (int)i, (double)(st->sm.s[i] / st->sm.length), (double)Fig(st, F_E, i), (double)Fig(st, F_EB, i), (double)Fig(st, F_EG, i), (double)Fig(st, F_A, i), (double)Fig(st, F_V, i),
+                          (double)Fig(st, F_V_RED, i), (double)TopologyEuler(Fig(st, F_EGUNIT, i)), (int)Fig(st, F_COMPONENTS, i), (double)st->sm.res[i], (double)Fig(st, F_RESFULL, i), (double)Fig(st, F_NGRAD, i), Csv(b[0], nk->found ? nk->r : none), Csv(b[1], nk->found ? nk->z : none),
+                          Csv(b[2], nk->found ? nk->Z[1] : none), Csv(b[3], nk->found ? nk->EG : none), Csv(b[4], nk->found ? nk->EGsharp : none), Csv(b[5], st->pa.fmax[i]));
+  }
   PetscCheck(k < len, st->comm, PETSC_ERR_PLIB, "mep.csv: buffer too small");
   PetscCall(OutputWriteText(&st->run.out, "mep.csv", text));
   PetscCall(PetscFree(text));
@@ -323,9 +391,11 @@ static PetscErrorCode WriteSummary(Str *st, const char *status)
 {
   const StringMethod *sm = &st->sm;
   PetscInt            n = st->n, img = 0;
-  PetscReal           ng = 0, Es = 0, as = 0, rs = 0, dA, dV, kT = 8 * PETSC_PI * st->str.kappa_kT;
+  PetscReal           ng = 0, Es = 0, as = 0, rs = 0, dA, dV, kT = 8 * PETSC_PI * st->str.units.kappa_kT;
   PetscReal           E0 = st->im[0].e.E, E1 = st->im[n - 1].e.E;
-  char                text[8192], b[16][32], kappa[32], cells[64];
+  char                text[8192], b[24][32], kappa[32], cells[64];
+  const PathAnalysis *pa = &st->pa;
+  PetscReal           none = (PetscReal)NAN, eps = st->str.units.eps_nm;
 
   PetscFunctionBeginUser;
   PetscCall(SaddleOf(st, &Es, &as, &img, &rs));
@@ -338,25 +408,32 @@ static PetscErrorCode WriteSummary(Str *st, const char *status)
            " \"components_start\": %d, \"components_end\": %d, \"dA_rel\": %s, \"dV_rel\": %s, \"A0\": %.17g, \"V0\": %.17g,\n"
            " \"iterations\": %d, \"t\": %.17g, \"normal_gradient_max\": %s, \"residual\": %s, \"motion\": %s, \"length\": %s, \"wall_s\": %.3f, \"setup_s\": %.3f, \"projection_misses\": %d,\n"
            " \"images\": %d, \"rank_groups\": %d, \"reparam\": \"%s\", \"ends\": \"%s\", \"step\": \"%s\", \"constraint_method\": \"%s\", \"dt\": %.17g, \"mobility\": %.17g,\n"
-           " \"geometry\": \"%s\", \"cells\": [%s], \"kG\": %.17g, \"m\": %.17g, \"solver\": \"%s\", \"model_s\": %.3f, \"solve_s\": %.3f}\n",
-           status, JsonNumber(b[0], 32, E0), JsonNumber(b[1], 32, E1), JsonNumber(b[2], 32, Es), JsonNumber(b[3], 32, as), (int)img, JsonNumber(b[4], 32, rs), sm->climber >= 0 ? "true" : "false", JsonNumber(b[5], 32, Es - E0), JsonNumber(b[6], 32, Es - E1), (double)st->str.kappa_kT,
+           " \"geometry\": \"%s\", \"cells\": [%s], \"kG\": %.17g, \"m\": %.17g, \"solver\": \"%s\", \"model_s\": %.3f, \"solve_s\": %.3f,\n"
+           " \"eps_nm\": %.17g, \"E_G_neck_max\": %s, \"neck_r0\": %s, \"neck_r_max\": %s, \"delta_r_nm\": %s, \"f_p_pN\": %s}\n",
+           status, JsonNumber(b[0], 32, E0), JsonNumber(b[1], 32, E1), JsonNumber(b[2], 32, Es), JsonNumber(b[3], 32, as), (int)img, JsonNumber(b[4], 32, rs), sm->climber >= 0 ? "true" : "false", JsonNumber(b[5], 32, Es - E0), JsonNumber(b[6], 32, Es - E1), (double)st->str.units.kappa_kT,
            JsonNumber(b[7], 32, (Es - E0) * kT), JsonNumber(b[8], 32, (Es - E1) * kT), (int)Fig(st, F_COMPONENTS, 0), (int)Fig(st, F_COMPONENTS, n - 1), JsonNumber(b[9], 32, dA), JsonNumber(b[10], 32, dV), (double)st->im[0].con.A0, (double)st->im[0].con.V0, (int)st->run.rs.step,
            (double)st->run.rs.t, JsonNumber(b[14], 32, ng), JsonNumber(b[11], 32, sm->res_max), JsonNumber(b[12], 32, sm->motion), JsonNumber(b[13], 32, sm->length), RunWall(&st->run), st->setup_s, (int)st->run.rs.misses, (int)n, (int)st->ngroups, PathInterpNames[st->str.interp], StringEndsNames[st->str.ends],
            StepKindNames[st->so.kind], ConstraintMethodNames[st->co.method], (double)st->so.dt, (double)st->so.M, GeometryNames[st->s.geometry], cells, (double)st->s.kG, (double)st->s.m, HelmholtzSolverNames[st->so.solver], st->ctx.t_model,
-           st->ctx.t_solve);
+           st->ctx.t_solve, (double)eps, JsonNumber(b[15], 32, pa->neck ? pa->EGneck_max : none), JsonNumber(b[16], 32, pa->neck ? pa->pc.r0_nm / eps : none), JsonNumber(b[17], 32, pa->neck ? pa->pc.rmax_nm / eps : none), JsonNumber(b[18], 32, pa->neck ? pa->pc.delta_r_nm : none),
+           JsonNumber(b[19], 32, pa->neck ? pa->pc.fp_mean_pN : none));
   PetscCall(OutputWriteText(&st->run.out, "summary.json", text));
-  snprintf(kappa, sizeof kappa, "%g", (double)st->str.kappa_kT); /* PetscFPrintf writes %g of 20 as "20." */
+  snprintf(kappa, sizeof kappa, "%g", (double)st->str.units.kappa_kT); /* PetscFPrintf writes %g of 20 as "20." */
   PetscCall(PetscFPrintf(st->comm, stderr, "string: %s after %d iterations: E_start %.8f, E_end %.8f, saddle %.8f at alpha %.4f (image %d%s); barriers %.6f forward, %.6f backward (%.1f and %.1f k_BT at k = %s k_BT); %.1f s (and %.1f s for the first path and the ends); see %s\n", status, (int)st->run.rs.step, (double)E0, (double)E1, (double)Es, (double)as, (int)img,
                          sm->climber >= 0 ? ", climbing" : ", spline", (double)(Es - E0), (double)(Es - E1), (double)((Es - E0) * kT), (double)((Es - E1) * kT), kappa, RunWall(&st->run), st->setup_s, st->run.o.dir));
+  if (pa->neck && pa->pc.n)
+    PetscCall(PetscFPrintf(st->comm, stderr, "string: fission: the neck widens from r_0 = %.3f eps at the saddle to r_max = %.3f eps at the end, delta r = %.1f nm at eps = %.4g nm; f_p = barrier_backward / delta r = %.1f pN; the neck's Gaussian energy reaches %.4f (forces.csv, mep.csv)\n", (double)(pa->pc.r0_nm / eps),
+                           (double)(pa->pc.rmax_nm / eps), (double)pa->pc.delta_r_nm, (double)eps, (double)pa->pc.fp_mean_pN, (double)pa->EGneck_max));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 /* The final string's figures: every image measured where the last iteration left it, and the
  * check of the result: the constrained gradient's part normal to the final string (the central
- * tangent; at the ends all of it), with its own least-squares multipliers. */
+ * tangent; at the ends all of it), with its own least-squares multipliers. Then what is read off
+ * it: necks everywhere (every group, for its own mep.csv figures), forces where they are written. */
 static PetscErrorCode Finish(Str *st, const char *status)
 {
-  PetscReal *ng;
+  PetscReal *ng, Es, as, rs;
+  PetscInt   img;
 
   PetscFunctionBeginUser;
   PetscCall(PetscCalloc1(st->n, &ng));
@@ -371,10 +448,14 @@ static PetscErrorCode Finish(Str *st, const char *status)
   for (PetscInt i = 0; i < st->n; i++) st->fig[F_NGRAD * st->n + i] = ng[i];
   PetscCall(PetscFree(ng));
   for (PetscInt i = 0; i < st->n; i++) st->im[i].e.E = Fig(st, F_E, i);
+  PetscCall(SaddleOf(st, &Es, &as, &img, &rs));
+  PetscCall(Agree(st, PathAnalyse(&st->ctx, &st->s, st->n, st->im, (PetscBool)(st->group == 0), img, st->str.units, &st->pa)));
   st->run.rs.wall = RunWall(&st->run);
   PetscCall(WriteCheckpoint(st));
-  PetscCall(WriteImages(st, "string", NULL, PETSC_TRUE));
+  PetscCall(WriteImages(st, "string", NULL, PETSC_FALSE));
+  PetscCall(WriteForces(st));
   PetscCall(WriteMep(st));
+  PetscCall(WriteProteinCurve(st));
   PetscCall(WriteSummary(st, status));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -559,6 +640,7 @@ static PetscErrorCode CleanUp(Str *st)
   PetscCall(StringOptionsDestroy(&st->str));
   for (PetscInt i = 0; st->im && i < st->n; i++) PetscCall(ImageDestroy(&st->im[i]));
   PetscCall(PetscFree3(st->im, st->phi, st->fig));
+  PetscCall(PathAnalysisDestroy(&st->pa));
   PetscCall(StepContextDestroy(&st->ctx));
   PetscCall(EnergyModelDestroy(&st->em));
   PetscCall(DiffDestroy(&st->D));

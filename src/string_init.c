@@ -118,8 +118,7 @@ PetscErrorCode StringOptionsFromOptions(MPI_Comm comm, const Scene *s, StringOpt
   PetscCall(OptGetChoice(comm, "-string_tangent", StringTangentNames, STRING_TANGENT_CENTRAL, &o->tangent, NULL));
   PetscCall(OptGetReal(comm, "-climb_rtol", 1e-2, &o->climb_rtol, NULL));
   USER_CHECK(o->climb_rtol > 0 && o->climb_rtol <= 1, "-climb_rtol: expected a fraction of the first residual in (0, 1], got %g", (double)o->climb_rtol);
-  PetscCall(OptGetReal(comm, "-kappa_kT", 20, &o->kappa_kT, NULL));
-  USER_CHECK(o->kappa_kT > 0, "-kappa_kT: expected the bending rigidity k in k_BT (> 0), got %g", (double)o->kappa_kT);
+  PetscCall(ProteinUnitsFromOptions(comm, &o->units));
   PetscCall(OptGetInt(comm, "-init_merge_steps", 20000, &o->merge_steps, NULL));
   PetscCall(OptGetReal(comm, "-init_merge_rtol", 1e-2, &o->merge_rtol, NULL));
   USER_CHECK(o->merge_rtol > 0 && o->merge_rtol < 1, "-init_merge_rtol: expected a fraction in (0, 1), got %g", (double)o->merge_rtol);
