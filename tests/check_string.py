@@ -7,10 +7,12 @@ Each check prints one line (ok/FAIL) and the run ends with 'N passed, N failed'.
 import argparse
 import csv
 import json
+import math
 import os
 import shlex
 import shutil
 import subprocess
+import sys
 import tempfile
 
 from checks import Checks
@@ -53,8 +55,13 @@ def summary(out):
     return json.load(open(os.path.join(out, "summary.json")))
 
 
+def table(out, name):
+    """A CSV of the run as numbers; an empty field (no neck there) is NaN."""
+    return [{k: float(v) if v != "" else math.nan for k, v in r.items()} for r in csv.DictReader(open(os.path.join(out, name)))]
+
+
 def mep(out):
-    return [{k: float(v) for k, v in r.items()} for r in csv.DictReader(open(os.path.join(out, "mep.csv")))]
+    return table(out, "mep.csv")
 
 
 def fusion(runs, check):
@@ -89,9 +96,53 @@ def fusion(runs, check):
     check(ng < 1e-3 * full and s["normal_gradient_max"] < 1e-5,
           "L2 minimal energy path: the constrained gradient normal to the string, at most %.2e over the interior images (need < 1e-5), is %.1e of the largest gradient along it (need < 1e-3)"
           % (ng, ng / full))
+    path_figures(out, s, m, check)
     files = set(os.listdir(out))
-    want = {"mep.csv", "summary.json", "log.csv", "string.h5", "string.xmf", "checkpoint.h5", "run.opts"}
+    want = {"mep.csv", "summary.json", "log.csv", "string.h5", "string.xmf", "checkpoint.h5", "run.opts", "forces.h5", "forces.csv"}
     check(want <= files and not [f for f in files if f.endswith(".tmp")], "output folder holds %s and no temporary files" % ", ".join(sorted(want)))
+
+
+def path_figures(out, s, m, check):
+    """What is read off the reduced string: the necks, the protein-force curve, the forces."""
+    k, n = s["saddle_image"], len(m)
+    necks = [not math.isnan(r["neck_r"]) for r in m]
+    check(necks == [int(r["components"]) == 1 for r in m] and necks[k],
+          "necks: none on the images of two spheres, one on every image of one vesicle, the saddle (image %d) included: %s" % (k, "".join("n" if x else "-" for x in necks)))
+    rn = [m[i]["neck_r"] for i in range(k, n)]
+    check(all(b > a for a, b in zip(rn, rn[1:])), "the neck widens monotonically from the saddle to the dumbbell: r_n %s" % ", ".join("%.3f" % x for x in rn))
+    end = m[-1]
+    rel = abs(end["E_G_neck"] / end["E_G_neck_sharp"] - 1)
+    check(end["E_G_neck"] > 0 and rel < 0.1, "the relaxed dumbbell's neck: phase-field Gaussian energy %.5f, sharp (contour) %.5f: %.1f %% apart (need < 10 %%; measured 5.7 %%)"
+          % (end["E_G_neck"], end["E_G_neck_sharp"], 100 * rel))
+    # mep.csv's neck and force columns carry 10 significant digits
+    check(abs(s["E_G_neck_max"] / max(r["E_G_neck"] for r in m if not math.isnan(r["E_G_neck"])) - 1) < 1e-9, "summary E_G_neck_max %.5f is mep.csv's largest" % s["E_G_neck_max"])
+    pc = table(out, "forces.csv")
+    kT = 8 * math.pi * s["kappa_kT"]
+    check(int(pc[0]["image"]) == k and pc[0]["dE_kT"] == 0 and abs(pc[-1]["dE_kT"] - s["barrier_backward_kT"]) < 1e-9 * s["barrier_backward_kT"],
+          "forces.csv: Delta E = 0 at the saddle's neck (image %d), %.6f k_BT = barrier_backward at r_max" % (k, pc[-1]["dE_kT"]))
+    r0, rmax = pc[0]["neck_r_nm"], pc[-1]["neck_r_nm"]
+    fp = s["barrier_backward_kT"] / (rmax - r0) * 4.1164
+    check(abs(s["delta_r_nm"] - (rmax - r0)) < 1e-9 and abs(s["f_p_pN"] / fp - 1) < 1e-9 and abs(r0 / s["eps_nm"] - m[k]["neck_r"]) < 1e-9,
+          "delta r = %.4f nm, f_p = barrier_backward / delta r = %.3f pN (k_BT = 4.1164 pN nm)" % (s["delta_r_nm"], s["f_p_pN"]))
+    # the slope is the derivative of Delta E(r_n) along the branch: against a cubic through the
+    # curve's points, at the interior points (central differences are second order in the spacing)
+    import numpy as np
+    r, dE = np.array([p["neck_r_nm"] for p in pc]), np.array([p["dE_kT"] for p in pc])
+    fit = np.polyder(np.polyfit(r, dE, 3)) * 4.1164
+    slope = np.array([p["slope_pN"] for p in pc])
+    dev = np.max(np.abs(slope[1:-1] - np.polyval(fit, r[1:-1]))) / np.max(np.abs(slope))
+    check(dev < 0.25, "slope d Delta E / d r_n against a cubic fit's derivative: within %.2f of the largest slope %.2f pN (need < 0.25)" % (dev, np.max(np.abs(slope))))
+    import h5py
+    with h5py.File(os.path.join(out, "forces.h5"), "r") as f:
+        fmax = [float(np.max(np.linalg.norm(f["force_%03d" % i][...], axis=-1))) for i in range(n)]
+        fn, phi_ok = f["force_normal_%03d" % k][...], f["force_%03d" % k].shape[-1] == 3
+    check(phi_ok and max(abs(a / r["force_max"] - 1) for a, r in zip(fmax, m)) <= 1e-9,
+          "forces.h5: every image's force field (3 components), its largest |f| mep.csv's force_max")
+    check(m[k]["force_max"] < 1e-2 * max(fmax), "the saddle is held by almost no force: max |f| %.2e there, %.1e of the path's largest %.2e" % (m[k]["force_max"], m[k]["force_max"] / max(fmax), max(fmax)))
+    plot = subprocess.run([sys.executable, os.path.join(os.path.dirname(HERE), "tools", "plot_string.py"), out], capture_output=True, text=True)
+    figs = sorted(os.listdir(os.path.join(out, "figures"))) if os.path.isdir(os.path.join(out, "figures")) else []
+    sizes = [os.path.getsize(os.path.join(out, "figures", f)) for f in figs]
+    check(plot.returncode == 0 and len(figs) == 5 and min(sizes) > 10000, "tools/plot_string.py writes %s (%s bytes)%s" % (figs, sizes, "" if plot.returncode == 0 else ": " + plot.stderr[-300:]))
 
 
 # the ends relaxed a little only (they are relaxed on their own groups, which this checks too)
