@@ -117,6 +117,8 @@ def virtual_work(runs, check):
             w = work(out, radial, sym)
             diffs.append(abs(w - fd))
             print("     %s, %s cells: int f . dx dV = %.8e, dEbar/dR by energies %.8e" % (name, cells, w, fd))
+        if "held" in name:  # positive tension: the sphere would shrink, what holds it pushes out
+            check(s["gamma"] > 0 and w > 0, "%s: tension gamma = %.3e > 0, and f holds it from outside: int f . x/|x| dV = %.4e > 0" % (name, s["gamma"], w))
         orders = [math.log2(diffs[k] / diffs[k + 1]) for k in range(len(diffs) - 1)]
         check(min(orders) > 3.5 and diffs[-1] < tol, "%s: virtual work - dEbar/dR = %s on %s cells: orders %s (need > 3.5; measured 4.0 to 4.4), finest %.1e (need < %.0e)"
               % (name, ", ".join("%.2e" % x for x in diffs), " / ".join(grids), ", ".join("%.2f" % o for o in orders), diffs[-1], tol))
