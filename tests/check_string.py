@@ -117,7 +117,6 @@ def path_figures(out, s, m, check):
     # mep.csv's neck and force columns carry 10 significant digits
     check(abs(s["E_G_neck_max"] / max(r["E_G_neck"] for r in m if not math.isnan(r["E_G_neck"])) - 1) < 1e-9, "summary E_G_neck_max %.5f is mep.csv's largest" % s["E_G_neck_max"])
     pc = table(out, "forces.csv")
-    kT = 8 * math.pi * s["kappa_kT"]
     check(int(pc[0]["image"]) == k and pc[0]["dE_kT"] == 0 and abs(pc[-1]["dE_kT"] - s["barrier_backward_kT"]) < 1e-9 * s["barrier_backward_kT"],
           "forces.csv: Delta E = 0 at the saddle's neck (image %d), %.6f k_BT = barrier_backward at r_max" % (k, pc[-1]["dE_kT"]))
     r0, rmax = pc[0]["neck_r_nm"], pc[-1]["neck_r_nm"]
@@ -133,9 +132,19 @@ def path_figures(out, s, m, check):
     dev = np.max(np.abs(slope[1:-1] - np.polyval(fit, r[1:-1]))) / np.max(np.abs(slope))
     check(dev < 0.25, "slope d Delta E / d r_n against a cubic fit's derivative: within %.2f of the largest slope %.2f pN (need < 0.25)" % (dev, np.max(np.abs(slope))))
     import h5py
-    with h5py.File(os.path.join(out, "forces.h5"), "r") as f:
+    with h5py.File(os.path.join(out, "forces.h5"), "r") as f, h5py.File(os.path.join(out, "string.h5"), "r") as g:
         fmax = [float(np.max(np.linalg.norm(f["force_%03d" % i][...], axis=-1))) for i in range(n)]
-        fn, phi_ok = f["force_normal_%03d" % k][...], f["force_%03d" % k].shape[-1] == 3
+        phi_ok = f["force_%03d" % k].shape[-1] == 3
+        # the normal part is f . n, n = grad phi / |grad phi|: against numpy's second-order gradient
+        # of the image's phi, on the membrane (|phi| < 0.9) of the image after the saddle
+        j = min(k + 1, n - 1)
+        phi, fv, fn = g["image_%03d" % j][...], f["force_%03d" % j][...], f["force_normal_%03d" % j][...]
+        h = (float(g["image_%03d" % j].attrs["domain0"]) / phi.shape[1], float(g["image_%03d" % j].attrs["domain1"]) / phi.shape[0])
+        pz, pr = np.gradient(phi, h[1], h[0])
+        band = np.abs(phi) < 0.9
+        dot = (fv[..., 0] * pr + fv[..., 1] * pz) / np.maximum(np.hypot(pr, pz), 1e-300)
+        ndev = np.linalg.norm((dot - fn)[band]) / np.linalg.norm(fn[band])
+    check(ndev < 1e-2, "force_normal is f . grad phi / |grad phi|: on image %d's membrane within %.1e of it with numpy's gradient (need < 1e-2; measured 7.7e-4)" % (j, ndev))
     check(phi_ok and max(abs(a / r["force_max"] - 1) for a, r in zip(fmax, m)) <= 1e-9,
           "forces.h5: every image's force field (3 components), its largest |f| mep.csv's force_max")
     check(m[k]["force_max"] < 1e-2 * max(fmax), "the saddle is held by almost no force: max |f| %.2e there, %.1e of the path's largest %.2e" % (m[k]["force_max"], m[k]["force_max"] / max(fmax), max(fmax)))
