@@ -11,6 +11,7 @@
 /* -tol's default for a string: the largest image displacement per unit time, relative to the
  * path's length (measured on input/fusion_small.opts: see tests/README.md). */
 #define STRING_TOL_DEFAULT 1e-8
+#define STRING_MAX_APART 64
 
 /* The end images: relaxed alone to their minima first and then pinned (the same ends as the
  * paper's free ones, at one image's cost instead of the string's), relaxed within the string (the
@@ -32,6 +33,8 @@ typedef struct {
   ProteinUnits units;                       /* -kappa_kT, -eps_nm: the barriers in k_BT, the neck in nm */
   PetscInt   merge_steps;                   /* the built-in path's merge: largest number of steps */
   PetscReal  merge_rtol;                    /* and its residual, relative to its peak after the merge */
+  PetscInt   napart;                        /* -init_apart: separated pairs before the path, */
+  PetscReal  apart[STRING_MAX_APART];        /* moved apart by these distances, largest first */
   PetscInt   nfiles;                        /* -init_path: the files, in path order (0: built in) */
   char     (*files)[PETSC_MAX_PATH_LEN];
 } StringOptions;
@@ -41,6 +44,6 @@ typedef struct {
 PetscErrorCode StringOptionsFromOptions(MPI_Comm comm, const Scene *s, StringOptions *o);
 PetscErrorCode StringOptionsDestroy(StringOptions *o);
 /* The n images of the first path on grid g (every group builds the same): the files' fields, or
- * the built-in merge's states, re-sampled at equal arc length in pm. comm: every rank, for
- * messages. */
+ * the built-in merge's states, after the separated pairs of -init_apart if any, re-sampled at
+ * equal arc length in pm. comm: every rank, for messages. */
 PetscErrorCode StringInitialPath(MPI_Comm comm, const Scene *s, const StringOptions *o, const StepOptions *so, Grid *g, const PathMetric *pm, PetscInt n, Vec *phi);

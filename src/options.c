@@ -74,6 +74,7 @@ static const KeyInfo keys[] = {
   {"climb", NULL, "off", "", "string: once the string has settled (-climb_rtol), the highest interior image climbs to the saddle (its gradient reflected along the path), the images on either side re-placed separately"},
   {"climb_rtol", "REAL", "1e-2", "", "string: the climbing image starts when the largest residual is below this fraction of its first"},
   {"init_path", "FILE,FILE,... | DIR", "built in", "", "string: the first path: field files written by vesicle in path order, or a relax folder (its snap_*.h5 in order, then final.h5), re-sampled at equal arc length; without it, the k_G = 0 merge of the scene's shapes (touching spheres grow a neck into a dumbbell)"},
+  {"init_apart", "d1,d2,...", "none", "eps", "string: the first path starts with the scene's pair drawn apart by these distances, largest first (two shapes along the line between them; one shape away from its symmetry plane), then follows -init_path or the merge: the paper's rigid approach of separated spheres"},
   {"init_merge_steps", "N", "20000", "", "string: largest number of steps of the built-in path's merge"},
   {"init_merge_rtol", "REAL", "1e-2", "", "string: the built-in path's merge stops once one vesicle is left and its residual has fallen to this fraction of its peak after the merge (the neck then widens slowly; the string's free end finishes it)"},
   {"kappa_kT", "REAL", "20", "k_BT", "string: bending rigidity k in k_BT, for the barriers in k_BT and the protein force in pN (E in 8 pi k)"},

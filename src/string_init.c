@@ -93,6 +93,46 @@ static PetscErrorCode ResolveFiles(MPI_Comm comm, const Scene *s, const char *va
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+/* The direction shape k moves by when the pair is drawn apart (unit, in the scene's coordinates):
+ * two shapes along the line between their centres, away from each other; one shape away from the
+ * symmetry plane its centre is off (its mirror image moves the other way). Zero: no pair. */
+static void ApartDirection(const Scene *s, PetscInt k, PetscReal dir[3])
+{
+  PetscInt  dim = s->geometry == GEOM_AXISYMMETRIC ? 2 : 3, planes = 0, along = -1;
+  PetscReal len = 0;
+
+  dir[0] = dir[1] = dir[2] = 0;
+  if (s->nshapes == 2) {
+    for (PetscInt d = 0; d < 3; d++) dir[d] = s->shapes[k].center[d] - s->shapes[1 - k].center[d], len += dir[d] * dir[d];
+    for (PetscInt d = 0; d < 3 && len > 0; d++) dir[d] /= PetscSqrtReal(len);
+    return;
+  }
+  if (s->nshapes != 1) return;
+  for (PetscInt d = 0; d < dim; d++) {
+    PetscInt c = s->geometry == GEOM_AXISYMMETRIC ? (d == 0 ? -1 : 1) : d; /* r-z: the axis has no plane */
+    if (c >= 0 && s->symmetry[d] && s->shapes[0].center[c] > 0) planes++, along = c;
+  }
+  if (planes == 1) dir[along] = 1;
+}
+
+/* -init_apart d1,d2,...: the pair drawn apart by each distance (largest first) before the path. */
+static PetscErrorCode ReadApart(MPI_Comm comm, const Scene *s, StringOptions *o)
+{
+  PetscBool set;
+  PetscReal dir[3];
+
+  PetscFunctionBeginUser;
+  PetscCall(OptGetRealList(comm, "-init_apart", STRING_MAX_APART, o->apart, &o->napart, &set));
+  if (!set) PetscFunctionReturn(PETSC_SUCCESS);
+  for (PetscInt i = 0; i < o->napart; i++) {
+    USER_CHECK(o->apart[i] > 0, "-init_apart: expected distances > 0 (eps), got %g", (double)o->apart[i]);
+    USER_CHECK(!i || o->apart[i] < o->apart[i - 1], "-init_apart: expected decreasing distances (the path runs from the farthest pair to the merge), got %g after %g", (double)o->apart[i], (double)o->apart[i - 1]);
+  }
+  ApartDirection(s, 0, dir);
+  USER_CHECK(dir[0] != 0 || dir[1] != 0 || dir[2] != 0, "-init_apart: expected a pair to draw apart: two shapes with different centres, or one shape off one symmetry plane (its mirror image the other)");
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 PetscErrorCode StringOptionsFromOptions(MPI_Comm comm, const Scene *s, StringOptions *o)
 {
   PetscInt  idx;
@@ -126,7 +166,8 @@ PetscErrorCode StringOptionsFromOptions(MPI_Comm comm, const Scene *s, StringOpt
   PetscCall(OptGetString(comm, "-init_path", "", value, sizeof value, &set));
   USER_CHECK(!s->init[0], "-init: a string starts from -init_path (files along the path) or from the scene's shapes; expected -init_path");
   if (set) PetscCall(ResolveFiles(comm, s, value, o));
-  else PetscCall(ShapesCheckInside(comm, s));
+  PetscCall(ReadApart(comm, s, o));
+  if (!set || o->napart) PetscCall(ShapesCheckInside(comm, s));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -165,20 +206,51 @@ static PetscErrorCode DropRepeats(const PathMetric *pm, PetscInt *k, Vec *v)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-static PetscErrorCode FromFiles(const StringOptions *o, Grid *g, const PathMetric *pm, PetscInt n, Vec *phi)
+/* The pair of the scene drawn apart by each -init_apart distance into v[0 .. napart). */
+static PetscErrorCode ApartStates(const Scene *s, const StringOptions *o, Grid *g, Vec *v)
 {
-  Vec       *v;
-  PetscInt   k = o->nfiles;
-  PetscReal *s;
+  PetscFunctionBeginUser;
+  for (PetscInt i = 0; i < o->napart; i++) {
+    Scene t = *s;
+    for (PetscInt k = 0; k < s->nshapes; k++) {
+      PetscReal dir[3];
+      ApartDirection(s, k, dir);
+      /* two shapes share the distance; one shape moves half of it, its mirror image the rest */
+      for (PetscInt d = 0; d < 3; d++) t.shapes[k].center[d] += 0.5 * o->apart[i] * dir[d];
+    }
+    PetscCall(ShapesFillField(&t, g, v[i]));
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* The k states v (after the -init_apart pairs) re-sampled into the n images: the pairs first. */
+static PetscErrorCode Resample(const Scene *s, const StringOptions *o, Grid *g, const PathMetric *pm, PetscInt k, Vec *v, PetscInt n, Vec *phi)
+{
+  Vec       *all;
+  PetscInt   m = o->napart + k;
+  PetscReal *arc;
 
   PetscFunctionBeginUser;
-  PetscCall(VecDuplicateVecs(phi[0], k + 1, &v)); /* one spare for DropRepeats */
-  for (PetscInt i = 0; i < k; i++) PetscCall(FieldRead(g, o->files[i], "phi", v[i]));
-  PetscCall(DropRepeats(pm, &k, v));
-  PetscCall(PetscMalloc1(k, &s));
-  PetscCall(PathResample(pm, o->interp, k, v, n, phi, s));
-  PetscCall(PetscFree(s));
-  PetscCall(VecDestroyVecs(o->nfiles + 1, &v));
+  PetscCall(VecDuplicateVecs(phi[0], m + 1, &all)); /* one spare for DropRepeats */
+  PetscCall(ApartStates(s, o, g, all));
+  for (PetscInt i = 0; i < k; i++) PetscCall(VecCopy(v[i], all[o->napart + i]));
+  PetscCall(DropRepeats(pm, &m, all));
+  PetscCall(PetscMalloc1(m, &arc));
+  PetscCall(PathResample(pm, o->interp, m, all, n, phi, arc));
+  PetscCall(PetscFree(arc));
+  PetscCall(VecDestroyVecs(o->napart + k + 1, &all));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode FromFiles(const Scene *s, const StringOptions *o, Grid *g, const PathMetric *pm, PetscInt n, Vec *phi)
+{
+  Vec *v;
+
+  PetscFunctionBeginUser;
+  PetscCall(VecDuplicateVecs(phi[0], o->nfiles, &v));
+  for (PetscInt i = 0; i < o->nfiles; i++) PetscCall(FieldRead(g, o->files[i], "phi", v[i]));
+  PetscCall(Resample(s, o, g, pm, o->nfiles, v, n, phi));
+  PetscCall(VecDestroyVecs(o->nfiles, &v));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -198,7 +270,7 @@ static PetscErrorCode FromMerge(MPI_Comm comm, const Scene *s, const StringOptio
   Image       im;
   Vec        *keep;
   PetscInt    nkeep = 1, stride = 1, ncomp = 2, step, last_kept = 0;
-  PetscReal   peak = 0, *arc;
+  PetscReal   peak = 0;
   double      t0 = MPI_Wtime(), last = t0;
   StepOptions mo = *so;
 
@@ -240,10 +312,7 @@ static PetscErrorCode FromMerge(MPI_Comm comm, const Scene *s, const StringOptio
   PetscCheck(ncomp == 1, comm, PETSC_ERR_USER_INPUT, "-init_merge_steps: the built-in path, the k_G = 0 merge of the scene's shapes, left %d components after %d steps (expected one vesicle: shapes that touch, more steps, or -init_path)", (int)ncomp, (int)o->merge_steps);
   if (last_kept != PetscMin(step, o->merge_steps)) PetscCall(VecCopy(im.phi, keep[nkeep == MERGE_KEEP ? nkeep - 1 : nkeep++]));
   PetscCall(PetscFPrintf(comm, stderr, "string: built-in path: the k_G = 0 merge made one vesicle in %d steps (%.1f s); %d of its states make the first path\n", (int)PetscMin(step, o->merge_steps), MPI_Wtime() - t0, (int)nkeep));
-  PetscCall(DropRepeats(pm, &nkeep, keep));
-  PetscCall(PetscMalloc1(nkeep, &arc));
-  PetscCall(PathResample(pm, o->interp, nkeep, keep, n, phi, arc));
-  PetscCall(PetscFree(arc));
+  PetscCall(Resample(s, o, g, pm, nkeep, keep, n, phi));
   PetscCall(VecDestroyVecs(MERGE_KEEP + 1, &keep));
   PetscCall(ImageDestroy(&im));
   PetscCall(StepContextDestroy(&ctx));
@@ -255,7 +324,7 @@ static PetscErrorCode FromMerge(MPI_Comm comm, const Scene *s, const StringOptio
 PetscErrorCode StringInitialPath(MPI_Comm comm, const Scene *s, const StringOptions *o, const StepOptions *so, Grid *g, const PathMetric *pm, PetscInt n, Vec *phi)
 {
   PetscFunctionBeginUser;
-  if (o->nfiles) PetscCall(FromFiles(o, g, pm, n, phi));
+  if (o->nfiles) PetscCall(FromFiles(s, o, g, pm, n, phi));
   else PetscCall(FromMerge(comm, s, o, so, g, pm, n, phi));
   PetscFunctionReturn(PETSC_SUCCESS);
 }

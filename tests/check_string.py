@@ -164,6 +164,7 @@ def max_rel(a, b, keys=("E", "E_B", "E_G", "A", "V")):
 
 def ranks(runs, check):
     """Images split over 2 ranks (one image group each) give the one-rank string."""
+    apart(runs, check)
     _, one, _ = runs.string(SHORT)
     _, two, _ = runs.string(SHORT, ranks=2)
     d = max_rel(two, one)
@@ -183,6 +184,16 @@ def ranks(runs, check):
     comps = [int(r["components"]) for r in two]
     check(d < 1e-12 and comps[0] == 2 and comps[-1] == 1,
           "3D string (4 images, 5 iterations): 2 ranks = 1 rank to %.1e (need < 1e-12), components %s (need 2 ... 1)" % (d, comps))
+
+
+def apart(runs, check):
+    """-init_apart: the first path starts at the scene's pair drawn apart (the string's first image,
+    pinned, is exactly that field), and the states between run through the separated pairs."""
+    s, m, _ = runs.string(SHORT + ["-init_apart", "3,1.5", "-string_ends", "fixed", "-steps", "1"])
+    e = json.loads(subprocess.run([runs.vesicle, "energy"] + REDUCED[:-2] + ["-shape0_center", "0,12.5", "-json"], capture_output=True, text=True, check=True).stdout)
+    comps = [int(r["components"]) for r in m]
+    check(abs(m[0]["E"] / e["E"] - 1) < 1e-12 and comps[:3] == [2, 2, 2] and comps[-1] == 1,
+          "-init_apart 3,1.5: the first image is the pair 3 eps farther apart (E %.10f, by vesicle energy %.10f), components %s" % (m[0]["E"], e["E"], comps))
 
 
 def restart(runs, check):
@@ -219,6 +230,8 @@ def bad_input(runs, check):
         ("unknown interpolation", REDUCED + ["-reparam", "spline"], "-reparam: expected linear|cubic"),
         ("Anderson", REDUCED + ["-anderson", "4"], "-anderson: not with string"),
         ("-init", ["-domain", "14,30", "-cells", "21,45", "-symmetry", "z", "-init", good], "-init: a string starts from -init_path"),
+        ("-init_apart increasing", REDUCED + ["-init_apart", "2,4"], "-init_apart: expected decreasing distances"),
+        ("-init_apart no pair", REDUCED + ["-symmetry", "none", "-init_apart", "2"], "-init_apart: expected a pair to draw apart"),
     ]
     for name, args, want in cases:
         out = runs.folder()
