@@ -9,7 +9,8 @@
 #include "helmholtz.h"
 #include "linearized_step.h"
 
-typedef enum { STEP_STABILIZED, STEP_LINEARIZED } StepKind;
+/* STEP_NEWTON is relax's only: its iteration is newton.h's, not a step of this file */
+typedef enum { STEP_STABILIZED, STEP_LINEARIZED, STEP_NEWTON } StepKind;
 extern const char *const StepKindNames[];
 
 /* The numerics of a step, read from -step, -dt, -mobility, -beta, -solver, -solver_tol,
@@ -34,8 +35,10 @@ typedef struct {
                                     over every step taken: where a step's time goes */
 } StepContext;
 
-/* solver auto is the direct solve on one rank of comm, PFMG on more. */
+/* solver auto is the direct solve on one rank of comm, PFMG on more. -step newton is a user-input
+ * error here (the string's steps); relax reads the options with StepOptionsFromOptionsRelax. */
 PetscErrorCode StepOptionsFromOptions(MPI_Comm comm, StepOptions *o);
+PetscErrorCode StepOptionsFromOptionsRelax(MPI_Comm comm, StepOptions *o);
 PetscErrorCode StepContextCreate(EnergyModel *em, const StepOptions *o, StepContext *ctx);
 PetscErrorCode StepContextDestroy(StepContext *ctx);
 /* Energies and derivatives of the image's field, and its E_aug, without stepping. */

@@ -7,6 +7,7 @@
 #include "grid.h"
 #include "shapes.h"
 #include "stepper.h"
+#include "newton.h"
 #include "run.h"
 #include "topology.h"
 #include <math.h>
@@ -21,6 +22,9 @@ typedef struct {
   Diff              D;
   EnergyModel       em;
   StepContext       ctx;
+  NewtonOptions     no;
+  Newton            nt;  /* -step newton only */
+  NewtonState       nst; /* its checkpointed state */
   Image             im;
   Run               run;
   char              given[16384]; /* the options as given, for run.opts */
@@ -55,6 +59,10 @@ static void CheckpointAttrs(Relax *rx, StateAttrs *t)
   StateAttrsReal(t, "M1", &c->M1);
   StateAttrsReal(t, "M2", &c->M2);
   StateAttrsBool(t, "started", &c->started);
+  if (rx->so.kind == STEP_NEWTON) {
+    StateAttrsReal(t, "newton_dt", &rx->nst.dt);
+    StateAttrsReal(t, "newton_fprev", &rx->nst.fprev);
+  }
 }
 
 /* The field with the run's and the image's state, and the run's histories (so that a restart
@@ -66,6 +74,7 @@ static PetscErrorCode WriteCheckpoint(Relax *rx)
   FieldData  f[2];
 
   PetscFunctionBeginUser;
+  rx->nst = rx->nt.st;
   CheckpointAttrs(rx, &t);
   PetscCall(RunHistoryPack(&rx->run, &hist));
   f[0] = (FieldData){rx->im.phi, "phi", &t};
@@ -107,7 +116,8 @@ static PetscErrorCode Advance(void *ctx, Run *run, RunStep *st)
   Relax *rx = (Relax *)ctx;
 
   PetscFunctionBeginUser;
-  PetscCall(StepTake(&rx->ctx, &rx->im));
+  if (rx->so.kind == STEP_NEWTON) PetscCall(NewtonTake(&rx->nt));
+  else PetscCall(StepTake(&rx->ctx, &rx->im));
   st->E = rx->im.Eaug, st->residual = rx->im.resnorm, st->its = rx->im.solves, st->miss = rx->im.miss;
   st->constraints_met = ConstraintsMet(&rx->im.con, &rx->im.e, run->o.ctol);
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -219,9 +229,15 @@ static PetscErrorCode ReadInput(MPI_Comm comm, Relax *rx, RunOptions *ro)
   PetscCall(OptionsRecord(comm, rx->given, sizeof rx->given));
   PetscCall(OptionsValidate(comm));
   PetscCall(SceneFromOptions(comm, &rx->s));
-  PetscCall(StepOptionsFromOptions(comm, &rx->so));
+  PetscCall(StepOptionsFromOptionsRelax(comm, &rx->so));
+  PetscCall(NewtonOptionsFromOptions(comm, &rx->so, &rx->no));
   PetscCall(ConstraintOptionsFromOptions(comm, &rx->co));
+  USER_CHECK(rx->so.kind != STEP_NEWTON || rx->co.method == CONSTRAINT_PROJECTION, "-constraint_method: -step newton solves for the exact multipliers; expected projection");
   PetscCall(RunOptionsFromOptions(comm, ro));
+  PetscBool etol_set;
+  PetscCall(PetscOptionsHasName(NULL, NULL, "-etol", &etol_set));
+  /* the energy still to come is read off a gradient flow's slow decay; Newton's falls quadratically */
+  if (rx->so.kind == STEP_NEWTON && !etol_set) ro->etol = 0;
   PetscCall(GridCheckLayout(comm, rx->s.dim, rx->s.cells, rx->s.layout));
   if (rx->s.init[0]) PetscCall(FieldCheck(comm, &rx->s, "-init", rx->s.init, "phi"));
   else PetscCall(ShapesCheckInside(comm, &rx->s));
@@ -241,7 +257,9 @@ static PetscErrorCode SetUp(MPI_Comm comm, Relax *rx)
 
   PetscFunctionBeginUser;
   PetscCall(ReadInput(comm, rx, &ro));
-  RunInit(&rx->run, comm, &ro, rx->so.dt, (PetscBool)(rx->so.anderson == 0));
+  PetscBool newton = (PetscBool)(rx->so.kind == STEP_NEWTON);
+  /* a Newton iteration is one unit of run time: no time history, -t_end counts iterations */
+  RunInit(&rx->run, comm, &ro, newton ? 1.0 : rx->so.dt, (PetscBool)(rx->so.anderson == 0 && !newton));
   PetscCall(GridCreate(comm, rx->s.dim, (PetscBool)(rx->s.geometry == GEOM_AXISYMMETRIC), rx->s.cells, rx->s.domain, rx->s.layout, &rx->g));
   PetscCall(DiffCreate(&rx->g, rx->s.fd, &rx->D));
   PetscCall(DiffSetSkipBulk(&rx->D, rx->s.skip_bulk));
@@ -252,6 +270,10 @@ static PetscErrorCode SetUp(MPI_Comm comm, Relax *rx)
   else if (rx->s.init[0]) PetscCall(FieldRead(&rx->g, rx->s.init, "phi", rx->im.phi));
   else PetscCall(ShapesFillField(&rx->s, &rx->g, rx->im.phi));
   PetscCall(SetUpConstraints(comm, rx));
+  if (newton) {
+    PetscCall(NewtonCreate(&rx->ctx, &rx->im, &rx->no, &rx->nt));
+    if (ro.restart) rx->nt.st = rx->nst;
+  }
   PetscCall(OutputOpen(comm, ro.dir, ro.restart, &rx->run.out));
   if (!ro.restart) {
     char opts[sizeof rx->given + 128];
@@ -270,6 +292,7 @@ static PetscErrorCode CleanUp(Relax *rx)
   PetscFunctionBeginUser;
   PetscCall(OutputClose(&rx->run.out));
   PetscCall(RunDestroy(&rx->run));
+  PetscCall(NewtonDestroy(&rx->nt));
   PetscCall(ImageDestroy(&rx->im));
   PetscCall(StepContextDestroy(&rx->ctx));
   PetscCall(EnergyModelDestroy(&rx->em));
@@ -290,7 +313,11 @@ PetscErrorCode DriverRelax(MPI_Comm comm)
   PetscErrorCode ierr = SetUp(comm, rx);
   if (!ierr) ierr = RunLoop(&rx->run, &p, &status);
   if (!ierr) ierr = Finish(rx, status);
-  else if (ierr == PETSC_ERR_NOT_CONVERGED && rx->run.rs.t0 > 0) PetscCall(WriteSummary(rx, "diverged")); /* the NaN stop; the checkpoint stays */
+  else if (ierr == PETSC_ERR_NOT_CONVERGED && rx->run.rs.t0 > 0) {
+    /* a failed Newton iteration leaves the state as it was: worth a checkpoint, unlike a NaN */
+    if (rx->so.kind == STEP_NEWTON && rx->nt.snes) PetscCall(WriteCheckpoint(rx));
+    PetscCall(WriteSummary(rx, "diverged")); /* the NaN stop; the checkpoint stays */
+  }
   PetscCall(CleanUp(rx));
   PetscCall(PetscFree(rx));
   PetscFunctionReturn(ierr);

@@ -3,11 +3,11 @@
 #include "stepper.h"
 #include "options.h"
 
-const char *const StepKindNames[] = {"stabilized", "linearized", NULL};
+const char *const StepKindNames[] = {"stabilized", "linearized", "newton", NULL};
 
 #define USER_CHECK(cond, ...) PetscCheck(cond, comm, PETSC_ERR_USER_INPUT, __VA_ARGS__)
 
-PetscErrorCode StepOptionsFromOptions(MPI_Comm comm, StepOptions *o)
+static PetscErrorCode ReadStepOptions(MPI_Comm comm, PetscBool newton, StepOptions *o)
 {
   PetscInt    idx;
   PetscMPIInt size;
@@ -18,10 +18,12 @@ PetscErrorCode StepOptionsFromOptions(MPI_Comm comm, StepOptions *o)
   PetscCall(PetscMemzero(o, sizeof *o));
   PetscCall(OptGetChoice(comm, "-step", StepKindNames, STEP_LINEARIZED, &idx, NULL));
   o->kind = (StepKind)idx;
+  USER_CHECK(newton || o->kind != STEP_NEWTON, "-step: newton is for relax only; expected linearized or stabilized");
   /* measured over the validation scenes (tools/report/README.md): the linearized step needs the
    * fewest solves per unit time at dt 80 without raising E_aug; the stabilized one is stable to
    * about 1.6 */
-  PetscCall(OptGetReal(comm, "-dt", o->kind == STEP_LINEARIZED ? 80.0 : 1.0, &o->dt, NULL));
+  /* newton: the first pseudo-time step, grown by the residual's fall (newton.h) */
+  PetscCall(OptGetReal(comm, "-dt", o->kind == STEP_STABILIZED ? 1.0 : 80.0, &o->dt, NULL));
   USER_CHECK(o->dt > 0, "-dt: expected a positive time step, got %g", (double)o->dt);
   PetscCall(OptGetReal(comm, "-mobility", 1.0, &o->M, NULL));
   USER_CHECK(o->M > 0, "-mobility: expected a positive mobility, got %g", (double)o->M);
@@ -36,6 +38,21 @@ PetscErrorCode StepOptionsFromOptions(MPI_Comm comm, StepOptions *o)
   USER_CHECK(o->ksp_rtol > 0 && o->ksp_rtol < 1, "-ksp_step_rtol: expected a relative tolerance in (0, 1), got %g", (double)o->ksp_rtol);
   PetscCall(OptGetInt(comm, "-anderson", 0, &o->anderson, NULL));
   USER_CHECK(o->anderson >= 0 && o->anderson <= 20, "-anderson: expected a mixing depth from 0 (off) to 20, got %d", (int)o->anderson);
+  USER_CHECK(o->kind != STEP_NEWTON || o->anderson == 0, "-anderson: not with -step newton (its iterates are Newton's)");
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode StepOptionsFromOptions(MPI_Comm comm, StepOptions *o)
+{
+  PetscFunctionBeginUser;
+  PetscCall(ReadStepOptions(comm, PETSC_FALSE, o));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode StepOptionsFromOptionsRelax(MPI_Comm comm, StepOptions *o)
+{
+  PetscFunctionBeginUser;
+  PetscCall(ReadStepOptions(comm, PETSC_TRUE, o));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -161,6 +178,7 @@ static PetscErrorCode Step(StepContext *ctx, Image *im, Vec tau)
   PetscBool project = (PetscBool)(im->con.method == CONSTRAINT_PROJECTION && (im->con.area || im->con.volume));
 
   PetscFunctionBeginUser;
+  PetscCheck(ctx->opt.kind != STEP_NEWTON, ctx->em->grid->comm, PETSC_ERR_ARG_WRONGSTATE, "a Newton iteration is NewtonTake's, not a step of the gradient flow");
   PetscCall(AndersonBegin(&im->acc, im->phi));
   PetscCall(StepEvaluate(ctx, im));
   ConstraintsUpdate(&im->con, &im->e);

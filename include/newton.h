@@ -1,0 +1,52 @@
+/* `-step newton`: stationary states of the constrained energy by Newton-Krylov on PETSc's SNES,
+ * globalized by pseudo-transient continuation. One call of NewtonTake is one Newton iteration, so
+ * relax's run loop, log, checkpoint and restart serve it unchanged. */
+#pragma once
+#include "stepper.h"
+#include "field_io.h"
+#include <petscsnes.h>
+
+typedef enum { NEWTON_PC_HELMHOLTZ, NEWTON_PC_LINEARIZED } NewtonPCKind;
+extern const char *const NewtonPCNames[];
+
+/* -newton_pc, -newton_dt_max; the first pseudo-time step is -dt. */
+typedef struct {
+  NewtonPCKind pc;
+  PetscReal    dt_max;
+} NewtonOptions;
+
+/* What a checkpoint restores for an exact restart: the pseudo-time step and the residual norm the
+ * next step's growth is measured against. */
+typedef struct {
+  PetscReal dt, fprev;
+} NewtonState;
+
+typedef struct {
+  NewtonOptions opt;
+  NewtonState   st;
+  StepContext  *ctx;  /* model, derivatives and timers shared with relax */
+  Image        *im;   /* the image being solved for (targets, multipliers) */
+  PetscInt      nc;   /* multipliers in the bordered unknown: area and/or volume, on rank 0 */
+  SNES          snes;
+  Mat           J, mffd;
+  Vec           x, f, f0, xsave;           /* bordered: the unknown, F, F at the start, a copy */
+  Vec           phi, r, sqw, bA, half, t1, t2; /* fields: sqrt(w), dA/dphi, dV/dphi = 1/2 */
+  Vec           Z[2];                      /* P^{-1} dA/dphi, P^{-1} dV/dphi */
+  PetscReal     S[2][2]; /* the Schur complement C P^{-1} B of the multipliers */
+  Helmholtz     H;       /* (I - Lap_2 / 2): the bulk of L^2 = (Lap_2 - W'')^2 */
+  Linearized    lin;     /* NEWTON_PC_LINEARIZED: (I + a L^2) solved by FGMRES */
+  Energies      e;       /* of the last residual evaluated */
+  PetscInt      pc_its;  /* Helmholtz solves of the preconditioner in the current step */
+} Newton;
+
+PetscErrorCode NewtonOptionsFromOptions(MPI_Comm comm, const StepOptions *so, NewtonOptions *o);
+/* ctx and im must outlive the solver; the constraints of im decide the multipliers. */
+PetscErrorCode NewtonCreate(StepContext *ctx, Image *im, const NewtonOptions *o, Newton *nt);
+PetscErrorCode NewtonDestroy(Newton *nt);
+/* One pseudo-transient Newton iteration of the image in place. im->e, Eaug and resnorm are those
+ * of the state the iteration started from (as StepTake's), im->solves its Krylov iterations. A
+ * failed iteration is retried from the same state at a smaller pseudo-time step; when that runs
+ * out, a PETSC_ERR_NOT_CONVERGED error names SNES's reason and the state is left as it was. */
+PetscErrorCode NewtonTake(Newton *nt);
+/* The solver's checkpoint attributes, added to t. */
+void NewtonStateAttrs(Newton *nt, StateAttrs *t);

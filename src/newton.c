@@ -1,0 +1,413 @@
+/* The bordered Newton system F = [sqrt(w) (R_h + gamma dA/dphi + dp/2); A/A0 - 1; V/V0 - 1] on SNES:
+ * a finite-difference Jacobian plus the pseudo-time shift, and a block preconditioner (the phi
+ * block by a Helmholtz pair or the linearized operator, the multipliers by their Schur complement).
+ * The rows of phi carry sqrt(w), w the model's quadrature weight, so SNES's 2-norm is relax's
+ * volume-weighted residual. */
+#include "newton.h"
+#include "options.h"
+
+const char *const NewtonPCNames[] = {"helmholtz", "linearized", NULL};
+
+/* A failed iteration is retried at a quarter of the pseudo-time step, this many times at most. */
+#define NEWTON_RETRIES 10
+#define NEWTON_SHRINK  0.25
+/* ... and so is one whose full step raises ||F|| more than this factor (a rise the next steps
+ * undo is how Newton crosses a ridge; a larger one is a step far outside its linear model). */
+#define NEWTON_RISE 10
+
+#define USER_CHECK(cond, ...) PetscCheck(cond, comm, PETSC_ERR_USER_INPUT, __VA_ARGS__)
+
+PetscErrorCode NewtonOptionsFromOptions(MPI_Comm comm, const StepOptions *so, NewtonOptions *o)
+{
+  PetscInt idx;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMemzero(o, sizeof *o));
+  PetscCall(OptGetChoice(comm, "-newton_pc", NewtonPCNames, NEWTON_PC_HELMHOLTZ, &idx, NULL));
+  o->pc = (NewtonPCKind)idx;
+  PetscCall(OptGetReal(comm, "-newton_dt_max", 1e10, &o->dt_max, NULL));
+  USER_CHECK(o->dt_max >= so->dt, "-newton_dt_max: expected a largest pseudo-time step >= -dt (%g), got %g", (double)so->dt, (double)o->dt_max);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* The multipliers that are on, in the order of the bordered vector's extra entries (area first). */
+static PetscInt Slots(const Newton *nt, PetscInt kind[2])
+{
+  PetscInt n = 0;
+  if (nt->im->con.area) kind[n++] = 0;
+  if (nt->im->con.volume) kind[n++] = 1;
+  return n;
+}
+
+/* phi and lam (gamma, dp) from the bordered x; the multipliers live on rank 0 and are broadcast. */
+static PetscErrorCode Unpack(Newton *nt, Vec x, Vec phi, PetscReal lam[2])
+{
+  const PetscScalar *a;
+  PetscScalar       *p;
+  PetscInt           n, kind[2], nc = Slots(nt, kind);
+  PetscMPIInt        rank;
+  MPI_Comm           comm = nt->ctx->em->grid->comm;
+
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  PetscCall(VecGetLocalSize(phi, &n));
+  PetscCall(VecGetArrayRead(x, &a));
+  PetscCall(VecGetArray(phi, &p));
+  PetscCall(PetscArraycpy(p, a, n));
+  lam[0] = lam[1] = 0;
+  if (!rank)
+    for (PetscInt k = 0; k < nc; k++) lam[kind[k]] = a[n + k];
+  PetscCall(VecRestoreArray(phi, &p));
+  PetscCall(VecRestoreArrayRead(x, &a));
+  PetscCallMPI(MPI_Bcast(lam, 2, MPIU_REAL, 0, comm));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode Pack(Newton *nt, Vec phi, const PetscReal lam[2], Vec x)
+{
+  const PetscScalar *p;
+  PetscScalar       *a;
+  PetscInt           n, kind[2], nc = Slots(nt, kind);
+  PetscMPIInt        rank;
+
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(nt->ctx->em->grid->comm, &rank));
+  PetscCall(VecGetLocalSize(phi, &n));
+  PetscCall(VecGetArray(x, &a));
+  PetscCall(VecGetArrayRead(phi, &p));
+  PetscCall(PetscArraycpy(a, p, n));
+  if (!rank)
+    for (PetscInt k = 0; k < nc; k++) a[n + k] = lam[kind[k]];
+  PetscCall(VecRestoreArrayRead(phi, &p));
+  PetscCall(VecRestoreArray(x, &a));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* F(x); the energies of x are kept in nt->e. */
+static PetscErrorCode FormFunction(SNES snes, Vec x, Vec f, void *ptr)
+{
+  Newton     *nt = (Newton *)ptr;
+  StepContext *ctx = nt->ctx;
+  Constraints c  = nt->im->con;
+  PetscReal   lam[2], g[2];
+  double      t0 = MPI_Wtime();
+
+  PetscFunctionBeginUser;
+  (void)snes;
+  PetscCall(Unpack(nt, x, nt->phi, lam));
+  c.method = CONSTRAINT_PROJECTION, c.gamma = lam[0], c.dp = lam[1]; /* exact multipliers: no penalty */
+  PetscCall(DerivativesEvaluate(ctx->em, nt->phi, &ctx->dv, &nt->e));
+  PetscCall(ConstraintsResidual(&c, &nt->e, &ctx->dv, nt->r));
+  PetscCall(VecPointwiseMult(nt->r, nt->r, nt->sqw));
+  g[0] = c.area ? nt->e.A / c.A0 - 1 : 0;
+  g[1] = c.volume ? nt->e.V / c.V0 - 1 : 0;
+  PetscCall(Pack(nt, nt->r, g, f));
+  ctx->t_model += MPI_Wtime() - t0;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* y_phi += alpha sqrt(w) v */
+static PetscErrorCode AddPhi(Newton *nt, PetscReal alpha, Vec v, Vec y)
+{
+  const PetscScalar *a, *s;
+  PetscScalar       *b;
+  PetscInt           n;
+
+  PetscFunctionBeginUser;
+  PetscCall(VecGetLocalSize(v, &n));
+  PetscCall(VecGetArrayRead(v, &a));
+  PetscCall(VecGetArrayRead(nt->sqw, &s));
+  PetscCall(VecGetArray(y, &b));
+  for (PetscInt i = 0; i < n; i++) b[i] += alpha * s[i] * a[i];
+  PetscCall(VecRestoreArray(y, &b));
+  PetscCall(VecRestoreArrayRead(nt->sqw, &s));
+  PetscCall(VecRestoreArrayRead(v, &a));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* (I/(dt M) + dF/dx) v on the phi rows, dF/dx v elsewhere: the pseudo-transient system. */
+static PetscErrorCode JacobianMult(Mat J, Vec v, Vec y)
+{
+  Newton   *nt;
+  PetscReal lam[2];
+
+  PetscFunctionBeginUser;
+  PetscCall(MatShellGetContext(J, &nt));
+  PetscCall(MatMult(nt->mffd, v, y));
+  PetscCall(Unpack(nt, v, nt->t1, lam));
+  PetscCall(AddPhi(nt, 1 / (nt->st.dt * nt->ctx->opt.M), nt->t1, y));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* x ~ (I/(dt M) + J_phi)^{-1} b with J_phi ~ c L^2, L = Lap_2 - W'': either the Helmholtz pair
+ * alpha (I - Lap_2/2)^2, exact in the bulk (W'' = 2) at zero and high frequency, or the linearized
+ * operator itself, W'' frozen at the iterate, by its own FGMRES. */
+static PetscErrorCode PhiSolve(Newton *nt, Vec b, Vec x)
+{
+  PetscReal dtM = nt->st.dt * nt->ctx->opt.M;
+  PetscInt  its;
+  double    t0 = MPI_Wtime();
+
+  PetscFunctionBeginUser;
+  if (nt->opt.pc == NEWTON_PC_HELMHOLTZ) {
+    PetscCall(HelmholtzSolveP(&nt->H, b, x, &its));
+    PetscCall(VecScale(x, 1 / (4 * MODEL_BENDING_C + 1 / dtM)));
+  } else {
+    PetscCall(LinearizedSolve(&nt->lin, b, x, &its));
+    PetscCall(VecScale(x, dtM));
+  }
+  nt->pc_its += its;
+  nt->ctx->t_solve += MPI_Wtime() - t0;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* C_k v: the linearized constraint rows, <dA/dphi, v>/A0 and <1/2, v>/V0. */
+static PetscErrorCode ConstraintRow(Newton *nt, PetscInt k, Vec v, PetscReal *cv)
+{
+  const Constraints *c = &nt->im->con;
+
+  PetscFunctionBeginUser;
+  PetscCall(ModelInner(nt->ctx->em, k ? nt->half : nt->bA, v, cv));
+  *cv /= k ? c->V0 : c->A0;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* y = S^{-1} b over the multipliers that are on (kind), S the Schur complement. */
+static void SchurSolve(const Newton *nt, PetscInt nc, const PetscInt kind[2], const PetscReal b[2], PetscReal y[2])
+{
+  const PetscReal(*S)[2] = nt->S;
+  y[0] = y[1] = 0;
+  if (nc == 1) y[kind[0]] = b[kind[0]] / S[kind[0]][kind[0]];
+  if (nc == 2) {
+    PetscReal det = S[0][0] * S[1][1] - S[0][1] * S[1][0];
+    y[0] = (b[0] * S[1][1] - b[1] * S[0][1]) / det;
+    y[1] = (S[0][0] * b[1] - S[1][0] * b[0]) / det;
+  }
+}
+
+/* Block elimination with P in place of the phi block: u = P^{-1} r_phi, lam = S^{-1} (C u - r_lam),
+ * phi = u - Z lam, Z = P^{-1} B. */
+static PetscErrorCode PCApplyBordered(PC pc, Vec r, Vec y)
+{
+  Newton   *nt;
+  PetscReal rl[2], cu[2] = {0, 0}, yl[2];
+  PetscInt  kind[2], nc;
+
+  PetscFunctionBeginUser;
+  PetscCall(PCShellGetContext(pc, &nt));
+  nc = Slots(nt, kind);
+  PetscCall(Unpack(nt, r, nt->t1, rl));
+  PetscCall(VecPointwiseDivide(nt->t1, nt->t1, nt->sqw));
+  PetscCall(PhiSolve(nt, nt->t1, nt->t2));
+  for (PetscInt k = 0; k < nc; k++) {
+    PetscCall(ConstraintRow(nt, kind[k], nt->t2, &cu[kind[k]]));
+    cu[kind[k]] -= rl[kind[k]];
+  }
+  SchurSolve(nt, nc, kind, cu, yl);
+  for (PetscInt k = 0; k < nc; k++) PetscCall(VecAXPY(nt->t2, -yl[kind[k]], nt->Z[kind[k]]));
+  PetscCall(Pack(nt, nt->t2, yl, y));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* The Jacobian at x: the finite-difference base point, and the preconditioner's frozen W'',
+ * dA/dphi, Z = P^{-1} B and S = C Z. */
+static PetscErrorCode FormJacobian(SNES snes, Vec x, Mat J, Mat P, void *ptr)
+{
+  Newton     *nt = (Newton *)ptr;
+  StepContext *ctx = nt->ctx;
+  PetscReal   lam[2];
+  PetscInt    kind[2], nc = Slots(nt, kind);
+  Energies    e;
+
+  PetscFunctionBeginUser;
+  (void)snes, (void)J, (void)P;
+  PetscCall(MatAssemblyBegin(nt->mffd, MAT_FINAL_ASSEMBLY));
+  PetscCall(MatAssemblyEnd(nt->mffd, MAT_FINAL_ASSEMBLY));
+  PetscCall(Unpack(nt, x, nt->phi, lam));
+  PetscCall(DerivativesEvaluate(ctx->em, nt->phi, &ctx->dv, &e));
+  PetscCall(VecCopy(ctx->dv.gA, nt->bA));
+  if (nt->opt.pc == NEWTON_PC_LINEARIZED) {
+    nt->lin.a = nt->st.dt * ctx->opt.M * MODEL_BENDING_C;
+    PetscCall(LinearizedPrepare(&nt->lin, nt->phi));
+  }
+  for (PetscInt k = 0; k < nc; k++) PetscCall(PhiSolve(nt, kind[k] ? nt->half : nt->bA, nt->Z[kind[k]]));
+  for (PetscInt k = 0; k < nc; k++)
+    for (PetscInt l = 0; l < nc; l++) PetscCall(ConstraintRow(nt, kind[k], nt->Z[kind[l]], &nt->S[kind[k]][kind[l]]));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* One Newton iteration per SNESSolve: the run loop, not SNES, decides when the state is steady. */
+static PetscErrorCode OneIteration(SNES snes, PetscInt it, PetscReal xnorm, PetscReal snorm, PetscReal fnorm, SNESConvergedReason *reason, void *ptr)
+{
+  PetscFunctionBeginUser;
+  (void)snes, (void)xnorm, (void)snorm, (void)ptr;
+  *reason = SNES_CONVERGED_ITERATING;
+  if (PetscIsInfOrNanReal(fnorm)) *reason = SNES_DIVERGED_FNORM_NAN;
+  else if (it >= 1) *reason = SNES_CONVERGED_ITS;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* sqrt of the model's quadrature weight of every owned cell (ModelInner's). */
+static PetscErrorCode Weights(EnergyModel *em, Vec sqw)
+{
+  Grid        *g  = em->grid;
+  PetscReal    wz = g->dim == 3 ? g->h[1] * g->h[2] : g->h[1];
+  PetscScalar *s;
+
+  PetscFunctionBeginUser;
+  PetscCall(VecGetArray(sqw, &s));
+  for (PetscInt k = 0; k < g->xm[2]; k++)
+    for (PetscInt j = 0; j < g->xm[1]; j++)
+      for (PetscInt i = 0; i < g->xm[0]; i++) s[i + g->xm[0] * (j + g->xm[1] * k)] = PetscSqrtReal(em->wr[i] * wz * em->symfactor);
+  PetscCall(VecRestoreArray(sqw, &s));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode CreateVectors(Newton *nt)
+{
+  Vec         tmpl = nt->ctx->R;
+  PetscInt    n, kind[2];
+  PetscMPIInt rank;
+  MPI_Comm    comm = nt->ctx->em->grid->comm;
+
+  PetscFunctionBeginUser;
+  nt->nc = Slots(nt, kind);
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  PetscCall(VecGetLocalSize(tmpl, &n));
+  PetscCall(VecCreateMPI(comm, n + (rank ? 0 : nt->nc), PETSC_DETERMINE, &nt->x));
+  PetscCall(VecDuplicate(nt->x, &nt->f));
+  PetscCall(VecDuplicate(nt->x, &nt->f0));
+  PetscCall(VecDuplicate(nt->x, &nt->xsave));
+  Vec *v[] = {&nt->phi, &nt->r, &nt->sqw, &nt->t1, &nt->t2, &nt->bA, &nt->half, &nt->Z[0], &nt->Z[1]};
+  for (size_t i = 0; i < sizeof v / sizeof v[0]; i++) PetscCall(VecDuplicate(tmpl, v[i]));
+  PetscCall(VecSet(nt->half, 0.5));
+  PetscCall(Weights(nt->ctx->em, nt->sqw));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* FGMRES (the preconditioner is inexact: inner PCG or FGMRES solves) on the shell Jacobian; the
+ * defaults are set before SNESSetFromOptions, so every -snes_ and -ksp_ option overrides them. */
+static PetscErrorCode CreateSolver(Newton *nt)
+{
+  MPI_Comm comm = nt->ctx->em->grid->comm;
+  PetscInt n, N;
+  KSP            ksp;
+  PC             pc;
+  SNESLineSearch ls;
+
+  PetscFunctionBeginUser;
+  PetscCall(SNESCreate(comm, &nt->snes));
+  PetscCall(SNESSetFunction(nt->snes, nt->f, FormFunction, nt));
+  PetscCall(MatCreateSNESMF(nt->snes, &nt->mffd));
+  PetscCall(VecGetLocalSize(nt->x, &n));
+  PetscCall(VecGetSize(nt->x, &N));
+  PetscCall(MatCreateShell(comm, n, n, N, N, nt, &nt->J));
+  PetscCall(MatShellSetOperation(nt->J, MATOP_MULT, (void (*)(void))JacobianMult));
+  PetscCall(SNESSetJacobian(nt->snes, nt->J, nt->J, FormJacobian, nt));
+  PetscCall(SNESSetTolerances(nt->snes, 0, 0, 0, 1, PETSC_DEFAULT));
+  PetscCall(SNESSetConvergenceTest(nt->snes, OneIteration, nt, NULL));
+  /* the full step: the pseudo-time step is the globalization; a backtracking search would fit
+   * its model of ||F|| to the unshifted Jacobian and cut the shifted step short */
+  PetscCall(SNESGetLineSearch(nt->snes, &ls));
+  PetscCall(SNESLineSearchSetType(ls, SNESLINESEARCHBASIC));
+  PetscCall(SNESGetKSP(nt->snes, &ksp));
+  PetscCall(KSPSetType(ksp, KSPFGMRES));
+  PetscCall(KSPGMRESSetRestart(ksp, 100));
+  PetscCall(KSPSetTolerances(ksp, 1e-4, PETSC_DEFAULT, PETSC_DEFAULT, 200));
+  PetscCall(KSPSetPCSide(ksp, PC_RIGHT));
+  PetscCall(KSPGetPC(ksp, &pc));
+  PetscCall(PCSetType(pc, PCSHELL));
+  PetscCall(PCShellSetContext(pc, nt));
+  PetscCall(PCShellSetApply(pc, PCApplyBordered));
+  PetscCall(PCShellSetName(pc, "vesicle: phi block by the Helmholtz pair or the linearized operator, multipliers by their Schur complement"));
+  PetscCall(SNESSetFromOptions(nt->snes));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode NewtonCreate(StepContext *ctx, Image *im, const NewtonOptions *o, Newton *nt)
+{
+  const StepOptions *so = &ctx->opt;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMemzero(nt, sizeof *nt));
+  nt->opt = *o, nt->ctx = ctx, nt->im = im;
+  nt->st.dt = so->dt;
+  PetscCall(CreateVectors(nt));
+  PetscCall(HelmholtzCreate(ctx->em->grid, 0.5, so->solver, so->solver_tol, 200, &nt->H));
+  if (o->pc == NEWTON_PC_LINEARIZED) PetscCall(LinearizedCreate(&nt->H, ctx->em->m, so->dt * so->M * MODEL_BENDING_C, so->ksp_rtol, ctx->R, &nt->lin));
+  PetscCall(CreateSolver(nt));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode NewtonDestroy(Newton *nt)
+{
+  PetscFunctionBeginUser;
+  PetscCall(SNESDestroy(&nt->snes));
+  PetscCall(MatDestroy(&nt->J));
+  PetscCall(MatDestroy(&nt->mffd));
+  Vec *v[] = {&nt->x, &nt->f, &nt->f0, &nt->xsave, &nt->phi, &nt->r, &nt->sqw, &nt->t1, &nt->t2, &nt->bA, &nt->half, &nt->Z[0], &nt->Z[1]};
+  for (size_t i = 0; i < sizeof v / sizeof v[0]; i++) PetscCall(VecDestroy(v[i]));
+  PetscCall(LinearizedDestroy(&nt->lin));
+  if (nt->H.grid) PetscCall(HelmholtzDestroy(&nt->H));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+void NewtonStateAttrs(Newton *nt, StateAttrs *t)
+{
+  StateAttrsReal(t, "newton_dt", &nt->st.dt);
+  StateAttrsReal(t, "newton_fprev", &nt->st.fprev);
+}
+
+/* The state the iteration starts from: its energies and residuals into the image, and the
+ * pseudo-time step grown by the residual's fall (switched evolution relaxation), capped. */
+static PetscErrorCode Start(Newton *nt, PetscReal *fnorm)
+{
+  Image    *im = nt->im;
+  PetscReal lam[2] = {im->con.gamma, im->con.dp};
+
+  PetscFunctionBeginUser;
+  PetscCall(Pack(nt, im->phi, lam, nt->x));
+  PetscCall(FormFunction(nt->snes, nt->x, nt->f0, nt));
+  im->e    = nt->e;
+  im->Eaug = ConstraintsAugmentedEnergy(&im->con, &im->e);
+  PetscCall(VecNorm(nt->r, NORM_2, &im->resnorm));
+  PetscCall(VecNorm(nt->f0, NORM_2, fnorm));
+  if (nt->st.fprev > 0 && *fnorm > 0) nt->st.dt = PetscMin(nt->st.dt * nt->st.fprev / *fnorm, nt->opt.dt_max);
+  nt->st.fprev = *fnorm;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode NewtonTake(Newton *nt)
+{
+  Image              *im   = nt->im;
+  MPI_Comm            comm = nt->ctx->em->grid->comm;
+  SNESConvergedReason reason;
+  PetscReal           fnorm, fnew, lam[2];
+  PetscInt            lits;
+  char                why[128];
+
+  PetscFunctionBeginUser;
+  PetscCall(Start(nt, &fnorm));
+  im->solves = 0, im->miss = 0, nt->pc_its = 0;
+  for (PetscInt attempt = 0;; attempt++) {
+    PetscCall(VecCopy(nt->x, nt->xsave));
+    PetscCall(SNESSetInitialFunction(nt->snes, nt->f0));
+    PetscCall(SNESSolve(nt->snes, NULL, nt->x));
+    PetscCall(SNESGetConvergedReason(nt->snes, &reason));
+    PetscCall(SNESGetLinearSolveIterations(nt->snes, &lits));
+    PetscCall(SNESGetFunctionNorm(nt->snes, &fnew));
+    im->solves += lits;
+    if (reason > 0 && fnew <= NEWTON_RISE * fnorm) break;
+    if (reason > 0) PetscCall(PetscSNPrintf(why, sizeof why, "the residual rose %.3g-fold", (double)(fnew / fnorm)));
+    else PetscCall(PetscSNPrintf(why, sizeof why, "SNES %s", SNESConvergedReasons[reason]));
+    PetscCall(VecCopy(nt->xsave, nt->x)); /* the state is kept: the next try starts from it */
+    PetscCheck(attempt < NEWTON_RETRIES, comm, PETSC_ERR_NOT_CONVERGED, "newton: the iteration failed %d times from the same state (last: %s at pseudo-time step %.3g); the state is kept in the checkpoint", (int)attempt + 1, why, (double)nt->st.dt);
+    PetscCall(PetscFPrintf(comm, stderr, "relax: newton: %s at pseudo-time step %.3g; retried from the same state at %.3g\n", why, (double)nt->st.dt, (double)(NEWTON_SHRINK * nt->st.dt)));
+    nt->st.dt *= NEWTON_SHRINK;
+  }
+  PetscCall(Unpack(nt, nt->x, im->phi, lam));
+  if (im->con.area) im->con.gamma = lam[0];
+  if (im->con.volume) im->con.dp = lam[1];
+  im->con.started = PETSC_TRUE;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
