@@ -14,6 +14,8 @@ const char *const NewtonPCNames[] = {"helmholtz", "linearized", NULL};
 /* ... and so is one whose full step raises ||F|| more than this factor (a rise the next steps
  * undo is how Newton crosses a ridge; a larger one is a step far outside its linear model). */
 #define NEWTON_RISE 10
+/* the least growth of the pseudo-time step after a step that lowered the residual */
+#define NEWTON_GROW 2
 
 #define USER_CHECK(cond, ...) PetscCheck(cond, comm, PETSC_ERR_USER_INPUT, __VA_ARGS__)
 
@@ -372,7 +374,12 @@ static PetscErrorCode Start(Newton *nt, PetscReal *fnorm)
   im->Eaug = ConstraintsAugmentedEnergy(&im->con, &im->e);
   PetscCall(VecNorm(nt->r, NORM_2, &im->resnorm));
   PetscCall(VecNorm(nt->f0, NORM_2, fnorm));
-  if (nt->st.fprev > 0 && *fnorm > 0) nt->st.dt = PetscMin(nt->st.dt * nt->st.fprev / *fnorm, nt->opt.dt_max);
+  /* a slow shape mode makes the residual fall by a percent a step at a small dt: SER's ratio alone
+   * would keep dt there, so a step that lowered the residual at least doubles it */
+  if (nt->st.fprev > 0 && *fnorm > 0) {
+    PetscReal q = nt->st.fprev / *fnorm;
+    if (q >= 1) nt->st.dt = PetscMin(nt->st.dt * PetscMax(q, NEWTON_GROW), nt->opt.dt_max);
+  }
   nt->st.fprev = *fnorm;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
