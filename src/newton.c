@@ -301,6 +301,8 @@ static PetscErrorCode CreateSolver(Newton *nt)
   PetscCall(SNESCreate(comm, &nt->snes));
   PetscCall(SNESSetFunction(nt->snes, nt->f, FormFunction, nt));
   PetscCall(MatCreateSNESMF(nt->snes, &nt->mffd));
+  /* ||x|| of every base point, not the first one's (WP's default): a restart then repeats a run */
+  PetscCall(MatMFFDWPSetComputeNormU(nt->mffd, PETSC_TRUE));
   PetscCall(VecGetLocalSize(nt->x, &n));
   PetscCall(VecGetSize(nt->x, &N));
   PetscCall(MatCreateShell(comm, n, n, N, N, nt, &nt->J));
@@ -395,6 +397,7 @@ PetscErrorCode NewtonTake(Newton *nt)
 
   PetscFunctionBeginUser;
   PetscCall(Start(nt, &fnorm));
+  PetscReal dt0 = nt->st.dt;
   im->solves = 0, im->miss = 0, nt->pc_its = 0;
   for (PetscInt attempt = 0;; attempt++) {
     PetscCall(VecCopy(nt->x, nt->xsave));
@@ -408,7 +411,8 @@ PetscErrorCode NewtonTake(Newton *nt)
     if (reason > 0) PetscCall(PetscSNPrintf(why, sizeof why, "the residual rose %.3g-fold", (double)(fnew / fnorm)));
     else PetscCall(PetscSNPrintf(why, sizeof why, "SNES %s", SNESConvergedReasons[reason]));
     PetscCall(VecCopy(nt->xsave, nt->x)); /* the state is kept: the next try starts from it */
-    PetscCheck(attempt < NEWTON_RETRIES, comm, PETSC_ERR_NOT_CONVERGED, "newton: the iteration failed %d times from the same state (last: %s at pseudo-time step %.3g); the state is kept in the checkpoint", (int)attempt + 1, why, (double)nt->st.dt);
+    if (attempt == NEWTON_RETRIES) nt->st.dt = dt0; /* and so is the step, for a restart with other options */
+    PetscCheck(attempt < NEWTON_RETRIES, comm, PETSC_ERR_NOT_CONVERGED, "newton: the iteration failed %d times from the same state (last: %s at pseudo-time step %.3g); the state is kept in the checkpoint", (int)attempt + 1, why, (double)(dt0 * PetscPowReal(NEWTON_SHRINK, (PetscReal)attempt)));
     PetscCall(PetscFPrintf(comm, stderr, "relax: newton: %s at pseudo-time step %.3g; retried from the same state at %.3g\n", why, (double)nt->st.dt, (double)(NEWTON_SHRINK * nt->st.dt)));
     nt->st.dt *= NEWTON_SHRINK;
   }

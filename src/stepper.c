@@ -22,8 +22,9 @@ static PetscErrorCode ReadStepOptions(MPI_Comm comm, PetscBool newton, StepOptio
   /* measured over the validation scenes (tools/report/README.md): the linearized step needs the
    * fewest solves per unit time at dt 80 without raising E_aug; the stabilized one is stable to
    * about 1.6 */
-  /* newton: the first pseudo-time step, grown by the residual's fall (newton.h) */
-  PetscCall(OptGetReal(comm, "-dt", o->kind == STEP_STABILIZED ? 1.0 : 80.0, &o->dt, NULL));
+  /* newton: the first pseudo-time step, grown by the residual's fall (newton.h); 1e4 took 9
+   * iterations on the R = 10 capsule, 80 took 26 */
+  PetscCall(OptGetReal(comm, "-dt", o->kind == STEP_STABILIZED ? 1.0 : o->kind == STEP_LINEARIZED ? 80.0 : 1e4, &o->dt, NULL));
   USER_CHECK(o->dt > 0, "-dt: expected a positive time step, got %g", (double)o->dt);
   PetscCall(OptGetReal(comm, "-mobility", 1.0, &o->M, NULL));
   USER_CHECK(o->M > 0, "-mobility: expected a positive mobility, got %g", (double)o->M);
