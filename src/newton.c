@@ -16,6 +16,7 @@ const char *const NewtonPCNames[] = {"helmholtz", "linearized", NULL};
 #define NEWTON_RISE 10
 /* the least growth of the pseudo-time step after a step that lowered the residual */
 #define NEWTON_GROW 2
+#define NEWTON_MAX_DPHI 0.1
 
 #define USER_CHECK(cond, ...) PetscCheck(cond, comm, PETSC_ERR_USER_INPUT, __VA_ARGS__)
 
@@ -238,6 +239,27 @@ static PetscErrorCode FormJacobian(SNES snes, Vec x, Mat J, Mat P, void *ptr)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+/* A Newton step moves the interface; phi is linear in its displacement only well inside the
+ * interface's width, so a step that changes phi anywhere by more than NEWTON_MAX_DPHI is cut to
+ * that: Newton's model is then still good where it lands. */
+static PetscErrorCode LimitStep(SNESLineSearch ls, Vec x, Vec y, PetscBool *changed, void *ptr)
+{
+  Newton   *nt = (Newton *)ptr;
+  PetscReal lam[2], m;
+
+  PetscFunctionBeginUser;
+  (void)ls, (void)x;
+  *changed = PETSC_FALSE;
+  PetscCall(Unpack(nt, y, nt->t1, lam));
+  PetscCall(VecNorm(nt->t1, NORM_INFINITY, &m));
+  PetscCall(PetscInfo(nt->snes, "newton: step max|dphi| %g\n", (double)m));
+  if (m > NEWTON_MAX_DPHI) {
+    PetscCall(VecScale(y, NEWTON_MAX_DPHI / m));
+    *changed = PETSC_TRUE;
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 /* One Newton iteration per SNESSolve: the run loop, not SNES, decides when the state is steady. */
 static PetscErrorCode OneIteration(SNES snes, PetscInt it, PetscReal xnorm, PetscReal snorm, PetscReal fnorm, SNESConvergedReason *reason, void *ptr)
 {
@@ -314,6 +336,7 @@ static PetscErrorCode CreateSolver(Newton *nt)
    * its model of ||F|| to the unshifted Jacobian and cut the shifted step short */
   PetscCall(SNESGetLineSearch(nt->snes, &ls));
   PetscCall(SNESLineSearchSetType(ls, SNESLINESEARCHBASIC));
+  PetscCall(SNESLineSearchSetPreCheck(ls, LimitStep, nt));
   PetscCall(SNESGetKSP(nt->snes, &ksp));
   PetscCall(KSPSetType(ksp, KSPFGMRES));
   PetscCall(KSPGMRESSetRestart(ksp, 100));
@@ -362,6 +385,26 @@ void NewtonStateAttrs(Newton *nt, StateAttrs *t)
   StateAttrsReal(t, "newton_fprev", &nt->st.fprev);
 }
 
+/* The norm the pseudo-time step is controlled by: of u = (I - Lap_2/2)^{-2} F_phi / (4c), the
+ * update the bulk's stiffness gives F, with the constraint rows. The 2-norm of F is that of its
+ * stiffest part: a step that moves the shape leaves a small error in the interface's profile
+ * whose c Lap_2^2 makes ||F|| jump several-fold, gone at the next iteration; SER read off ||F||
+ * shrinks dt at every such jump (measured: the R = 20 capsule cycled between dt 3e3 and 6e2). */
+static PetscErrorCode ControlNorm(Newton *nt, Vec f, PetscReal *norm)
+{
+  PetscReal lam[2], uu;
+  PetscInt  its;
+
+  PetscFunctionBeginUser;
+  PetscCall(Unpack(nt, f, nt->t1, lam));
+  PetscCall(VecPointwiseDivide(nt->t1, nt->t1, nt->sqw));
+  PetscCall(HelmholtzSolveP(&nt->H, nt->t1, nt->t2, &its));
+  PetscCall(VecScale(nt->t2, 1 / (4 * MODEL_BENDING_C)));
+  PetscCall(ModelInner(nt->ctx->em, nt->t2, nt->t2, &uu));
+  *norm = PetscSqrtReal(uu + lam[0] * lam[0] + lam[1] * lam[1]);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 /* The state the iteration starts from: its energies and residuals into the image, and the
  * pseudo-time step grown by the residual's fall (switched evolution relaxation), capped. */
 static PetscErrorCode Start(Newton *nt, PetscReal *fnorm)
@@ -375,7 +418,7 @@ static PetscErrorCode Start(Newton *nt, PetscReal *fnorm)
   im->e    = nt->e;
   im->Eaug = ConstraintsAugmentedEnergy(&im->con, &im->e);
   PetscCall(VecNorm(nt->r, NORM_2, &im->resnorm));
-  PetscCall(VecNorm(nt->f0, NORM_2, fnorm));
+  PetscCall(ControlNorm(nt, nt->f0, fnorm));
   /* a slow shape mode makes the residual fall by a percent a step at a small dt: SER's ratio alone
    * would keep dt there, so a step that lowered the residual at least doubles it */
   if (nt->st.fprev > 0 && *fnorm > 0) {
@@ -383,6 +426,7 @@ static PetscErrorCode Start(Newton *nt, PetscReal *fnorm)
     if (q >= 1) nt->st.dt = PetscMin(nt->st.dt * PetscMax(q, NEWTON_GROW), nt->opt.dt_max);
   }
   nt->st.fprev = *fnorm;
+  PetscCall(PetscInfo(nt->snes, "newton: dt %g control norm %g\n", (double)nt->st.dt, (double)*fnorm));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -393,6 +437,7 @@ PetscErrorCode NewtonTake(Newton *nt)
   SNESConvergedReason reason;
   PetscReal           fnorm, fnew, lam[2];
   PetscInt            lits;
+  Vec                 fvec;
   char                why[128];
 
   PetscFunctionBeginUser;
@@ -405,7 +450,8 @@ PetscErrorCode NewtonTake(Newton *nt)
     PetscCall(SNESSolve(nt->snes, NULL, nt->x));
     PetscCall(SNESGetConvergedReason(nt->snes, &reason));
     PetscCall(SNESGetLinearSolveIterations(nt->snes, &lits));
-    PetscCall(SNESGetFunctionNorm(nt->snes, &fnew));
+    PetscCall(SNESGetFunction(nt->snes, &fvec, NULL, NULL));
+    PetscCall(ControlNorm(nt, fvec, &fnew));
     im->solves += lits;
     if (reason > 0 && fnew <= NEWTON_RISE * fnorm) break;
     if (reason > 0) PetscCall(PetscSNPrintf(why, sizeof why, "the residual rose %.3g-fold", (double)(fnew / fnorm)));
