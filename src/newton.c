@@ -309,8 +309,13 @@ static PetscErrorCode CreateVectors(Newton *nt)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-/* FGMRES (the preconditioner is inexact: inner PCG or FGMRES solves) on the shell Jacobian; the
- * defaults are set before SNESSetFromOptions, so every -snes_ and -ksp_ option overrides them. */
+/* The Krylov solver of the shell Jacobian. The residual of a slow shape mode's error is tiny in
+ * the 2-norm, so a right-preconditioned solve to 1e-4 still leaves the step wrong along it
+ * (measured on the R = 20 capsule: 62 iterations against 31 with exact solves); the left-
+ * preconditioned residual weights it by P^{-1}: 30 iterations at 180 Krylov steps each, against
+ * 300 to 1e-6 on the right. Left needs a fixed linear P: the Helmholtz pair (the direct solve, or
+ * PCG to -solver_tol, nearly so); the linearized operator's inner FGMRES is not: FGMRES on the
+ * right. The defaults come before SNESSetFromOptions: every -snes_ and -ksp_ option overrides. */
 static PetscErrorCode CreateSolver(Newton *nt)
 {
   MPI_Comm comm = nt->ctx->em->grid->comm;
@@ -318,6 +323,7 @@ static PetscErrorCode CreateSolver(Newton *nt)
   KSP            ksp;
   PC             pc;
   SNESLineSearch ls;
+  PetscBool      linear = (PetscBool)(nt->opt.pc == NEWTON_PC_HELMHOLTZ);
 
   PetscFunctionBeginUser;
   PetscCall(SNESCreate(comm, &nt->snes));
@@ -338,10 +344,10 @@ static PetscErrorCode CreateSolver(Newton *nt)
   PetscCall(SNESLineSearchSetType(ls, SNESLINESEARCHBASIC));
   PetscCall(SNESLineSearchSetPreCheck(ls, LimitStep, nt));
   PetscCall(SNESGetKSP(nt->snes, &ksp));
-  PetscCall(KSPSetType(ksp, KSPFGMRES));
-  PetscCall(KSPGMRESSetRestart(ksp, 100));
-  PetscCall(KSPSetTolerances(ksp, 1e-4, PETSC_DEFAULT, PETSC_DEFAULT, 200));
-  PetscCall(KSPSetPCSide(ksp, PC_RIGHT));
+  PetscCall(KSPSetType(ksp, linear ? KSPGMRES : KSPFGMRES));
+  PetscCall(KSPGMRESSetRestart(ksp, 200));
+  PetscCall(KSPSetTolerances(ksp, 1e-4, PETSC_DEFAULT, PETSC_DEFAULT, 1000));
+  PetscCall(KSPSetPCSide(ksp, linear ? PC_LEFT : PC_RIGHT));
   PetscCall(KSPGetPC(ksp, &pc));
   PetscCall(PCSetType(pc, PCSHELL));
   PetscCall(PCShellSetContext(pc, nt));

@@ -14,9 +14,11 @@ from check_relax import DEFAULT_SCENES, INPUT, Runs, own_lines
 
 QUIET = ["-every", "0", "-progress", "0"]
 NEWTON = ["-step", "newton"] + QUIET
-# The validation pair (input/two_spheres_rz.opts) at its steady state, measured 2027-01-05 with the
-# scene's own linearized step to a residual 1e-10 of its first (-rtol 1e-10 -etol 0): E, E_B, E_G
-PAIR_STEADY = (None, None, None)
+# The validation pair (input/two_spheres_rz.opts) at its steady state, measured 2026-12-16 with the
+# scene's own linearized step to a residual 1e-10 of its first (-rtol 1e-10 -etol 0: 7035 steps,
+# 318 s): E, E_B, E_G. The pair's distance is a soft mode: a residual of 4e-11 leaves it where
+# E_B and E_G, each linear in it, are known to ~3e-10, E (stationary in it) to ~4e-11.
+PAIR_STEADY = (0.9178902308951924, 1.9407901677064527, -1.0228999368112603)
 
 
 def capsule(R):
@@ -33,17 +35,17 @@ def steady(runs, check):
     for name, args, Einf in DEFAULT_SCENES:
         s, _ = runs.relax(args + NEWTON + ["-rtol", "1e-10"], earlier=False)
         err = s["E"] / Einf - 1
-        # measured 2027-01-05: capsule 9 iterations, E 3.3e-13 from the reference; sphere ...
+        # measured 2026-12-16: sphere 5 iterations, E 2.3e-14 from the reference; capsule 11, 3.3e-12
         check(s["status"] == "converged" and abs(err) < 1e-10 and s["steps"] <= 20 and abs(s["dA_rel"]) < 1e-12 and abs(s["dV_rel"]) < 1e-12,
               "newton, %s: %s after %d iterations (%.2f s), E = %.13f, %.1e from the gradient flow's steady state (need converged, within 1e-10, "
               "at most 20 iterations), dA/A0 %.1e, dV/V0 %.1e (need < 1e-12)"
               % (name, s["status"], s["steps"], s["wall_s"], s["E"], err, s["dA_rel"], s["dV_rel"]))
     s, _ = runs.relax(["-options_file", os.path.join(INPUT, "two_spheres_rz.opts")] + NEWTON + ["-rtol", "1e-10"], earlier=False)
     errs = [abs(s[k] / ref - 1) for k, ref in zip(("E", "E_B", "E_G"), PAIR_STEADY)]
-    check(s["status"] == "converged" and s["components"] == 2 and max(errs) < 1e-10 and s["steps"] <= 60,
-          "newton, the validation pair (two spheres, r-z, k_G = -k): %s after %d iterations (%.2f s; the linearized step: ~5300 steps), "
-          "components %d, E %.12f, E_B %.12f, E_G %.12f: largest rel. difference to the linearized step's %.1e (need converged, 2, within 1e-10, "
-          "at most 60 iterations)" % (s["status"], s["steps"], s["wall_s"], s["components"], s["E"], s["E_B"], s["E_G"], max(errs)))
+    check(s["status"] == "converged" and s["components"] == 2 and errs[0] < 1e-10 and max(errs) < 2e-9 and s["steps"] <= 60,
+          "newton, the validation pair (two spheres, r-z, k_G = -k): %s after %d iterations (%.2f s; the linearized step: 7035 steps, 318 s), "
+          "components %d, rel. differences to the linearized step's E %.1e, E_B %.1e, E_G %.1e (need converged, 2, E within 1e-10, E_B, E_G "
+          "within 2e-9: the soft mode, at most 60 iterations)" % (s["status"], s["steps"], s["wall_s"], s["components"], errs[0], errs[1], errs[2]))
 
 
 def scaling(runs, check):
@@ -51,8 +53,8 @@ def scaling(runs, check):
     issue's goal, a count that does not grow with R, is not met yet (README, Newton): the bound
     is the measured count's regression bound, and the line says how much the count grows."""
     counts = {}
-    # measured 2027-01-05: 9 and 74 iterations (-newton_pc helmholtz, the default)
-    for R, bound in ((10, 20), (20, 150)):
+    # measured 2026-12-16: 11 and 30 iterations (-newton_pc helmholtz, the default)
+    for R, bound in ((10, 20), (20, 60)):
         s, _ = runs.relax(capsule(R) + NEWTON + ["-rtol", "1e-8"], earlier=False)
         counts[R] = s["steps"]
         check(s["status"] == "converged" and s["steps"] <= bound and abs(s["dA_rel"]) < 1e-10 and abs(s["dV_rel"]) < 1e-10,
