@@ -17,6 +17,8 @@ const char *const NewtonPCNames[] = {"helmholtz", "linearized", NULL};
 /* the least growth of the pseudo-time step after a step that lowered the residual */
 #define NEWTON_GROW 2
 #define NEWTON_MAX_DPHI 0.1
+/* halvings of a step that raised the control norm too much, before the pseudo-time step shrinks */
+#define NEWTON_HALVINGS 4
 
 #define USER_CHECK(cond, ...) PetscCheck(cond, comm, PETSC_ERR_USER_INPUT, __VA_ARGS__)
 
@@ -260,6 +262,49 @@ static PetscErrorCode LimitStep(SNESLineSearch ls, Vec x, Vec y, PetscBool *chan
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+/* The norm the pseudo-time step is controlled by: of u = (I - Lap_2/2)^{-2} F_phi / (4c), the
+ * update the bulk's stiffness gives F, with the constraint rows. The 2-norm of F is that of its
+ * stiffest part: a step that moves the shape leaves a small error in the interface's profile
+ * whose c Lap_2^2 makes ||F|| jump several-fold, gone at the next iteration; SER read off ||F||
+ * shrinks dt at every such jump (measured: the R = 20 capsule cycled between dt 3e3 and 6e2). */
+static PetscErrorCode ControlNorm(Newton *nt, Vec f, PetscReal *norm)
+{
+  PetscReal lam[2], uu;
+  PetscInt  its;
+
+  PetscFunctionBeginUser;
+  PetscCall(Unpack(nt, f, nt->t1, lam));
+  PetscCall(VecPointwiseDivide(nt->t1, nt->t1, nt->sqw));
+  PetscCall(HelmholtzSolveP(&nt->H, nt->t1, nt->t2, &its));
+  PetscCall(VecScale(nt->t2, 1 / (4 * MODEL_BENDING_C)));
+  PetscCall(ModelInner(nt->ctx->em, nt->t2, nt->t2, &uu));
+  *norm = PetscSqrtReal(uu + lam[0] * lam[0] + lam[1] * lam[1]);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* The full step lands where the control norm rose more than NEWTON_RISE-fold: back along it,
+ * halving, a few times (each a residual, where a retry at a smaller dt is a new linear solve;
+ * measured on the R = 20 capsule: ten retries in a row at one iteration). */
+static PetscErrorCode Backtrack(SNESLineSearch ls, Vec x, Vec y, Vec w, PetscBool *changed_y, PetscBool *changed_w, void *ptr)
+{
+  Newton   *nt = (Newton *)ptr;
+  PetscReal c, lambda = 1;
+
+  PetscFunctionBeginUser;
+  (void)ls;
+  *changed_y = *changed_w = PETSC_FALSE;
+  for (PetscInt k = 0; k < NEWTON_HALVINGS; k++) {
+    PetscCall(FormFunction(nt->snes, w, nt->f, nt));
+    PetscCall(ControlNorm(nt, nt->f, &c));
+    if (c <= NEWTON_RISE * nt->st.fprev) break;
+    lambda /= 2;
+    PetscCall(VecWAXPY(w, -lambda, y, x));
+    *changed_w = PETSC_TRUE;
+  }
+  PetscCall(PetscInfo(nt->snes, "newton: step length %g\n", (double)lambda));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 /* One Newton iteration per SNESSolve: the run loop, not SNES, decides when the state is steady. */
 static PetscErrorCode OneIteration(SNES snes, PetscInt it, PetscReal xnorm, PetscReal snorm, PetscReal fnorm, SNESConvergedReason *reason, void *ptr)
 {
@@ -338,15 +383,20 @@ static PetscErrorCode CreateSolver(Newton *nt)
   PetscCall(SNESSetJacobian(nt->snes, nt->J, nt->J, FormJacobian, nt));
   PetscCall(SNESSetTolerances(nt->snes, 0, 0, 0, 1, PETSC_DEFAULT));
   PetscCall(SNESSetConvergenceTest(nt->snes, OneIteration, nt, NULL));
+  /* a Krylov solve cut at -ksp_max_it still gives a step that lowers the residual's left-
+   * preconditioned norm; refusing it shrank dt at every third iteration of the R = 40 capsule,
+   * which then crept (257 iterations to 2e-5) where taking it converged (125 to 1e-8) */
+  PetscCall(SNESSetMaxLinearSolveFailures(nt->snes, PETSC_MAX_INT));
   /* the full step: the pseudo-time step is the globalization; a backtracking search would fit
    * its model of ||F|| to the unshifted Jacobian and cut the shifted step short */
   PetscCall(SNESGetLineSearch(nt->snes, &ls));
   PetscCall(SNESLineSearchSetType(ls, SNESLINESEARCHBASIC));
   PetscCall(SNESLineSearchSetPreCheck(ls, LimitStep, nt));
+  PetscCall(SNESLineSearchSetPostCheck(ls, Backtrack, nt));
   PetscCall(SNESGetKSP(nt->snes, &ksp));
   PetscCall(KSPSetType(ksp, linear ? KSPGMRES : KSPFGMRES));
   PetscCall(KSPGMRESSetRestart(ksp, 200));
-  PetscCall(KSPSetTolerances(ksp, 1e-4, PETSC_DEFAULT, PETSC_DEFAULT, 1000));
+  PetscCall(KSPSetTolerances(ksp, 1e-4, PETSC_DEFAULT, PETSC_DEFAULT, 300));
   PetscCall(KSPSetPCSide(ksp, linear ? PC_LEFT : PC_RIGHT));
   PetscCall(KSPGetPC(ksp, &pc));
   PetscCall(PCSetType(pc, PCSHELL));
@@ -389,26 +439,6 @@ void NewtonStateAttrs(Newton *nt, StateAttrs *t)
 {
   StateAttrsReal(t, "newton_dt", &nt->st.dt);
   StateAttrsReal(t, "newton_fprev", &nt->st.fprev);
-}
-
-/* The norm the pseudo-time step is controlled by: of u = (I - Lap_2/2)^{-2} F_phi / (4c), the
- * update the bulk's stiffness gives F, with the constraint rows. The 2-norm of F is that of its
- * stiffest part: a step that moves the shape leaves a small error in the interface's profile
- * whose c Lap_2^2 makes ||F|| jump several-fold, gone at the next iteration; SER read off ||F||
- * shrinks dt at every such jump (measured: the R = 20 capsule cycled between dt 3e3 and 6e2). */
-static PetscErrorCode ControlNorm(Newton *nt, Vec f, PetscReal *norm)
-{
-  PetscReal lam[2], uu;
-  PetscInt  its;
-
-  PetscFunctionBeginUser;
-  PetscCall(Unpack(nt, f, nt->t1, lam));
-  PetscCall(VecPointwiseDivide(nt->t1, nt->t1, nt->sqw));
-  PetscCall(HelmholtzSolveP(&nt->H, nt->t1, nt->t2, &its));
-  PetscCall(VecScale(nt->t2, 1 / (4 * MODEL_BENDING_C)));
-  PetscCall(ModelInner(nt->ctx->em, nt->t2, nt->t2, &uu));
-  *norm = PetscSqrtReal(uu + lam[0] * lam[0] + lam[1] * lam[1]);
-  PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 /* The state the iteration starts from: its energies and residuals into the image, and the

@@ -69,13 +69,13 @@ def stop(runs, check):
     run exactly; and bad input is one line naming the key."""
     name, args, Einf = DEFAULT_SCENES[1]
     out = runs.folder()
-    rc, _, err = runs.raw(args + NEWTON + ["-ksp_max_it", "1", "-out", out], earlier=False)
+    rc, _, err = runs.raw(args + NEWTON + ["-ksp_max_it", "1", "-snes_max_linear_solve_fail", "1", "-out", out], earlier=False)
     lines = [l for l in own_lines(err) if l.startswith("vesicle: error")]
     s = runs_summary(out)
     check(rc != 0 and len(lines) == 1 and "DIVERGED_LINEAR_SOLVE" in lines[0] and s["status"] == "diverged" and os.path.exists(os.path.join(out, "checkpoint.h5")),
-          "newton, every linear solve cut at one iteration: exit %d, status %s, checkpoint %s, the error: %s"
+          "newton, every linear solve cut at one iteration and refused: exit %d, status %s, checkpoint %s, the error: %s"
           % (rc, s["status"], "kept" if os.path.exists(os.path.join(out, "checkpoint.h5")) else "missing", lines[0] if lines else "(none)"))
-    rc, _, err = runs.raw(["-restart", out, "-ksp_max_it", "200", "-rtol", "1e-10"], earlier=False)
+    rc, _, err = runs.raw(["-restart", out, "-ksp_max_it", "300", "-rtol", "1e-10"], earlier=False)
     s = runs_summary(out)
     check(rc == 0 and s["status"] == "converged" and abs(s["E"] / Einf - 1) < 1e-10,
           "newton, restarted from that checkpoint: %s after %d iterations, E %.1e from the steady state (need converged, within 1e-10)"
