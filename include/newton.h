@@ -3,7 +3,6 @@
  * relax's run loop, log, checkpoint and restart serve it unchanged. */
 #pragma once
 #include "stepper.h"
-#include "field_io.h"
 #include <petscsnes.h>
 
 typedef enum { NEWTON_PC_HELMHOLTZ, NEWTON_PC_LINEARIZED } NewtonPCKind;
@@ -15,8 +14,8 @@ typedef struct {
   PetscReal    dt_max;
 } NewtonOptions;
 
-/* What a checkpoint restores for an exact restart: the pseudo-time step and the residual norm the
- * next step's growth is measured against. */
+/* What a checkpoint restores for an exact restart (relax writes it as the attributes newton_dt
+ * and newton_fprev): the pseudo-time step and the control norm its growth is measured against. */
 typedef struct {
   PetscReal dt, fprev;
 } NewtonState;
@@ -36,7 +35,6 @@ typedef struct {
   Helmholtz     H;       /* (I - Lap_2 / 2): the bulk of L^2 = (Lap_2 - W'')^2 */
   Linearized    lin;     /* NEWTON_PC_LINEARIZED: (I + a L^2) solved by FGMRES */
   Energies      e;       /* of the last residual evaluated */
-  PetscInt      pc_its;  /* Helmholtz solves of the preconditioner in the current step */
 } Newton;
 
 PetscErrorCode NewtonOptionsFromOptions(MPI_Comm comm, const StepOptions *so, NewtonOptions *o);
@@ -48,5 +46,3 @@ PetscErrorCode NewtonDestroy(Newton *nt);
  * failed iteration is retried from the same state at a smaller pseudo-time step; when that runs
  * out, a PETSC_ERR_NOT_CONVERGED error names SNES's reason and the state is left as it was. */
 PetscErrorCode NewtonTake(Newton *nt);
-/* The solver's checkpoint attributes, added to t. */
-void NewtonStateAttrs(Newton *nt, StateAttrs *t);

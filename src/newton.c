@@ -8,17 +8,18 @@
 
 const char *const NewtonPCNames[] = {"helmholtz", "linearized", NULL};
 
-/* A failed iteration is retried at a quarter of the pseudo-time step, this many times at most. */
-#define NEWTON_RETRIES 10
-#define NEWTON_SHRINK  0.25
-/* ... and so is one whose full step raises ||F|| more than this factor (a rise the next steps
- * undo is how Newton crosses a ridge; a larger one is a step far outside its linear model). */
-#define NEWTON_RISE 10
-/* the least growth of the pseudo-time step after a step that lowered the residual */
-#define NEWTON_GROW 2
-#define NEWTON_MAX_DPHI 0.1
-/* halvings of a step that raised the control norm too much, before the pseudo-time step shrinks */
+/* A failed iteration is retried from the same state at a quarter of the pseudo-time step, this
+ * many times at most; failed: SNES's reason is a divergence, or the step raised the control norm
+ * (ControlNorm) more than NEWTON_RISE-fold after NEWTON_HALVINGS halvings. A smaller rise is taken:
+ * the next iteration undoes it (a shape step's error in the interface profile). */
+#define NEWTON_RETRIES  10
+#define NEWTON_SHRINK   0.25
+#define NEWTON_RISE     10
 #define NEWTON_HALVINGS 4
+/* the least growth of the pseudo-time step after a step that lowered the control norm */
+#define NEWTON_GROW 2
+/* the largest change of phi in one step (LimitStep) */
+#define NEWTON_MAX_DPHI 0.1
 
 #define USER_CHECK(cond, ...) PetscCheck(cond, comm, PETSC_ERR_USER_INPUT, __VA_ARGS__)
 
@@ -161,7 +162,6 @@ static PetscErrorCode PhiSolve(Newton *nt, Vec b, Vec x)
     PetscCall(LinearizedSolve(&nt->lin, b, x, &its));
     PetscCall(VecScale(x, dtM));
   }
-  nt->pc_its += its;
   nt->ctx->t_solve += MPI_Wtime() - t0;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -435,12 +435,6 @@ PetscErrorCode NewtonDestroy(Newton *nt)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-void NewtonStateAttrs(Newton *nt, StateAttrs *t)
-{
-  StateAttrsReal(t, "newton_dt", &nt->st.dt);
-  StateAttrsReal(t, "newton_fprev", &nt->st.fprev);
-}
-
 /* The state the iteration starts from: its energies and residuals into the image, and the
  * pseudo-time step grown by the residual's fall (switched evolution relaxation), capped. */
 static PetscErrorCode Start(Newton *nt, PetscReal *fnorm)
@@ -479,7 +473,7 @@ PetscErrorCode NewtonTake(Newton *nt)
   PetscFunctionBeginUser;
   PetscCall(Start(nt, &fnorm));
   PetscReal dt0 = nt->st.dt;
-  im->solves = 0, im->miss = 0, nt->pc_its = 0;
+  im->solves = 0, im->miss = 0;
   for (PetscInt attempt = 0;; attempt++) {
     PetscCall(VecCopy(nt->x, nt->xsave));
     PetscCall(SNESSetInitialFunction(nt->snes, nt->f0));
