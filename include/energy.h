@@ -34,6 +34,9 @@ typedef struct {
 PetscErrorCode EnergyModelCreate(Grid *g, Diff *D, const Scene *s, EnergyModel *em);
 PetscErrorCode EnergyModelDestroy(EnergyModel *em);
 PetscErrorCode EnergyEvaluate(EnergyModel *em, Vec phi, Energies *e);
+/* The derivatives of a mirror-even field u into em's d1, d2 and mixed, as EnergyEvaluate leaves
+ * those of phi (the second variation differentiates its direction with them). */
+PetscErrorCode EnergyDerivatives(EnergyModel *em, Vec u);
 /* A and V alone (first derivatives only), for the constraint projection. */
 PetscErrorCode EnergyAreaVolume(EnergyModel *em, Vec phi, PetscReal *A, PetscReal *V);
 /* Reduced volume v = 6 sqrt(pi) V / A^(3/2). */

@@ -81,6 +81,13 @@ static PetscErrorCode ComputeDerivatives(EnergyModel *em, Vec phi)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+PetscErrorCode EnergyDerivatives(EnergyModel *em, Vec u)
+{
+  PetscFunctionBeginUser;
+  PetscCall(ComputeDerivatives(em, u));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 PetscReal ReducedVolume(PetscReal A, PetscReal V)
 {
   return A > 0 ? 6 * PetscSqrtReal(PETSC_PI) * V / PetscPowReal(A, 1.5) : 0;

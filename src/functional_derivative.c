@@ -148,3 +148,184 @@ PetscErrorCode DerivativesEvaluate(EnergyModel *em, Vec phi, Derivatives *dv, En
   if (em->kG != 0) PetscCall(VecAXPY(dv->muE, em->kG, gG));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
+
+/* The second variation's base and direction share the model's derivative vectors: the base's
+ * are copied out first. In 2D only d1, d2 of r and z and the mixed phi_rz exist. */
+static PetscInt MixedCount(const Grid *g)
+{
+  return g->dim == 3 ? 3 : 1;
+}
+
+PetscErrorCode SecondVariationCreate(EnergyModel *em, SecondVariation *sv)
+{
+  Grid *g = em->grid;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMemzero(sv, sizeof *sv));
+  sv->em = em;
+  PetscCall(DMCreateGlobalVector(g->da, &sv->phi));
+  PetscCall(VecDuplicate(sv->phi, &sv->psi));
+  PetscCall(VecDuplicate(sv->phi, &sv->dpsi));
+  PetscCall(VecDuplicate(sv->phi, &sv->ddet));
+  PetscCall(VecDuplicate(sv->phi, &sv->tmp));
+  for (PetscInt d = 0; d < g->dim; d++) {
+    PetscCall(VecDuplicate(sv->phi, &sv->b1[d]));
+    PetscCall(VecDuplicate(sv->phi, &sv->b2[d]));
+  }
+  for (PetscInt d = 0; d < MixedCount(g); d++) PetscCall(VecDuplicate(sv->phi, &sv->bm[d]));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode SecondVariationDestroy(SecondVariation *sv)
+{
+  PetscFunctionBeginUser;
+  PetscCall(VecDestroy(&sv->phi));
+  PetscCall(VecDestroy(&sv->psi));
+  PetscCall(VecDestroy(&sv->dpsi));
+  PetscCall(VecDestroy(&sv->ddet));
+  PetscCall(VecDestroy(&sv->tmp));
+  for (int d = 0; d < 3; d++) {
+    PetscCall(VecDestroy(&sv->b1[d]));
+    PetscCall(VecDestroy(&sv->b2[d]));
+    PetscCall(VecDestroy(&sv->bm[d]));
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* The pointwise Laplacian of the derivatives in d1, d2 (r-z: with phi_r / r). */
+static inline PetscReal PointLaplacian(const Grid *g, PetscInt i, PetscInt n, const PetscScalar *const d1[3], const PetscScalar *const d2[3])
+{
+  PetscReal lap = 0;
+  for (PetscInt d = 0; d < g->dim; d++) lap += d2[d][n];
+  if (g->axisymmetric) lap += d1[0][n] / g->x[0][i];
+  return lap;
+}
+
+/* tr(adj(H) dH) = d det H, H and dH the Hessians of the base and the direction (r-z: of
+ * (phi_r / r)(phi_rr phi_zz - phi_rz^2)). */
+static inline PetscReal DetVariation(const Grid *g, PetscInt i, PetscInt n, const PetscScalar *const b1[3], const PetscScalar *const b2[3], const PetscScalar *const bm[3], const PetscScalar *const v1[3], const PetscScalar *const v2[3], const PetscScalar *const vm[3])
+{
+  if (g->axisymmetric) {
+    PetscReal r = g->x[0][i], pr = b1[0][n] / r, dpr = v1[0][n] / r;
+    PetscReal rr = b2[0][n], zz = b2[1][n], rz = bm[0][n];
+    return dpr * (rr * zz - rz * rz) + pr * (v2[0][n] * zz + rr * v2[1][n] - 2 * rz * vm[0][n]);
+  }
+  PetscReal xx = b2[0][n], yy = b2[1][n], zz = b2[2][n], xy = bm[0][n], xz = bm[1][n], yz = bm[2][n];
+  PetscReal A00 = yy * zz - yz * yz, A11 = xx * zz - xz * xz, A22 = xx * yy - xy * xy;
+  PetscReal A01 = xz * yz - xy * zz, A02 = xy * yz - yy * xz, A12 = xy * xz - xx * yz;
+  return A00 * v2[0][n] + A11 * v2[1][n] + A22 * v2[2][n] + 2 * (A01 * vm[0][n] + A02 * vm[1][n] + A12 * vm[2][n]);
+}
+
+/* Read access to the derivative vectors d1, d2, mixed (em's or the base's copies). */
+static PetscErrorCode GetDerivatives(const Grid *g, Vec *d1, Vec *d2, Vec *mx, const PetscScalar *a1[3], const PetscScalar *a2[3], const PetscScalar *am[3], PetscBool get)
+{
+  PetscFunctionBeginUser;
+  for (PetscInt d = 0; d < g->dim; d++) {
+    if (get) PetscCall(VecGetArrayRead(d1[d], &a1[d]));
+    else PetscCall(VecRestoreArrayRead(d1[d], &a1[d]));
+    if (get) PetscCall(VecGetArrayRead(d2[d], &a2[d]));
+    else PetscCall(VecRestoreArrayRead(d2[d], &a2[d]));
+  }
+  for (PetscInt d = 0; d < MixedCount(g); d++) {
+    if (get) PetscCall(VecGetArrayRead(mx[d], &am[d]));
+    else PetscCall(VecRestoreArrayRead(mx[d], &am[d]));
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode SecondVariationSetBase(SecondVariation *sv, Vec phi)
+{
+  EnergyModel       *em = sv->em;
+  Grid              *g  = em->grid;
+  const PetscScalar *a1[3], *a2[3], *am[3], *f;
+  PetscScalar       *ps;
+  const PetscReal    sm = PETSC_SQRT2 * em->m;
+
+  PetscFunctionBeginUser;
+  PetscCall(VecCopy(phi, sv->phi));
+  PetscCall(EnergyDerivatives(em, phi));
+  for (PetscInt d = 0; d < g->dim; d++) {
+    PetscCall(VecCopy(em->d1[d], sv->b1[d]));
+    PetscCall(VecCopy(em->d2[d], sv->b2[d]));
+  }
+  for (PetscInt d = 0; d < MixedCount(g); d++) PetscCall(VecCopy(em->mixed[d], sv->bm[d]));
+  PetscCall(GetDerivatives(g, sv->b1, sv->b2, sv->bm, a1, a2, am, PETSC_TRUE));
+  PetscCall(VecGetArrayRead(phi, &f));
+  PetscCall(VecGetArray(sv->psi, &ps));
+  for (PetscInt k = 0; k < g->xm[2]; k++)
+    for (PetscInt j = 0; j < g->xm[1]; j++)
+      for (PetscInt i = 0; i < g->xm[0]; i++) {
+        PetscInt n = i + g->xm[0] * (j + g->xm[1] * k);
+        ps[n]      = PointLaplacian(g, i, n, a1, a2) - (f[n] * f[n] - 1) * (f[n] + sm);
+      }
+  PetscCall(VecRestoreArray(sv->psi, &ps));
+  PetscCall(VecRestoreArrayRead(phi, &f));
+  PetscCall(GetDerivatives(g, sv->b1, sv->b2, sv->bm, a1, a2, am, PETSC_FALSE));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* d Psi_B, d det H and d(dA/dphi) of the direction whose derivatives are in em. */
+static PetscErrorCode PointVariations(SecondVariation *sv, Vec v, Vec ddet, Vec dgA)
+{
+  EnergyModel       *em = sv->em;
+  Grid              *g  = em->grid;
+  const PetscScalar *b1[3], *b2[3], *bm[3], *v1[3], *v2[3], *vm[3], *f, *u;
+  PetscScalar       *dp, *dd, *da = NULL;
+  const PetscReal    cA = 3 / (2 * PETSC_SQRT2);
+
+  PetscFunctionBeginUser;
+  PetscCall(GetDerivatives(g, sv->b1, sv->b2, sv->bm, b1, b2, bm, PETSC_TRUE));
+  PetscCall(GetDerivatives(g, em->d1, em->d2, em->mixed, v1, v2, vm, PETSC_TRUE));
+  PetscCall(VecGetArrayRead(sv->phi, &f));
+  PetscCall(VecGetArrayRead(v, &u));
+  PetscCall(VecGetArray(sv->dpsi, &dp));
+  PetscCall(VecGetArray(ddet, &dd));
+  if (dgA) PetscCall(VecGetArray(dgA, &da));
+  for (PetscInt k = 0; k < g->xm[2]; k++)
+    for (PetscInt j = 0; j < g->xm[1]; j++)
+      for (PetscInt i = 0; i < g->xm[0]; i++) {
+        PetscInt  n    = i + g->xm[0] * (j + g->xm[1] * k);
+        PetscReal lapv = PointLaplacian(g, i, n, v1, v2);
+        dp[n]          = lapv - ModelWpp(f[n], em->m) * u[n];
+        dd[n]          = em->kG != 0 ? DetVariation(g, i, n, b1, b2, bm, v1, v2, vm) : 0;
+        if (da) da[n] = cA * ((3 * f[n] * f[n] - 1) * u[n] - lapv);
+      }
+  if (dgA) PetscCall(VecRestoreArray(dgA, &da));
+  PetscCall(VecRestoreArray(ddet, &dd));
+  PetscCall(VecRestoreArray(sv->dpsi, &dp));
+  PetscCall(VecRestoreArrayRead(v, &u));
+  PetscCall(VecRestoreArrayRead(sv->phi, &f));
+  PetscCall(GetDerivatives(g, em->d1, em->d2, em->mixed, v1, v2, vm, PETSC_FALSE));
+  PetscCall(GetDerivatives(g, sv->b1, sv->b2, sv->bm, b1, b2, bm, PETSC_FALSE));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode SecondVariationApply(SecondVariation *sv, Vec v, Vec dmu, Vec dgA)
+{
+  EnergyModel       *em = sv->em;
+  const PetscReal    cB = MODEL_BENDING_C, cG = 105 / (2 * PETSC_SQRT2) / (8 * PETSC_PI), sm = PETSC_SQRT2 * em->m;
+  const PetscScalar *f, *u, *ps, *dp, *dd;
+  PetscScalar       *mu;
+  PetscInt           n;
+  Vec                ddet = sv->ddet;
+
+  PetscFunctionBeginUser;
+  PetscCall(EnergyDerivatives(em, v));
+  PetscCall(PointVariations(sv, v, ddet, dgA));
+  PetscCall(Laplacian(em, sv->dpsi, dmu, sv->tmp));
+  PetscCall(VecGetLocalSize(v, &n));
+  PetscCall(VecGetArray(dmu, &mu));
+  PetscCall(VecGetArrayRead(sv->phi, &f));
+  PetscCall(VecGetArrayRead(v, &u));
+  PetscCall(VecGetArrayRead(sv->psi, &ps));
+  PetscCall(VecGetArrayRead(sv->dpsi, &dp));
+  PetscCall(VecGetArrayRead(ddet, &dd));
+  for (PetscInt i = 0; i < n; i++) mu[i] = cB * (mu[i] - ModelWpp(f[i], em->m) * dp[i] - (6 * f[i] + 2 * sm) * u[i] * ps[i]) - em->kG * cG * dd[i];
+  PetscCall(VecRestoreArrayRead(ddet, &dd));
+  PetscCall(VecRestoreArrayRead(sv->dpsi, &dp));
+  PetscCall(VecRestoreArrayRead(sv->psi, &ps));
+  PetscCall(VecRestoreArrayRead(v, &u));
+  PetscCall(VecRestoreArrayRead(sv->phi, &f));
+  PetscCall(VecRestoreArray(dmu, &mu));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}

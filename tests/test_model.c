@@ -4,7 +4,9 @@
  * area_volume does the same for dA/dphi and dV/dphi = 1/2; energy_to_go checks the Aitken
  * estimate on exact exponentials and the histories it must refuse; anderson checks the mixing's
  * small solve and its end-to-end gain on a linear fixed-point map.
- * usage: test_model gradient | area_volume | energy_to_go | anderson */
+ * hessian checks the second variation (the Newton step's analytic Jacobian) against central
+ * differences of mu and dA/dphi, at order 2 in the step.
+ * usage: test_model gradient | area_volume | energy_to_go | anderson | hessian */
 #include "functional_derivative.h"
 #include "shapes.h"
 #include "energy_to_go.h"
@@ -588,6 +590,62 @@ static PetscErrorCode TestAndersonMap(void)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+/* Relative gaps of the second variation from the central difference of mu and dA/dphi along
+ * eta with step e: || (g(phi + e eta) - g(phi - e eta)) / 2e - H eta || / || H eta ||. */
+static PetscErrorCode HessianGap(Model *M, Vec Hmu, Vec HgA, PetscReal e, PetscReal gap[2])
+{
+  Vec       fd[2], an[2] = {Hmu, HgA};
+  Energies  en;
+  PetscReal nn, dd;
+
+  PetscFunctionBeginUser;
+  for (int k = 0; k < 2; k++) PetscCall(VecDuplicate(M->phi, &fd[k]));
+  for (int q = 0; q < 2; q++) {
+    PetscCall(VecWAXPY(M->tmp, q ? -e : e, M->eta, M->phi));
+    PetscCall(DerivativesEvaluate(&M->em, M->tmp, &M->dv, &en));
+    PetscCall(VecAXPY(fd[0], q ? -1 / (2 * e) : 1 / (2 * e), M->dv.muE));
+    PetscCall(VecAXPY(fd[1], q ? -1 / (2 * e) : 1 / (2 * e), M->dv.gA));
+  }
+  for (int k = 0; k < 2; k++) {
+    PetscCall(VecAXPY(fd[k], -1.0, an[k]));
+    PetscCall(ModelInner(&M->em, fd[k], fd[k], &dd));
+    PetscCall(ModelInner(&M->em, an[k], an[k], &nn));
+    gap[k] = PetscSqrtReal(dd / nn);
+    PetscCall(VecDestroy(&fd[k]));
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* The second variation against central differences of mu and dA/dphi (a quartic and cubic in
+ * e plus the exact linear part: the gap is O(e^2)), in r-z and 3D, with and without k_G and m,
+ * shapes on walls and the axis: the gap must fall at order 2 in e down to e = 1e-3. */
+static PetscErrorCode TestHessian(void)
+{
+  PetscFunctionBeginUser;
+  for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+    Model           M;
+    SecondVariation sv;
+    Vec             Hmu, HgA;
+    PetscReal       gap[3][2], e[3] = {4e-3, 2e-3, 1e-3};
+    PetscCall(ModelCreate(&cases[c], 0.5, &M));
+    PetscCall(SecondVariationCreate(&M.em, &sv));
+    PetscCall(VecDuplicate(M.phi, &Hmu));
+    PetscCall(VecDuplicate(M.phi, &HgA));
+    PetscCall(SecondVariationSetBase(&sv, M.phi));
+    PetscCall(SecondVariationApply(&sv, M.eta, Hmu, HgA));
+    for (int r = 0; r < 3; r++) PetscCall(HessianGap(&M, Hmu, HgA, e[r], gap[r]));
+    for (int k = 0; k < 2; k++) {
+      PetscReal p1 = PetscLog2Real(gap[0][k] / gap[1][k]), p2 = PetscLog2Real(gap[1][k] / gap[2][k]);
+      Check((PetscBool)(PetscMin(p1, p2) >= 1.9 && gap[2][k] < 1e-4), "hessian %-44s %s: |FD - H eta| / |H eta| = %.2e %.2e %.2e at e = 4e-3, 2e-3, 1e-3, orders %.2f %.2f (need >= 1.9, last < 1e-4)", cases[c].name, k ? "d(dA/dphi)" : "d mu      ", (double)gap[0][k], (double)gap[1][k], (double)gap[2][k], (double)p1, (double)p2);
+    }
+    PetscCall(VecDestroy(&Hmu));
+    PetscCall(VecDestroy(&HgA));
+    PetscCall(SecondVariationDestroy(&sv));
+    PetscCall(ModelDestroy(&M));
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 static PetscErrorCode TestAnderson(void)
 {
   PetscFunctionBeginUser;
@@ -607,7 +665,8 @@ int main(int argc, char **argv)
   else if (!strcmp(what, "area_volume")) PetscCall(TestAreaVolume());
   else if (!strcmp(what, "energy_to_go")) PetscCall(TestEnergyToGo());
   else if (!strcmp(what, "anderson")) PetscCall(TestAnderson());
-  else SETERRQ(PETSC_COMM_WORLD, PETSC_ERR_ARG_WRONG, "usage: test_model gradient | area_volume | energy_to_go | anderson");
+  else if (!strcmp(what, "hessian")) PetscCall(TestHessian());
+  else SETERRQ(PETSC_COMM_WORLD, PETSC_ERR_ARG_WRONG, "usage: test_model gradient | area_volume | energy_to_go | anderson | hessian");
   PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%d passed, %d failed\n", counts.passed, counts.failed));
   PetscCall(PetscFinalize());
   return counts.failed ? 1 : 0;
