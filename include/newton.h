@@ -7,11 +7,15 @@
 
 typedef enum { NEWTON_PC_HELMHOLTZ, NEWTON_PC_LINEARIZED } NewtonPCKind;
 extern const char *const NewtonPCNames[];
+/* the Jacobian-vector product: a finite difference of F, or the second variation */
+typedef enum { NEWTON_JACOBIAN_FD, NEWTON_JACOBIAN_ANALYTIC } NewtonJacobianKind;
+extern const char *const NewtonJacobianNames[];
 
-/* -newton_pc, -newton_dt_max; the first pseudo-time step is -dt. */
+/* -newton_pc, -newton_jacobian, -newton_dt_max; the first pseudo-time step is -dt. */
 typedef struct {
-  NewtonPCKind pc;
-  PetscReal    dt_max;
+  NewtonPCKind       pc;
+  NewtonJacobianKind jacobian;
+  PetscReal          dt_max;
 } NewtonOptions;
 
 /* What a checkpoint restores for an exact restart (relax writes it as the attributes newton_dt
@@ -31,6 +35,9 @@ typedef struct {
   Vec           x, f, f0, xsave;           /* bordered: the unknown, F, F at the start, a copy */
   Vec           phi, r, sqw, bA, half, t1, t2; /* fields: sqrt(w), dA/dphi, dV/dphi = 1/2 */
   Vec           Z[2];                      /* P^{-1} dA/dphi, P^{-1} dV/dphi */
+  Vec           dgA;                       /* the second variation of dA/dphi along v */
+  SecondVariation sv;                      /* NEWTON_JACOBIAN_ANALYTIC */
+  PetscReal     lam[2];                    /* gamma, dp at the Jacobian's base point */
   PetscReal     S[2][2]; /* the Schur complement C P^{-1} B of the multipliers */
   Helmholtz     H;       /* (I - Lap_2 / 2): the bulk of L^2 = (Lap_2 - W'')^2 */
   Linearized    lin;     /* NEWTON_PC_LINEARIZED: (I + a L^2) solved by FGMRES */

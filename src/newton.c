@@ -6,7 +6,8 @@
 #include "newton.h"
 #include "options.h"
 
-const char *const NewtonPCNames[] = {"helmholtz", "linearized", NULL};
+const char *const NewtonPCNames[]       = {"helmholtz", "linearized", NULL};
+const char *const NewtonJacobianNames[] = {"fd", "analytic", NULL};
 
 /* A failed iteration is retried from the same state at a quarter of the pseudo-time step, this
  * many times at most; failed: SNES's reason is a divergence, or the step raised the control norm
@@ -31,6 +32,8 @@ PetscErrorCode NewtonOptionsFromOptions(MPI_Comm comm, const StepOptions *so, Ne
   PetscCall(PetscMemzero(o, sizeof *o));
   PetscCall(OptGetChoice(comm, "-newton_pc", NewtonPCNames, NEWTON_PC_HELMHOLTZ, &idx, NULL));
   o->pc = (NewtonPCKind)idx;
+  PetscCall(OptGetChoice(comm, "-newton_jacobian", NewtonJacobianNames, NEWTON_JACOBIAN_FD, &idx, NULL));
+  o->jacobian = (NewtonJacobianKind)idx;
   PetscCall(OptGetReal(comm, "-newton_dt_max", 1e10, &o->dt_max, NULL));
   USER_CHECK(o->dt_max >= so->dt, "-newton_dt_max: expected a largest pseudo-time step >= -dt (%g), got %g", (double)so->dt, (double)o->dt_max);
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -131,15 +134,44 @@ static PetscErrorCode AddPhi(Newton *nt, PetscReal alpha, Vec v, Vec y)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+static PetscErrorCode ConstraintRow(Newton *nt, PetscInt k, Vec v, PetscReal *cv);
+
+/* dF/dx v from the second variation: sqrt(w) (H v + gamma d(dA/dphi) v + dgamma dA/dphi + ddp/2)
+ * on the phi rows, <dA/dphi, v>/A0 and <1/2, v>/V0 on the constraints'. */
+static PetscErrorCode AnalyticMult(Newton *nt, Vec v, Vec y)
+{
+  const Constraints *c = &nt->im->con;
+  PetscReal          dl[2], g[2] = {0, 0};
+
+  PetscFunctionBeginUser;
+  PetscCall(Unpack(nt, v, nt->t1, dl));
+  PetscCall(SecondVariationApply(&nt->sv, nt->t1, nt->t2, nt->dgA));
+  if (c->area) {
+    PetscCall(VecAXPBYPCZ(nt->t2, nt->lam[0], dl[0], 1.0, nt->dgA, nt->bA));
+    PetscCall(ConstraintRow(nt, 0, nt->t1, &g[0]));
+  }
+  if (c->volume) {
+    PetscCall(VecShift(nt->t2, 0.5 * dl[1]));
+    PetscCall(ConstraintRow(nt, 1, nt->t1, &g[1]));
+  }
+  PetscCall(VecPointwiseMult(nt->t2, nt->t2, nt->sqw));
+  PetscCall(Pack(nt, nt->t2, g, y));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 /* (I/(dt M) + dF/dx) v on the phi rows, dF/dx v elsewhere: the pseudo-transient system. */
 static PetscErrorCode JacobianMult(Mat J, Vec v, Vec y)
 {
   Newton   *nt;
   PetscReal lam[2];
+  double    t0 = MPI_Wtime();
 
   PetscFunctionBeginUser;
   PetscCall(MatShellGetContext(J, &nt));
-  PetscCall(MatMult(nt->mffd, v, y));
+  if (nt->opt.jacobian == NEWTON_JACOBIAN_ANALYTIC) {
+    PetscCall(AnalyticMult(nt, v, y));
+    nt->ctx->t_model += MPI_Wtime() - t0;
+  } else PetscCall(MatMult(nt->mffd, v, y));
   PetscCall(Unpack(nt, v, nt->t1, lam));
   PetscCall(AddPhi(nt, 1 / (nt->st.dt * nt->ctx->opt.M), nt->t1, y));
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -231,6 +263,8 @@ static PetscErrorCode FormJacobian(SNES snes, Vec x, Mat J, Mat P, void *ptr)
   PetscCall(Unpack(nt, x, nt->phi, lam));
   PetscCall(DerivativesEvaluate(ctx->em, nt->phi, &ctx->dv, &e));
   PetscCall(VecCopy(ctx->dv.gA, nt->bA));
+  nt->lam[0] = lam[0], nt->lam[1] = lam[1];
+  if (nt->opt.jacobian == NEWTON_JACOBIAN_ANALYTIC) PetscCall(SecondVariationSetBase(&nt->sv, nt->phi));
   if (nt->opt.pc == NEWTON_PC_LINEARIZED) {
     nt->lin.a = nt->st.dt * ctx->opt.M * MODEL_BENDING_C;
     PetscCall(LinearizedPrepare(&nt->lin, nt->phi));
@@ -347,7 +381,7 @@ static PetscErrorCode CreateVectors(Newton *nt)
   PetscCall(VecDuplicate(nt->x, &nt->f));
   PetscCall(VecDuplicate(nt->x, &nt->f0));
   PetscCall(VecDuplicate(nt->x, &nt->xsave));
-  Vec *v[] = {&nt->phi, &nt->r, &nt->sqw, &nt->t1, &nt->t2, &nt->bA, &nt->half, &nt->Z[0], &nt->Z[1]};
+  Vec *v[] = {&nt->phi, &nt->r, &nt->sqw, &nt->t1, &nt->t2, &nt->bA, &nt->half, &nt->Z[0], &nt->Z[1], &nt->dgA};
   for (size_t i = 0; i < sizeof v / sizeof v[0]; i++) PetscCall(VecDuplicate(tmpl, v[i]));
   PetscCall(VecSet(nt->half, 0.5));
   PetscCall(Weights(nt->ctx->em, nt->sqw));
@@ -418,6 +452,7 @@ PetscErrorCode NewtonCreate(StepContext *ctx, Image *im, const NewtonOptions *o,
   PetscCall(CreateVectors(nt));
   PetscCall(HelmholtzCreate(ctx->em->grid, 0.5, so->solver, so->solver_tol, 200, &nt->H));
   if (o->pc == NEWTON_PC_LINEARIZED) PetscCall(LinearizedCreate(&nt->H, ctx->em->m, so->dt * so->M * MODEL_BENDING_C, so->ksp_rtol, ctx->R, &nt->lin));
+  if (o->jacobian == NEWTON_JACOBIAN_ANALYTIC) PetscCall(SecondVariationCreate(ctx->em, &nt->sv));
   PetscCall(CreateSolver(nt));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -428,9 +463,10 @@ PetscErrorCode NewtonDestroy(Newton *nt)
   PetscCall(SNESDestroy(&nt->snes));
   PetscCall(MatDestroy(&nt->J));
   PetscCall(MatDestroy(&nt->mffd));
-  Vec *v[] = {&nt->x, &nt->f, &nt->f0, &nt->xsave, &nt->phi, &nt->r, &nt->sqw, &nt->t1, &nt->t2, &nt->bA, &nt->half, &nt->Z[0], &nt->Z[1]};
+  Vec *v[] = {&nt->x, &nt->f, &nt->f0, &nt->xsave, &nt->phi, &nt->r, &nt->sqw, &nt->t1, &nt->t2, &nt->bA, &nt->half, &nt->Z[0], &nt->Z[1], &nt->dgA};
   for (size_t i = 0; i < sizeof v / sizeof v[0]; i++) PetscCall(VecDestroy(v[i]));
   PetscCall(LinearizedDestroy(&nt->lin));
+  PetscCall(SecondVariationDestroy(&nt->sv));
   if (nt->H.grid) PetscCall(HelmholtzDestroy(&nt->H));
   PetscFunctionReturn(PETSC_SUCCESS);
 }

@@ -2,7 +2,7 @@
 """End-to-end checks of `vesicle relax -step newton`: the steady states of the gradient-flow steps,
 the iteration counts, the stop on a failed iteration, restart, and bad input.
 
-usage: check_newton.py VESICLE steady|scaling|stop|ranks [--mpiexec "CMD -n"]
+usage: check_newton.py VESICLE steady|jacobian|scaling|stop|ranks [--mpiexec "CMD -n"]
 Each check prints one line (ok/FAIL) and the run ends with 'N passed, N failed'.
 """
 import argparse
@@ -47,6 +47,23 @@ def steady(runs, check):
           "newton, the validation pair (two spheres, r-z, k_G = -k): %s after %d iterations (%.2f s; the linearized step: 7035 steps, 318 s), "
           "components %d, rel. differences to the linearized step's E %.1e, E_B %.1e, E_G %.1e (need converged, 2, E within 1e-10, E_B, E_G "
           "within 2e-9: the soft mode, at most 60 iterations)" % (s["status"], s["steps"], s["wall_s"], s["components"], errs[0], errs[1], errs[2]))
+
+
+OCTANT = ["-geometry", "cartesian", "-domain", "10,10,10", "-cells", "20,20,20", "-symmetry", "x,y,z", "-shape0_type", "sphere",
+          "-shape0_center", "0,0,0", "-shape0_radius", "6.5", "-m", "-0.05", "-kG", "-1"]
+
+
+def jacobian(runs, check):
+    """-newton_jacobian analytic (the second variation, tested against differences of mu by
+    model_hessian) lands where the finite-difference product does, in as many iterations, in
+    r-z and in 3D with k_G and m (measured 2026-12-16: 11 = 11 and 6 = 6 iterations)."""
+    for name, args in (("r-z capsule", DEFAULT_SCENES[1][1]), ("3D octant sphere, k_G = -1, m = -0.05", OCTANT)):
+        fd, _ = runs.relax(args + NEWTON + ["-rtol", "1e-10"], earlier=False)
+        an, _ = runs.relax(args + NEWTON + ["-rtol", "1e-10", "-newton_jacobian", "analytic"], earlier=False)
+        gap = max(abs(an[k] / fd[k] - 1) for k in ("E", "E_B", "A", "V"))
+        check(fd["status"] == an["status"] == "converged" and gap < 1e-10 and abs(an["steps"] - fd["steps"]) <= 2,
+              "newton, %s: analytic Jacobian %d iterations, finite difference %d (need within 2), steady states within %.1e (need < 1e-10)"
+              % (name, an["steps"], fd["steps"], gap))
 
 
 def scaling(runs, check):
@@ -129,12 +146,12 @@ def runs_summary(out):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("vesicle")
-    ap.add_argument("what", choices=["steady", "scaling", "stop", "ranks"])
+    ap.add_argument("what", choices=["steady", "jacobian", "scaling", "stop", "ranks"])
     ap.add_argument("--mpiexec", default="mpiexec --allow-run-as-root --oversubscribe -n")
     a = ap.parse_args()
     check, runs = Checks(), Runs(a.vesicle, shlex.split(a.mpiexec))
     try:
-        {"steady": steady, "scaling": scaling, "stop": stop, "ranks": ranks}[a.what](runs, check)
+        {"steady": steady, "jacobian": jacobian, "scaling": scaling, "stop": stop, "ranks": ranks}[a.what](runs, check)
     finally:
         runs.close()
     check.finish()
