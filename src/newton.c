@@ -471,8 +471,9 @@ PetscErrorCode NewtonDestroy(Newton *nt)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-/* The state the iteration starts from: its energies and residuals into the image, and the
- * pseudo-time step grown by the residual's fall (switched evolution relaxation), capped. */
+/* The state the iteration starts from: its energies and residual into the image, and the
+ * pseudo-time step grown by the control norm's fall (switched evolution relaxation), capped; a
+ * rise that was taken keeps it (the rise is the next iteration's to undo). */
 static PetscErrorCode Start(Newton *nt, PetscReal *fnorm)
 {
   Image    *im = nt->im;
@@ -485,8 +486,8 @@ static PetscErrorCode Start(Newton *nt, PetscReal *fnorm)
   im->Eaug = ConstraintsAugmentedEnergy(&im->con, &im->e);
   PetscCall(VecNorm(nt->r, NORM_2, &im->resnorm));
   PetscCall(ControlNorm(nt, nt->f0, fnorm));
-  /* a slow shape mode makes the residual fall by a percent a step at a small dt: SER's ratio alone
-   * would keep dt there, so a step that lowered the residual at least doubles it */
+  /* a slow shape mode makes the norm fall by a percent a step at a small dt: SER's ratio alone
+   * would keep dt there, so a step that lowered it at least doubles dt */
   if (nt->st.fprev > 0 && *fnorm > 0) {
     PetscReal q = nt->st.fprev / *fnorm;
     if (q >= 1) nt->st.dt = PetscMin(nt->st.dt * PetscMax(q, NEWTON_GROW), nt->opt.dt_max);
