@@ -98,8 +98,12 @@ def stop(runs, check):
     check(rc == 0 and s["status"] == "converged" and abs(s["E"] / Einf - 1) < 1e-10,
           "newton, restarted from that checkpoint: %s after %d iterations, E %.1e from the steady state (need converged, within 1e-10)"
           % (s["status"], s["steps"], s["E"] / Einf - 1))
-    whole, _ = runs.relax(args + NEWTON + ["-steps", "6"], earlier=False)
-    part, pout = runs.relax(args + NEWTON + ["-steps", "3"], earlier=False)
+    # PCG-PFMG, not the direct solve: a process times its own FFTW_MEASURE plans, whose round-off
+    # differs from run to run, and Newton's early iterations amplify it (measured 1.6e-5 after 6
+    # in the sanitizer build; 0 with PFMG and in the release build)
+    pfmg = NEWTON + ["-solver", "pfmg"]
+    whole, _ = runs.relax(args + pfmg + ["-steps", "6"], earlier=False)
+    part, pout = runs.relax(args + pfmg + ["-steps", "3"], earlier=False)
     rc, _, err = runs.raw(["-restart", pout, "-steps", "6"], earlier=False)
     part = runs_summary(pout)
     gap = max(abs(part[k] / whole[k] - 1) for k in ("E", "A", "V", "residual"))
