@@ -38,6 +38,9 @@ PetscErrorCode EnergyEvaluate(EnergyModel *em, Vec phi, Energies *e);
  * model's quadrature of dens (times the symmetry factor). Leaves the derivatives of phi in the
  * model (d1: grad phi), for callers that read the field's geometry next. */
 PetscErrorCode EnergyGaussianDensity(EnergyModel *em, Vec phi, Vec dens);
+/* The derivatives of a mirror-even field u into em's d1, d2 and mixed, as EnergyEvaluate leaves
+ * those of phi (the second variation differentiates its direction with them). */
+PetscErrorCode EnergyDerivatives(EnergyModel *em, Vec u);
 /* A and V alone (first derivatives only), for the constraint projection. */
 PetscErrorCode EnergyAreaVolume(EnergyModel *em, Vec phi, PetscReal *A, PetscReal *V);
 /* Reduced volume v = 6 sqrt(pi) V / A^(3/2). */

@@ -1,0 +1,55 @@
+/* `-step newton`: stationary states of the constrained energy by Newton-Krylov on PETSc's SNES,
+ * globalized by pseudo-transient continuation. One call of NewtonTake is one Newton iteration, so
+ * relax's run loop, log, checkpoint and restart serve it unchanged. */
+#pragma once
+#include "stepper.h"
+#include <petscsnes.h>
+
+typedef enum { NEWTON_PC_HELMHOLTZ, NEWTON_PC_LINEARIZED } NewtonPCKind;
+extern const char *const NewtonPCNames[];
+/* the Jacobian-vector product: a finite difference of F, or the second variation */
+typedef enum { NEWTON_JACOBIAN_FD, NEWTON_JACOBIAN_ANALYTIC } NewtonJacobianKind;
+extern const char *const NewtonJacobianNames[];
+
+/* -newton_pc, -newton_jacobian, -newton_dt_max; the first pseudo-time step is -dt. */
+typedef struct {
+  NewtonPCKind       pc;
+  NewtonJacobianKind jacobian;
+  PetscReal          dt_max;
+} NewtonOptions;
+
+/* What a checkpoint restores for an exact restart (relax writes it as the attributes newton_dt
+ * and newton_fprev): the pseudo-time step and the control norm its growth is measured against. */
+typedef struct {
+  PetscReal dt, fprev;
+} NewtonState;
+
+typedef struct {
+  NewtonOptions opt;
+  NewtonState   st;
+  StepContext  *ctx;  /* model, derivatives and timers shared with relax */
+  Image        *im;   /* the image being solved for (targets, multipliers) */
+  PetscInt      nc;   /* multipliers in the bordered unknown: area and/or volume, on rank 0 */
+  SNES          snes;
+  Mat           J, mffd;
+  Vec           x, f, f0, xsave;           /* bordered: the unknown, F, F at the start, a copy */
+  Vec           phi, r, sqw, bA, half, t1, t2; /* fields: sqrt(w), dA/dphi, dV/dphi = 1/2 */
+  Vec           Z[2];                      /* P^{-1} dA/dphi, P^{-1} dV/dphi */
+  Vec           dgA;                       /* the second variation of dA/dphi along v */
+  SecondVariation sv;                      /* NEWTON_JACOBIAN_ANALYTIC */
+  PetscReal     lam[2];                    /* gamma, dp at the Jacobian's base point */
+  PetscReal     S[2][2]; /* the Schur complement C P^{-1} B of the multipliers */
+  Helmholtz     H;       /* (I - Lap_2 / 2): the bulk of L^2 = (Lap_2 - W'')^2 */
+  Linearized    lin;     /* NEWTON_PC_LINEARIZED: (I + a L^2) solved by FGMRES */
+  Energies      e;       /* of the last residual evaluated */
+} Newton;
+
+PetscErrorCode NewtonOptionsFromOptions(MPI_Comm comm, const StepOptions *so, NewtonOptions *o);
+/* ctx and im must outlive the solver; the constraints of im decide the multipliers. */
+PetscErrorCode NewtonCreate(StepContext *ctx, Image *im, const NewtonOptions *o, Newton *nt);
+PetscErrorCode NewtonDestroy(Newton *nt);
+/* One pseudo-transient Newton iteration of the image in place. im->e, Eaug and resnorm are those
+ * of the state the iteration started from (as StepTake's), im->solves its Krylov iterations. A
+ * failed iteration is retried from the same state at a smaller pseudo-time step; when that runs
+ * out, a PETSC_ERR_NOT_CONVERGED error names SNES's reason and the state is left as it was. */
+PetscErrorCode NewtonTake(Newton *nt);
