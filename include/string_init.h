@@ -29,6 +29,7 @@ typedef struct {
   PetscInt   tangent;    /* StringTangent */
   PetscReal  ends_rtol; /* relax: the ends' residual relative to its first */
   PetscInt   ends_steps;
+  PetscBool  ends_newton; /* relax: the ends by Newton-Krylov (relax -step newton's solver) */
   PetscReal  climb_rtol;
   ProteinUnits units;                       /* -kappa_kT, -eps_nm: the barriers in k_BT, the neck in nm */
   PetscInt   merge_steps;                   /* the built-in path's merge: largest number of steps */

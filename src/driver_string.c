@@ -12,6 +12,7 @@
 #include "string_method.h"
 #include "string_init.h"
 #include "path_analysis.h"
+#include "newton.h"
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -498,6 +499,7 @@ static PetscErrorCode ReadInput(MPI_Comm comm, Str *st, RunOptions *ro)
   PetscCall(OptGetReal(comm, "-tol", STRING_TOL_DEFAULT, &ro->tol, &set));
   USER_CHECK(ro->tol >= 0, "-tol: expected a tolerance >= 0, got %g", (double)ro->tol);
   PetscCall(StringOptionsFromOptions(comm, &st->s, &st->str));
+  USER_CHECK(!st->str.ends_newton || st->co.method == CONSTRAINT_PROJECTION, "-string_ends_newton: Newton solves for the exact multipliers; expected -constraint_method projection");
   PetscCall(GridCheckLayout(comm, st->s.dim, st->s.cells, st->s.layout));
   PetscCall(OutputCheckFolder(comm, ro->dir, ro->restart, "checkpoint.h5", "string"));
   if (ro->restart) {
@@ -551,22 +553,43 @@ static PetscErrorCode ShareFirstPath(Str *st)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+/* One step of an end's relaxation: the string's step, or a Newton-Krylov iteration. */
+static PetscErrorCode EndStep(Str *st, Newton *nt, Image *im)
+{
+  PetscFunctionBeginUser;
+  if (nt) PetscCall(NewtonTake(nt));
+  else PetscCall(StepTake(&st->ctx, im));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 /* -string_ends relax: every group relaxes the ends it owns, alone (one image per step, not the
- * string's n), until the residual is ends_rtol of its first; then they are pinned. */
+ * string's n), until the residual is ends_rtol of its first; then they are pinned. With
+ * -string_ends_newton by Newton-Krylov from a first pseudo-time step -dt. */
 static PetscErrorCode RelaxEnds(Str *st)
 {
   StringMethod *sm = &st->sm;
   const char   *which[2] = {"start", "end"};
+  NewtonOptions no;
 
   PetscFunctionBeginUser;
+  if (st->str.ends_newton) PetscCall(NewtonOptionsFromOptions(st->gcomm, &st->so, &no));
   for (int e = 0; e < 2; e++) {
     PetscInt  i = e ? st->n - 1 : 0, k;
     Image    *im = &st->im[i];
     PetscReal res0 = 0;
     double    t0 = MPI_Wtime(), last = t0;
+    Newton    nt, *ntp = NULL;
     if (i < sm->lo || i >= sm->hi) continue;
+    if (st->str.ends_newton) {
+      PetscCall(PetscMemzero(&nt, sizeof nt));
+      PetscCall(StepEvaluate(&st->ctx, im));
+      PetscCall(NewtonCreate(&st->ctx, im, &no, &nt));
+      ntp = &nt;
+    }
     for (k = 0; k < st->str.ends_steps; k++) {
-      PetscCall(StepTake(&st->ctx, im));
+      PetscErrorCode ierr = EndStep(st, ntp, im);
+      if (ierr && ntp) PetscCall(NewtonDestroy(ntp));
+      PetscCall(ierr);
       PetscCheck(!PetscIsInfOrNanReal(im->resnorm), st->gcomm, PETSC_ERR_NOT_CONVERGED, "-string_ends relax: the %s image became NaN or Inf at step %d (a smaller -dt?)", which[e], (int)k);
       if (!k) res0 = im->resnorm;
       if (im->resnorm <= st->str.ends_rtol * res0) break;
@@ -575,7 +598,9 @@ static PetscErrorCode RelaxEnds(Str *st)
         PetscCall(PetscFPrintf(st->gcomm, stderr, "string: relaxing the %s image: step %d, E %.10f, residual %.2e of its first, %.0f s\n", which[e], (int)k, (double)im->e.E, (double)(im->resnorm / res0), MPI_Wtime() - t0));
       }
     }
-    PetscCall(PetscFPrintf(st->gcomm, stderr, "string: the %s image relaxed in %d steps (%.1f s): E %.10f, residual %.2e of its first%s\n", which[e], (int)k, MPI_Wtime() - t0, (double)im->e.E, (double)(im->resnorm / res0), k == st->str.ends_steps ? " (-string_ends_steps reached)" : ""));
+    if (ntp) PetscCall(NewtonDestroy(ntp));
+    PetscCall(PetscFPrintf(st->gcomm, stderr, "string: the %s image relaxed in %d %s (%.1f s): E %.10f, residual %.2e of its first%s\n", which[e], (int)k, ntp ? "Newton iterations" : "steps", MPI_Wtime() - t0, (double)im->e.E, (double)(im->resnorm / res0),
+                           k == st->str.ends_steps ? " (-string_ends_steps reached)" : ""));
   }
   PetscCall(StringShare(sm));
   PetscCall(PathArcLength(&st->pm, st->n, st->phi, sm->tau, sm->s));

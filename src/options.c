@@ -72,6 +72,7 @@ static const KeyInfo keys[] = {
   {"string_ends", "relax|free|fixed", "relax", "", "string: the end images: relax: each relaxed alone to its minimum first, then pinned (the paper's free ends at one image's cost, not the string's); free: relaxed within the string, as in the paper; fixed: pinned as given"},
   {"string_ends_rtol", "REAL", "1e-6", "", "string: -string_ends relax stops each end when its residual is below this fraction of its first"},
   {"string_ends_steps", "N", "100000", "", "string: -string_ends relax: largest number of steps per end"},
+  {"string_ends_newton", NULL, "off", "", "string: -string_ends relax by Newton-Krylov (relax -step newton's solver, its -newton_* keys, the first pseudo-time step -dt) instead of the string's step"},
   {"string_upwind", "true|false", "true", "", "string: correct each interior image's step for its uphill neighbour's (an implicit upwind sweep): the normal step's tangent otherwise carries wrinkles along the string, unstable above a dt that falls like the image spacing squared; the fixed point is unchanged"},
   {"string_tangent", "central|spline", "central", "", "string: the interior images' tangent: the central difference of the neighbours, or the slope of the cubic spline through the string (closer to the path: on Mueller-Brown 42 times at 81 images; use with -string_upwind)"},
   {"climb", NULL, "off", "", "string: once the string has settled (-climb_rtol), the highest interior image climbs to the saddle (its gradient reflected along the path), the images on either side re-placed separately"},

@@ -153,6 +153,8 @@ PetscErrorCode StringOptionsFromOptions(MPI_Comm comm, const Scene *s, StringOpt
   USER_CHECK(o->ends_rtol > 0 && o->ends_rtol < 1, "-string_ends_rtol: expected a fraction of the first residual in (0, 1), got %g", (double)o->ends_rtol);
   PetscCall(OptGetInt(comm, "-string_ends_steps", 100000, &o->ends_steps, NULL));
   USER_CHECK(o->ends_steps >= 1, "-string_ends_steps: expected a number of steps >= 1, got %d", (int)o->ends_steps);
+  PetscCall(OptGetBool(comm, "-string_ends_newton", PETSC_FALSE, &o->ends_newton, NULL));
+  USER_CHECK(!o->ends_newton || o->ends == STRING_ENDS_RELAX, "-string_ends_newton: the ends are relaxed by Newton only with -string_ends relax, got %s", StringEndsNames[o->ends]);
   PetscCall(OptGetBool(comm, "-climb", PETSC_FALSE, &o->climb, NULL));
   PetscCall(OptGetBool(comm, "-string_upwind", PETSC_TRUE, &o->upwind, NULL));
   PetscCall(OptGetChoice(comm, "-string_tangent", StringTangentNames, STRING_TANGENT_CENTRAL, &o->tangent, NULL));

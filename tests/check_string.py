@@ -165,6 +165,7 @@ def max_rel(a, b, keys=("E", "E_B", "E_G", "A", "V")):
 def ranks(runs, check):
     """Images split over 2 ranks (one image group each) give the one-rank string."""
     apart(runs, check)
+    ends_newton(runs, check)
     _, one, _ = runs.string(SHORT)
     _, two, _ = runs.string(SHORT, ranks=2)
     d = max_rel(two, one)
@@ -184,6 +185,16 @@ def ranks(runs, check):
     comps = [int(r["components"]) for r in two]
     check(d < 1e-12 and comps[0] == 2 and comps[-1] == 1,
           "3D string (4 images, 5 iterations): 2 ranks = 1 rank to %.1e (need < 1e-12), components %s (need 2 ... 1)" % (d, comps))
+
+
+def ends_newton(runs, check):
+    """-string_ends_newton: the ends relaxed by Newton-Krylov reach their steady states (the whole
+    residual of each end, recomputed at the end of the run, at round-off level)."""
+    # the whole merge (SHORT's thin-necked end is closer to the pinched pair, where Newton goes)
+    s, m, _ = runs.string(REDUCED + ["-images", "6", "-string_ends_newton", "-steps", "1", "-string_ends_rtol", "1e-9"])
+    r0, r1 = m[0]["residual_full"], m[-1]["residual_full"]
+    check(r0 < 1e-8 and r1 < 1e-8 and int(m[0]["components"]) == 2 and int(m[-1]["components"]) == 1,
+          "-string_ends_newton: the ends' whole residuals %.1e and %.1e (need < 1e-8), components %d and %d" % (r0, r1, m[0]["components"], m[-1]["components"]))
 
 
 def apart(runs, check):
