@@ -14,7 +14,8 @@ typedef struct {
 } Output;
 
 /* Before any work: a new run's folder (key -out) must not exist, a restarted one (key -restart)
- * must hold the file checkpoint; cmd names the command in the messages. */
+ * must hold the file checkpoint (empty: a command without checkpoints, which cannot continue a
+ * run); cmd names the command in the messages. */
 PetscErrorCode OutputCheckFolder(MPI_Comm comm, const char *dir, PetscBool restart, const char *checkpoint, const char *cmd);
 /* Make a new run's folder and missing parents, or take a restarted run's. */
 PetscErrorCode OutputOpen(MPI_Comm comm, const char *dir, PetscBool restart, Output *out);

@@ -26,6 +26,8 @@ PetscErrorCode OutputCheckFolder(MPI_Comm comm, const char *dir, PetscBool resta
   PetscCall(PetscSNPrintf(ck, sizeof ck, "%s/%s", dir, checkpoint));
   if (!rank) state = restart ? (stat(ck, &sb) ? 2 : 0) : (stat(dir, &sb) ? 0 : 1);
   PetscCallMPI(MPI_Bcast(&state, 1, MPI_INT, 0, comm));
+  /* a command without checkpoints (forces) has nothing to continue */
+  PetscCheck(state != 1 || checkpoint[0], comm, PETSC_ERR_USER_INPUT, "-out: '%s' exists; expected a new folder", dir);
   PetscCheck(state != 1, comm, PETSC_ERR_USER_INPUT, "-out: '%s' exists; use -restart %s to continue that run, or another folder", dir, dir);
   PetscCheck(state != 2, comm, PETSC_ERR_USER_INPUT, "-restart: '%s' has no %s (not a vesicle %s folder, or no checkpoint yet)", dir, checkpoint, cmd);
   PetscFunctionReturn(PETSC_SUCCESS);

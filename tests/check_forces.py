@@ -172,6 +172,11 @@ def bad_input(runs, check):
         rc, _, err = runs.raw("forces", args + (["-out", out] if name != "no folder" else []))
         lines = [l for l in err.splitlines() if l.strip()]
         check(rc == 2 and len(lines) == 1 and want in lines[0] and not os.path.exists(out), "bad input: %-16s exit %d: %s" % (name, rc, lines[0] if len(lines) == 1 else repr(err[:300])))
+    out = runs.folder()
+    os.makedirs(out)
+    rc, _, err = runs.raw("forces", base + ["-out", out])
+    check(rc == 2 and err.strip() == "vesicle: error: -out: '%s' exists; expected a new folder" % out and os.listdir(out) == [],
+          "an existing -out folder is refused, left empty, and no -restart is suggested (forces has none): %s" % err.strip())
 
 
 def main():
