@@ -588,9 +588,10 @@ static PetscErrorCode RelaxEnds(Str *st)
     }
     for (k = 0; k < st->str.ends_steps; k++) {
       PetscErrorCode ierr = EndStep(st, ntp, im);
-      if (ierr && ntp) PetscCall(NewtonDestroy(ntp));
+      if (!ierr && PetscIsInfOrNanReal(im->resnorm)) ierr = PETSC_ERR_NOT_CONVERGED;
+      if (ierr && ntp) PetscCall(NewtonDestroy(ntp)); /* the solver goes with the error */
+      PetscCheck(ierr != PETSC_ERR_NOT_CONVERGED || !PetscIsInfOrNanReal(im->resnorm), st->gcomm, PETSC_ERR_NOT_CONVERGED, "-string_ends relax: the %s image became NaN or Inf at step %d (a smaller -dt?)", which[e], (int)k);
       PetscCall(ierr);
-      PetscCheck(!PetscIsInfOrNanReal(im->resnorm), st->gcomm, PETSC_ERR_NOT_CONVERGED, "-string_ends relax: the %s image became NaN or Inf at step %d (a smaller -dt?)", which[e], (int)k);
       if (!k) res0 = im->resnorm;
       if (im->resnorm <= st->str.ends_rtol * res0) break;
       if (st->run.o.progress > 0 && MPI_Wtime() - last > st->run.o.progress) {
