@@ -36,9 +36,10 @@ typedef struct {
 } StepContext;
 
 /* solver auto is the direct solve on one rank of comm, PFMG on more. -step newton is a user-input
- * error here (the string's steps); relax reads the options with StepOptionsFromOptionsRelax. */
+ * error here (a merge's or a test's steps); relax and string, whose runs can iterate by
+ * newton.h's Newton-Krylov, read the options with StepOptionsFromOptionsNewton. */
 PetscErrorCode StepOptionsFromOptions(MPI_Comm comm, StepOptions *o);
-PetscErrorCode StepOptionsFromOptionsRelax(MPI_Comm comm, StepOptions *o);
+PetscErrorCode StepOptionsFromOptionsNewton(MPI_Comm comm, StepOptions *o);
 PetscErrorCode StepContextCreate(EnergyModel *em, const StepOptions *o, StepContext *ctx);
 PetscErrorCode StepContextDestroy(StepContext *ctx);
 /* Energies and derivatives of the image's field, and its E_aug, without stepping. */

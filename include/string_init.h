@@ -31,6 +31,8 @@ typedef struct {
   PetscInt   ends_steps;
   PetscBool  ends_newton; /* relax: the ends by Newton-Krylov (relax -step newton's solver) */
   PetscReal  climb_rtol;
+  PetscReal  dt_max;      /* -step newton: the interior images' largest pseudo-time step */
+  PetscReal  newton_rtol; /* -step newton: the flow's residual, relative to its first, Newton starts at */
   ProteinUnits units;                       /* -kappa_kT, -eps_nm: the barriers in k_BT, the neck in nm */
   PetscInt   merge_steps;                   /* the built-in path's merge: largest number of steps */
   PetscReal  merge_rtol;                    /* and its residual, relative to its peak after the merge */

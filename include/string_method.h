@@ -89,6 +89,8 @@ typedef struct {
   PetscReal  length;              /* the path's arc length after the iteration */
   PetscReal  E_saddle, a_saddle;  /* the spline's maximum of E against alpha = s / length */
   PetscInt   highest;             /* the highest image */
+  PetscBool  measured;            /* the figures above are this process's (not before the first
+                                     iteration after a restart) */
   PetscBool  ends_measured;       /* pinned ends: measured once */
   Vec       *old, *work, tau, hold; /* old: this group's images before the step; hold: scratch */
   Vec       *pre;                   /* n handles: the string before the steps, as Tangent reads it */

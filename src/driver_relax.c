@@ -229,7 +229,7 @@ static PetscErrorCode ReadInput(MPI_Comm comm, Relax *rx, RunOptions *ro)
   PetscCall(OptionsRecord(comm, rx->given, sizeof rx->given));
   PetscCall(OptionsValidate(comm));
   PetscCall(SceneFromOptions(comm, &rx->s));
-  PetscCall(StepOptionsFromOptionsRelax(comm, &rx->so));
+  PetscCall(StepOptionsFromOptionsNewton(comm, &rx->so));
   PetscCall(NewtonOptionsFromOptions(comm, &rx->so, &rx->no));
   PetscCall(ConstraintOptionsFromOptions(comm, &rx->co));
   USER_CHECK(rx->so.kind != STEP_NEWTON || rx->co.method == CONSTRAINT_PROJECTION, "-constraint_method: -step newton solves for the exact multipliers; expected projection");

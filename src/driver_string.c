@@ -42,10 +42,20 @@ typedef struct {
   PetscReal         res_max;
   double            setup_s; /* the first path and the ends' relaxation: before the iterations */
   PathAnalysis      pa;      /* what the final string says: necks, forces, the protein curve */
+  /* -step newton: one solver per kind of image on this group, each image's pseudo-time state */
+  PetscBool         newton;
+  NewtonOptions     no;
+  Newton            nhyp, nclimb, nfree; /* interior images (hyperplane), the climbing image, free ends */
+  NewtonState      *nst;
+  StepContext       flow;      /* the linearized step until Newton starts */
+  PetscBool         newton_on; /* Newton has started (-string_newton_rtol) */
+  PetscReal         climb_res0, climb_res; /* the climbing image's residual when it started to climb; last */
   char              given[16384];
 } Str;
 
 #define USER_CHECK(cond, ...) PetscCheck(cond, comm, PETSC_ERR_USER_INPUT, __VA_ARGS__)
+/* -step newton: the linearized step's dt until Newton starts (the scenes' string setting) */
+#define STRING_FLOW_DT 50
 /* |phi| stays near 1 (a tanh profile); far beyond, a step has blown up before it overflows */
 #define PHI_BLOWN 1e3
 
@@ -86,13 +96,21 @@ static PetscErrorCode GatherFigures(Str *st, PetscBool components)
 /* The string method's step of image i: the shared context, the image's own state. */
 static PetscErrorCode StepImage(void *ctx, PetscInt i, StringMode mode, Vec tau, PetscReal *E, PetscReal *res)
 {
-  Str   *st = (Str *)ctx;
-  Image *im = &st->im[i];
+  Str         *st   = (Str *)ctx;
+  Image       *im   = &st->im[i];
+  StepContext *flow = st->newton ? &st->flow : &st->ctx;
 
   PetscFunctionBeginUser;
-  if (mode == STRING_FREE) PetscCall(StepTake(&st->ctx, im));
-  else if (mode == STRING_NORMAL) PetscCall(StepTakeNormal(&st->ctx, im, tau));
-  else if (mode == STRING_CLIMB) PetscCall(StepTakeClimbing(&st->ctx, im, tau));
+  if (st->newton_on && mode == STRING_FREE) PetscCall(NewtonTakeImage(&st->nfree, im, NEWTON_FREE, NULL, &st->nst[i]));
+  else if (st->newton_on && mode == STRING_NORMAL) PetscCall(NewtonTakeImage(&st->nhyp, im, NEWTON_HYPERPLANE, tau, &st->nst[i]));
+  else if (st->newton_on && mode == STRING_CLIMB) {
+    /* the cap grows as the climber's residual falls below where it started (switched evolution
+     * relaxation of the cap): Newton's own step only once it is near its saddle */
+    st->nclimb.opt.dt_max = PetscMin(st->no.dt_max, st->str.dt_max * PetscMax(1, st->climb_res0 / st->climb_res));
+    PetscCall(NewtonTakeImage(&st->nclimb, im, NEWTON_CLIMB, tau, &st->nst[i]));
+  } else if (mode == STRING_FREE) PetscCall(StepTake(flow, im));
+  else if (mode == STRING_NORMAL) PetscCall(StepTakeNormal(flow, im, tau));
+  else if (mode == STRING_CLIMB) PetscCall(StepTakeClimbing(flow, im, tau));
   else {
     PetscCall(StepMeasure(&st->ctx, im));
     im->solves = 0, im->miss = 0;
@@ -130,11 +148,18 @@ static PetscErrorCode Advance(void *ctx, Run *run, RunStep *stp)
   PetscFunctionBeginUser;
   /* the climbing image starts once the string has settled: before, the highest image is not
    * near the saddle and would climb a path that is still moving */
-  if (st->str.climb && sm->climber < 0 && run->rs.step > 0 && sm->res_max <= st->str.climb_rtol * run->rs.res0) {
+  /* (a restart climbs from its first iteration's energies: the checkpoint holds none) */
+  if (st->str.climb && sm->climber < 0 && sm->measured && sm->res_max <= st->str.climb_rtol * run->rs.res0) {
     PetscCall(StringStartClimbing(sm));
+    st->climb_res0 = st->climb_res = sm->res[sm->climber];
     PetscCall(PetscFPrintf(st->comm, stderr, "string: iteration %d: image %d climbs to the saddle (largest residual %.3e, %.2g of its first)\n", (int)run->rs.step, (int)sm->climber, (double)sm->res_max, (double)(sm->res_max / run->rs.res0)));
   }
+  if (st->newton && !st->newton_on && run->rs.step > 0 && sm->res_max <= st->str.newton_rtol * run->rs.res0) {
+    st->newton_on = PETSC_TRUE, sm->dt = 1; /* a Newton iteration has no time step: the motion is per iteration */
+    PetscCall(PetscFPrintf(st->comm, stderr, "string: iteration %d: the images go on by Newton (largest residual %.3e, %.2g of its first)\n", (int)run->rs.step, (double)sm->res_max, (double)(sm->res_max / run->rs.res0)));
+  }
   PetscCall(StringIterate(sm));
+  if (sm->climber >= 0) st->climb_res = sm->res[sm->climber];
   PetscCall(GatherFigures(st, PETSC_FALSE));
   ConstraintErrors(st, PETSC_TRUE, &dA, &dV);
   stp->E = sm->E_saddle, stp->residual = sm->res_max, stp->motion = sm->motion;
@@ -211,6 +236,10 @@ static PetscErrorCode CheckpointTables(Str *st, StateAttrs **tables, PetscInt *i
     StateAttrsReal(&t[i], "gamma", &c->gamma);
     StateAttrsReal(&t[i], "dp", &c->dp);
     StateAttrsBool(&t[i], "started", &c->started);
+    if (st->newton) {
+      StateAttrsReal(&t[i], "newton_dt", &st->nst[i].dt);
+      StateAttrsReal(&t[i], "newton_fprev", &st->nst[i].fprev);
+    }
   }
   Constraints *c0 = &st->im[0].con;
   RunStateAttrs(&st->run, &t[0]);
@@ -221,6 +250,9 @@ static PetscErrorCode CheckpointTables(Str *st, StateAttrs **tables, PetscInt *i
   StateAttrsInt(&t[0], "images", images);
   StateAttrsInt(&t[0], "climber", &st->climber);
   StateAttrsReal(&t[0], "res_max", &st->res_max);
+  if (st->newton) StateAttrsBool(&t[0], "newton_on", &st->newton_on);
+  if (st->newton) StateAttrsReal(&t[0], "climb_res0", &st->climb_res0);
+  if (st->newton) StateAttrsReal(&t[0], "climb_res", &st->climb_res);
   *tables = t;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -414,8 +446,8 @@ static PetscErrorCode WriteSummary(Str *st, const char *status)
            status, JsonNumber(b[0], 32, E0), JsonNumber(b[1], 32, E1), JsonNumber(b[2], 32, Es), JsonNumber(b[3], 32, as), (int)img, JsonNumber(b[4], 32, rs), sm->climber >= 0 ? "true" : "false", JsonNumber(b[5], 32, Es - E0), JsonNumber(b[6], 32, Es - E1), (double)st->str.units.kappa_kT,
            JsonNumber(b[7], 32, (Es - E0) * kT), JsonNumber(b[8], 32, (Es - E1) * kT), (int)Fig(st, F_COMPONENTS, 0), (int)Fig(st, F_COMPONENTS, n - 1), JsonNumber(b[9], 32, dA), JsonNumber(b[10], 32, dV), (double)st->im[0].con.A0, (double)st->im[0].con.V0, (int)st->run.rs.step,
            (double)st->run.rs.t, JsonNumber(b[14], 32, ng), JsonNumber(b[11], 32, sm->res_max), JsonNumber(b[12], 32, sm->motion), JsonNumber(b[13], 32, sm->length), RunWall(&st->run), st->setup_s, (int)st->run.rs.misses, (int)n, (int)st->ngroups, PathInterpNames[st->str.interp], StringEndsNames[st->str.ends],
-           StepKindNames[st->so.kind], ConstraintMethodNames[st->co.method], (double)st->so.dt, (double)st->so.M, GeometryNames[st->s.geometry], cells, (double)st->s.kG, (double)st->s.m, HelmholtzSolverNames[st->so.solver], st->ctx.t_model,
-           st->ctx.t_solve, (double)eps, JsonNumber(b[15], 32, pa->neck ? pa->EGneck_max : none), JsonNumber(b[16], 32, pa->neck ? pa->pc.r0_nm / eps : none), JsonNumber(b[17], 32, pa->neck ? pa->pc.rmax_nm / eps : none), JsonNumber(b[18], 32, pa->neck ? pa->pc.delta_r_nm : none),
+           StepKindNames[st->so.kind], ConstraintMethodNames[st->co.method], (double)st->so.dt, (double)st->so.M, GeometryNames[st->s.geometry], cells, (double)st->s.kG, (double)st->s.m, HelmholtzSolverNames[st->so.solver], st->ctx.t_model + st->flow.t_model,
+           st->ctx.t_solve + st->flow.t_solve, (double)eps, JsonNumber(b[15], 32, pa->neck ? pa->EGneck_max : none), JsonNumber(b[16], 32, pa->neck ? pa->pc.r0_nm / eps : none), JsonNumber(b[17], 32, pa->neck ? pa->pc.rmax_nm / eps : none), JsonNumber(b[18], 32, pa->neck ? pa->pc.delta_r_nm : none),
            JsonNumber(b[19], 32, pa->neck ? pa->pc.fp_mean_pN : none));
   PetscCall(OutputWriteText(&st->run.out, "summary.json", text));
   snprintf(kappa, sizeof kappa, "%g", (double)st->str.units.kappa_kT); /* PetscFPrintf writes %g of 20 as "20." */
@@ -424,6 +456,25 @@ static PetscErrorCode WriteSummary(Str *st, const char *status)
   if (pa->neck && pa->pc.n)
     PetscCall(PetscFPrintf(st->comm, stderr, "string: fission: the neck widens from r_0 = %.3f eps at the saddle to r_max = %.3f eps at the end, delta r = %.1f nm at eps = %.4g nm; f_p = barrier_backward / delta r = %.1f pN; the neck's Gaussian energy reaches %.4f (forces.csv, mep.csv)\n", (double)(pa->pc.r0_nm / eps),
                            (double)(pa->pc.rmax_nm / eps), (double)pa->pc.delta_r_nm, (double)eps, (double)pa->pc.fp_mean_pN, (double)pa->EGneck_max));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* saddle.h5 (dataset phi, with its multipliers, and saddle.xmf): the climbing image alone, so that
+ * every command's -init reads the transition state (vesicle forces, relax -step newton). */
+static PetscErrorCode WriteSaddle(Str *st)
+{
+  PetscInt       c = st->sm.climber;
+  StateAttrs     t = {0};
+  FieldData      f;
+  PetscErrorCode ierr = PETSC_SUCCESS;
+
+  PetscFunctionBeginUser;
+  if (c < 0) PetscFunctionReturn(PETSC_SUCCESS);
+  StateAttrsReal(&t, "gamma", &st->im[c].con.gamma);
+  StateAttrsReal(&t, "dp", &st->im[c].con.dp);
+  f = (FieldData){st->phi[c], "phi", &t};
+  if (st->group == 0) ierr = OutputWriteFields(&st->run.out, &st->s, &st->g, "saddle", 1, &f, PETSC_TRUE, (PetscReal)c);
+  PetscCall(Agree(st, ierr));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -454,6 +505,7 @@ static PetscErrorCode Finish(Str *st, const char *status)
   st->run.rs.wall = RunWall(&st->run);
   PetscCall(WriteCheckpoint(st));
   PetscCall(WriteImages(st, "string", NULL, PETSC_FALSE));
+  PetscCall(WriteSaddle(st));
   PetscCall(WriteForces(st));
   PetscCall(WriteMep(st));
   PetscCall(WriteProteinCurve(st));
@@ -488,7 +540,7 @@ static PetscErrorCode ReadInput(MPI_Comm comm, Str *st, RunOptions *ro)
   PetscCall(OptionsRecord(comm, st->given, sizeof st->given));
   PetscCall(OptionsValidate(comm));
   PetscCall(SceneFromOptions(comm, &st->s));
-  PetscCall(StepOptionsFromOptions(comm, &st->so));
+  PetscCall(StepOptionsFromOptionsNewton(comm, &st->so));
   USER_CHECK(st->so.anderson == 0, "-anderson: not with string (the re-placement of the images between steps is no fixed-point iteration of one image); expected 0");
   PetscCall(ConstraintOptionsFromOptions(comm, &st->co));
   PetscCall(RunOptionsFromOptions(comm, ro));
@@ -500,6 +552,9 @@ static PetscErrorCode ReadInput(MPI_Comm comm, Str *st, RunOptions *ro)
   USER_CHECK(ro->tol >= 0, "-tol: expected a tolerance >= 0, got %g", (double)ro->tol);
   PetscCall(StringOptionsFromOptions(comm, &st->s, &st->str));
   USER_CHECK(!st->str.ends_newton || st->co.method == CONSTRAINT_PROJECTION, "-string_ends_newton: Newton solves for the exact multipliers; expected -constraint_method projection");
+  USER_CHECK(st->so.kind != STEP_NEWTON || st->co.method == CONSTRAINT_PROJECTION, "-constraint_method: -step newton solves for the exact multipliers; expected projection");
+  st->newton = (PetscBool)(st->so.kind == STEP_NEWTON);
+  if (st->newton || st->str.ends_newton) PetscCall(NewtonOptionsFromOptions(comm, &st->so, &st->no));
   PetscCall(GridCheckLayout(comm, st->s.dim, st->s.cells, st->s.layout));
   PetscCall(OutputCheckFolder(comm, ro->dir, ro->restart, "checkpoint.h5", "string"));
   if (ro->restart) {
@@ -569,10 +624,8 @@ static PetscErrorCode RelaxEnds(Str *st)
 {
   StringMethod *sm = &st->sm;
   const char   *which[2] = {"start", "end"};
-  NewtonOptions no;
 
   PetscFunctionBeginUser;
-  if (st->str.ends_newton) PetscCall(NewtonOptionsFromOptions(st->gcomm, &st->so, &no));
   for (int e = 0; e < 2; e++) {
     PetscInt  i = e ? st->n - 1 : 0, k;
     Image    *im = &st->im[i];
@@ -580,10 +633,11 @@ static PetscErrorCode RelaxEnds(Str *st)
     double    t0 = MPI_Wtime(), last = t0;
     Newton    nt, *ntp = NULL;
     if (i < sm->lo || i >= sm->hi) continue;
-    if (st->str.ends_newton) {
+    if (st->str.ends_newton || st->newton) {
       PetscCall(PetscMemzero(&nt, sizeof nt));
       PetscCall(StepEvaluate(&st->ctx, im));
-      PetscCall(NewtonCreate(&st->ctx, im, &no, &nt));
+      PetscCall(NewtonCreate(&st->ctx, im, &st->no, &nt));
+      nt.who = "string";
       ntp = &nt;
     }
     for (k = 0; k < st->str.ends_steps; k++) {
@@ -621,8 +675,8 @@ static PetscErrorCode SetUp(MPI_Comm comm, Str *st)
   st->n = st->str.images;
   PetscCall(SplitRanks(st));
   /* the direct solve where an image's grid sits on one rank (the options were checked on comm) */
-  PetscCall(StepOptionsFromOptions(st->gcomm, &st->so));
-  RunInit(&st->run, comm, &ro, st->so.dt, PETSC_FALSE);
+  PetscCall(StepOptionsFromOptionsNewton(st->gcomm, &st->so));
+  RunInit(&st->run, comm, &ro, st->newton ? 1.0 : st->so.dt, PETSC_FALSE); /* Newton's t counts iterations */
   PetscCall(GridCreate(st->gcomm, st->s.dim, (PetscBool)(st->s.geometry == GEOM_AXISYMMETRIC), st->s.cells, st->s.domain, st->s.layout, &st->g));
   PetscCall(DiffCreate(&st->g, st->s.fd, &st->D));
   PetscCall(DiffSetSkipBulk(&st->D, st->s.skip_bulk));
@@ -634,13 +688,31 @@ static PetscErrorCode SetUp(MPI_Comm comm, Str *st)
     PetscCall(ImageCreate(st->ctx.R, 0, &st->im[i]));
     st->phi[i] = st->im[i].phi;
   }
+  if (st->newton) {
+    PetscCall(PetscMalloc1(st->n, &st->nst));
+    for (PetscInt i = 0; i < st->n; i++) st->nst[i] = (NewtonState){PetscMin(st->so.dt, st->str.dt_max), 0};
+  }
   if (ro.restart) PetscCall(ReadCheckpoint(st));
   else {
     PetscCall(StringInitialPath(comm, &st->s, &st->str, &st->so, &st->g, &st->pm, st->n, st->phi));
     PetscCall(ShareFirstPath(st));
   }
   PetscCall(SetUpConstraints(comm, st));
-  PetscCall(StringMethodCreate(st->n, st->phi, &st->pm, st->str.interp, st->str.fix_ends, st->so.dt, StepImage, st, st->cross, st->group, st->ngroups, &st->sm));
+  PetscCall(StringMethodCreate(st->n, st->phi, &st->pm, st->str.interp, st->str.fix_ends, st->newton_on ? 1.0 : st->newton ? STRING_FLOW_DT : st->so.dt, StepImage, st, st->cross, st->group, st->ngroups, &st->sm));
+  if (st->newton) {
+    StepOptions fo = st->so;
+    fo.kind = STEP_LINEARIZED, fo.dt = STRING_FLOW_DT;
+    PetscCall(StepContextCreate(&st->em, &fo, &st->flow));
+    NewtonOptions interior = st->no;
+    interior.dt_max        = PetscMin(st->str.dt_max, st->no.dt_max);
+    PetscCall(NewtonCreateHyperplane(&st->ctx, &st->im[0], &interior, &st->nhyp));
+    /* the climbing image too, at first: uncapped, Newton lands on the stationary point nearest
+     * to it, which need not be the path's saddle (measured on input/fusion_small.opts from
+     * iteration 800: the climber fell 0.015 below its neighbour and the residual rose 100-fold) */
+    PetscCall(NewtonCreate(&st->ctx, &st->im[0], &interior, &st->nclimb));
+    PetscCall(NewtonCreate(&st->ctx, &st->im[0], &st->no, &st->nfree));
+    st->nhyp.who = st->nclimb.who = st->nfree.who = "string";
+  }
   st->sm.upwind = st->str.upwind, st->sm.tangent = (StringTangent)st->str.tangent;
   if (ro.restart) st->sm.climber = st->climber, st->sm.res_max = st->res_max;
   else if (st->str.ends == STRING_ENDS_RELAX) PetscCall(RelaxEnds(st));
@@ -663,6 +735,11 @@ static PetscErrorCode CleanUp(Str *st)
   PetscCall(OutputClose(&st->run.out));
   PetscCall(RunDestroy(&st->run));
   PetscCall(StringMethodDestroy(&st->sm));
+  if (st->nhyp.snes) PetscCall(NewtonDestroy(&st->nhyp));
+  if (st->nfree.snes) PetscCall(NewtonDestroy(&st->nfree));
+  if (st->nclimb.snes) PetscCall(NewtonDestroy(&st->nclimb));
+  PetscCall(PetscFree(st->nst));
+  if (st->flow.em) PetscCall(StepContextDestroy(&st->flow));
   PetscCall(StringOptionsDestroy(&st->str));
   for (PetscInt i = 0; st->im && i < st->n; i++) PetscCall(ImageDestroy(&st->im[i]));
   PetscCall(PetscFree3(st->im, st->phi, st->fig));

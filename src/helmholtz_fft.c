@@ -3,6 +3,11 @@
  * operator helmholtz.c assembles for hypre, solved to round-off instead of to a tolerance. */
 #include "helmholtz_fft.h"
 #include <fftw3.h>
+/* FFTW_ESTIMATE, not MEASURE: a measured plan is picked by timing, so two processes (a restart,
+ * another rank count, two runs) may run different plans whose round-off differs; Newton's discrete
+ * decisions (step cuts, pseudo-time growth) amplified that to 1e-4 between 1 and 2 ranks of a
+ * string in 40 iterations. An estimated plan is the same in every process: bit-for-bit repeats. */
+#define FFT_PLANNER FFTW_ESTIMATE
 
 struct HelmholtzFFT {
   PetscInt   dim, N[3], n;
@@ -29,8 +34,8 @@ static PetscErrorCode SetUp3D(const Grid *g, PetscReal s, HelmholtzFFT *F)
   for (int d = 0; d < 3; d++) PetscCall(Symbol(g->N[d], g->h[d], s, &F->sym[d]));
   F->norm = 1.0 / (8.0 * g->N[0] * g->N[1] * g->N[2]);
   /* FFTW is row-major and the field is x-fastest: the slowest direction goes first */
-  F->fwd = fftw_plan_r2r_3d((int)g->N[2], (int)g->N[1], (int)g->N[0], F->buf, F->buf, FFTW_REDFT10, FFTW_REDFT10, FFTW_REDFT10, FFTW_MEASURE);
-  F->inv = fftw_plan_r2r_3d((int)g->N[2], (int)g->N[1], (int)g->N[0], F->buf, F->buf, FFTW_REDFT01, FFTW_REDFT01, FFTW_REDFT01, FFTW_MEASURE);
+  F->fwd = fftw_plan_r2r_3d((int)g->N[2], (int)g->N[1], (int)g->N[0], F->buf, F->buf, FFTW_REDFT10, FFTW_REDFT10, FFTW_REDFT10, FFT_PLANNER);
+  F->inv = fftw_plan_r2r_3d((int)g->N[2], (int)g->N[1], (int)g->N[0], F->buf, F->buf, FFTW_REDFT01, FFTW_REDFT01, FFTW_REDFT01, FFT_PLANNER);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -67,8 +72,8 @@ static PetscErrorCode SetUpRZ(const Grid *g, PetscReal s, HelmholtzFFT *F)
   PetscCall(PetscFree(lo));
   PetscCall(PetscFree(mu));
   F->norm = 1.0 / (2.0 * nz);
-  F->fwd  = fftw_plan_many_r2r(1, &n, (int)nr, F->buf, NULL, (int)nr, 1, F->buf, NULL, (int)nr, 1, &k10, FFTW_MEASURE);
-  F->inv  = fftw_plan_many_r2r(1, &n, (int)nr, F->buf, NULL, (int)nr, 1, F->buf, NULL, (int)nr, 1, &k01, FFTW_MEASURE);
+  F->fwd  = fftw_plan_many_r2r(1, &n, (int)nr, F->buf, NULL, (int)nr, 1, F->buf, NULL, (int)nr, 1, &k10, FFT_PLANNER);
+  F->inv  = fftw_plan_many_r2r(1, &n, (int)nr, F->buf, NULL, (int)nr, 1, F->buf, NULL, (int)nr, 1, &k01, FFT_PLANNER);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

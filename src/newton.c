@@ -39,21 +39,23 @@ PetscErrorCode NewtonOptionsFromOptions(MPI_Comm comm, const StepOptions *so, Ne
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-/* The multipliers that are on, in the order of the bordered vector's extra entries (area first). */
-static PetscInt Slots(const Newton *nt, PetscInt kind[2])
+/* The multipliers that are on, in the order of the bordered vector's extra entries (area first,
+ * the tangent's last). */
+static PetscInt Slots(const Newton *nt, PetscInt kind[3])
 {
   PetscInt n = 0;
   if (nt->im->con.area) kind[n++] = 0;
   if (nt->im->con.volume) kind[n++] = 1;
+  if (nt->hyperplane) kind[n++] = 2;
   return n;
 }
 
 /* phi and lam (gamma, dp) from the bordered x; the multipliers live on rank 0 and are broadcast. */
-static PetscErrorCode Unpack(Newton *nt, Vec x, Vec phi, PetscReal lam[2])
+static PetscErrorCode Unpack(Newton *nt, Vec x, Vec phi, PetscReal lam[3])
 {
   const PetscScalar *a;
   PetscScalar       *p;
-  PetscInt           n, kind[2], nc = Slots(nt, kind);
+  PetscInt           n, kind[3], nc = Slots(nt, kind);
   PetscMPIInt        rank;
   MPI_Comm           comm = nt->ctx->em->grid->comm;
 
@@ -63,20 +65,20 @@ static PetscErrorCode Unpack(Newton *nt, Vec x, Vec phi, PetscReal lam[2])
   PetscCall(VecGetArrayRead(x, &a));
   PetscCall(VecGetArray(phi, &p));
   PetscCall(PetscArraycpy(p, a, n));
-  lam[0] = lam[1] = 0;
+  lam[0] = lam[1] = lam[2] = 0;
   if (!rank)
     for (PetscInt k = 0; k < nc; k++) lam[kind[k]] = a[n + k];
   PetscCall(VecRestoreArray(phi, &p));
   PetscCall(VecRestoreArrayRead(x, &a));
-  PetscCallMPI(MPI_Bcast(lam, 2, MPIU_REAL, 0, comm));
+  PetscCallMPI(MPI_Bcast(lam, 3, MPIU_REAL, 0, comm));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-static PetscErrorCode Pack(Newton *nt, Vec phi, const PetscReal lam[2], Vec x)
+static PetscErrorCode Pack(Newton *nt, Vec phi, const PetscReal lam[3], Vec x)
 {
   const PetscScalar *p;
   PetscScalar       *a;
-  PetscInt           n, kind[2], nc = Slots(nt, kind);
+  PetscInt           n, kind[3], nc = Slots(nt, kind);
   PetscMPIInt        rank;
 
   PetscFunctionBeginUser;
@@ -92,13 +94,14 @@ static PetscErrorCode Pack(Newton *nt, Vec phi, const PetscReal lam[2], Vec x)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-/* F(x); the energies of x are kept in nt->e. */
+/* F(x); the energies of x are kept in nt->e. The tangent's row is the hyperplane's,
+ * <tau, phi - base> = 0. */
 static PetscErrorCode FormFunction(SNES snes, Vec x, Vec f, void *ptr)
 {
   Newton     *nt = (Newton *)ptr;
   StepContext *ctx = nt->ctx;
   Constraints c  = nt->im->con;
-  PetscReal   lam[2], g[2];
+  PetscReal   lam[3], g[3] = {0, 0, 0};
   double      t0 = MPI_Wtime();
 
   PetscFunctionBeginUser;
@@ -107,6 +110,11 @@ static PetscErrorCode FormFunction(SNES snes, Vec x, Vec f, void *ptr)
   c.method = CONSTRAINT_PROJECTION, c.gamma = lam[0], c.dp = lam[1]; /* exact multipliers: no penalty */
   PetscCall(DerivativesEvaluate(ctx->em, nt->phi, &ctx->dv, &nt->e));
   PetscCall(ConstraintsResidual(&c, &nt->e, &ctx->dv, nt->r));
+  if (nt->hyperplane) {
+    PetscCall(VecAXPY(nt->r, lam[2], nt->tau));
+    PetscCall(VecWAXPY(nt->dphi, -1.0, nt->base, nt->phi));
+    PetscCall(ModelInner(ctx->em, nt->tau, nt->dphi, &g[2]));
+  }
   PetscCall(VecPointwiseMult(nt->r, nt->r, nt->sqw));
   g[0] = c.area ? nt->e.A / c.A0 - 1 : 0;
   g[1] = c.volume ? nt->e.V / c.V0 - 1 : 0;
@@ -141,7 +149,7 @@ static PetscErrorCode ConstraintRow(Newton *nt, PetscInt k, Vec v, PetscReal *cv
 static PetscErrorCode AnalyticMult(Newton *nt, Vec v, Vec y)
 {
   const Constraints *c = &nt->im->con;
-  PetscReal          dl[2], g[2] = {0, 0};
+  PetscReal          dl[3], g[3] = {0, 0, 0};
 
   PetscFunctionBeginUser;
   PetscCall(Unpack(nt, v, nt->t1, dl));
@@ -154,16 +162,21 @@ static PetscErrorCode AnalyticMult(Newton *nt, Vec v, Vec y)
     PetscCall(VecShift(nt->t2, 0.5 * dl[1]));
     PetscCall(ConstraintRow(nt, 1, nt->t1, &g[1]));
   }
+  if (nt->hyperplane) {
+    PetscCall(VecAXPY(nt->t2, dl[2], nt->tau));
+    PetscCall(ConstraintRow(nt, 2, nt->t1, &g[2]));
+  }
   PetscCall(VecPointwiseMult(nt->t2, nt->t2, nt->sqw));
   PetscCall(Pack(nt, nt->t2, g, y));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-/* (I/(dt M) + dF/dx) v on the phi rows, dF/dx v elsewhere: the pseudo-transient system. */
+/* (D/(dt M) + dF/dx) v on the phi rows, dF/dx v elsewhere: the pseudo-transient system; D = I, or
+ * climbing I - 2 tau tau^T. */
 static PetscErrorCode JacobianMult(Mat J, Vec v, Vec y)
 {
   Newton   *nt;
-  PetscReal lam[2];
+  PetscReal lam[3], vt;
   double    t0 = MPI_Wtime();
 
   PetscFunctionBeginUser;
@@ -173,6 +186,10 @@ static PetscErrorCode JacobianMult(Mat J, Vec v, Vec y)
     nt->ctx->t_model += MPI_Wtime() - t0;
   } else PetscCall(MatMult(nt->mffd, v, y));
   PetscCall(Unpack(nt, v, nt->t1, lam));
+  if (nt->mode == NEWTON_CLIMB) {
+    PetscCall(ModelInner(nt->ctx->em, nt->tau, nt->t1, &vt));
+    PetscCall(VecAXPY(nt->t1, -2 * vt, nt->tau));
+  }
   PetscCall(AddPhi(nt, 1 / (nt->st.dt * nt->ctx->opt.M), nt->t1, y));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -198,27 +215,51 @@ static PetscErrorCode PhiSolve(Newton *nt, Vec b, Vec x)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-/* C_k v: the linearized constraint rows, <dA/dphi, v>/A0 and <1/2, v>/V0. */
+/* C_k v: the linearized constraint rows, <dA/dphi, v>/A0, <1/2, v>/V0 and <tau, v>. */
 static PetscErrorCode ConstraintRow(Newton *nt, PetscInt k, Vec v, PetscReal *cv)
 {
   const Constraints *c = &nt->im->con;
 
   PetscFunctionBeginUser;
-  PetscCall(ModelInner(nt->ctx->em, k ? nt->half : nt->bA, v, cv));
-  *cv /= k ? c->V0 : c->A0;
+  PetscCall(ModelInner(nt->ctx->em, k == 2 ? nt->tau : k ? nt->half : nt->bA, v, cv));
+  if (k < 2) *cv /= k ? c->V0 : c->A0;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-/* y = S^{-1} b over the multipliers that are on (kind), S the Schur complement. */
-static void SchurSolve(const Newton *nt, PetscInt nc, const PetscInt kind[2], const PetscReal b[2], PetscReal y[2])
+/* B_k: the phi rows' column of multiplier k, unweighted. */
+static Vec Column(Newton *nt, PetscInt k)
 {
-  const PetscReal(*S)[2] = nt->S;
-  y[0] = y[1] = 0;
-  if (nc == 1) y[kind[0]] = b[kind[0]] / S[kind[0]][kind[0]];
-  if (nc == 2) {
-    PetscReal det = S[0][0] * S[1][1] - S[0][1] * S[1][0];
-    y[0] = (b[0] * S[1][1] - b[1] * S[0][1]) / det;
-    y[1] = (S[0][0] * b[1] - S[1][0] * b[0]) / det;
+  return k == 2 ? nt->tau : k ? nt->half : nt->bA;
+}
+
+/* y = S^{-1} b over the multipliers that are on (kind), S the Schur complement: Gaussian
+ * elimination with partial pivoting of the nc x nc block (at most 3). */
+static void SchurSolve(const Newton *nt, PetscInt nc, const PetscInt kind[3], const PetscReal b[3], PetscReal y[3])
+{
+  PetscReal a[3][4];
+
+  for (PetscInt p = 0; p < nc; p++) {
+    for (PetscInt q = 0; q < nc; q++) a[p][q] = nt->S[kind[p]][kind[q]];
+    a[p][nc] = b[kind[p]];
+  }
+  for (PetscInt c = 0; c < nc; c++) {
+    PetscInt piv = c;
+    for (PetscInt p = c + 1; p < nc; p++)
+      if (PetscAbsReal(a[p][c]) > PetscAbsReal(a[piv][c])) piv = p;
+    for (PetscInt q = 0; q <= nc; q++) {
+      PetscReal t = a[c][q];
+      a[c][q] = a[piv][q], a[piv][q] = t;
+    }
+    for (PetscInt p = c + 1; p < nc; p++) {
+      PetscReal m = a[p][c] / a[c][c];
+      for (PetscInt q = c; q <= nc; q++) a[p][q] -= m * a[c][q];
+    }
+  }
+  y[0] = y[1] = y[2] = 0;
+  for (PetscInt p = nc - 1; p >= 0; p--) {
+    PetscReal t = a[p][nc];
+    for (PetscInt q = p + 1; q < nc; q++) t -= a[p][q] * y[kind[q]];
+    y[kind[p]] = t / a[p][p];
   }
 }
 
@@ -227,8 +268,8 @@ static void SchurSolve(const Newton *nt, PetscInt nc, const PetscInt kind[2], co
 static PetscErrorCode PCApplyBordered(PC pc, Vec r, Vec y)
 {
   Newton   *nt;
-  PetscReal rl[2], cu[2] = {0, 0}, yl[2];
-  PetscInt  kind[2], nc;
+  PetscReal rl[3], cu[3] = {0, 0, 0}, yl[3];
+  PetscInt  kind[3], nc;
 
   PetscFunctionBeginUser;
   PetscCall(PCShellGetContext(pc, &nt));
@@ -252,8 +293,8 @@ static PetscErrorCode FormJacobian(SNES snes, Vec x, Mat J, Mat P, void *ptr)
 {
   Newton     *nt = (Newton *)ptr;
   StepContext *ctx = nt->ctx;
-  PetscReal   lam[2];
-  PetscInt    kind[2], nc = Slots(nt, kind);
+  PetscReal   lam[3];
+  PetscInt    kind[3], nc = Slots(nt, kind);
   Energies    e;
 
   PetscFunctionBeginUser;
@@ -263,13 +304,13 @@ static PetscErrorCode FormJacobian(SNES snes, Vec x, Mat J, Mat P, void *ptr)
   PetscCall(Unpack(nt, x, nt->phi, lam));
   PetscCall(DerivativesEvaluate(ctx->em, nt->phi, &ctx->dv, &e));
   PetscCall(VecCopy(ctx->dv.gA, nt->bA));
-  nt->lam[0] = lam[0], nt->lam[1] = lam[1];
+  nt->lam[0] = lam[0], nt->lam[1] = lam[1], nt->lam[2] = lam[2];
   if (nt->opt.jacobian == NEWTON_JACOBIAN_ANALYTIC) PetscCall(SecondVariationSetBase(&nt->sv, nt->phi));
   if (nt->opt.pc == NEWTON_PC_LINEARIZED) {
     nt->lin.a = nt->st.dt * ctx->opt.M * MODEL_BENDING_C;
     PetscCall(LinearizedPrepare(&nt->lin, nt->phi));
   }
-  for (PetscInt k = 0; k < nc; k++) PetscCall(PhiSolve(nt, kind[k] ? nt->half : nt->bA, nt->Z[kind[k]]));
+  for (PetscInt k = 0; k < nc; k++) PetscCall(PhiSolve(nt, Column(nt, kind[k]), nt->Z[kind[k]]));
   for (PetscInt k = 0; k < nc; k++)
     for (PetscInt l = 0; l < nc; l++) PetscCall(ConstraintRow(nt, kind[k], nt->Z[kind[l]], &nt->S[kind[k]][kind[l]]));
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -281,7 +322,7 @@ static PetscErrorCode FormJacobian(SNES snes, Vec x, Mat J, Mat P, void *ptr)
 static PetscErrorCode LimitStep(SNESLineSearch ls, Vec x, Vec y, PetscBool *changed, void *ptr)
 {
   Newton   *nt = (Newton *)ptr;
-  PetscReal lam[2], m;
+  PetscReal lam[3], m;
 
   PetscFunctionBeginUser;
   (void)ls, (void)x;
@@ -303,7 +344,7 @@ static PetscErrorCode LimitStep(SNESLineSearch ls, Vec x, Vec y, PetscBool *chan
  * shrinks dt at every such jump (measured: the R = 20 capsule cycled between dt 3e3 and 6e2). */
 static PetscErrorCode ControlNorm(Newton *nt, Vec f, PetscReal *norm)
 {
-  PetscReal lam[2], uu;
+  PetscReal lam[3], uu;
   PetscInt  its;
 
   PetscFunctionBeginUser;
@@ -312,7 +353,7 @@ static PetscErrorCode ControlNorm(Newton *nt, Vec f, PetscReal *norm)
   PetscCall(HelmholtzSolveP(&nt->H, nt->t1, nt->t2, &its));
   PetscCall(VecScale(nt->t2, 1 / (4 * MODEL_BENDING_C)));
   PetscCall(ModelInner(nt->ctx->em, nt->t2, nt->t2, &uu));
-  *norm = PetscSqrtReal(uu + lam[0] * lam[0] + lam[1] * lam[1]);
+  *norm = PetscSqrtReal(uu + lam[0] * lam[0] + lam[1] * lam[1] + lam[2] * lam[2]);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -369,7 +410,7 @@ static PetscErrorCode Weights(EnergyModel *em, Vec sqw)
 static PetscErrorCode CreateVectors(Newton *nt)
 {
   Vec         tmpl = nt->ctx->R;
-  PetscInt    n, kind[2];
+  PetscInt    n, kind[3];
   PetscMPIInt rank;
   MPI_Comm    comm = nt->ctx->em->grid->comm;
 
@@ -381,7 +422,7 @@ static PetscErrorCode CreateVectors(Newton *nt)
   PetscCall(VecDuplicate(nt->x, &nt->f));
   PetscCall(VecDuplicate(nt->x, &nt->f0));
   PetscCall(VecDuplicate(nt->x, &nt->xsave));
-  Vec *v[] = {&nt->phi, &nt->r, &nt->sqw, &nt->t1, &nt->t2, &nt->bA, &nt->half, &nt->Z[0], &nt->Z[1], &nt->dgA};
+  Vec *v[] = {&nt->phi, &nt->r, &nt->sqw, &nt->t1, &nt->t2, &nt->bA, &nt->half, &nt->Z[0], &nt->Z[1], &nt->Z[2], &nt->dgA, &nt->base, &nt->dphi};
   for (size_t i = 0; i < sizeof v / sizeof v[0]; i++) PetscCall(VecDuplicate(tmpl, v[i]));
   PetscCall(VecSet(nt->half, 0.5));
   PetscCall(Weights(nt->ctx->em, nt->sqw));
@@ -441,13 +482,14 @@ static PetscErrorCode CreateSolver(Newton *nt)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode NewtonCreate(StepContext *ctx, Image *im, const NewtonOptions *o, Newton *nt)
+static PetscErrorCode Create(StepContext *ctx, Image *im, const NewtonOptions *o, PetscBool hyperplane, Newton *nt)
 {
   const StepOptions *so = &ctx->opt;
 
   PetscFunctionBeginUser;
   PetscCall(PetscMemzero(nt, sizeof *nt));
-  nt->opt = *o, nt->ctx = ctx, nt->im = im;
+  nt->opt = *o, nt->ctx = ctx, nt->im = im, nt->who = "relax";
+  nt->hyperplane = hyperplane, nt->mode = hyperplane ? NEWTON_HYPERPLANE : NEWTON_FREE;
   nt->st.dt = so->dt;
   PetscCall(CreateVectors(nt));
   PetscCall(HelmholtzCreate(ctx->em->grid, 0.5, so->solver, so->solver_tol, 200, &nt->H));
@@ -457,17 +499,50 @@ PetscErrorCode NewtonCreate(StepContext *ctx, Image *im, const NewtonOptions *o,
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+PetscErrorCode NewtonCreate(StepContext *ctx, Image *im, const NewtonOptions *o, Newton *nt)
+{
+  PetscFunctionBeginUser;
+  PetscCall(Create(ctx, im, o, PETSC_FALSE, nt));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode NewtonCreateHyperplane(StepContext *ctx, Image *im, const NewtonOptions *o, Newton *nt)
+{
+  PetscFunctionBeginUser;
+  PetscCall(Create(ctx, im, o, PETSC_TRUE, nt));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 PetscErrorCode NewtonDestroy(Newton *nt)
 {
   PetscFunctionBeginUser;
   PetscCall(SNESDestroy(&nt->snes));
   PetscCall(MatDestroy(&nt->J));
   PetscCall(MatDestroy(&nt->mffd));
-  Vec *v[] = {&nt->x, &nt->f, &nt->f0, &nt->xsave, &nt->phi, &nt->r, &nt->sqw, &nt->t1, &nt->t2, &nt->bA, &nt->half, &nt->Z[0], &nt->Z[1], &nt->dgA};
+  Vec *v[] = {&nt->x, &nt->f, &nt->f0, &nt->xsave, &nt->phi, &nt->r, &nt->sqw, &nt->t1, &nt->t2, &nt->bA, &nt->half, &nt->Z[0], &nt->Z[1], &nt->Z[2], &nt->dgA, &nt->base, &nt->dphi};
   for (size_t i = 0; i < sizeof v / sizeof v[0]; i++) PetscCall(VecDestroy(v[i]));
   PetscCall(LinearizedDestroy(&nt->lin));
   PetscCall(SecondVariationDestroy(&nt->sv));
   if (nt->H.grid) PetscCall(HelmholtzDestroy(&nt->H));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* HYPERPLANE, after F of the state: the tangent's multiplier that leaves the phi rows normal to
+ * tau, mu = -<tau, R>, into x and F (whose phi rows gain mu sqrt(w) tau): the tangent has changed
+ * since the last iteration, and the last mu belonged to the old one. */
+static PetscErrorCode TangentStart(Newton *nt)
+{
+  Image    *im = nt->im;
+  PetscReal lam[3] = {im->con.gamma, im->con.dp, 0}, mu;
+
+  PetscFunctionBeginUser;
+  PetscCall(VecPointwiseDivide(nt->dphi, nt->r, nt->sqw));
+  PetscCall(ModelInner(nt->ctx->em, nt->tau, nt->dphi, &mu));
+  lam[2] = -mu;
+  PetscCall(VecPointwiseMult(nt->dphi, nt->tau, nt->sqw));
+  PetscCall(VecAXPY(nt->r, lam[2], nt->dphi));
+  PetscCall(Pack(nt, im->phi, lam, nt->x));
+  PetscCall(AddPhi(nt, lam[2], nt->tau, nt->f0));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -477,11 +552,13 @@ PetscErrorCode NewtonDestroy(Newton *nt)
 static PetscErrorCode Start(Newton *nt, PetscReal *fnorm)
 {
   Image    *im = nt->im;
-  PetscReal lam[2] = {im->con.gamma, im->con.dp};
+  PetscReal lam[3] = {im->con.gamma, im->con.dp, 0};
 
   PetscFunctionBeginUser;
   PetscCall(Pack(nt, im->phi, lam, nt->x));
+  if (nt->hyperplane) PetscCall(VecCopy(im->phi, nt->base));
   PetscCall(FormFunction(nt->snes, nt->x, nt->f0, nt));
+  if (nt->hyperplane) PetscCall(TangentStart(nt));
   im->e    = nt->e;
   im->Eaug = ConstraintsAugmentedEnergy(&im->con, &im->e);
   PetscCall(VecNorm(nt->r, NORM_2, &im->resnorm));
@@ -502,7 +579,7 @@ PetscErrorCode NewtonTake(Newton *nt)
   Image              *im   = nt->im;
   MPI_Comm            comm = nt->ctx->em->grid->comm;
   SNESConvergedReason reason;
-  PetscReal           fnorm, fnew, lam[2];
+  PetscReal           fnorm, fnew, lam[3];
   PetscInt            lits;
   Vec                 fvec;
   char                why[128];
@@ -526,12 +603,26 @@ PetscErrorCode NewtonTake(Newton *nt)
     PetscCall(VecCopy(nt->xsave, nt->x)); /* the state is kept: the next try starts from it */
     if (attempt == NEWTON_RETRIES) nt->st.dt = dt0; /* and so is the step, for a restart with other options */
     PetscCheck(attempt < NEWTON_RETRIES, comm, PETSC_ERR_NOT_CONVERGED, "newton: the iteration failed %d times from the same state (last: %s at pseudo-time step %.3g); the state is kept in the checkpoint", (int)attempt + 1, why, (double)(dt0 * PetscPowReal(NEWTON_SHRINK, (PetscReal)attempt)));
-    PetscCall(PetscFPrintf(comm, stderr, "relax: newton: %s at pseudo-time step %.3g; retried from the same state at %.3g\n", why, (double)nt->st.dt, (double)(NEWTON_SHRINK * nt->st.dt)));
+    PetscCall(PetscFPrintf(comm, stderr, "%s: newton: %s at pseudo-time step %.3g; retried from the same state at %.3g\n", nt->who, why, (double)nt->st.dt, (double)(NEWTON_SHRINK * nt->st.dt)));
     nt->st.dt *= NEWTON_SHRINK;
   }
   PetscCall(Unpack(nt, nt->x, im->phi, lam));
   if (im->con.area) im->con.gamma = lam[0];
   if (im->con.volume) im->con.dp = lam[1];
   im->con.started = PETSC_TRUE;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode NewtonTakeImage(Newton *nt, Image *im, NewtonMode mode, Vec tau, NewtonState *st)
+{
+  PetscErrorCode ierr;
+
+  PetscFunctionBeginUser;
+  PetscCheck(nt->hyperplane == (mode == NEWTON_HYPERPLANE), nt->ctx->em->grid->comm, PETSC_ERR_ARG_WRONGSTATE, "newton: a solver with the tangent's slot takes HYPERPLANE iterations only, and only it");
+  PetscCheck(mode == NEWTON_FREE || tau, nt->ctx->em->grid->comm, PETSC_ERR_ARG_NULL, "newton: a string image's iteration needs its tangent");
+  nt->im = im, nt->mode = mode, nt->tau = tau, nt->st = *st;
+  ierr    = NewtonTake(nt);
+  *st     = nt->st; /* a failure leaves the step it ended at (NewtonTake): the run's to report */
+  PetscCall(ierr);
   PetscFunctionReturn(PETSC_SUCCESS);
 }

@@ -18,7 +18,7 @@ static PetscErrorCode ReadStepOptions(MPI_Comm comm, PetscBool newton, StepOptio
   PetscCall(PetscMemzero(o, sizeof *o));
   PetscCall(OptGetChoice(comm, "-step", StepKindNames, STEP_LINEARIZED, &idx, NULL));
   o->kind = (StepKind)idx;
-  USER_CHECK(newton || o->kind != STEP_NEWTON, "-step: newton is for relax only; expected linearized or stabilized");
+  USER_CHECK(newton || o->kind != STEP_NEWTON, "-step: newton is for relax and string only; expected linearized or stabilized");
   /* measured over the validation scenes (tools/report/README.md): the linearized step needs the
    * fewest solves per unit time at dt 80 without raising E_aug; the stabilized one is stable to
    * about 1.6 */
@@ -50,7 +50,7 @@ PetscErrorCode StepOptionsFromOptions(MPI_Comm comm, StepOptions *o)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode StepOptionsFromOptionsRelax(MPI_Comm comm, StepOptions *o)
+PetscErrorCode StepOptionsFromOptionsNewton(MPI_Comm comm, StepOptions *o)
 {
   PetscFunctionBeginUser;
   PetscCall(ReadStepOptions(comm, PETSC_TRUE, o));

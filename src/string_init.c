@@ -158,6 +158,12 @@ PetscErrorCode StringOptionsFromOptions(MPI_Comm comm, const Scene *s, StringOpt
   PetscCall(OptGetBool(comm, "-climb", PETSC_FALSE, &o->climb, NULL));
   PetscCall(OptGetBool(comm, "-string_upwind", PETSC_TRUE, &o->upwind, NULL));
   PetscCall(OptGetChoice(comm, "-string_tangent", StringTangentNames, STRING_TANGENT_CENTRAL, &o->tangent, NULL));
+  /* measured on the demo's string (tools/bench_string.py): 200 converged in 324 iterations, 1000
+   * in 224 but with a residual that stalled near 1e-1 for 100 iterations before the climb */
+  PetscCall(OptGetReal(comm, "-string_dt_max", 200, &o->dt_max, NULL));
+  USER_CHECK(o->dt_max > 0, "-string_dt_max: expected a positive largest pseudo-time step, got %g", (double)o->dt_max);
+  PetscCall(OptGetReal(comm, "-string_newton_rtol", 1e-1, &o->newton_rtol, NULL));
+  USER_CHECK(o->newton_rtol > 0 && o->newton_rtol <= 1, "-string_newton_rtol: expected a fraction of the first residual in (0, 1], got %g", (double)o->newton_rtol);
   PetscCall(OptGetReal(comm, "-climb_rtol", 1e-2, &o->climb_rtol, NULL));
   USER_CHECK(o->climb_rtol > 0 && o->climb_rtol <= 1, "-climb_rtol: expected a fraction of the first residual in (0, 1], got %g", (double)o->climb_rtol);
   PetscCall(ProteinUnitsFromOptions(comm, &o->units));

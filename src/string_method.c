@@ -264,7 +264,8 @@ PetscErrorCode StringIterate(StringMethod *sm)
   PetscCall(Saddle(sm));
   PetscCall(PathArcLength(&sm->pm, n, sm->phi, sm->tau, sm->s));
   sm->length = sm->s[n - 1];
-  sm->motion = dmax / (sm->dt * sm->length);
+  sm->motion   = dmax / (sm->dt * sm->length);
+  sm->measured = PETSC_TRUE;
   PetscCall(PetscFree(buf));
   PetscFunctionReturn(PETSC_SUCCESS);
 }

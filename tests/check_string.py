@@ -21,8 +21,11 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 INPUT = os.path.join(os.path.dirname(HERE), "input")
 # input/fusion_small.opts reduced for CI: spheres R* = 10 (half the scene's), 2 eps apart, on the
 # same eps = 1.5 h (21 x 45 cells over [0,14] x [0,30], the z = 0 plane), 12 images
-REDUCED = ["-options_file", os.path.join(INPUT, "fusion_small.opts"), "-domain", "14,30", "-cells", "21,45",
-           "-shape0_center", "0,11", "-shape0_radius", "10", "-images", "12", "-progress", "0"]
+SCENE = ["-options_file", os.path.join(INPUT, "fusion_small.opts"), "-domain", "14,30", "-cells", "21,45",
+         "-shape0_center", "0,11", "-shape0_radius", "10", "-images", "12", "-progress", "0"]
+# by the gradient flow (the scene's own string is Newton's, with a climbing image): the linearized
+# step at dt 50 and the highest image's spline, unless a test asks for more
+REDUCED = SCENE + ["-step", "linearized", "-dt", "50", "-climb", "false"]
 
 
 class Runs:
@@ -102,6 +105,38 @@ def fusion(runs, check):
     check(want <= files and not [f for f in files if f.endswith(".tmp")], "output folder holds %s and no temporary files" % ", ".join(sorted(want)))
 
 
+# The gradient flow's string on REDUCED with -climb, converged to -tol 1e-10 -rtol 1e-10 (the
+# linearized step at dt 50; 2147 iterations, 243 s; measured 2026-12-16): its climbing image's E,
+# whose whole residual was 3.0e-11 and the normal gradient 4.7e-11. Newton's string must reach it:
+# another iteration to the same fixed point
+FLOW_SADDLE = 1.114345817910242
+
+
+def newton(runs, check):
+    """-step newton (the scene's own): every interior image a Newton iteration in the hyperplane
+    normal to the path, the climbing image Newton on the saddle. The same L2 minimal energy path as the gradient flow
+    (its normal gradient vanishes; the saddle is the flow's), reached to round-off."""
+    s, m, out = runs.string(SCENE, ranks=2 if runs.mpi else None)
+    check(s["step"] == "newton" and s["climbing"], "the scene's string: -step %s, climbing %s (need newton, true)" % (s["step"], s["climbing"]))
+    check(s["status"] == "converged", "-step newton: %s after %d iterations, largest residual %.2e, motion %.2e (%.0f s)"
+          % (s["status"], s["iterations"], s["residual"], s["motion"], s["wall_s"]))
+    comps = [int(r["components"]) for r in m]
+    check(comps[0] == 2 and comps[-1] == 1 and comps == sorted(comps, reverse=True), "-step newton: components %s" % comps)
+    # measured 9.6e-14 and 5.7e-8 (the flow's string: 6.1e-6 and 7.5e-6)
+    check(s["climbing"] and s["saddle_residual"] < 1e-10,
+          "-step newton: the climbing image is Newton's saddle: its whole residual %.1e (need < 1e-10)" % s["saddle_residual"])
+    check(s["normal_gradient_max"] < 1e-6,
+          "-step newton: L2 minimal energy path: the constrained gradient normal to the string at most %.1e over the interior images (need < 1e-6)" % s["normal_gradient_max"])
+    d = abs(s["E_saddle"] - FLOW_SADDLE)
+    # measured 1.6e-11 at -tol 1e-7
+    check(d < 1e-9, "-step newton: saddle %.12f = the gradient flow's converged %.12f to %.1e (need < 1e-9)" % (s["E_saddle"], FLOW_SADDLE, d))
+    saddle = os.path.join(out, "saddle.h5")
+    grid = ["-geometry", "axisymmetric", "-domain", "14,30", "-cells", "21,45", "-symmetry", "z", "-kG", "-1"]
+    e = json.loads(subprocess.run([runs.vesicle, "energy"] + grid + ["-init", saddle, "-json"], capture_output=True, text=True, check=True).stdout)
+    check(abs(e["E"] - s["E_saddle"]) < 1e-12 and os.path.exists(os.path.join(out, "saddle.xmf")),
+          "saddle.h5 holds the climbing image: vesicle energy -init reads E %.12f (summary %.12f), saddle.xmf beside it" % (e["E"], s["E_saddle"]))
+
+
 def path_figures(out, s, m, check):
     """What is read off the reduced string: the necks, the protein-force curve, the forces."""
     k, n = s["saddle_image"], len(m)
@@ -166,12 +201,13 @@ def ranks(runs, check):
     """Images split over 2 ranks (one image group each) give the one-rank string."""
     apart(runs, check)
     ends_newton(runs, check)
-    _, one, _ = runs.string(SHORT)
-    _, two, _ = runs.string(SHORT, ranks=2)
-    d = max_rel(two, one)
-    # measured 0 (bit for bit: each image is stepped on one rank either way); FFTW_MEASURE may pick
-    # another plan in another process, which moves round-off
-    check(d < 1e-12, "2 ranks (images split) = 1 rank after 40 iterations: max rel. difference over images %.1e (need < 1e-12)" % d)
+    for what, extra in (("", []), (" (-step newton -climb)", ["-step", "newton", "-climb"])):
+        _, one, _ = runs.string(SHORT + extra)
+        _, two, _ = runs.string(SHORT + extra, ranks=2)
+        d = max_rel(two, one)
+        # measured 0 (bit for bit: each image is stepped on one rank either way); FFTW_MEASURE may
+        # pick another plan in another process, which moves round-off
+        check(d < 1e-12, "2 ranks (images split) = 1 rank after 40 iterations%s: max rel. difference over images %.1e (need < 1e-12)" % (what, d))
     # the same code in 3D (fields are fields): an eighth of a pair R* = 8 with three symmetry planes
     cube = ["-geometry", "cartesian", "-domain", "12,12,24", "-cells", "12,12,24", "-symmetry", "x,y,z", "-shape0_type", "sphere",
             "-shape0_center", "0,0,9", "-shape0_radius", "8", "-images", "4", "-steps", "5", "-init_merge_steps", "200",
@@ -208,9 +244,15 @@ def apart(runs, check):
 
 
 def restart(runs, check):
-    """A string stopped and restarted ends where an uninterrupted one ends."""
+    """A string stopped and restarted ends where an uninterrupted one ends, also by Newton (each
+    image's pseudo-time step is in the checkpoint)."""
     # smaller than SHORT (6 images, a 300-step merge): the sanitizer build runs it too
     args = SHORT + ["-checkpoint_every", "10", "-images", "6", "-init_merge_steps", "300"]
+    restart_equal(runs, check, args, "")
+    restart_equal(runs, check, args + ["-step", "newton", "-climb"], " (-step newton -climb)")
+
+
+def restart_equal(runs, check, args, what):
     _, whole, _ = runs.string(args)
     part = runs.folder()
     runs.string([a if a != "40" else "20" for a in args], out=part)
@@ -219,7 +261,7 @@ def restart(runs, check):
     rows = [int(r["iteration"]) for r in csv.DictReader(open(os.path.join(part, "log.csv")))]
     # measured 1e-14 (the restarted process plans its own FFTs)
     check(rc == 0 and d < 1e-12 and rows == list(range(40)),
-          "restart at iteration 20 of 40 = uninterrupted run: max rel. difference %.1e (need < 1e-12); log.csv iterations 0..39 once each: %s" % (d, rows == list(range(40))))
+          "restart at iteration 20 of 40 = uninterrupted run%s: max rel. difference %.1e (need < 1e-12); log.csv iterations 0..39 once each: %s" % (what, d, rows == list(range(40))))
 
 
 def bad_input(runs, check):
@@ -243,6 +285,8 @@ def bad_input(runs, check):
         ("-init", ["-domain", "14,30", "-cells", "21,45", "-symmetry", "z", "-init", good], "-init: a string starts from -init_path"),
         ("-init_apart increasing", REDUCED + ["-init_apart", "2,4"], "-init_apart: expected decreasing distances"),
         ("-init_apart no pair", REDUCED + ["-symmetry", "none", "-init_apart", "2"], "-init_apart: expected a pair to draw apart"),
+        ("-string_dt_max", REDUCED + ["-step", "newton", "-string_dt_max", "0"], "-string_dt_max: expected a positive largest pseudo-time step"),
+        ("newton, penalty", REDUCED + ["-step", "newton", "-constraint_method", "augmented"], "-constraint_method: -step newton solves for the exact multipliers"),
     ]
     for name, args, want in cases:
         out = runs.folder()
@@ -264,13 +308,13 @@ def bad_input(runs, check):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("vesicle")
-    ap.add_argument("what", choices=["fusion", "ranks", "restart", "bad-input"])
+    ap.add_argument("what", choices=["fusion", "newton", "ranks", "restart", "bad-input"])
     ap.add_argument("--mpiexec", default="")
     a = ap.parse_args()
     runs = Runs(a.vesicle, shlex.split(a.mpiexec))
     check = Checks()
     try:
-        {"fusion": fusion, "ranks": ranks, "restart": restart, "bad-input": bad_input}[a.what](runs, check)
+        {"fusion": fusion, "newton": newton, "ranks": ranks, "restart": restart, "bad-input": bad_input}[a.what](runs, check)
     finally:
         runs.close()
     check.finish()

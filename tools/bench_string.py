@@ -32,8 +32,14 @@ VARIANTS = {
     "linearized dt 50, cubic": ("-dt 50 -reparam cubic", 1, 8000),
     "linearized dt 50, climbing": ("-dt 50 -climb", 1, 8000),
     "stabilized dt 1.6": ("-step stabilized -dt 1.6", 1, 20000),
+    # Newton's -tol bounds the motion per iteration, not per unit time: 50 times stricter than the
+    # flow's at dt 50
+    "newton, climbing": ("-step newton -climb", 1, 3000),
+    "newton, climbing, 2 ranks": ("-step newton -climb", 2, 3000),
+    "newton, -string_dt_max 1000, climbing": ("-step newton -climb -string_dt_max 1000", 1, 3000),
+    "newton, -string_dt_max 50, climbing": ("-step newton -climb -string_dt_max 50", 1, 3000),
 }
-QUICK = ["linearized dt 50", "linearized dt 50, 2 ranks"]
+QUICK = ["linearized dt 50", "linearized dt 50, 2 ranks", "newton, climbing"]
 
 
 def images(out):
