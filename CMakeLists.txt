@@ -17,6 +17,8 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(PETSC REQUIRED IMPORTED_TARGET petsc)
 pkg_check_modules(HDF5MPI REQUIRED IMPORTED_TARGET hdf5-openmpi)
 pkg_check_modules(FFTW REQUIRED IMPORTED_TARGET fftw3)
+# SLEPc (the index of a stationary state: hessian_index.c); Debian's slepc-dev ships slepc.pc
+pkg_check_modules(SLEPC REQUIRED IMPORTED_TARGET slepc)
 find_library(MATH_LIB m)
 
 add_compile_definitions(_POSIX_C_SOURCE=200809L)
@@ -36,7 +38,7 @@ target_include_directories(vesicle_core PUBLIC ${CMAKE_SOURCE_DIR}/include)
 find_path(HYPRE_INCLUDE_DIR HYPRE_struct_ls.h PATH_SUFFIXES hypre REQUIRED)
 find_library(HYPRE_LIBRARY HYPRE REQUIRED)
 target_include_directories(vesicle_core PUBLIC ${HYPRE_INCLUDE_DIR})
-target_link_libraries(vesicle_core PUBLIC ${HYPRE_LIBRARY} PkgConfig::PETSC PkgConfig::HDF5MPI PkgConfig::FFTW MPI::MPI_C ${MATH_LIB})
+target_link_libraries(vesicle_core PUBLIC ${HYPRE_LIBRARY} PkgConfig::SLEPC PkgConfig::PETSC PkgConfig::HDF5MPI PkgConfig::FFTW MPI::MPI_C ${MATH_LIB})
 
 add_executable(vesicle src/main.c)
 target_link_libraries(vesicle PRIVATE vesicle_core)

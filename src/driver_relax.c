@@ -10,6 +10,7 @@
 #include "newton.h"
 #include "run.h"
 #include "topology.h"
+#include "hessian_index.h"
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -27,6 +28,8 @@ typedef struct {
   NewtonState       nst; /* its checkpointed state */
   Image             im;
   Run               run;
+  PetscInt          index_k; /* -index: the lowest eigenpairs at the final state (0: none) */
+  IndexResult       ix;
   char              given[16384]; /* the options as given, for run.opts */
 } Relax;
 
@@ -151,17 +154,97 @@ static PetscErrorCode ProgressText(void *ctx, Run *run, char *buf, size_t len)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+/* A JSON list of the first n values. */
+static void JsonList(char *buf, size_t len, PetscInt n, const PetscReal *x)
+{
+  size_t used = 0;
+  char   num[32];
+
+  buf[0] = 0;
+  for (PetscInt i = 0; i < n && used < len; i++) used += (size_t)snprintf(buf + used, len - used, "%s%s", i ? ", " : "", JsonNumber(num, sizeof num, x[i]));
+}
+
+/* The index's part of summary.json (empty without -index), starting with its comma. */
+static PetscErrorCode IndexSummary(Relax *rx, char *buf, size_t len)
+{
+  const IndexResult *r = &rx->ix;
+  char               lam[640], rq[640], res[640], b[3][32];
+
+  PetscFunctionBeginUser;
+  buf[0] = 0;
+  if (!rx->index_k) PetscFunctionReturn(PETSC_SUCCESS);
+  JsonList(lam, sizeof lam, r->nconv, r->lambda);
+  JsonList(rq, sizeof rq, r->nconv, r->rayleigh);
+  JsonList(res, sizeof res, r->nconv, r->residual);
+  PetscCall(PetscSNPrintf(buf, len,
+                          ",\n \"index\": %d, \"index_lower_bound\": %s, \"eigenvalues\": [%s], \"rayleigh_quotients\": [%s], \"eigen_residuals\": [%s],\n"
+                          " \"eigen_imag_max\": %.3g, \"index_threshold\": %s, \"index_gamma\": %s, \"index_dp\": %s, \"index_method\": \"%s\", \"index_its\": %d, \"index_products\": %d, \"index_s\": %.3f",
+                          (int)r->index, r->lower_bound ? "true" : "false", lam, rq, res, (double)r->imag, JsonNumber(b[0], 32, -INDEX_TOL * INDEX_SCALE), JsonNumber(b[1], 32, r->gamma), JsonNumber(b[2], 32, r->dp), r->method, (int)r->its, (int)r->applies, r->wall));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* DIR/modes.h5 (mode_000, ... with its eigenvalue as an attribute) and modes.xmf, which ParaView
+ * steps through as a series (the time is the mode's number). */
+static PetscErrorCode WriteModes(Relax *rx)
+{
+  const IndexResult *r = &rx->ix;
+  PetscInt           n = r->nconv;
+  FieldData         *f;
+  StateAttrs        *t;
+  char             (*names)[16], xmf[PETSC_MAX_PATH_LEN];
+  const char       **np;
+  PetscReal         *time, *lam;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMalloc6(n, &f, n, &t, n, &names, n, &np, n, &time, n, &lam));
+  for (PetscInt i = 0; i < n; i++) {
+    PetscCall(PetscSNPrintf(names[i], sizeof names[i], "mode_%03d", (int)i));
+    lam[i] = r->lambda[i], t[i].n = 0, np[i] = names[i], time[i] = (PetscReal)i;
+    StateAttrsReal(&t[i], "eigenvalue", &lam[i]);
+    f[i] = (FieldData){r->modes[i], names[i], &t[i]};
+  }
+  PetscErrorCode ierr = OutputWriteFields(&rx->run.out, &rx->s, &rx->g, "modes", n, f, PETSC_FALSE, 0);
+  if (!ierr) ierr = OutputPath(&rx->run.out, "modes.xmf", xmf);
+  if (!ierr) ierr = XdmfWriteSeries(&rx->g, xmf, "modes.h5", n, np, "mode", time);
+  PetscCall(PetscFree6(f, t, names, np, time, lam));
+  PetscCall(ierr);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* -index: the lowest eigenpairs of the constrained Hessian at the final state, their modes and
+ * one line on stderr. */
+static PetscErrorCode FinalIndex(Relax *rx)
+{
+  const IndexResult *r = &rx->ix;
+  char               lam[640] = "";
+  double             relax_s  = RunWall(&rx->run);
+
+  PetscFunctionBeginUser;
+  if (!rx->index_k) PetscFunctionReturn(PETSC_SUCCESS);
+  PetscCall(HessianIndex(&rx->ctx, &rx->im, rx->index_k, &rx->ix));
+  PetscCall(WriteModes(rx));
+  for (PetscInt i = 0; i < r->nconv; i++) {
+    char num[32];
+    PetscCall(PetscSNPrintf(num, sizeof num, "%s%.6g", i ? ", " : "", (double)r->lambda[i]));
+    PetscCall(PetscStrlcat(lam, num, sizeof lam));
+  }
+  PetscCall(PetscFPrintf(rx->g.comm, stderr, "relax: index %d%s at the final state (eigenvalues %s; negative below %.2g): %s, %d iterations, %d products, %.2f s (the relax %.2f s); modes in %s/modes.h5\n", (int)r->index, r->lower_bound ? " or more" : "", lam, (double)(-INDEX_TOL * INDEX_SCALE), r->method, (int)r->its, (int)r->applies, r->wall, relax_s,
+                         rx->run.o.dir));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 static PetscErrorCode WriteSummary(Relax *rx, const char *status)
 {
   const Energies    *e = &rx->im.e;
   const Constraints *c = &rx->im.con;
   const RunState    *rs = &rx->run.rs;
   PetscInt           ncomp;
-  char               text[4096], cells[64], b[15][32];
+  char               text[8192], cells[64], b[15][32], index[2048];
   PetscReal          togo, tau;
 
   PetscFunctionBeginUser;
   PetscCall(TopologyComponents(&rx->s, &rx->g, rx->im.phi, &ncomp));
+  PetscCall(IndexSummary(rx, index, sizeof index));
   if (!RunEnergyToGo(&rx->run, &togo, &tau)) togo = tau = (PetscReal)NAN;
   PetscCall(PetscSNPrintf(cells, sizeof cells, rx->s.dim == 3 ? "%d, %d, %d" : "%d, %d", (int)rx->s.cells[0], (int)rx->s.cells[1], (int)rx->s.cells[2]));
   snprintf(text, sizeof text,
@@ -170,11 +253,11 @@ static PetscErrorCode WriteSummary(Relax *rx, const char *status)
            " \"euler\": %s, \"components\": %d, \"residual\": %s, \"steps\": %d, \"t\": %.17g, \"wall_s\": %.3f,\n"
            " \"solver_its_per_step\": %.3f, \"energy_increases\": %d, \"projection_misses\": %d, \"step\": \"%s\", \"constraint_method\": \"%s\", \"dt\": %.17g, \"mobility\": %.17g, \"beta\": %.17g, \"M1\": %.17g, \"M2\": %.17g,\n"
            " \"geometry\": \"%s\", \"cells\": [%s], \"fd\": \"%s\", \"kG\": %.17g, \"m\": %.17g, \"solver\": \"%s\",\n"
-           " \"anderson\": %d, \"anderson_restarts\": %d, \"model_s\": %.3f, \"solve_s\": %.3f, \"E_to_go\": %s, \"tau_to_go\": %s}\n",
+           " \"anderson\": %d, \"anderson_restarts\": %d, \"model_s\": %.3f, \"solve_s\": %.3f, \"E_to_go\": %s, \"tau_to_go\": %s%s}\n",
            status, JsonNumber(b[0], 32, e->E), JsonNumber(b[1], 32, rx->im.Eaug), JsonNumber(b[2], 32, e->EB), JsonNumber(b[3], 32, e->EG), JsonNumber(b[4], 32, e->A), JsonNumber(b[5], 32, e->V), JsonNumber(b[6], 32, e->v), (double)c->A0, (double)c->V0, JsonNumber(b[7], 32, c->area ? e->A / c->A0 - 1 : 0),
            JsonNumber(b[8], 32, c->volume ? e->V / c->V0 - 1 : 0), JsonNumber(b[9], 32, c->gamma), JsonNumber(b[10], 32, c->dp), JsonNumber(b[11], 32, TopologyEuler(e->EGunit)), (int)ncomp, JsonNumber(b[12], 32, rx->im.resnorm), (int)rs->step, (double)rs->t, RunWall(&rx->run),
            rs->step ? (double)rs->its_total / rs->step : 0.0, (int)rs->increases, (int)rs->misses, StepKindNames[rx->so.kind], ConstraintMethodNames[c->method], (double)rx->so.dt, (double)rx->so.M, (double)rx->so.beta, (double)c->M1, (double)c->M2, GeometryNames[rx->s.geometry], cells,
-           FDSchemeNames[rx->s.fd], (double)rx->s.kG, (double)rx->s.m, HelmholtzSolverNames[rx->so.solver], (int)rx->so.anderson, (int)rx->im.acc.restarts, rx->ctx.t_model, rx->ctx.t_solve, JsonNumber(b[13], 32, togo), JsonNumber(b[14], 32, tau));
+           FDSchemeNames[rx->s.fd], (double)rx->s.kG, (double)rx->s.m, HelmholtzSolverNames[rx->so.solver], (int)rx->so.anderson, (int)rx->im.acc.restarts, rx->ctx.t_model, rx->ctx.t_solve, JsonNumber(b[13], 32, togo), JsonNumber(b[14], 32, tau), index);
   PetscCall(OutputWriteText(&rx->run.out, "summary.json", text));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -215,6 +298,7 @@ static PetscErrorCode Finish(Relax *rx, const char *status)
   rx->run.rs.wall = RunWall(&rx->run);
   PetscCall(WriteCheckpoint(rx));
   PetscCall(WriteSnapshot(rx, "final"));
+  PetscCall(FinalIndex(rx));
   PetscCall(WriteSummary(rx, status));
   PetscCall(RunReportEnergyToGo(&rx->run, "relax", status));
   PetscCall(PetscFPrintf(rx->g.comm, stderr, "relax: %s after %d steps, t = %.6g: E = %.10f (E_B %.10f, E_G %.10f), dA/A0 = %.2e, dV/V0 = %.2e, %.1f s; see %s\n", status, (int)rx->run.rs.step, (double)rx->run.rs.t, (double)e->E, (double)e->EB, (double)e->EG,
@@ -233,6 +317,7 @@ static PetscErrorCode ReadInput(MPI_Comm comm, Relax *rx, RunOptions *ro)
   PetscCall(NewtonOptionsFromOptions(comm, &rx->so, &rx->no));
   PetscCall(ConstraintOptionsFromOptions(comm, &rx->co));
   USER_CHECK(rx->so.kind != STEP_NEWTON || rx->co.method == CONSTRAINT_PROJECTION, "-constraint_method: -step newton solves for the exact multipliers; expected projection");
+  PetscCall(IndexOptionsFromOptions(comm, (PetscInt64)rx->s.cells[0] * rx->s.cells[1] * rx->s.cells[2], (PetscInt)rx->co.area + (PetscInt)rx->co.volume, &rx->index_k));
   PetscCall(RunOptionsFromOptions(comm, ro));
   PetscBool etol_set;
   PetscCall(PetscOptionsHasName(NULL, NULL, "-etol", &etol_set));
@@ -293,6 +378,7 @@ static PetscErrorCode CleanUp(Relax *rx)
   PetscCall(OutputClose(&rx->run.out));
   PetscCall(RunDestroy(&rx->run));
   PetscCall(NewtonDestroy(&rx->nt));
+  PetscCall(IndexResultDestroy(&rx->ix));
   PetscCall(ImageDestroy(&rx->im));
   PetscCall(StepContextDestroy(&rx->ctx));
   PetscCall(EnergyModelDestroy(&rx->em));

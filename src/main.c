@@ -3,6 +3,7 @@
 #include "drivers.h"
 #include "options.h"
 #include <HYPRE_utilities.h>
+#include <slepcsys.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -89,13 +90,14 @@ int main(int argc, char **argv)
     }
   for (int i = 1; i < argc; i++) args[nargs++] = argv[i];
   args[nargs] = NULL;
-  PetscCall(PetscInitialize(&nargs, &args, NULL, NULL));
+  /* SLEPc on top of PETSc: relax -index computes eigenpairs (hessian_index.c) */
+  PetscCall(SlepcInitialize(&nargs, &args, NULL, NULL));
   PetscCall(HYPRE_Init());
   PetscCall(PetscPushErrorHandler(ErrorHandler, NULL));
   ierr = cmd(PETSC_COMM_WORLD);
   PetscCall(PetscPopErrorHandler());
   HYPRE_Finalize();
-  if (PetscFinalize()) return 1;
+  if (SlepcFinalize()) return 1;
   free(args);
   return ierr == PETSC_ERR_USER_INPUT ? 2 : (ierr ? 1 : 0);
 }
