@@ -6,6 +6,8 @@
 
 /* the most eigenpairs -index asks for: a block method's cost grows with the square of the block */
 #define INDEX_MAX_PAIRS 32
+/* eigenpairs computed beyond the K asked for (hessian_index.c, CreateSolver) */
+#define INDEX_MARGIN 5
 
 /* An eigenvalue counts as negative below -INDEX_TOL times INDEX_SCALE (README, Newton: "The
  * index"): the bulk's stiffness 4c sets the scale of the operator's low end, and the tolerance
@@ -21,6 +23,9 @@ typedef struct {
   PetscInt  k, nconv;                  /* asked for, converged */
   PetscInt  index;                     /* converged eigenvalues below -INDEX_TOL INDEX_SCALE */
   PetscBool lower_bound;               /* every converged one was: the index may be larger */
+  PetscInt  all;                       /* pairs converged, the margin's included */
+  PetscBool complete;                  /* all K + margin converged; else the solver stopped at its
+                                          cap and a slow pair (a zero mode) may be missing */
   PetscReal lambda[INDEX_MAX_PAIRS];   /* L2 eigenvalues, ascending */
   PetscReal rayleigh[INDEX_MAX_PAIRS]; /* <v, H v> / <v, v> of each mode, recomputed */
   PetscReal residual[INDEX_MAX_PAIRS]; /* ||H v - lambda v|| / ||v|| in the quadrature norm */
@@ -33,7 +38,8 @@ typedef struct {
   Vec      *modes;                     /* nconv fields, unit in the quadrature norm */
 } IndexResult;
 
-/* The lowest k eigenpairs of the constrained Hessian at the image's field: H v = d mu v + gamma
+/* The lowest k eigenpairs (fewer, res->nconv, and res->complete false, when the solver stops at
+ * its iteration cap) of the constrained Hessian at the image's field: H v = d mu v + gamma
  * d(dA/dphi) v on the tangent space of the constraints on (v orthogonal to dA/dphi and dV/dphi in
  * ModelInner), with the least-squares multipliers of StepConstrainedGradient. Uses the context's
  * scratch and model; the image is not changed. */

@@ -177,9 +177,9 @@ static PetscErrorCode IndexSummary(Relax *rx, char *buf, size_t len)
   JsonList(rq, sizeof rq, r->nconv, r->rayleigh);
   JsonList(res, sizeof res, r->nconv, r->residual);
   PetscCall(PetscSNPrintf(buf, len,
-                          ",\n \"index\": %d, \"index_lower_bound\": %s, \"eigenvalues\": [%s], \"rayleigh_quotients\": [%s], \"eigen_residuals\": [%s],\n"
+                          ",\n \"index\": %d, \"index_lower_bound\": %s, \"index_complete\": %s, \"eigenvalues\": [%s], \"rayleigh_quotients\": [%s], \"eigen_residuals\": [%s],\n"
                           " \"eigen_imag_max\": %.3g, \"index_threshold\": %s, \"index_gamma\": %s, \"index_dp\": %s, \"index_method\": \"%s\", \"index_its\": %d, \"index_products\": %d, \"index_s\": %.3f",
-                          (int)r->index, r->lower_bound ? "true" : "false", lam, rq, res, (double)r->imag, JsonNumber(b[0], 32, -INDEX_TOL * INDEX_SCALE), JsonNumber(b[1], 32, r->gamma), JsonNumber(b[2], 32, r->dp), r->method, (int)r->its, (int)r->applies, r->wall));
+                          (int)r->index, r->lower_bound ? "true" : "false", r->complete ? "true" : "false", lam, rq, res, (double)r->imag, JsonNumber(b[0], 32, -INDEX_TOL * INDEX_SCALE), JsonNumber(b[1], 32, r->gamma), JsonNumber(b[2], 32, r->dp), r->method, (int)r->its, (int)r->applies, r->wall));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -228,6 +228,8 @@ static PetscErrorCode FinalIndex(Relax *rx)
     PetscCall(PetscSNPrintf(num, sizeof num, "%s%.6g", i ? ", " : "", (double)r->lambda[i]));
     PetscCall(PetscStrlcat(lam, num, sizeof lam));
   }
+  if (!r->complete)
+    PetscCall(PetscFPrintf(rx->g.comm, stderr, "relax: warning: -index: the eigensolver stopped at its iteration cap with %d of the %d pairs it computes (K and a margin) converged: the index counts those, and a slower, lower one may be missing (a zero mode, such as a free translation: README, The index)\n", (int)r->all, (int)(r->k + INDEX_MARGIN)));
   PetscCall(PetscFPrintf(rx->g.comm, stderr, "relax: index %d%s at the final state (eigenvalues %s; negative below %.2g): %s, %d iterations, %d products, %.2f s (the relax %.2f s); modes in %s/modes.h5\n", (int)r->index, r->lower_bound ? " or more" : "", lam, (double)(-INDEX_TOL * INDEX_SCALE), r->method, (int)r->its, (int)r->applies, r->wall, relax_s,
                          rx->run.o.dir));
   PetscFunctionReturn(PETSC_SUCCESS);

@@ -5,9 +5,6 @@
 #include "options.h"
 #include <slepceps.h>
 
-/* eigenpairs computed beyond the K asked for (CreateSolver) */
-#define INDEX_MARGIN 5
-
 #define USER_CHECK(cond, ...) PetscCheck(cond, comm, PETSC_ERR_USER_INPUT, __VA_ARGS__)
 
 /* The operator in u = sqrt(w) v, w the quadrature weight: S u = sqrt(w) H (u / sqrt(w)) is
@@ -224,6 +221,7 @@ static PetscErrorCode Collect(IndexOp *op, EPS eps, Mat A, IndexResult *res)
   PetscFunctionBeginUser;
   PetscCall(EPSGetConverged(eps, &all));
   res->nconv = PetscMin(all, res->k);
+  res->all   = all;
   PetscCall(EPSGetIterationNumber(eps, &res->its));
   PetscCall(MatCreateVecs(A, &u, NULL));
   PetscCall(VecDuplicateVecs(op->sqw, res->nconv ? res->nconv : 1, &res->modes));
@@ -251,6 +249,7 @@ PetscErrorCode HessianIndex(StepContext *ctx, Image *im, PetscInt k, IndexResult
   PetscInt  n, N;
   PetscReal mult[2];
   EPSType   type;
+  EPSConvergedReason reason;
   MPI_Comm  comm = ctx->em->grid->comm;
   double    t0   = MPI_Wtime();
 
@@ -263,9 +262,10 @@ PetscErrorCode HessianIndex(StepContext *ctx, Image *im, PetscInt k, IndexResult
   PetscCall(VecGetSize(ctx->R, &N));
   PetscCall(MatCreateShell(comm, n, n, N, N, &op, &A));
   PetscCall(MatShellSetOperation(A, MATOP_MULT, (void (*)(void))OpMult));
-  PetscCall(MatSetOption(A, MAT_SYMMETRIC, PETSC_TRUE));
   PetscCall(CreateSolver(&op, A, k, &eps));
   PetscCall(EPSSolve(eps));
+  PetscCall(EPSGetConvergedReason(eps, &reason));
+  res->complete = (PetscBool)(reason > 0); /* the caller says so when not: the relax itself is done */
   PetscCall(EPSGetType(eps, &type));
   PetscCall(PetscStrncpy(res->method, type, sizeof res->method));
   PetscCall(Collect(&op, eps, A, res));
@@ -274,7 +274,6 @@ PetscErrorCode HessianIndex(StepContext *ctx, Image *im, PetscInt k, IndexResult
   PetscCall(MatDestroy(&A));
   PetscCall(OpDestroy(&op));
   res->wall = MPI_Wtime() - t0;
-  PetscCheck(res->nconv == k, comm, PETSC_ERR_NOT_CONVERGED, "-index: %d of the %d lowest eigenpairs converged after %d iterations of %s", (int)res->nconv, (int)k, (int)res->its, res->method);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
