@@ -112,8 +112,8 @@ def eigenpair(runs, check):
 
 
 def saddle_file(runs):
-    """The climbing image of a short string of the reduced fusion scene, as a field file. When the
-    string driver writes saddle.h5 into its folder, this copy can become that file."""
+    """The climbing image of a short string of the demo's fusion scene (Newton's string): the
+    string's saddle.h5."""
     out = runs.folder()
     cmd = [runs.vesicle, "string", "-options_file", os.path.join(INPUT, "fusion_demo.opts"),
                                                        "-images", "8", "-climb_rtol", "1e-1", "-steps", STRING_STEPS, "-string_ends_newton",
@@ -121,11 +121,7 @@ def saddle_file(runs):
     p = subprocess.run(cmd, capture_output=True, text=True)
     if p.returncode:
         raise RuntimeError("vesicle string failed: " + p.stderr[-400:])
-    s = json.load(open(os.path.join(out, "summary.json")))
-    path = os.path.join(runs.top, "climbing.h5")
-    with h5py.File(os.path.join(out, "string.h5")) as f, h5py.File(path, "w") as g:
-        f.copy("image_%03d" % s["saddle_image"], g, name="phi")
-    return path
+    return os.path.join(out, "saddle.h5")
 
 
 # iterations of the 8-image string: enough for the climbing image to be in Newton's basin of the saddle
