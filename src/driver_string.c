@@ -13,6 +13,7 @@
 #include "string_init.h"
 #include "path_analysis.h"
 #include "newton.h"
+#include "hessian_index.h"
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -50,6 +51,8 @@ typedef struct {
   StepContext       flow;      /* the linearized step until Newton starts */
   PetscBool         newton_on; /* Newton has started (-string_newton_rtol) */
   PetscReal         climb_res0, climb_res; /* the climbing image's residual when it started to climb; last */
+  PetscInt          index_k;  /* -index: the lowest eigenpairs at the climbing image (0: none) */
+  IndexResult       ix;       /* group 0's; index and eigenvalues on every rank */
   char              given[16384];
 } Str;
 
@@ -426,11 +429,16 @@ static PetscErrorCode WriteSummary(Str *st, const char *status)
   PetscInt            n = st->n, img = 0;
   PetscReal           ng = 0, Es = 0, as = 0, rs = 0, dA, dV, kT = 8 * PETSC_PI * st->str.units.kappa_kT;
   PetscReal           E0 = st->im[0].e.E, E1 = st->im[n - 1].e.E;
-  char                text[8192], b[24][32], kappa[32], cells[64];
+  char                text[8192], b[24][32], kappa[32], cells[64], lam[1536] = "";
   const PathAnalysis *pa = &st->pa;
   PetscReal           none = (PetscReal)NAN, eps = st->str.units.eps_nm;
 
   PetscFunctionBeginUser;
+  for (PetscInt k = 0; st->index_k && sm->climber >= 0 && k < st->ix.nconv; k++) {
+    char num[40];
+    PetscCall(PetscSNPrintf(num, sizeof num, "%s%s", k ? ", " : "", JsonNumber(b[21], 32, st->ix.lambda[k])));
+    PetscCall(PetscStrlcat(lam, num, sizeof lam));
+  }
   PetscCall(SaddleOf(st, &Es, &as, &img, &rs));
   PetscCall(PetscSNPrintf(cells, sizeof cells, st->s.dim == 3 ? "%d, %d, %d" : "%d, %d", (int)st->s.cells[0], (int)st->s.cells[1], (int)st->s.cells[2]));
   ConstraintErrors(st, PETSC_FALSE, &dA, &dV);
@@ -442,13 +450,14 @@ static PetscErrorCode WriteSummary(Str *st, const char *status)
            " \"iterations\": %d, \"t\": %.17g, \"normal_gradient_max\": %s, \"residual\": %s, \"motion\": %s, \"length\": %s, \"wall_s\": %.3f, \"setup_s\": %.3f, \"projection_misses\": %d,\n"
            " \"images\": %d, \"rank_groups\": %d, \"reparam\": \"%s\", \"ends\": \"%s\", \"step\": \"%s\", \"constraint_method\": \"%s\", \"dt\": %.17g, \"mobility\": %.17g,\n"
            " \"geometry\": \"%s\", \"cells\": [%s], \"kG\": %.17g, \"m\": %.17g, \"solver\": \"%s\", \"model_s\": %.3f, \"solve_s\": %.3f,\n"
-           " \"eps_nm\": %.17g, \"E_G_neck_max\": %s, \"neck_r0\": %s, \"neck_r_max\": %s, \"delta_r_nm\": %s, \"f_p_pN\": %s}\n",
+           " \"eps_nm\": %.17g, \"E_G_neck_max\": %s, \"neck_r0\": %s, \"neck_r_max\": %s, \"delta_r_nm\": %s, \"f_p_pN\": %s,\n"
+           " \"saddle_index\": %s, \"saddle_eigenvalues\": [%s]}\n",
            status, JsonNumber(b[0], 32, E0), JsonNumber(b[1], 32, E1), JsonNumber(b[2], 32, Es), JsonNumber(b[3], 32, as), (int)img, JsonNumber(b[4], 32, rs), sm->climber >= 0 ? "true" : "false", JsonNumber(b[5], 32, Es - E0), JsonNumber(b[6], 32, Es - E1), (double)st->str.units.kappa_kT,
            JsonNumber(b[7], 32, (Es - E0) * kT), JsonNumber(b[8], 32, (Es - E1) * kT), (int)Fig(st, F_COMPONENTS, 0), (int)Fig(st, F_COMPONENTS, n - 1), JsonNumber(b[9], 32, dA), JsonNumber(b[10], 32, dV), (double)st->im[0].con.A0, (double)st->im[0].con.V0, (int)st->run.rs.step,
            (double)st->run.rs.t, JsonNumber(b[14], 32, ng), JsonNumber(b[11], 32, sm->res_max), JsonNumber(b[12], 32, sm->motion), JsonNumber(b[13], 32, sm->length), RunWall(&st->run), st->setup_s, (int)st->run.rs.misses, (int)n, (int)st->ngroups, PathInterpNames[st->str.interp], StringEndsNames[st->str.ends],
            StepKindNames[st->so.kind], ConstraintMethodNames[st->co.method], (double)st->so.dt, (double)st->so.M, GeometryNames[st->s.geometry], cells, (double)st->s.kG, (double)st->s.m, HelmholtzSolverNames[st->so.solver], st->ctx.t_model + st->flow.t_model,
            st->ctx.t_solve + st->flow.t_solve, (double)eps, JsonNumber(b[15], 32, pa->neck ? pa->EGneck_max : none), JsonNumber(b[16], 32, pa->neck ? pa->pc.r0_nm / eps : none), JsonNumber(b[17], 32, pa->neck ? pa->pc.rmax_nm / eps : none), JsonNumber(b[18], 32, pa->neck ? pa->pc.delta_r_nm : none),
-           JsonNumber(b[19], 32, pa->neck ? pa->pc.fp_mean_pN : none));
+           JsonNumber(b[19], 32, pa->neck ? pa->pc.fp_mean_pN : none), st->index_k && sm->climber >= 0 ? JsonNumber(b[20], 32, (PetscReal)st->ix.index) : "null", lam);
   PetscCall(OutputWriteText(&st->run.out, "summary.json", text));
   snprintf(kappa, sizeof kappa, "%g", (double)st->str.units.kappa_kT); /* PetscFPrintf writes %g of 20 as "20." */
   PetscCall(PetscFPrintf(st->comm, stderr, "string: %s after %d iterations: E_start %.8f, E_end %.8f, saddle %.8f at alpha %.4f (image %d%s); barriers %.6f forward, %.6f backward (%.1f and %.1f k_BT at k = %s k_BT); %.1f s (and %.1f s for the first path and the ends); see %s\n", status, (int)st->run.rs.step, (double)E0, (double)E1, (double)Es, (double)as, (int)img,
@@ -463,18 +472,44 @@ static PetscErrorCode WriteSummary(Str *st, const char *status)
  * every command's -init reads the transition state (vesicle forces, relax -step newton). */
 static PetscErrorCode WriteSaddle(Str *st)
 {
-  PetscInt       c = st->sm.climber;
-  StateAttrs     t = {0};
-  FieldData      f;
+  PetscInt       c = st->sm.climber, nf = 1;
+  StateAttrs     t = {0}, tm = {0};
+  FieldData      f[2];
   PetscErrorCode ierr = PETSC_SUCCESS;
 
   PetscFunctionBeginUser;
   if (c < 0) PetscFunctionReturn(PETSC_SUCCESS);
   StateAttrsReal(&t, "gamma", &st->im[c].con.gamma);
   StateAttrsReal(&t, "dp", &st->im[c].con.dp);
-  f = (FieldData){st->phi[c], "phi", &t};
-  if (st->group == 0) ierr = OutputWriteFields(&st->run.out, &st->s, &st->g, "saddle", 1, &f, PETSC_TRUE, (PetscReal)c);
+  f[0] = (FieldData){st->phi[c], "phi", &t};
+  if (st->group == 0 && st->index_k && st->ix.nconv) {
+    StateAttrsReal(&tm, "eigenvalue", &st->ix.lambda[0]);
+    f[nf++] = (FieldData){st->ix.modes[0], "mode", &tm};
+  }
+  if (st->group == 0) ierr = OutputWriteFields(&st->run.out, &st->s, &st->g, "saddle", nf, f, PETSC_TRUE, (PetscReal)c);
   PetscCall(Agree(st, ierr));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* -index: the lowest eigenpairs of the constrained Hessian at the climbing image, on group 0
+ * (which holds every image); the index and the eigenvalues are sent to every rank. */
+static PetscErrorCode SaddleIndex(Str *st)
+{
+  PetscInt       c = st->sm.climber;
+  PetscErrorCode ierr = PETSC_SUCCESS;
+  PetscReal      buf[2 + INDEX_MAX_PAIRS];
+
+  PetscFunctionBeginUser;
+  if (!st->index_k || c < 0) PetscFunctionReturn(PETSC_SUCCESS);
+  if (st->group == 0) ierr = HessianIndex(&st->ctx, &st->im[c], st->index_k, &st->ix);
+  PetscCall(Agree(st, ierr));
+  buf[0] = (PetscReal)st->ix.index, buf[1] = (PetscReal)st->ix.nconv;
+  for (PetscInt k = 0; k < INDEX_MAX_PAIRS; k++) buf[2 + k] = st->ix.lambda[k];
+  PetscCallMPI(MPI_Bcast(buf, 2 + INDEX_MAX_PAIRS, MPIU_REAL, 0, st->comm));
+  st->ix.index = (PetscInt)buf[0], st->ix.nconv = (PetscInt)buf[1];
+  for (PetscInt k = 0; k < INDEX_MAX_PAIRS; k++) st->ix.lambda[k] = buf[2 + k];
+  PetscCall(PetscFPrintf(st->comm, stderr, "string: the saddle (image %d) has index %d: lowest eigenvalues %.6g, %.6g (%s, %.2f s); its unstable mode in saddle.h5\n", (int)c, (int)st->ix.index, (double)st->ix.lambda[0], (double)(st->ix.nconv > 1 ? st->ix.lambda[1] : NAN),
+                         st->group == 0 ? st->ix.method : "", st->ix.wall));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -505,6 +540,7 @@ static PetscErrorCode Finish(Str *st, const char *status)
   st->run.rs.wall = RunWall(&st->run);
   PetscCall(WriteCheckpoint(st));
   PetscCall(WriteImages(st, "string", NULL, PETSC_FALSE));
+  PetscCall(SaddleIndex(st));
   PetscCall(WriteSaddle(st));
   PetscCall(WriteForces(st));
   PetscCall(WriteMep(st));
@@ -551,6 +587,8 @@ static PetscErrorCode ReadInput(MPI_Comm comm, Str *st, RunOptions *ro)
   PetscCall(OptGetReal(comm, "-tol", STRING_TOL_DEFAULT, &ro->tol, &set));
   USER_CHECK(ro->tol >= 0, "-tol: expected a tolerance >= 0, got %g", (double)ro->tol);
   PetscCall(StringOptionsFromOptions(comm, &st->s, &st->str));
+  PetscCall(IndexOptionsFromOptions(comm, (PetscInt64)st->s.cells[0] * st->s.cells[1] * st->s.cells[2], (PetscInt)st->co.area + (PetscInt)st->co.volume, &st->index_k));
+  USER_CHECK(!st->index_k || st->str.climb, "-index: the index is the climbing image's; expected -climb");
   USER_CHECK(!st->str.ends_newton || st->co.method == CONSTRAINT_PROJECTION, "-string_ends_newton: Newton solves for the exact multipliers; expected -constraint_method projection");
   USER_CHECK(st->so.kind != STEP_NEWTON || st->co.method == CONSTRAINT_PROJECTION, "-constraint_method: -step newton solves for the exact multipliers; expected projection");
   st->newton = (PetscBool)(st->so.kind == STEP_NEWTON);
@@ -744,6 +782,7 @@ static PetscErrorCode CleanUp(Str *st)
   for (PetscInt i = 0; st->im && i < st->n; i++) PetscCall(ImageDestroy(&st->im[i]));
   PetscCall(PetscFree3(st->im, st->phi, st->fig));
   PetscCall(PathAnalysisDestroy(&st->pa));
+  PetscCall(IndexResultDestroy(&st->ix));
   PetscCall(StepContextDestroy(&st->ctx));
   PetscCall(EnergyModelDestroy(&st->em));
   PetscCall(DiffDestroy(&st->D));

@@ -172,9 +172,9 @@ def ranks(runs, check, climbing, one):
 
 
 def bad_input(runs, check):
-    """-index K with K < 1, K too large or not a number: one line naming the key, exit 2, nothing written."""
+    """-index K with K < 0, K too large or not a number: one line naming the key, exit 2, nothing written."""
     base = SPHERE + NEWTON + ["-steps", "2"]
-    for what, k in (("zero", "0"), ("negative", "-2"), ("above the cap", "33"), ("not a number", "two")):
+    for what, k in (("negative", "-2"), ("above the cap", "33"), ("not a number", "two")):
         out = runs.folder()
         rc, _, err = runs.raw(base + ["-index", k, "-out", out], earlier=False)
         got = own_lines(err)

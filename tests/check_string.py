@@ -25,7 +25,7 @@ SCENE = ["-options_file", os.path.join(INPUT, "fusion_small.opts"), "-domain", "
          "-shape0_center", "0,11", "-shape0_radius", "10", "-images", "12", "-progress", "0"]
 # by the gradient flow (the scene's own string is Newton's, with a climbing image): the linearized
 # step at dt 50 and the highest image's spline, unless a test asks for more
-REDUCED = SCENE + ["-step", "linearized", "-dt", "50", "-climb", "false"]
+REDUCED = SCENE + ["-step", "linearized", "-dt", "50", "-climb", "false", "-index", "0"]
 
 
 class Runs:
@@ -130,6 +130,11 @@ def newton(runs, check):
     d = abs(s["E_saddle"] - FLOW_SADDLE)
     # measured 1.6e-11 at -tol 1e-7
     check(d < 1e-9, "-step newton: saddle %.12f = the gradient flow's converged %.12f to %.1e (need < 1e-9)" % (s["E_saddle"], FLOW_SADDLE, d))
+    # SLEPc's eigenpairs at the climbing image: one negative (measured -1.5976e-4, 1.9427e-4; the
+    # same as relax -step newton -index from it, index_saddle)
+    lam = s["saddle_eigenvalues"]
+    check(s["saddle_index"] == 1 and lam[0] < -1e-5 and lam[1] > 1e-5,
+          "-step newton: the saddle's index %s (need 1), lowest eigenvalues %s" % (s["saddle_index"], ", ".join("%.4g" % x for x in lam)))
     saddle = os.path.join(out, "saddle.h5")
     grid = ["-geometry", "axisymmetric", "-domain", "14,30", "-cells", "21,45", "-symmetry", "z", "-kG", "-1"]
     e = json.loads(subprocess.run([runs.vesicle, "energy"] + grid + ["-init", saddle, "-json"], capture_output=True, text=True, check=True).stdout)
@@ -286,6 +291,7 @@ def bad_input(runs, check):
         ("-init_apart increasing", REDUCED + ["-init_apart", "2,4"], "-init_apart: expected decreasing distances"),
         ("-init_apart no pair", REDUCED + ["-symmetry", "none", "-init_apart", "2"], "-init_apart: expected a pair to draw apart"),
         ("-string_dt_max", REDUCED + ["-step", "newton", "-string_dt_max", "0"], "-string_dt_max: expected a positive largest pseudo-time step"),
+        ("-index without -climb", REDUCED + ["-index", "2"], "-index: the index is the climbing image's; expected -climb"),
         ("newton, penalty", REDUCED + ["-step", "newton", "-constraint_method", "augmented"], "-constraint_method: -step newton solves for the exact multipliers"),
     ]
     for name, args, want in cases:
