@@ -1,0 +1,75 @@
+#!/usr/bin/python3
+"""A solved phase field scaled up in size, as the first guess of a larger vesicle (continuation in R).
+
+Reads phi from SRC.h5 (a vesicle field or checkpoint), stretches it by --scale about the origin
+(the axis and the symmetry planes stay put) onto the grid --cells / --domain, and redraws the
+interface at the new size: with d = sqrt(2) atanh(phi) the signed distance the source profile
+tanh(d / sqrt 2) encodes (in eps; |phi| clipped below 1), the new field is tanh(scale d(x / scale)
+/ sqrt 2), so the interface keeps its width eps while the shape grows. d is linear across the
+interface, so its bilinear interpolation is accurate where the profile matters. Only the start
+changes: the constraint targets are the caller's (-A0, -V0 of the larger vesicle's own start).
+
+usage: /usr/bin/python3 tools/rescale_field.py SRC.h5 DST.h5 --scale 2 --cells NR,NZ --domain LR,LZ
+The output holds /phi with the grid attributes -init checks (geometry, cellsN, domainN).
+"""
+import argparse
+import sys
+
+import h5py
+import numpy as np
+
+CLIP = 1 - 1e-12  # |phi| of the bulk; its atanh (14) is far beyond the profile's reach
+
+
+def centers(n, length):
+    return (np.arange(n) + 0.5) * length / n
+
+
+def bilinear(f, xs, ys, x, y):
+    """f[j, i] on the cell centres (xs[i], ys[j]) at the points (x, y); constant beyond the last
+    centres (the walls are zero-flux: the field's normal derivative is zero there)."""
+    def index(c, p):
+        t = np.interp(p, c, np.arange(len(c)))  # clamps beyond the ends
+        i0 = np.minimum(np.floor(t).astype(int), len(c) - 2)
+        return i0, t - i0
+    i0, a = index(xs, x)
+    j0, b = index(ys, y)
+    return ((1 - a) * (1 - b) * f[j0, i0] + a * (1 - b) * f[j0, i0 + 1] + (1 - a) * b * f[j0 + 1, i0]
+            + a * b * f[j0 + 1, i0 + 1])
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("src")
+    ap.add_argument("dst")
+    ap.add_argument("--scale", type=float, required=True)
+    ap.add_argument("--cells", required=True, help="NR,NZ of the target grid")
+    ap.add_argument("--domain", required=True, help="LR,LZ of the target grid")
+    a = ap.parse_args()
+    cells = [int(c) for c in a.cells.split(",")]
+    domain = [float(c) for c in a.domain.split(",")]
+    if len(cells) != 2 or len(domain) != 2 or a.scale <= 0:
+        sys.exit("rescale_field: expected --cells NR,NZ --domain LR,LZ (r-z fields) and --scale > 0")
+    with h5py.File(a.src, "r") as f:
+        ds = f["phi"]
+        if ds.ndim != 2:
+            sys.exit(f"rescale_field: {a.src}: /phi is {ds.ndim}-dimensional; r-z (2D) fields only")
+        phi = ds[...]
+        geometry = ds.attrs["geometry"]
+        src_cells = [int(ds.attrs[f"cells{d}"]) for d in range(2)]
+        src_domain = [float(ds.attrs[f"domain{d}"]) for d in range(2)]
+    d = np.sqrt(2) * np.arctanh(np.clip(phi, -CLIP, CLIP))
+    r, z = np.meshgrid(centers(cells[0], domain[0]), centers(cells[1], domain[1]))
+    ds_ = bilinear(d, centers(src_cells[0], src_domain[0]), centers(src_cells[1], src_domain[1]), r / a.scale, z / a.scale)
+    out = np.tanh(a.scale * ds_ / np.sqrt(2))
+    with h5py.File(a.dst, "w") as f:
+        o = f.create_dataset("phi", data=out)
+        o.attrs["geometry"] = np.bytes_(geometry)
+        for k in range(2):
+            o.attrs[f"cells{k}"] = cells[k]
+            o.attrs[f"domain{k}"] = domain[k]
+    print(f"rescale_field: {a.src} ({src_cells[0]} x {src_cells[1]}) scaled {a.scale:g}-fold onto {cells[0]} x {cells[1]}: {a.dst}")
+
+
+if __name__ == "__main__":
+    main()
