@@ -3,6 +3,7 @@
  * relax's run loop, log, checkpoint and restart serve it unchanged. */
 #pragma once
 #include "stepper.h"
+#include "newton_deflation.h"
 #include <petscsnes.h>
 
 typedef enum { NEWTON_PC_HELMHOLTZ, NEWTON_PC_LINEARIZED } NewtonPCKind;
@@ -11,11 +12,12 @@ extern const char *const NewtonPCNames[];
 typedef enum { NEWTON_JACOBIAN_FD, NEWTON_JACOBIAN_ANALYTIC } NewtonJacobianKind;
 extern const char *const NewtonJacobianNames[];
 
-/* -newton_pc, -newton_jacobian, -newton_dt_max; the first pseudo-time step is -dt. */
+/* -newton_pc, -newton_jacobian, -newton_dt_max, -newton_deflate; the first pseudo-time step is -dt. */
 typedef struct {
   NewtonPCKind       pc;
   NewtonJacobianKind jacobian;
   PetscReal          dt_max;
+  PetscReal          deflate; /* the shape-mode coarse grid's spacing (eps); 0: none */
 } NewtonOptions;
 
 /* What a checkpoint restores for an exact restart (relax writes it as the attributes newton_dt
@@ -42,6 +44,7 @@ typedef struct {
   Helmholtz     H;       /* (I - Lap_2 / 2): the bulk of L^2 = (Lap_2 - W'')^2 */
   Linearized    lin;     /* NEWTON_PC_LINEARIZED: (I + a L^2) solved by FGMRES */
   Energies      e;       /* of the last residual evaluated */
+  Deflation     dfl;     /* -newton_deflate: the shape modes, exact in the preconditioner */
 } Newton;
 
 PetscErrorCode NewtonOptionsFromOptions(MPI_Comm comm, const StepOptions *so, NewtonOptions *o);

@@ -36,6 +36,9 @@ PetscErrorCode NewtonOptionsFromOptions(MPI_Comm comm, const StepOptions *so, Ne
   o->jacobian = (NewtonJacobianKind)idx;
   PetscCall(OptGetReal(comm, "-newton_dt_max", 1e10, &o->dt_max, NULL));
   USER_CHECK(o->dt_max >= so->dt, "-newton_dt_max: expected a largest pseudo-time step >= -dt (%g), got %g", (double)so->dt, (double)o->dt_max);
+  PetscCall(OptGetReal(comm, "-newton_deflate", 0, &o->deflate, NULL));
+  /* below eps the hats would resolve the interface's profile, which the pair already gets right */
+  USER_CHECK(o->deflate == 0 || o->deflate >= 1, "-newton_deflate: expected a coarse spacing >= 1 (eps), or 0 for none, got %g", (double)o->deflate);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -246,6 +249,44 @@ static PetscErrorCode PCApplyBordered(PC pc, Vec r, Vec y)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+/* -newton_deflate: the shape modes of nt->phi (the Jacobian's base point) and their Jacobian
+ * products, one product each (a residual with the finite difference). Every mode is taken before
+ * the first product: a finite-difference product overwrites nt->phi. */
+static PetscErrorCode DeflationSetUp(Newton *nt)
+{
+  Deflation      *d       = &nt->dfl;
+  const PetscReal zero[3] = {0, 0, 0}; /* the modes move phi only */
+  PetscInt        k;
+  Vec            *modes;
+
+  PetscFunctionBeginUser;
+  PetscCall(DeflationFieldModes(nt->ctx->em->grid, d->H, nt->phi, nt->sqw, &k, &modes));
+  PetscCall(DeflationReserve(d, k, nt->x));
+  for (PetscInt q = 0; q < k; q++) {
+    PetscCall(Pack(nt, modes[q], zero, d->Z[q]));
+    PetscCall(VecPointwiseMult(modes[q], modes[q], nt->sqw));
+    PetscCall(Pack(nt, modes[q], zero, d->Y[q]));
+  }
+  if (k) PetscCall(VecDestroyVecs(k, &modes));
+  for (PetscInt q = 0; q < k; q++) PetscCall(MatMult(nt->J, d->Z[q], d->AZ[q]));
+  PetscCall(DeflationFactor(d));
+  PetscCall(PetscInfo(nt->snes, "newton: %d shape modes deflated\n", (int)k));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* The block preconditioner after the exact solve on the shape modes (newton_deflation.h). */
+static PetscErrorCode PCApplyDeflated(PC pc, Vec r, Vec y)
+{
+  Newton *nt;
+
+  PetscFunctionBeginUser;
+  PetscCall(PCShellGetContext(pc, &nt));
+  PetscCall(DeflationPre(&nt->dfl, r));
+  PetscCall(PCApplyBordered(pc, nt->dfl.t, y));
+  PetscCall(DeflationPost(&nt->dfl, y));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 /* The Jacobian at x: the finite-difference base point, and the preconditioner's frozen W'',
  * dA/dphi, Z = P^{-1} B and S = C Z. */
 static PetscErrorCode FormJacobian(SNES snes, Vec x, Mat J, Mat P, void *ptr)
@@ -272,6 +313,7 @@ static PetscErrorCode FormJacobian(SNES snes, Vec x, Mat J, Mat P, void *ptr)
   for (PetscInt k = 0; k < nc; k++) PetscCall(PhiSolve(nt, kind[k] ? nt->half : nt->bA, nt->Z[kind[k]]));
   for (PetscInt k = 0; k < nc; k++)
     for (PetscInt l = 0; l < nc; l++) PetscCall(ConstraintRow(nt, kind[k], nt->Z[kind[l]], &nt->S[kind[k]][kind[l]]));
+  if (nt->opt.deflate > 0) PetscCall(DeflationSetUp(nt));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -435,7 +477,7 @@ static PetscErrorCode CreateSolver(Newton *nt)
   PetscCall(KSPGetPC(ksp, &pc));
   PetscCall(PCSetType(pc, PCSHELL));
   PetscCall(PCShellSetContext(pc, nt));
-  PetscCall(PCShellSetApply(pc, PCApplyBordered));
+  PetscCall(PCShellSetApply(pc, nt->opt.deflate > 0 ? PCApplyDeflated : PCApplyBordered));
   PetscCall(PCShellSetName(pc, "vesicle: phi block by the Helmholtz pair or the linearized operator, multipliers by their Schur complement"));
   PetscCall(SNESSetFromOptions(nt->snes));
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -449,6 +491,7 @@ PetscErrorCode NewtonCreate(StepContext *ctx, Image *im, const NewtonOptions *o,
   PetscCall(PetscMemzero(nt, sizeof *nt));
   nt->opt = *o, nt->ctx = ctx, nt->im = im;
   nt->st.dt = so->dt;
+  nt->dfl.H = o->deflate;
   PetscCall(CreateVectors(nt));
   PetscCall(HelmholtzCreate(ctx->em->grid, 0.5, so->solver, so->solver_tol, 200, &nt->H));
   if (o->pc == NEWTON_PC_LINEARIZED) PetscCall(LinearizedCreate(&nt->H, ctx->em->m, so->dt * so->M * MODEL_BENDING_C, so->ksp_rtol, ctx->R, &nt->lin));
@@ -466,6 +509,7 @@ PetscErrorCode NewtonDestroy(Newton *nt)
   Vec *v[] = {&nt->x, &nt->f, &nt->f0, &nt->xsave, &nt->phi, &nt->r, &nt->sqw, &nt->t1, &nt->t2, &nt->bA, &nt->half, &nt->Z[0], &nt->Z[1], &nt->dgA};
   for (size_t i = 0; i < sizeof v / sizeof v[0]; i++) PetscCall(VecDestroy(v[i]));
   PetscCall(LinearizedDestroy(&nt->lin));
+  PetscCall(DeflationDestroy(&nt->dfl));
   PetscCall(SecondVariationDestroy(&nt->sv));
   if (nt->H.grid) PetscCall(HelmholtzDestroy(&nt->H));
   PetscFunctionReturn(PETSC_SUCCESS);

@@ -69,16 +69,38 @@ def jacobian(runs, check):
 def scaling(runs, check):
     """Newton iterations to a residual 1e-8 of the first on the capsule at R = 10 and 20. The
     issue's goal, a count that does not grow with R, is not met yet (README, Newton): the bound
-    is the measured count's regression bound, and the line says how much the count grows."""
-    counts = {}
-    # measured 2026-12-16: 11 and 30 iterations (-newton_pc helmholtz, the default)
+    is the measured count's regression bound, and the line says how much the count grows. Then
+    -newton_deflate 4 (the shape modes exact in the preconditioner) and the R = 20 capsule from
+    the solved R = 10 one scaled up (tools/rescale_field.py, the R = 20 capsule's own targets):
+    the same steady state within 1e-10, in fewer Krylov or Newton iterations."""
+    counts, plain = {}, {}
+    # measured 2026-12-16: 11 and 28 iterations (-newton_pc helmholtz, the default)
     for R, bound in ((10, 20), (20, 60)):
-        s, _ = runs.relax(capsule(R) + NEWTON + ["-rtol", "1e-8"], earlier=False)
-        counts[R] = s["steps"]
+        s, out = runs.relax(capsule(R) + NEWTON + ["-rtol", "1e-8"], earlier=False)
+        counts[R], plain[R] = s["steps"], (s, out)
         check(s["status"] == "converged" and s["steps"] <= bound and abs(s["dA_rel"]) < 1e-10 and abs(s["dV_rel"]) < 1e-10,
               "newton, capsule R = %d (%d cells): %s after %d iterations, %.1f s, %.0f Krylov iterations each (need converged, at most %d)"
               % (R, s["cells"][0] * s["cells"][1], s["status"], s["steps"], s["wall_s"], s["solver_its_per_step"], bound))
     print("info newton: iterations grow %.1f-fold from R = 10 to R = 20" % (counts[20] / counts[10]))
+    ref = plain[20][0]
+    # measured 2026-12-16: 48 iterations of 88 Krylov iterations each (129 without), E 1e-14 apart
+    s, _ = runs.relax(capsule(20) + NEWTON + ["-rtol", "1e-8", "-newton_deflate", "4"], earlier=False)
+    gap = abs(s["E"] / ref["E"] - 1)
+    check(s["status"] == "converged" and gap < 1e-10 and s["solver_its_per_step"] < 0.8 * ref["solver_its_per_step"] and s["steps"] <= 80,
+          "newton -newton_deflate 4, capsule R = 20: %s after %d iterations of %.0f Krylov iterations each (without: %d of %.0f; need converged, "
+          "at most 0.8 as many Krylov, at most 80 iterations), E %.1e from the undeflated run's (need < 1e-10)"
+          % (s["status"], s["steps"], s["solver_its_per_step"], ref["steps"], ref["solver_its_per_step"], gap))
+    keys = capsule(20)
+    domain, cells = keys[keys.index("-domain") + 1], keys[keys.index("-cells") + 1]
+    init = os.path.join(runs.folder() + ".h5")
+    subprocess.run(["/usr/bin/python3", os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tools", "rescale_field.py"),
+                    os.path.join(plain[10][1], "final.h5"), init, "--scale", "2", "--cells", cells, "--domain", domain], check=True, capture_output=True)
+    scene = ["-domain", domain, "-cells", cells, "-symmetry", "z", "-init", init, "-A0", repr(ref["A0"]), "-V0", repr(ref["V0"]), "-kG", "0"]
+    s, _ = runs.relax(scene + NEWTON + ["-rtol", "1e-8"], earlier=False)
+    gap = abs(s["E"] / ref["E"] - 1)
+    check(s["status"] == "converged" and gap < 1e-10 and s["steps"] < ref["steps"],
+          "newton, capsule R = 20 from the solved R = 10 one scaled up: %s after %d iterations (from the capsule: %d; need converged, fewer), "
+          "E %.1e from the capsule start's (need < 1e-10)" % (s["status"], s["steps"], ref["steps"], gap))
 
 
 def stop(runs, check):
@@ -115,6 +137,7 @@ def stop(runs, check):
         ("Anderson", base + ["-anderson", "4"], "-anderson: not with -step newton"),
         ("unknown preconditioner", base + ["-newton_pc", "jacobi"], "-newton_pc: expected helmholtz|linearized"),
         ("dt cap below dt", base + ["-newton_dt_max", "10"], "-newton_dt_max: expected a largest pseudo-time step >= -dt"),
+        ("coarse spacing below eps", base + ["-newton_deflate", "0.5"], "-newton_deflate: expected a coarse spacing >= 1 (eps), or 0 for none"),
     ]
     for what, a, want in cases:
         out = runs.folder()
@@ -130,13 +153,15 @@ def stop(runs, check):
 
 def ranks(runs, check):
     """On 2 ranks (the Helmholtz pair by PCG-PFMG, the multipliers on rank 0) Newton lands on the
-    same state as on one (measured 2026-12-16: 13 iterations, E 3.3e-12 from the reference)."""
+    same state as on one (measured 2026-12-16: 13 iterations, E 3.3e-12 from the reference), with
+    and without -newton_deflate (its coarse modes are chosen from norms summed over the ranks)."""
     name, args, Einf = DEFAULT_SCENES[1]
-    s, _ = runs.relax(args + NEWTON + ["-rtol", "1e-10"], ranks=2, earlier=False)
-    err = s["E"] / Einf - 1
-    check(s["status"] == "converged" and s["solver"] == "pfmg" and abs(err) < 1e-10 and abs(s["dA_rel"]) < 1e-12 and abs(s["dV_rel"]) < 1e-12,
-          "newton, %s on 2 ranks (%s): %s after %d iterations, E %.1e from the steady state (need converged, within 1e-10), dA/A0 %.1e, dV/V0 %.1e"
-          % (name, s["solver"], s["status"], s["steps"], err, s["dA_rel"], s["dV_rel"]))
+    for extra in ([], ["-newton_deflate", "4"]):
+        s, _ = runs.relax(args + NEWTON + ["-rtol", "1e-10"] + extra, ranks=2, earlier=False)
+        err = s["E"] / Einf - 1
+        check(s["status"] == "converged" and s["solver"] == "pfmg" and abs(err) < 1e-10 and abs(s["dA_rel"]) < 1e-12 and abs(s["dV_rel"]) < 1e-12,
+              "newton%s, %s on 2 ranks (%s): %s after %d iterations, E %.1e from the steady state (need converged, within 1e-10), dA/A0 %.1e, dV/V0 %.1e"
+              % (" " + " ".join(extra) if extra else "", name, s["solver"], s["status"], s["steps"], err, s["dA_rel"], s["dV_rel"]))
 
 
 def runs_summary(out):
