@@ -3,7 +3,9 @@
 
 Runs, one after the other so they do not compete for the cores, the energy error-vs-time table,
 the implicit-solve comparison (with the memory-bandwidth triad), the relaxation throughput and dt
-sweep, the time to steady state, the relaxation error-vs-time table, the large-grid scale run and the stability stress sweep
+sweep, the time to steady state, the relaxation error-vs-time table, the large-grid scale run, the
+string variants, Newton against the gradient flow (the capsule at R = 10 to 80, and its E_B against
+1/R) and the stability stress sweep
 (tools/stress.py), and writes DIR/report.md with every table, the CSVs and the plots.
 usage: /usr/bin/python3 tools/bench.py [--quick] [--out DIR]   (default DIR: runs/bench-quick or
 runs/bench-full; the quick tier takes a few minutes, the full one under an hour)
@@ -93,6 +95,8 @@ def main():
         ("Relaxation: error against run time", [PY, TOOLS / "bench_accuracy.py", *quick, "--out", out / "accuracy.csv"], "accuracy"),
         ("Scale: large 3D grids, 1 and 2 ranks", [PY, TOOLS / "bench_scale.py", *quick, "--out", out / "scale.csv"], "scale"),
         ("String method: step variants to the same path", [PY, TOOLS / "bench_string.py", *quick, "--out", out / "string.csv"], "string"),
+        ("Newton against the gradient flow: the capsule at R = 10 to 80",
+         [PY, TOOLS / "bench_newton.py", *quick, "--out", out / "newton.csv"], "newton"),
     ]
     for title, cmd, name in jobs:
         section(title, cmd, report, out / f"{name}.md")
@@ -106,6 +110,9 @@ def main():
                   f"take at the triad rate over the measured time.\n\n{roofline(out / 'scale.csv', gbs)}\n")
     subprocess.run([PY, TOOLS / "plot_bench.py", out], check=True)
     report.append("## Plots\n\n![energy](energy.png)\n\n![accuracy](accuracy.png)\n")
+    if not args.quick:  # the quick tier's two radii do not fix a quadratic fit
+        subprocess.run([PY, TOOLS / "plot_newton.py", out / "newton.csv", out / "newton_EB.png"], check=True)
+        report.append("![E_B against 1/R](newton_EB.png)\n")
     report.append(f"total: {time.perf_counter() - start:.0f} s\n")
     (out / "report.md").write_text("\n".join(report))
     print(f"bench: wrote {out / 'report.md'}", file=sys.stderr)

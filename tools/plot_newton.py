@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """The capsule's E_B against lambda = eps/R, and the fit E_0 + a lambda + b lambda^2, from
-tools/bench_newton.py's CSV (the converged rows of method "newton").
+tools/bench_newton.py's CSV (the converged rows at the sharp capsule's reduced volume).
 
 usage: /usr/bin/python3 tools/plot_newton.py NEWTON.csv OUT.png
 """
@@ -18,7 +18,11 @@ def main():
     if len(sys.argv) != 3:
         sys.exit(__doc__.strip())
     with open(sys.argv[1], newline="") as f:
-        rows = [r for r in csv.DictReader(f) if r["method"] == "newton" and r["status"] == "converged" and r["R"].isdigit()]
+        best = {}
+        for r in csv.DictReader(f):  # as bench_newton's table
+            if r["R"].isdigit() and r["method"].startswith("newton, v =") and r["status"] == "converged":
+                best.setdefault(int(r["R"]), r)
+        rows = [best[R] for R in sorted(best)]
     if len(rows) < 3:
         sys.exit("plot_newton: fewer than 3 converged Newton capsules in " + sys.argv[1])
     lam = np.array([1 / float(r["R"]) for r in rows])
