@@ -40,15 +40,17 @@ METHODS = {
     "linearized dt 80": ["-step", "linearized", "-dt", "80"],
     "stabilized+Anderson(8) dt 1.6": ["-step", "stabilized", "-dt", "1.6", "-anderson", "8"],
 }
-# step caps per method and R: (full, quick); None: not run. R = 80 is capped where one Newton
-# iteration costs about 10 s on the shared 2 cores: the bench stays under an hour.
+# step caps per method and R: (full, quick); None: not run. Chosen so that the bench takes about
+# 25 minutes on the shared 2 cores (one R = 80 Newton iteration costs 10 to 20 s there): the
+# gradient-flow steps at R = 40 and Newton from the R = 80 capsule (there for the targets and as
+# the old solver's reference) are capped far from convergence.
 CAPS = {
-    "newton": {10: (400, 400), 20: (400, 400), 40: (400, None), 80: (20, None)},
-    "newton -newton_deflate 4": {10: (400, 400), 20: (400, 400), 40: (400, None), 80: (None, None)},
+    "newton": {10: (400, 400), 20: (400, 400), 40: (400, None), 80: (5, None)},
+    "newton -newton_deflate 4": {10: (400, 400), 20: (400, 400), 40: (None, None), 80: (None, None)},
     FROM_HALF: {10: (None, None), 20: (400, 400), 40: (400, None), 80: (None, None)},
-    FIXED_V: {10: (400, 400), 20: (400, 400), 40: (400, None), 80: (60, None)},
-    "linearized dt 80": {10: (20000, 3000), 20: (1500, 500), 40: (500, None), 80: (None, None)},
-    "stabilized+Anderson(8) dt 1.6": {10: (20000, 20000), 20: (60000, 5000), 40: (30000, None), 80: (None, None)},
+    FIXED_V: {10: (400, 400), 20: (400, 400), 40: (400, None), 80: (20, None)},
+    "linearized dt 80": {10: (20000, 3000), 20: (1000, 500), 40: (200, None), 80: (None, None)},
+    "stabilized+Anderson(8) dt 1.6": {10: (20000, 20000), 20: (60000, 5000), 40: (10000, None), 80: (None, None)},
 }
 PAIR = ["-options_file", str(ROOT / "input" / "two_spheres_rz.opts")]
 

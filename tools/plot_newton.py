@@ -37,7 +37,7 @@ def main():
         ax.annotate(f"R = {r['R']}", (l, v), textcoords="offset points", xytext=(4, 4), fontsize=8)
     ax.set_xlabel("λ = ε / R")
     ax.set_ylabel("E_B / (8 π k)")
-    ax.set_title("prolate capsule L = 1.753 R, k_G = 0: approach to the sharp limit", fontsize=9)
+    ax.set_title("capsule L = 1.753 R, k_G = 0, v = 0.9005: approach to the sharp limit", fontsize=9)
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(sys.argv[2], dpi=120)
