@@ -145,10 +145,11 @@ def stop(runs, check):
         got = own_lines(err)
         check(rc == 2 and len(got) == 1 and want in got[0] and not os.path.exists(out),
               "newton bad input, %s: exit %d, %s" % (what, rc, got[0] if got else "(no message)"))
-    p = subprocess.run([runs.vesicle, "string"] + args + ["-step", "newton", "-out", runs.folder()], capture_output=True, text=True)
+    # relax and string iterate by Newton; a command that only evaluates a state refuses it
+    p = subprocess.run([runs.vesicle, "forces"] + args + ["-step", "newton", "-out", runs.folder()], capture_output=True, text=True)
     got = own_lines(p.stderr)
-    check(p.returncode == 2 and len(got) == 1 and "-step: newton is for relax only" in got[0],
-          "newton bad input, string -step newton: exit %d, %s" % (p.returncode, got[0] if got else "(no message)"))
+    check(p.returncode == 2 and len(got) == 1 and "-step: newton is for relax and string only" in got[0],
+          "newton bad input, forces -step newton: exit %d, %s" % (p.returncode, got[0] if got else "(no message)"))
 
 
 def ranks(runs, check):
