@@ -16,6 +16,8 @@ PetscErrorCode DerivativesDestroy(Derivatives *dv);
 PetscErrorCode DerivativesEvaluate(EnergyModel *em, Vec phi, Derivatives *dv, Energies *e);
 /* <a, b> over the whole vesicle: the model's quadrature times the symmetry factor. */
 PetscErrorCode ModelInner(EnergyModel *em, Vec a, Vec b, PetscReal *ab);
+/* sqrt of ModelInner's weight of every owned cell, into sqw. */
+PetscErrorCode ModelSqrtWeights(EnergyModel *em, Vec sqw);
 
 /* The second variation: the exact linearization of DerivativesEvaluate's mu (mu_B + mu_G) and
  * dA/dphi about a base point, for the Newton step's Jacobian. d Psi_B = Lap v - W'' v,

@@ -21,6 +21,23 @@ PetscErrorCode DerivativesDestroy(Derivatives *dv)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+/* sqrt of ModelInner's weight of every owned cell: u = sqrt(w) v makes ModelInner the 2-norm's
+ * product (Newton's rows, the index's operator). */
+PetscErrorCode ModelSqrtWeights(EnergyModel *em, Vec sqw)
+{
+  Grid        *g  = em->grid;
+  PetscReal    wz = g->dim == 3 ? g->h[1] * g->h[2] : g->h[1];
+  PetscScalar *s;
+
+  PetscFunctionBeginUser;
+  PetscCall(VecGetArray(sqw, &s));
+  for (PetscInt k = 0; k < g->xm[2]; k++)
+    for (PetscInt j = 0; j < g->xm[1]; j++)
+      for (PetscInt i = 0; i < g->xm[0]; i++) s[i + g->xm[0] * (j + g->xm[1] * k)] = PetscSqrtReal(em->wr[i] * wz * em->symfactor);
+  PetscCall(VecRestoreArray(sqw, &s));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 PetscErrorCode ModelInner(EnergyModel *em, Vec a, Vec b, PetscReal *ab)
 {
   Grid              *g = em->grid;

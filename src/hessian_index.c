@@ -34,22 +34,6 @@ PetscErrorCode IndexOptionsFromOptions(MPI_Comm comm, PetscInt64 ncells, PetscIn
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-/* sqrt of ModelInner's weight of every owned cell */
-static PetscErrorCode Weights(EnergyModel *em, Vec sqw)
-{
-  Grid        *g  = em->grid;
-  PetscReal    wz = g->dim == 3 ? g->h[1] * g->h[2] : g->h[1];
-  PetscScalar *s;
-
-  PetscFunctionBeginUser;
-  PetscCall(VecGetArray(sqw, &s));
-  for (PetscInt k = 0; k < g->xm[2]; k++)
-    for (PetscInt j = 0; j < g->xm[1]; j++)
-      for (PetscInt i = 0; i < g->xm[0]; i++) s[i + g->xm[0] * (j + g->xm[1] * k)] = PetscSqrtReal(em->wr[i] * wz * em->symfactor);
-  PetscCall(VecRestoreArray(sqw, &s));
-  PetscFunctionReturn(PETSC_SUCCESS);
-}
-
 /* u -= its part along the constraint directions: the tangent space's orthogonal projector */
 static PetscErrorCode Tangent(IndexOp *op, Vec u)
 {
@@ -129,7 +113,7 @@ static PetscErrorCode OpCreate(StepContext *ctx, Image *im, IndexOp *op, PetscRe
   op->em = ctx->em;
   Vec *v[] = {&op->c[0], &op->c[1], &op->sqw, &op->v, &op->hv, &op->dgA};
   for (size_t i = 0; i < sizeof v / sizeof v[0]; i++) PetscCall(VecDuplicate(ctx->R, v[i]));
-  PetscCall(Weights(ctx->em, op->sqw));
+  PetscCall(ModelSqrtWeights(ctx->em, op->sqw));
   /* a state read from a file carries no multipliers: those that make the gradient smallest */
   PetscCall(StepConstrainedGradient(ctx, im, NULL, NULL, mult, &g));
   op->gamma = mult[0];

@@ -433,22 +433,6 @@ static PetscErrorCode OneIteration(SNES snes, PetscInt it, PetscReal xnorm, Pets
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-/* sqrt of the model's quadrature weight of every owned cell (ModelInner's). */
-static PetscErrorCode Weights(EnergyModel *em, Vec sqw)
-{
-  Grid        *g  = em->grid;
-  PetscReal    wz = g->dim == 3 ? g->h[1] * g->h[2] : g->h[1];
-  PetscScalar *s;
-
-  PetscFunctionBeginUser;
-  PetscCall(VecGetArray(sqw, &s));
-  for (PetscInt k = 0; k < g->xm[2]; k++)
-    for (PetscInt j = 0; j < g->xm[1]; j++)
-      for (PetscInt i = 0; i < g->xm[0]; i++) s[i + g->xm[0] * (j + g->xm[1] * k)] = PetscSqrtReal(em->wr[i] * wz * em->symfactor);
-  PetscCall(VecRestoreArray(sqw, &s));
-  PetscFunctionReturn(PETSC_SUCCESS);
-}
-
 static PetscErrorCode CreateVectors(Newton *nt)
 {
   Vec         tmpl = nt->ctx->R;
@@ -467,7 +451,7 @@ static PetscErrorCode CreateVectors(Newton *nt)
   Vec *v[] = {&nt->phi, &nt->r, &nt->sqw, &nt->t1, &nt->t2, &nt->bA, &nt->half, &nt->Z[0], &nt->Z[1], &nt->Z[2], &nt->dgA, &nt->base, &nt->dphi};
   for (size_t i = 0; i < sizeof v / sizeof v[0]; i++) PetscCall(VecDuplicate(tmpl, v[i]));
   PetscCall(VecSet(nt->half, 0.5));
-  PetscCall(Weights(nt->ctx->em, nt->sqw));
+  PetscCall(ModelSqrtWeights(nt->ctx->em, nt->sqw));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
