@@ -11,13 +11,23 @@ extern const char *const NewtonPCNames[];
 /* the Jacobian-vector product: a finite difference of F, or the second variation */
 typedef enum { NEWTON_JACOBIAN_FD, NEWTON_JACOBIAN_ANALYTIC } NewtonJacobianKind;
 extern const char *const NewtonJacobianNames[];
+/* how a Newton step delta is added to phi: phi - delta, or in the interface's profile variable
+ * u = atanh(phi), u - delta / (1 - phi^2), in which a displacement of the interface is linear */
+typedef enum { NEWTON_UPDATE_LINEAR, NEWTON_UPDATE_PROFILE } NewtonUpdateKind;
+extern const char *const NewtonUpdateNames[];
+/* what decides a step's length: the control norm's rise alone, or first, for a step that descends
+ * it, the Lagrangian of a FREE iteration (Armijo) */
+typedef enum { NEWTON_MERIT_RESIDUAL, NEWTON_MERIT_ENERGY } NewtonMeritKind;
+extern const char *const NewtonMeritNames[];
 
-/* -newton_pc, -newton_jacobian, -newton_dt_max, -newton_deflate; the first pseudo-time step is -dt. */
+/* -newton_pc, -newton_jacobian, -newton_dt_max, -newton_deflate, -newton_update; the first pseudo-time step is -dt. */
 typedef struct {
   NewtonPCKind       pc;
   NewtonJacobianKind jacobian;
   PetscReal          dt_max;
   PetscReal          deflate; /* the shape-mode coarse grid's spacing (eps); 0: none */
+  NewtonUpdateKind   update;
+  NewtonMeritKind    merit;
 } NewtonOptions;
 
 /* What a checkpoint restores for an exact restart (relax writes it as the attributes newton_dt
@@ -58,6 +68,7 @@ typedef struct {
   Helmholtz     H;       /* (I - Lap_2 / 2): the bulk of L^2 = (Lap_2 - W'')^2 */
   Linearized    lin;     /* NEWTON_PC_LINEARIZED: (I + a L^2) solved by FGMRES */
   Energies      e;       /* of the last residual evaluated */
+  Energies      e0;      /* of the state the iteration started from */
   Deflation     dfl;     /* -newton_deflate: the shape modes, exact in the preconditioner */
 } Newton;
 

@@ -8,6 +8,8 @@
 
 const char *const NewtonPCNames[]       = {"helmholtz", "linearized", NULL};
 const char *const NewtonJacobianNames[] = {"fd", "analytic", NULL};
+const char *const NewtonUpdateNames[]   = {"linear", "profile", NULL};
+const char *const NewtonMeritNames[]    = {"residual", "energy", NULL};
 
 /* A failed iteration is retried from the same state at a quarter of the pseudo-time step, this
  * many times at most; failed: SNES's reason is a divergence, or the step raised the control norm
@@ -39,6 +41,10 @@ PetscErrorCode NewtonOptionsFromOptions(MPI_Comm comm, const StepOptions *so, Ne
   PetscCall(OptGetReal(comm, "-newton_deflate", 0, &o->deflate, NULL));
   /* below eps the hats would resolve the interface's profile, which the pair already gets right */
   USER_CHECK(o->deflate == 0 || o->deflate >= 1, "-newton_deflate: expected a coarse spacing >= 1 (eps), or 0 for none, got %g", (double)o->deflate);
+  PetscCall(OptGetChoice(comm, "-newton_update", NewtonUpdateNames, NEWTON_UPDATE_PROFILE, &idx, NULL));
+  o->update = (NewtonUpdateKind)idx;
+  PetscCall(OptGetChoice(comm, "-newton_merit", NewtonMeritNames, NEWTON_MERIT_ENERGY, &idx, NULL));
+  o->merit = (NewtonMeritKind)idx;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -358,24 +364,97 @@ static PetscErrorCode FormJacobian(SNES snes, Vec x, Mat J, Mat P, void *ptr)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-/* A Newton step moves the interface; phi is linear in its displacement only well inside the
- * interface's width, so a step that changes phi anywhere by more than NEWTON_MAX_DPHI is cut to
- * that: Newton's model is then still good where it lands. */
+/* -newton_update profile. A Newton step moves the interface, and phi = tanh(u), u = n / (sqrt(2)
+ * eps) across it, is linear in a displacement only well inside the interface: the linear update
+ * phi - y is cut to max |y| = NEWTON_MAX_DPHI, and still leaves a profile error the next iteration
+ * undoes (the R = 40 capsule: 125 iterations, the smooth norm alternating). In u a displacement is
+ * linear: u + du, du = -y / (1 - phi^2), moves the profile rigidly when y is a displacement's
+ * (measured on the capsule at R = 10, 20, 40: 7, 11, 57 iterations). The update is in u where
+ * |phi| <= PROFILE_IN, in phi beyond PROFILE_OUT (the bulk sits at |phi| = 1 -+ 1e-5, on both
+ * sides of 1, out of atanh's reach), a cubic ramp between. A band from 0.95 to 0.995 left the
+ * tails to the linear update, which overshot the displacement there twofold (the R = 40 tip),
+ * and the energy rose by 4 % on such a step. */
+#define PROFILE_IN  0.999
+#define PROFILE_OUT 0.9999
+/* the largest shift of u in one step: 1 is a displacement of the interface by sqrt(2) eps */
+#define NEWTON_MAX_DU 1.0
+/* the shift of u cuts the step where |phi| <= PROFILE_CORE; beyond, in the tails, it is clipped
+ * point by point: there a correction of the profile that is no displacement, small in phi, is a
+ * large shift of u (the 3D octant sphere with m: du 3.4 in the tails where the interface moves by
+ * 0.6 in u; cut by it, 11 iterations instead of 8) */
+#define PROFILE_CORE 0.99
+
+static PetscReal ProfileWeight(PetscReal p)
+{
+  PetscReal t = (PROFILE_OUT - PetscAbsReal(p)) / (PROFILE_OUT - PROFILE_IN);
+  if (t <= 0) return 0;
+  if (t >= 1) return 1;
+  return t * t * (3 - 2 * t);
+}
+
+/* w = x - lambda y, on phi's rows by the update of -newton_update */
+static PetscErrorCode Update(Newton *nt, Vec x, Vec y, PetscReal lambda, Vec w)
+{
+  const PetscScalar *a, *d;
+  PetscScalar       *b;
+  PetscInt           n;
+
+  PetscFunctionBeginUser;
+  PetscCall(VecWAXPY(w, -lambda, y, x));
+  if (nt->opt.update == NEWTON_UPDATE_LINEAR) PetscFunctionReturn(PETSC_SUCCESS);
+  PetscCall(VecGetLocalSize(nt->phi, &n));
+  PetscCall(VecGetArrayRead(x, &a));
+  PetscCall(VecGetArrayRead(y, &d));
+  PetscCall(VecGetArray(w, &b));
+  for (PetscInt i = 0; i < n; i++) {
+    PetscReal p = a[i], wt = ProfileWeight(p);
+    if (wt > 0) {
+      PetscReal du = PetscMax(PetscMin(-lambda * d[i] / (1 - p * p), NEWTON_MAX_DU), -NEWTON_MAX_DU);
+      b[i]         = wt * PetscTanhReal(PetscAtanhReal(p) + du) + (1 - wt) * b[i];
+    }
+  }
+  PetscCall(VecRestoreArray(w, &b));
+  PetscCall(VecRestoreArrayRead(y, &d));
+  PetscCall(VecRestoreArrayRead(x, &a));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* The factor a step y from x is cut by: to max |y| = NEWTON_MAX_DPHI where the update is linear in
+ * phi (everywhere, or in the profile update's bulk and ramp), to max |du| = NEWTON_MAX_DU in the
+ * profile update's core. */
+static PetscErrorCode StepCut(Newton *nt, Vec x, Vec y, PetscReal *cut)
+{
+  const PetscScalar *a, *d;
+  PetscInt           n;
+  PetscReal          m[2] = {0, 0};
+
+  PetscFunctionBeginUser;
+  PetscCall(VecGetLocalSize(nt->phi, &n));
+  PetscCall(VecGetArrayRead(x, &a));
+  PetscCall(VecGetArrayRead(y, &d));
+  for (PetscInt i = 0; i < n; i++) {
+    PetscReal p = a[i], wt = nt->opt.update == NEWTON_UPDATE_PROFILE ? ProfileWeight(p) : 0;
+    if (nt->opt.update == NEWTON_UPDATE_PROFILE && PetscAbsReal(p) <= PROFILE_CORE) m[1] = PetscMax(m[1], PetscAbsReal(d[i]) / (1 - p * p));
+    if (wt < 1) m[0] = PetscMax(m[0], PetscAbsReal(d[i]));
+  }
+  PetscCall(VecRestoreArrayRead(y, &d));
+  PetscCall(VecRestoreArrayRead(x, &a));
+  PetscCallMPI(MPIU_Allreduce(MPI_IN_PLACE, m, 2, MPIU_REAL, MPIU_MAX, nt->ctx->em->grid->comm));
+  PetscCall(PetscInfo(nt->snes, "newton: step max|dphi| %g max|du| %g\n", (double)m[0], (double)m[1]));
+  *cut = PetscMin(m[0] > 0 ? NEWTON_MAX_DPHI / m[0] : PETSC_MAX_REAL, m[1] > 0 ? NEWTON_MAX_DU / m[1] : PETSC_MAX_REAL);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 static PetscErrorCode LimitStep(SNESLineSearch ls, Vec x, Vec y, PetscBool *changed, void *ptr)
 {
   Newton   *nt = (Newton *)ptr;
-  PetscReal lam[3], m;
+  PetscReal cut;
 
   PetscFunctionBeginUser;
-  (void)ls, (void)x;
-  *changed = PETSC_FALSE;
-  PetscCall(Unpack(nt, y, nt->t1, lam));
-  PetscCall(VecNorm(nt->t1, NORM_INFINITY, &m));
-  PetscCall(PetscInfo(nt->snes, "newton: step max|dphi| %g\n", (double)m));
-  if (m > NEWTON_MAX_DPHI) {
-    PetscCall(VecScale(y, NEWTON_MAX_DPHI / m));
-    *changed = PETSC_TRUE;
-  }
+  (void)ls;
+  PetscCall(StepCut(nt, x, y, &cut));
+  *changed = (PetscBool)(cut < 1);
+  if (cut < 1) PetscCall(VecScale(y, cut));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -399,23 +478,82 @@ static PetscErrorCode ControlNorm(Newton *nt, Vec f, PetscReal *norm)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-/* The full step lands where the control norm rose more than NEWTON_RISE-fold: back along it,
- * halving, a few times (each a residual, where a retry at a smaller dt is a new linear solve;
- * measured on the R = 20 capsule: ten retries in a row at one iteration). */
+/* The Lagrangian E + gamma (A - A0) + dp (V - V0) of energies e at the multipliers lam: its phi
+ * derivative is F's phi rows, so the merit of -newton_merit energy. */
+static PetscReal Lagrangian(const Newton *nt, const Energies *e, const PetscReal lam[3])
+{
+  const Constraints *c = &nt->im->con;
+  PetscReal          L = e->E;
+  if (c->area) L += lam[0] * (e->A - c->A0);
+  if (c->volume) L += lam[1] * (e->V - c->V0);
+  return L;
+}
+
+/* -newton_merit energy, a FREE iteration whose step descends the Lagrangian L: back along it, to
+ * the minimum of the parabola through L(0), its slope s and L(lambda) (kept within [0.1, 0.5] of
+ * lambda), until L falls by at least ARMIJO s lambda (plus round-off). A quadratic model puts that
+ * minimum at lambda = 1, so Newton's end game is the full step; far from the minimum the energy
+ * along a shape step is not quadratic (measured on the R = 40 capsule with -newton_deflate 4: its
+ * minimum at half the step, the full step 1.1e-3 above the start). s is a difference of L over the
+ * first SLOPE_STEP of the step, not <F, y>: the compact scheme's residual is the discrete energy's
+ * gradient only to truncation error (measured on the R = 20 capsule near its steady state: <F, y>
+ * -1.5e-11, L rising by 7.4e-10 along the step). A step with s above -NEWTON_MERIT_MIN L is left to
+ * the control norm's rule: uphill (towards a saddle), or so flat that that mismatch may decide
+ * (the 3D octant sphere: a step at 4e-6 of the first residual cut to 0.17 for a rise of 1.6e-11,
+ * three iterations more). Returns whether it decided; if not, w is the full step. */
+#define NEWTON_ARMIJO 1e-4
+#define SLOPE_STEP    1e-3
+#define NEWTON_MERIT_MIN 1e-6
+static PetscErrorCode EnergySearch(Newton *nt, Vec x, Vec y, Vec w, PetscReal *lambda, PetscBool *done)
+{
+  PetscReal s, lam[3], L0, L1;
+
+  PetscFunctionBeginUser;
+  *done = PETSC_FALSE;
+  if (nt->opt.merit != NEWTON_MERIT_ENERGY || nt->mode != NEWTON_FREE) PetscFunctionReturn(PETSC_SUCCESS);
+  PetscCall(Unpack(nt, x, nt->t1, lam));
+  L0 = Lagrangian(nt, &nt->e0, lam);
+  PetscCall(Update(nt, x, y, SLOPE_STEP, w));
+  PetscCall(FormFunction(nt->snes, w, nt->f, nt));
+  s = (Lagrangian(nt, &nt->e, lam) - L0) / SLOPE_STEP;
+  PetscCall(Update(nt, x, y, *lambda, w));
+  if (!(s < -NEWTON_MERIT_MIN * PetscAbsReal(L0))) PetscFunctionReturn(PETSC_SUCCESS);
+  for (PetscInt k = 0;; k++) {
+    PetscCall(FormFunction(nt->snes, w, nt->f, nt));
+    L1 = Lagrangian(nt, &nt->e, lam);
+    PetscCall(PetscInfo(nt->snes, "newton: step length %g, Lagrangian %+.3e (slope %.3e), E %+.3e, A %+.3e, V %+.3e\n", (double)*lambda, (double)(L1 - L0), (double)s, (double)(nt->e.E - nt->e0.E), (double)(nt->e.A - nt->e0.A), (double)(nt->e.V - nt->e0.V)));
+    if (L1 <= L0 + NEWTON_ARMIJO * *lambda * s + 1e-14 * PetscAbsReal(L0) || k == NEWTON_HALVINGS) break;
+    PetscReal t = -s * *lambda * *lambda / (2 * (L1 - L0 - s * *lambda));
+    *lambda     = PetscMin(PetscMax(t, 0.1 * *lambda), 0.5 * *lambda);
+    PetscCall(Update(nt, x, y, *lambda, w));
+  }
+  *done = PETSC_TRUE;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* After the energy's search, or instead of it: where the step lands with the control norm risen
+ * more than NEWTON_RISE-fold, back along it, halving, a few times (each a residual, where a retry
+ * at a smaller dt is a new linear solve; measured on the R = 20 capsule: ten retries in a row at
+ * one iteration). */
 static PetscErrorCode Backtrack(SNESLineSearch ls, Vec x, Vec y, Vec w, PetscBool *changed_y, PetscBool *changed_w, void *ptr)
 {
   Newton   *nt = (Newton *)ptr;
   PetscReal c, lambda = 1;
+  PetscBool done;
 
   PetscFunctionBeginUser;
   (void)ls;
-  *changed_y = *changed_w = PETSC_FALSE;
-  for (PetscInt k = 0; k < NEWTON_HALVINGS; k++) {
+  *changed_y = PETSC_FALSE;
+  *changed_w = (PetscBool)(nt->opt.update != NEWTON_UPDATE_LINEAR);
+  PetscCall(Update(nt, x, y, lambda, w));
+  PetscCall(EnergySearch(nt, x, y, w, &lambda, &done));
+  if (lambda < 1) *changed_w = PETSC_TRUE;
+  for (PetscInt k = 0; !done && k < NEWTON_HALVINGS; k++) {
     PetscCall(FormFunction(nt->snes, w, nt->f, nt));
     PetscCall(ControlNorm(nt, nt->f, &c));
     if (c <= NEWTON_RISE * nt->st.fprev) break;
     lambda /= 2;
-    PetscCall(VecWAXPY(w, -lambda, y, x));
+    PetscCall(Update(nt, x, y, lambda, w));
     *changed_w = PETSC_TRUE;
   }
   PetscCall(PetscInfo(nt->snes, "newton: step length %g\n", (double)lambda));
@@ -587,7 +725,7 @@ static PetscErrorCode Start(Newton *nt, PetscReal *fnorm)
   if (nt->hyperplane) PetscCall(VecCopy(im->phi, nt->base));
   PetscCall(FormFunction(nt->snes, nt->x, nt->f0, nt));
   if (nt->hyperplane) PetscCall(TangentStart(nt));
-  im->e    = nt->e;
+  im->e = nt->e0 = nt->e;
   im->Eaug = ConstraintsAugmentedEnergy(&im->con, &im->e);
   PetscCall(VecNorm(nt->r, NORM_2, &im->resnorm));
   PetscCall(ControlNorm(nt, nt->f0, fnorm));

@@ -2,9 +2,10 @@
 """Benchmark of `vesicle relax -step newton` against the gradient-flow steps on the prolate capsule.
 
 The issue-12 scene (L = 1.753 R, k_G = 0, both constraints, h = eps/2, the half box with the z = 0
-plane, 8 eps of margin) at R = 10, 20, 40 and 80: Newton iterations or steps and wall time to a
+plane, 8 eps of margin beyond the relaxed shape) at R = 10, 20, 40 and 80: Newton iterations or steps and wall time to a
 residual 1e-8 of its first (-rtol 1e-8; -tol 1 and -etol 0, so that the residual alone decides).
-Rows: Newton with its defaults; with -newton_deflate 4; from the solved R/2 capsule (the default
+Rows: Newton with its defaults; with the linear update and the residual's merit (the defaults
+before -newton_update profile and -newton_merit energy); with -newton_deflate 4; from the solved R/2 capsule (the default
 run's) scaled up (tools/rescale_field.py,
 the targets A0, V0 of the R capsule's own start: the same fixed point); the linearized step (dt 80)
 and the stabilized one with Anderson mixing (dt 1.6, depth 8), each capped at a number of steps
@@ -26,6 +27,7 @@ from benchlib import ROOT, finish, load_summary, machine, markdown, parse_args
 
 STOP = ["-rtol", "1e-8", "-tol", "1", "-etol", "0", "-every", "0", "-progress", "0", "-checkpoint_every", "100000"]
 FROM_HALF = "newton from R/2"
+LINEAR = "newton -newton_update linear -newton_merit residual"
 FIXED_V = "newton, v = 0.9005, from R/2"
 # The sharp capsule's reduced volume: a cylinder of length 1.753 R between two hemispheres,
 # v = V / (4 pi / 3 (A / 4 pi)^(3/2)) = (4/3 + 1.753) / ((4/3) (1 + 1.753 / 2)^(3/2)). The capsule
@@ -34,6 +36,7 @@ FIXED_V = "newton, v = 0.9005, from R/2"
 V_SHARP = (4 / 3 + 1.753) / (4 / 3 * (1 + 1.753 / 2) ** 1.5)
 METHODS = {
     "newton": ["-step", "newton"],
+    LINEAR: ["-step", "newton", "-newton_update", "linear", "-newton_merit", "residual"],
     "newton -newton_deflate 4": ["-step", "newton", "-newton_deflate", "4"],
     FROM_HALF: ["-step", "newton"],
     FIXED_V: ["-step", "newton"],
@@ -41,14 +44,15 @@ METHODS = {
     "stabilized+Anderson(8) dt 1.6": ["-step", "stabilized", "-dt", "1.6", "-anderson", "8"],
 }
 # step caps per method and R: (full, quick); None: not run. Chosen so that the bench takes about
-# 25 minutes on the shared 2 cores (one R = 80 Newton iteration costs 10 to 20 s there): the
+# 30 minutes on 2 idle cores (one R = 80 Newton iteration costs about 3.5 s): the
 # gradient-flow steps at R = 40 and Newton from the R = 80 capsule (there for the targets and as
 # the old solver's reference) are capped far from convergence.
 CAPS = {
-    "newton": {10: (400, 400), 20: (400, 400), 40: (400, None), 80: (5, None)},
+    "newton": {10: (400, 400), 20: (400, 400), 40: (400, None), 80: (100, None)},
+    LINEAR: {10: (400, 400), 20: (400, 400), 40: (400, None), 80: (None, None)},
     "newton -newton_deflate 4": {10: (400, 400), 20: (400, 400), 40: (None, None), 80: (None, None)},
     FROM_HALF: {10: (None, None), 20: (400, 400), 40: (400, None), 80: (None, None)},
-    FIXED_V: {10: (400, 400), 20: (400, 400), 40: (400, None), 80: (20, None)},
+    FIXED_V: {10: (400, 400), 20: (400, 400), 40: (400, None), 80: (60, None)},
     "linearized dt 80": {10: (20000, 3000), 20: (1000, 500), 40: (200, None), 80: (None, None)},
     "stabilized+Anderson(8) dt 1.6": {10: (20000, 20000), 20: (60000, 5000), 40: (10000, None), 80: (None, None)},
 }
@@ -57,7 +61,7 @@ PAIR = ["-options_file", str(ROOT / "input" / "two_spheres_rz.opts")]
 
 def capsule(R):
     """The scene's keys at radius R (tests/check_newton.py's boxes)."""
-    Lr, Lz = R + 8, math.ceil(1.8765 * R + 8)
+    Lr, Lz = R + 8, -(-(196 * R + 800) // 100)
     return ["-domain", f"{Lr},{Lz}", "-cells", f"{2 * Lr},{2 * Lz}", "-symmetry", "z", "-shape0_type", "capsule",
             "-shape0_center", "0,0", "-shape0_radius", str(R), "-shape0_length", f"{round(1.753 * R, 4):g}", "-kG", "0"]
 
