@@ -168,18 +168,19 @@ static void JsonList(char *buf, size_t len, PetscInt n, const PetscReal *x)
 static PetscErrorCode IndexSummary(Relax *rx, char *buf, size_t len)
 {
   const IndexResult *r = &rx->ix;
-  char               lam[640], rq[640], res[640], b[3][32];
+  char               lam[640], rq[640], res[640], b[3][32], idx[16] = "null";
 
   PetscFunctionBeginUser;
   buf[0] = 0;
   if (!rx->index_k) PetscFunctionReturn(PETSC_SUCCESS);
+  if (r->all) PetscCall(PetscSNPrintf(idx, sizeof idx, "%d", (int)r->index)); /* null: no pair converged */
   JsonList(lam, sizeof lam, r->nconv, r->lambda);
   JsonList(rq, sizeof rq, r->nconv, r->rayleigh);
   JsonList(res, sizeof res, r->nconv, r->residual);
   PetscCall(PetscSNPrintf(buf, len,
-                          ",\n \"index\": %d, \"index_lower_bound\": %s, \"index_complete\": %s, \"eigenvalues\": [%s], \"rayleigh_quotients\": [%s], \"eigen_residuals\": [%s],\n"
+                          ",\n \"index\": %s, \"index_lower_bound\": %s, \"index_complete\": %s, \"eigenvalues\": [%s], \"rayleigh_quotients\": [%s], \"eigen_residuals\": [%s],\n"
                           " \"eigen_imag_max\": %.3g, \"index_threshold\": %s, \"index_gamma\": %s, \"index_dp\": %s, \"index_method\": \"%s\", \"index_its\": %d, \"index_products\": %d, \"index_s\": %.3f",
-                          (int)r->index, r->lower_bound ? "true" : "false", r->complete ? "true" : "false", lam, rq, res, (double)r->imag, JsonNumber(b[0], 32, -INDEX_TOL * INDEX_SCALE), JsonNumber(b[1], 32, r->gamma), JsonNumber(b[2], 32, r->dp), r->method, (int)r->its, (int)r->applies, r->wall));
+                          idx, r->lower_bound ? "true" : "false", r->complete ? "true" : "false", lam, rq, res, (double)r->imag, JsonNumber(b[0], 32, -INDEX_TOL * INDEX_SCALE), JsonNumber(b[1], 32, r->gamma), JsonNumber(b[2], 32, r->dp), r->method, (int)r->its, (int)r->applies, r->wall));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -196,6 +197,7 @@ static PetscErrorCode WriteModes(Relax *rx)
   PetscReal         *time, *lam;
 
   PetscFunctionBeginUser;
+  if (!n) PetscFunctionReturn(PETSC_SUCCESS); /* no pair converged: no file (an empty series is no XDMF) */
   PetscCall(PetscMalloc6(n, &f, n, &t, n, &names, n, &np, n, &time, n, &lam));
   for (PetscInt i = 0; i < n; i++) {
     PetscCall(PetscSNPrintf(names[i], sizeof names[i], "mode_%03d", (int)i));
@@ -230,6 +232,10 @@ static PetscErrorCode FinalIndex(Relax *rx)
   }
   if (!r->complete)
     PetscCall(PetscFPrintf(rx->g.comm, stderr, "relax: warning: -index: the eigensolver stopped at its iteration cap with %d of the %d pairs it computes (K and a margin) converged: the index counts those, and a slower, lower one may be missing (a zero mode, such as a free translation: README, The index)\n", (int)r->all, (int)(r->k + INDEX_MARGIN)));
+  if (!r->all) {
+    PetscCall(PetscFPrintf(rx->g.comm, stderr, "relax: index unknown at the final state: the eigensolver (%s) converged no pair in %d products, %.2f s; no modes.h5\n", r->method, (int)r->applies, r->wall));
+    PetscFunctionReturn(PETSC_SUCCESS);
+  }
   PetscCall(PetscFPrintf(rx->g.comm, stderr, "relax: index %d%s at the final state (eigenvalues %s; negative below %.2g): %s, %d iterations, %d products, %.2f s (the relax %.2f s); modes in %s/modes.h5\n", (int)r->index, r->lower_bound ? " or more" : "", lam, (double)(-INDEX_TOL * INDEX_SCALE), r->method, (int)r->its, (int)r->applies, r->wall, relax_s,
                          rx->run.o.dir));
   PetscFunctionReturn(PETSC_SUCCESS);

@@ -235,6 +235,7 @@ PetscErrorCode HessianIndex(StepContext *ctx, Image *im, PetscInt k, IndexResult
   PetscReal mult[2];
   EPSType   type;
   EPSConvergedReason reason;
+  PetscErrorCode     ierr;
   MPI_Comm  comm = ctx->em->grid->comm;
   double    t0   = MPI_Wtime();
 
@@ -248,12 +249,20 @@ PetscErrorCode HessianIndex(StepContext *ctx, Image *im, PetscInt k, IndexResult
   PetscCall(MatCreateShell(comm, n, n, N, N, &op, &A));
   PetscCall(MatShellSetOperation(A, MATOP_MULT, (void (*)(void))OpMult));
   PetscCall(CreateSolver(&op, A, k, &eps));
-  PetscCall(EPSSolve(eps));
-  PetscCall(EPSGetConvergedReason(eps, &reason));
+  /* SLEPc 3.18's Davidson can stop at its iteration cap with an error of its own ("Must call
+   * DSSetDimensions() first", measured at -eps_max_it 50 on the R = 10 capsule) instead of a
+   * reason: taken as not converged, with no pairs (its state is not to be read after that), so
+   * that the run's summary is still written */
+  PetscCall(PetscPushErrorHandler(PetscReturnErrorHandler, NULL));
+  ierr = EPSSolve(eps);
+  PetscCall(PetscPopErrorHandler());
+  if (ierr) reason = EPS_DIVERGED_ITS;
+  else PetscCall(EPSGetConvergedReason(eps, &reason));
   res->complete = (PetscBool)(reason > 0); /* the caller says so when not: the relax itself is done */
   PetscCall(EPSGetType(eps, &type));
   PetscCall(PetscStrncpy(res->method, type, sizeof res->method));
-  PetscCall(Collect(&op, eps, A, res));
+  if (ierr) PetscCall(VecDuplicateVecs(op.sqw, 1, &res->modes)); /* the solver's state is not to be read */
+  else PetscCall(Collect(&op, eps, A, res));
   res->applies = op.applies;
   PetscCall(EPSDestroy(&eps));
   PetscCall(MatDestroy(&A));

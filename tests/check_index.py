@@ -52,7 +52,8 @@ def minimum(runs, check):
     the eigenvector's Rayleigh quotient (recomputed) its eigenvalue, the modes readable and unit."""
     s, out = runs.relax(capsule(10) + NEWTON + ["-rtol", "1e-10", "-index", "3"], earlier=False)
     lam, rq = s["eigenvalues"], s["rayleigh_quotients"]
-    # measured 2026-12-16: 1.475e-4, 9.280e-4, 2.447e-3; RQ within 2e-9; residuals 7e-9
+    # measured 2026-12-17 (the box 8 eps beyond the relaxed tip): 1.475e-4, 9.282e-4, 2.343e-3; RQ
+    # within 4e-9; residuals 1e-8 (2.447e-3 in the box 1 eps shorter)
     gap = max(abs(q / l - 1) for q, l in zip(rq, lam))
     check(s["status"] == "converged" and s["index"] == 0 and len(lam) == 3 and lam[0] > 1e-5 and lam == sorted(lam) and gap < 1e-6
           and max(s["eigen_residuals"]) < 1e-7,
@@ -70,6 +71,15 @@ def minimum(runs, check):
           and all(k in xmf for k in names),
           "index, modes.h5: datasets %s, quadrature norms %s (need 1), their eigenvalue attributes %s, modes.xmf names them"
           % (names, ", ".join("%.12f" % n for n in norms), "match" if stored == lam else "differ"))
+    # An eigensolver cut short keeps the relax's result: SLEPc 3.18's Davidson stops at -eps_max_it
+    # 50 with an error of its own, which the run takes as "not converged" (measured 2026-12-17:
+    # summary written, index null, no modes.h5; before, a PETSc trace, then a crash, no summary).
+    s, out = runs.relax(capsule(10) + NEWTON + ["-rtol", "1e-10", "-index", "3", "-eps_max_it", "50"], earlier=False)
+    check(s["status"] == "converged" and s["index_complete"] is False and (s["index"] is None) == (len(s["eigenvalues"]) == 0)
+          and os.path.exists(os.path.join(out, "modes.h5")) == (len(s["eigenvalues"]) > 0),
+          "index, the eigensolver cut at 50 iterations: relax %s, summary written, index %s, index_complete %s, %d eigenvalues, modes.h5 %s "
+          "(need converged, incomplete, null with no pairs, modes.h5 only with pairs)"
+          % (s["status"], s["index"], s["index_complete"], len(s["eigenvalues"]), "written" if os.path.exists(os.path.join(out, "modes.h5")) else "absent"))
 
 
 def forces_gradient(runs, grid, field_file):
