@@ -12,7 +12,14 @@
  * R = 40 (100 modes, with -newton_jacobian analytic); but the exact shape steps are the
  * nonlinear ones, so the Newton count does not fall with it (R = 20: 48 iterations instead of 28;
  * R = 40: 92 instead of 125), and at R = 80 (199 modes) the products cost as much as the solve.
- * Hence off by default. */
+ * With the profile update (2026-12-17) the gain depends on where the coarse grid falls: R = 20
+ * in the 28 x 46 box 85 Krylov iterations per Newton iteration against 130, in the 28 x 48 box
+ * 139 against 130. At the R = 80 capsule's start 1000 GMRES iterations reduce the preconditioned
+ * residual to 1.6e-3 of its first without it, 8.9e-4 with H = 4; with the modes smoothed by two
+ * Richardson sweeps of the preconditioner (the hats approximate the soft modes only to O(eps/R),
+ * which the stiff part of the operator amplifies) 3.7e-6 in 600, yet the Newton iteration from
+ * there was no faster (E 1.1985 after 16 iterations, the residual still 0.26 of its first). Hence
+ * off by default. */
 #pragma once
 #include "grid.h"
 #include <petscvec.h>

@@ -457,7 +457,7 @@ static PetscErrorCode WriteSummary(Str *st, const char *status)
            (double)st->run.rs.t, JsonNumber(b[14], 32, ng), JsonNumber(b[11], 32, sm->res_max), JsonNumber(b[12], 32, sm->motion), JsonNumber(b[13], 32, sm->length), RunWall(&st->run), st->setup_s, (int)st->run.rs.misses, (int)n, (int)st->ngroups, PathInterpNames[st->str.interp], StringEndsNames[st->str.ends],
            StepKindNames[st->so.kind], ConstraintMethodNames[st->co.method], (double)st->so.dt, (double)st->so.M, GeometryNames[st->s.geometry], cells, (double)st->s.kG, (double)st->s.m, HelmholtzSolverNames[st->so.solver], st->ctx.t_model + st->flow.t_model,
            st->ctx.t_solve + st->flow.t_solve, (double)eps, JsonNumber(b[15], 32, pa->neck ? pa->EGneck_max : none), JsonNumber(b[16], 32, pa->neck ? pa->pc.r0_nm / eps : none), JsonNumber(b[17], 32, pa->neck ? pa->pc.rmax_nm / eps : none), JsonNumber(b[18], 32, pa->neck ? pa->pc.delta_r_nm : none),
-           JsonNumber(b[19], 32, pa->neck ? pa->pc.fp_mean_pN : none), st->index_k && sm->climber >= 0 ? JsonNumber(b[20], 32, (PetscReal)st->ix.index) : "null", lam);
+           JsonNumber(b[19], 32, pa->neck ? pa->pc.fp_mean_pN : none), st->index_k && sm->climber >= 0 && st->ix.nconv ? JsonNumber(b[20], 32, (PetscReal)st->ix.index) : "null", lam);
   PetscCall(OutputWriteText(&st->run.out, "summary.json", text));
   snprintf(kappa, sizeof kappa, "%g", (double)st->str.units.kappa_kT); /* PetscFPrintf writes %g of 20 as "20." */
   PetscCall(PetscFPrintf(st->comm, stderr, "string: %s after %d iterations: E_start %.8f, E_end %.8f, saddle %.8f at alpha %.4f (image %d%s); barriers %.6f forward, %.6f backward (%.1f and %.1f k_BT at k = %s k_BT); %.1f s (and %.1f s for the first path and the ends); see %s\n", status, (int)st->run.rs.step, (double)E0, (double)E1, (double)Es, (double)as, (int)img,
@@ -508,6 +508,10 @@ static PetscErrorCode SaddleIndex(Str *st)
   PetscCallMPI(MPI_Bcast(buf, 2 + INDEX_MAX_PAIRS, MPIU_REAL, 0, st->comm));
   st->ix.index = (PetscInt)buf[0], st->ix.nconv = (PetscInt)buf[1];
   for (PetscInt k = 0; k < INDEX_MAX_PAIRS; k++) st->ix.lambda[k] = buf[2 + k];
+  if (!st->ix.nconv) {
+    PetscCall(PetscFPrintf(st->comm, stderr, "string: the saddle's (image %d) index is unknown: the eigensolver converged no pair (%.2f s)\n", (int)c, st->ix.wall));
+    PetscFunctionReturn(PETSC_SUCCESS);
+  }
   PetscCall(PetscFPrintf(st->comm, stderr, "string: the saddle (image %d) has index %d: lowest eigenvalues %.6g, %.6g (%s, %.2f s); its unstable mode in saddle.h5\n", (int)c, (int)st->ix.index, (double)st->ix.lambda[0], (double)(st->ix.nconv > 1 ? st->ix.lambda[1] : NAN),
                          st->group == 0 ? st->ix.method : "", st->ix.wall));
   PetscFunctionReturn(PETSC_SUCCESS);
