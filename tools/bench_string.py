@@ -20,8 +20,9 @@ import numpy as np
 from benchlib import finish, load_summary, machine, markdown, parse_args
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
+# the scene file's own -step newton -climb -index 2 are undone: each variant names its step
 REDUCED = (f"-options_file {ROOT}/input/fusion_small.opts -domain 14,30 -cells 21,45 -shape0_center 0,11 "
-           "-shape0_radius 10 -images 12 -progress 0 -tol 1e-7").split()
+           "-shape0_radius 10 -images 12 -progress 0 -tol 1e-7 -step linearized -climb false -index 0").split()
 CELLS = 21 * 45
 # variant: (options, ranks, iteration cap)
 VARIANTS = {
