@@ -478,15 +478,14 @@ static PetscErrorCode ControlNorm(Newton *nt, Vec f, PetscReal *norm)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-/* The Lagrangian E + gamma (A - A0) + dp (V - V0) of energies e at the multipliers lam: its phi
- * derivative is F's phi rows, so the merit of -newton_merit energy. */
+/* The Lagrangian E + gamma (A - A0) + dp (V - V0) of energies e at the multipliers lam (relax's
+ * augmented energy without penalties): its phi derivative is F's phi rows, so the merit of
+ * -newton_merit energy. */
 static PetscReal Lagrangian(const Newton *nt, const Energies *e, const PetscReal lam[3])
 {
-  const Constraints *c = &nt->im->con;
-  PetscReal          L = e->E;
-  if (c->area) L += lam[0] * (e->A - c->A0);
-  if (c->volume) L += lam[1] * (e->V - c->V0);
-  return L;
+  Constraints c = nt->im->con;
+  c.gamma = lam[0], c.dp = lam[1], c.M1 = c.M2 = 0;
+  return ConstraintsAugmentedEnergy(&c, e);
 }
 
 /* -newton_merit energy, a FREE iteration whose step descends the Lagrangian L: back along it, to
