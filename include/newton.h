@@ -4,9 +4,10 @@
 #pragma once
 #include "stepper.h"
 #include "newton_deflation.h"
+#include "newton_factored.h"
 #include <petscsnes.h>
 
-typedef enum { NEWTON_PC_HELMHOLTZ, NEWTON_PC_LINEARIZED } NewtonPCKind;
+typedef enum { NEWTON_PC_HELMHOLTZ, NEWTON_PC_LINEARIZED, NEWTON_PC_FACTORED } NewtonPCKind;
 extern const char *const NewtonPCNames[];
 /* the Jacobian-vector product: a finite difference of F, or the second variation */
 typedef enum { NEWTON_JACOBIAN_FD, NEWTON_JACOBIAN_ANALYTIC } NewtonJacobianKind;
@@ -26,6 +27,7 @@ typedef struct {
   NewtonJacobianKind jacobian;
   PetscReal          dt_max;
   PetscReal          deflate; /* the shape-mode coarse grid's spacing (eps); 0: none */
+  PetscReal          shift;   /* -newton_factored_shift: K's shift in -newton_pc factored */
   NewtonUpdateKind   update;
   NewtonMeritKind    merit;
 } NewtonOptions;
@@ -67,6 +69,7 @@ typedef struct {
   PetscReal     S[3][3]; /* the Schur complement C P^{-1} B of the multipliers */
   Helmholtz     H;       /* (I - Lap_2 / 2): the bulk of L^2 = (Lap_2 - W'')^2 */
   Linearized    lin;     /* NEWTON_PC_LINEARIZED: (I + a L^2) solved by FGMRES */
+  Factored      fac;     /* NEWTON_PC_FACTORED: c K^2, two CG solves of K */
   Energies      e;       /* of the last residual evaluated */
   Energies      e0;      /* of the state the iteration started from */
   Deflation     dfl;     /* -newton_deflate: the shape modes, exact in the preconditioner */

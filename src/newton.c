@@ -6,7 +6,7 @@
 #include "newton.h"
 #include "options.h"
 
-const char *const NewtonPCNames[]       = {"helmholtz", "linearized", NULL};
+const char *const NewtonPCNames[]       = {"helmholtz", "linearized", "factored", NULL};
 const char *const NewtonJacobianNames[] = {"fd", "analytic", NULL};
 const char *const NewtonUpdateNames[]   = {"linear", "profile", NULL};
 const char *const NewtonMeritNames[]    = {"residual", "energy", NULL};
@@ -32,12 +32,14 @@ PetscErrorCode NewtonOptionsFromOptions(MPI_Comm comm, const StepOptions *so, Ne
 
   PetscFunctionBeginUser;
   PetscCall(PetscMemzero(o, sizeof *o));
-  PetscCall(OptGetChoice(comm, "-newton_pc", NewtonPCNames, NEWTON_PC_HELMHOLTZ, &idx, NULL));
+  PetscCall(OptGetChoice(comm, "-newton_pc", NewtonPCNames, NEWTON_PC_FACTORED, &idx, NULL));
   o->pc = (NewtonPCKind)idx;
   PetscCall(OptGetChoice(comm, "-newton_jacobian", NewtonJacobianNames, NEWTON_JACOBIAN_FD, &idx, NULL));
   o->jacobian = (NewtonJacobianKind)idx;
   PetscCall(OptGetReal(comm, "-newton_dt_max", 1e10, &o->dt_max, NULL));
   USER_CHECK(o->dt_max >= so->dt, "-newton_dt_max: expected a largest pseudo-time step >= -dt (%g), got %g", (double)so->dt, (double)o->dt_max);
+  PetscCall(OptGetReal(comm, "-newton_factored_shift", 0.05, &o->shift, NULL));
+  USER_CHECK(o->shift > 0, "-newton_factored_shift: expected a shift > 0, got %g", (double)o->shift);
   PetscCall(OptGetReal(comm, "-newton_deflate", 0, &o->deflate, NULL));
   /* below eps the hats would resolve the interface's profile, which the pair already gets right */
   USER_CHECK(o->deflate == 0 || o->deflate >= 1, "-newton_deflate: expected a coarse spacing >= 1 (eps), or 0 for none, got %g", (double)o->deflate);
@@ -216,6 +218,8 @@ static PetscErrorCode PhiSolve(Newton *nt, Vec b, Vec x)
   if (nt->opt.pc == NEWTON_PC_HELMHOLTZ) {
     PetscCall(HelmholtzSolveP(&nt->H, b, x, &its));
     PetscCall(VecScale(x, 1 / (4 * MODEL_BENDING_C + 1 / dtM)));
+  } else if (nt->opt.pc == NEWTON_PC_FACTORED) {
+    PetscCall(FactoredSolve(&nt->fac, b, x, &its));
   } else {
     PetscCall(LinearizedSolve(&nt->lin, b, x, &its));
     PetscCall(VecScale(x, dtM));
@@ -357,6 +361,8 @@ static PetscErrorCode FormJacobian(SNES snes, Vec x, Mat J, Mat P, void *ptr)
     nt->lin.a = nt->st.dt * ctx->opt.M * MODEL_BENDING_C;
     PetscCall(LinearizedPrepare(&nt->lin, nt->phi));
   }
+  /* c (K + s)^2 >= c K^2 + 1/(dt M) where K is small: the pseudo-time term's share of the shift */
+  if (nt->opt.pc == NEWTON_PC_FACTORED) PetscCall(FactoredPrepare(&nt->fac, nt->phi, 1 / PetscSqrtReal(MODEL_BENDING_C * nt->st.dt * ctx->opt.M)));
   for (PetscInt k = 0; k < nc; k++) PetscCall(PhiSolve(nt, Column(nt, kind[k]), nt->Z[kind[k]]));
   for (PetscInt k = 0; k < nc; k++)
     for (PetscInt l = 0; l < nc; l++) PetscCall(ConstraintRow(nt, kind[k], nt->Z[kind[l]], &nt->S[kind[k]][kind[l]]));
@@ -658,6 +664,7 @@ static PetscErrorCode Create(StepContext *ctx, Image *im, const NewtonOptions *o
   PetscCall(CreateVectors(nt));
   PetscCall(HelmholtzCreate(ctx->em->grid, 0.5, so->solver, so->solver_tol, 200, &nt->H));
   if (o->pc == NEWTON_PC_LINEARIZED) PetscCall(LinearizedCreate(&nt->H, ctx->em->m, so->dt * so->M * MODEL_BENDING_C, so->ksp_rtol, ctx->R, &nt->lin));
+  if (o->pc == NEWTON_PC_FACTORED) PetscCall(FactoredCreate(&nt->H, ctx->em->m, o->shift, MODEL_BENDING_C, ctx->R, &nt->fac));
   if (o->jacobian == NEWTON_JACOBIAN_ANALYTIC) PetscCall(SecondVariationCreate(ctx->em, &nt->sv));
   PetscCall(CreateSolver(nt));
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -686,6 +693,7 @@ PetscErrorCode NewtonDestroy(Newton *nt)
   Vec *v[] = {&nt->x, &nt->f, &nt->f0, &nt->xsave, &nt->phi, &nt->r, &nt->sqw, &nt->t1, &nt->t2, &nt->bA, &nt->half, &nt->Z[0], &nt->Z[1], &nt->Z[2], &nt->dgA, &nt->base, &nt->dphi};
   for (size_t i = 0; i < sizeof v / sizeof v[0]; i++) PetscCall(VecDestroy(v[i]));
   PetscCall(LinearizedDestroy(&nt->lin));
+  PetscCall(FactoredDestroy(&nt->fac));
   PetscCall(DeflationDestroy(&nt->dfl));
   PetscCall(SecondVariationDestroy(&nt->sv));
   if (nt->H.grid) PetscCall(HelmholtzDestroy(&nt->H));

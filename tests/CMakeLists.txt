@@ -99,7 +99,7 @@ foreach(t virtual-work:convergence steady:regression neck:regression bad-input:u
   set_tests_properties(forces_${what} PROPERTIES LABELS ${label})
 endforeach()
 set(NEWTON ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_newton.py $<TARGET_FILE:vesicle>)
-foreach(t steady:regression jacobian:convergence scaling:convergence stop:unit)
+foreach(t steady:regression jacobian:convergence scaling:convergence factored:convergence stop:unit)
   string(REPLACE ":" ";" pair ${t})
   list(GET pair 0 what)
   list(GET pair 1 label)

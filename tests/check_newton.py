@@ -2,7 +2,7 @@
 """End-to-end checks of `vesicle relax -step newton`: the steady states of the gradient-flow steps,
 the iteration counts, the stop on a failed iteration, restart, and bad input.
 
-usage: check_newton.py VESICLE steady|jacobian|scaling|stop|ranks [--mpiexec "CMD -n"]
+usage: check_newton.py VESICLE steady|jacobian|scaling|factored|stop|ranks [--mpiexec "CMD -n"]
 Each check prints one line (ok/FAIL) and the run ends with 'N passed, N failed'.
 """
 import argparse
@@ -68,9 +68,10 @@ def jacobian(runs, check):
 
 
 def scaling(runs, check):
-    """Newton iterations to a residual 1e-8 of the first on the capsule at R = 10 and 20. The
-    issue's goal, a count that does not grow with R, is not met yet (README, Newton): the bound
-    is the measured count's regression bound, and the line says how much the count grows. The
+    """Newton iterations to a residual 1e-8 of the first on the capsule at R = 10 and 20. From the
+    capsule the count still grows with R (README, Newton): the bound is the measured count's
+    regression bound, and the line says how much the count grows; from the solved R/2 capsule
+    scaled up it does not (R = 40 from R = 20 in at most 2 more than R = 20 from R = 10). The
     profile update against the linear one (-newton_update linear -newton_merit residual, the
     defaults before): the same steady state in fewer iterations. Then -newton_deflate 4 (the shape
     modes exact in the preconditioner) and the R = 20 capsule from the solved R = 10 one scaled up
@@ -99,17 +100,51 @@ def scaling(runs, check):
           "newton -newton_deflate 4, capsule R = 20: %s after %d iterations of %.0f Krylov iterations each (without: %d of %.0f; need converged, "
           "at most 40 iterations), E %.1e from the undeflated run's (need < 1e-10)"
           % (s["status"], s["steps"], s["solver_its_per_step"], ref["steps"], ref["solver_its_per_step"], gap))
-    keys = capsule(20)
+    scene = scaled_up(runs, plain[10][1], capsule(20), ref)
+    half, _ = runs.relax(scene + NEWTON + ["-rtol", "1e-8"], earlier=False)
+    gap = abs(half["E"] / ref["E"] - 1)
+    check(half["status"] == "converged" and gap < 1e-10 and half["steps"] < ref["steps"],
+          "newton, capsule R = 20 from the solved R = 10 one scaled up: %s after %d iterations (from the capsule: %d; need converged, fewer), "
+          "E %.1e from the capsule start's (need < 1e-10)" % (half["status"], half["steps"], ref["steps"], gap))
+    # measured 2026-12-17: R = 20 and R = 40 from R/2 in 6 iterations each (and R = 80, README)
+    t, _ = runs.relax(capsule(40) + NEWTON + ["-steps", "0"], earlier=False)
+    s, _ = runs.relax(scaled_up(runs, plain[20][1], capsule(40), t) + NEWTON + ["-rtol", "1e-8"], earlier=False)
+    check(s["status"] == "converged" and s["steps"] <= half["steps"] + 2,
+          "newton, capsule R = 40 from the solved R = 20 one scaled up: %s after %d iterations (R = 20 from R = 10: %d; need converged, "
+          "at most 2 more)" % (s["status"], s["steps"], half["steps"]))
+
+
+def scaled_up(runs, solved, keys, target):
+    """The keys of the capsule grid `keys` started from the solved run folder `solved` scaled up
+    twofold (tools/rescale_field.py), with the targets A0, V0 of the summary `target`."""
     domain, cells = keys[keys.index("-domain") + 1], keys[keys.index("-cells") + 1]
     init = os.path.join(runs.folder() + ".h5")
     subprocess.run(["/usr/bin/python3", os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tools", "rescale_field.py"),
-                    os.path.join(plain[10][1], "final.h5"), init, "--scale", "2", "--cells", cells, "--domain", domain], check=True, capture_output=True)
-    scene = ["-domain", domain, "-cells", cells, "-symmetry", "z", "-init", init, "-A0", repr(ref["A0"]), "-V0", repr(ref["V0"]), "-kG", "0"]
-    s, _ = runs.relax(scene + NEWTON + ["-rtol", "1e-8"], earlier=False)
+                    os.path.join(solved, "final.h5"), init, "--scale", "2", "--cells", cells, "--domain", domain], check=True, capture_output=True)
+    return ["-domain", domain, "-cells", cells, "-symmetry", "z", "-init", init, "-A0", repr(target["A0"]), "-V0", repr(target["V0"]), "-kG", "0"]
+
+
+def factored(runs, check):
+    """-newton_pc factored (the default) against the Helmholtz pair on the R = 20 capsule: the same
+    steady state with a fraction of the Krylov iterations (its K solves see the interface's shape
+    modes the pair charges 4c); and started from a shift below K's lowest eigenvalue, CG finds K
+    indefinite, the shift is raised, and the run lands on the same state."""
+    ref, _ = runs.relax(capsule(20) + NEWTON + ["-rtol", "1e-8"], earlier=False)
+    # measured 2026-12-17: 11 iterations of 20 Krylov iterations each; the pair 11 of 130
+    s, _ = runs.relax(capsule(20) + NEWTON + ["-rtol", "1e-8", "-newton_pc", "helmholtz"], earlier=False)
     gap = abs(s["E"] / ref["E"] - 1)
-    check(s["status"] == "converged" and gap < 1e-10 and s["steps"] < ref["steps"],
-          "newton, capsule R = 20 from the solved R = 10 one scaled up: %s after %d iterations (from the capsule: %d; need converged, fewer), "
-          "E %.1e from the capsule start's (need < 1e-10)" % (s["status"], s["steps"], ref["steps"], gap))
+    check(ref["status"] == s["status"] == "converged" and gap < 1e-10 and ref["solver_its_per_step"] <= 0.3 * s["solver_its_per_step"],
+          "newton -newton_pc factored, capsule R = 20: %d iterations of %.0f Krylov iterations each, the Helmholtz pair %d of %.0f "
+          "(need converged, at most 0.3 as many Krylov iterations), E %.1e apart (need < 1e-10)"
+          % (ref["steps"], ref["solver_its_per_step"], s["steps"], s["solver_its_per_step"], gap))
+    out = runs.folder()
+    rc, log, err = runs.raw(capsule(20) + NEWTON + ["-rtol", "1e-8", "-newton_factored_shift", "0.001", "-info", ":ksp", "-out", out], earlier=False)
+    raised = (log + err).count("sigma raised")
+    s = runs_summary(out)
+    gap = abs(s["E"] / ref["E"] - 1)
+    check(rc == 0 and raised >= 1 and s["status"] == "converged" and gap < 1e-10,
+          "newton -newton_factored_shift 0.001, capsule R = 20: K found indefinite and the shift raised %d times, %s after %d iterations "
+          "(need raised, converged), E %.1e from the default's (need < 1e-10)" % (raised, s["status"], s["steps"], gap))
 
 
 def stop(runs, check):
@@ -144,9 +179,10 @@ def stop(runs, check):
     cases = [
         ("augmented Lagrangian", base + ["-constraint_method", "augmented"], "-constraint_method: -step newton solves for the exact multipliers"),
         ("Anderson", base + ["-anderson", "4"], "-anderson: not with -step newton"),
-        ("unknown preconditioner", base + ["-newton_pc", "jacobi"], "-newton_pc: expected helmholtz|linearized"),
+        ("unknown preconditioner", base + ["-newton_pc", "jacobi"], "-newton_pc: expected helmholtz|linearized|factored"),
         ("dt cap below dt", base + ["-newton_dt_max", "10"], "-newton_dt_max: expected a largest pseudo-time step >= -dt"),
         ("coarse spacing below eps", base + ["-newton_deflate", "0.5"], "-newton_deflate: expected a coarse spacing >= 1 (eps), or 0 for none"),
+        ("no shift", base + ["-newton_factored_shift", "0"], "-newton_factored_shift: expected a shift > 0"),
     ]
     for what, a, want in cases:
         out = runs.folder()
@@ -185,12 +221,12 @@ def runs_summary(out):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("vesicle")
-    ap.add_argument("what", choices=["steady", "jacobian", "scaling", "stop", "ranks"])
+    ap.add_argument("what", choices=["steady", "jacobian", "scaling", "factored", "stop", "ranks"])
     ap.add_argument("--mpiexec", default="mpiexec --allow-run-as-root --oversubscribe -n")
     a = ap.parse_args()
     check, runs = Checks(), Runs(a.vesicle, shlex.split(a.mpiexec))
     try:
-        {"steady": steady, "jacobian": jacobian, "scaling": scaling, "stop": stop, "ranks": ranks}[a.what](runs, check)
+        {"steady": steady, "jacobian": jacobian, "scaling": scaling, "factored": factored, "stop": stop, "ranks": ranks}[a.what](runs, check)
     finally:
         runs.close()
     check.finish()
