@@ -55,6 +55,7 @@ typedef struct {
   PetscInt      nc;   /* multipliers in the bordered unknown: area, volume, tangent, on rank 0 */
   PetscBool     hyperplane; /* created with the tangent's slot: HYPERPLANE only */
   NewtonMode    mode;
+  PetscBool     descended; /* the last step passed the energy's search (EnergySearch) */
   Vec           tau;        /* HYPERPLANE, CLIMB: the unit tangent (ModelInner), not owned */
   Vec           base, dphi; /* HYPERPLANE: phi where the iteration started; scratch */
   const char   *who;        /* the command that names a retry on stderr */

@@ -1,6 +1,7 @@
 /* The bordered Newton system F = [sqrt(w) (R_h + gamma dA/dphi + dp/2); A/A0 - 1; V/V0 - 1] on SNES:
  * a finite-difference Jacobian plus the pseudo-time shift, and a block preconditioner (the phi
- * block by a Helmholtz pair or the linearized operator, the multipliers by their Schur complement).
+ * block by the factored c K^2, a Helmholtz pair or the linearized operator, the multipliers by
+ * their Schur complement).
  * The rows of phi carry sqrt(w), w the model's quadrature weight, so SNES's 2-norm is relax's
  * volume-weighted residual. */
 #include "newton.h"
@@ -13,8 +14,9 @@ const char *const NewtonMeritNames[]    = {"residual", "energy", NULL};
 
 /* A failed iteration is retried from the same state at a quarter of the pseudo-time step, this
  * many times at most; failed: SNES's reason is a divergence, or the step raised the control norm
- * (ControlNorm) more than NEWTON_RISE-fold after NEWTON_HALVINGS halvings. A smaller rise is taken:
- * the next iteration undoes it (a shape step's error in the interface profile). */
+ * (ControlNorm) more than NEWTON_RISE-fold after NEWTON_HALVINGS halvings, unless the energy's
+ * search took the step (NewtonTake). A smaller rise is taken: the next iteration undoes it (a shape
+ * step's error in the interface profile). */
 #define NEWTON_RETRIES  10
 #define NEWTON_SHRINK   0.25
 #define NEWTON_RISE     10
@@ -205,8 +207,9 @@ static PetscErrorCode JacobianMult(Mat J, Vec v, Vec y)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-/* x ~ (I/(dt M) + J_phi)^{-1} b with J_phi ~ c L^2, L = Lap_2 - W'': either the Helmholtz pair
- * alpha (I - Lap_2/2)^2, exact in the bulk (W'' = 2) at zero and high frequency, or the linearized
+/* x ~ (I/(dt M) + J_phi)^{-1} b with J_phi ~ c L^2, L = Lap_2 - W'': c K^2 with K = L's negative
+ * shifted (newton_factored.h), exact on the interface's shape modes too; the Helmholtz pair
+ * alpha (I - Lap_2/2)^2, exact in the bulk (W'' = 2) at zero and high frequency; or the linearized
  * operator itself, W'' frozen at the iterate, by its own FGMRES. */
 static PetscErrorCode PhiSolve(Newton *nt, Vec b, Vec x)
 {
@@ -552,6 +555,7 @@ static PetscErrorCode Backtrack(SNESLineSearch ls, Vec x, Vec y, Vec w, PetscBoo
   *changed_w = (PetscBool)(nt->opt.update != NEWTON_UPDATE_LINEAR);
   PetscCall(Update(nt, x, y, lambda, w));
   PetscCall(EnergySearch(nt, x, y, w, &lambda, &done));
+  nt->descended = done;
   if (lambda < 1) *changed_w = PETSC_TRUE;
   for (PetscInt k = 0; !done && k < NEWTON_HALVINGS; k++) {
     PetscCall(FormFunction(nt->snes, w, nt->f, nt));
@@ -603,8 +607,9 @@ static PetscErrorCode CreateVectors(Newton *nt)
  * (measured on the R = 20 capsule: 62 iterations against 31 with exact solves); the left-
  * preconditioned residual weights it by P^{-1}: 30 iterations at 180 Krylov steps each, against
  * 300 to 1e-6 on the right. Left needs a fixed linear P: the Helmholtz pair (the direct solve, or
- * PCG to -solver_tol, nearly so); the linearized operator's inner FGMRES is not: FGMRES on the
- * right. The defaults come before SNESSetFromOptions: every -snes_ and -ksp_ option overrides. */
+ * PCG to -solver_tol, nearly so); the factored K solves' CG and the linearized operator's inner
+ * FGMRES are not: FGMRES on the right. With the factored P the shape modes' errors are no longer
+ * hidden (P^{-1} J is near I on them), and its Krylov counts are small (R = 20: 20 per iteration). The defaults come before SNESSetFromOptions: every -snes_ and -ksp_ option overrides. */
 static PetscErrorCode CreateSolver(Newton *nt)
 {
   MPI_Comm comm = nt->ctx->em->grid->comm;
@@ -646,7 +651,7 @@ static PetscErrorCode CreateSolver(Newton *nt)
   PetscCall(PCSetType(pc, PCSHELL));
   PetscCall(PCShellSetContext(pc, nt));
   PetscCall(PCShellSetApply(pc, nt->opt.deflate > 0 ? PCApplyDeflated : PCApplyBordered));
-  PetscCall(PCShellSetName(pc, "vesicle: phi block by the Helmholtz pair or the linearized operator, multipliers by their Schur complement"));
+  PetscCall(PCShellSetName(pc, "vesicle: phi block by the factored c K^2, the Helmholtz pair or the linearized operator, multipliers by their Schur complement"));
   PetscCall(SNESSetFromOptions(nt->snes));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -762,6 +767,7 @@ PetscErrorCode NewtonTake(Newton *nt)
   PetscReal dt0 = nt->st.dt;
   im->solves = 0, im->miss = 0;
   for (PetscInt attempt = 0;; attempt++) {
+    nt->descended = PETSC_FALSE;
     PetscCall(VecCopy(nt->x, nt->xsave));
     PetscCall(SNESSetInitialFunction(nt->snes, nt->f0));
     PetscCall(SNESSolve(nt->snes, NULL, nt->x));
@@ -770,7 +776,11 @@ PetscErrorCode NewtonTake(Newton *nt)
     PetscCall(SNESGetFunction(nt->snes, &fvec, NULL, NULL));
     PetscCall(ControlNorm(nt, fvec, &fnew));
     im->solves += lits;
-    if (reason > 0 && fnew <= NEWTON_RISE * fnorm) break;
+    /* a step the energy's search took is kept whatever the control norm did: the energy is the
+     * merit, and the rise is the interface profile's error after a shape step, which the next
+     * iteration removes; retrying it at dt/4 kept dt from growing (the R = 40 capsule: 24
+     * iterations with such retries, 17 without; R = 80: 82 and 64) */
+    if (reason > 0 && (fnew <= NEWTON_RISE * fnorm || nt->descended)) break;
     if (reason > 0) PetscCall(PetscSNPrintf(why, sizeof why, "the residual rose %.3g-fold", (double)(fnew / fnorm)));
     else PetscCall(PetscSNPrintf(why, sizeof why, "SNES %s", SNESConvergedReasons[reason]));
     PetscCall(VecCopy(nt->xsave, nt->x)); /* the state is kept: the next try starts from it */
