@@ -38,6 +38,9 @@ PetscErrorCode HelmholtzApply(Helmholtz *H, Vec x, Vec y);
 /* u = (I - s Lap_2)^{-1} f (f and u may be the same vector); *its = PCG iterations, or 1 for
  * the direct solve (one exact application, so mg_its in a run's log counts its solves). */
 PetscErrorCode HelmholtzSolve(Helmholtz *H, Vec f, Vec u, PetscInt *its);
+/* u ~ (I - s Lap_2)^{-1} f by one cycle of the PCG's preconditioner (PFMG, SMG or Jacobi): a
+ * fixed symmetric linear map, the preconditioner of an outer CG; the direct solve with SOLVER_FFT. */
+PetscErrorCode HelmholtzPrecondition(Helmholtz *H, Vec f, Vec u);
 /* u = P^{-1} f, P = (I - s Lap_2)^2: the stabilized step's operator, two solves (f and u may be
  * the same vector); *its sums both solves' counts. */
 PetscErrorCode HelmholtzSolveP(Helmholtz *H, Vec f, Vec u, PetscInt *its);

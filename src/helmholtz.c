@@ -199,6 +199,40 @@ PetscErrorCode HelmholtzSolve(Helmholtz *H, Vec f, Vec u, PetscInt *its)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+PetscErrorCode HelmholtzPrecondition(Helmholtz *H, Vec f, Vec u)
+{
+  Grid              *g = H->grid;
+  const PetscScalar *a;
+  PetscScalar       *y;
+  HYPRE_Int          herr = 0;
+  PetscInt           its;
+
+  PetscFunctionBeginUser;
+  if (H->type == SOLVER_FFT) {
+    PetscCall(HelmholtzSolve(H, f, u, &its));
+    PetscFunctionReturn(PETSC_SUCCESS);
+  }
+  PetscCall(VecGetArrayRead(f, &a));
+  ScaleRows(H, a, H->buf, PETSC_TRUE);
+  PetscCall(VecRestoreArrayRead(f, &a));
+  HypreCall(HYPRE_StructVectorSetBoxValues(H->b, H->lo, H->hi, H->buf));
+  /* the preconditioner was set up with PCG's set-up, with a zero initial guess and one cycle */
+  if (H->type == SOLVER_PFMG) herr = HYPRE_StructPFMGSolve(H->pre, H->A, H->b, H->x);
+  else if (H->type == SOLVER_SMG) herr = HYPRE_StructSMGSolve(H->pre, H->A, H->b, H->x);
+  else herr = HYPRE_StructJacobiSolve(H->pre, H->A, H->b, H->x);
+  /* a fixed number of cycles raises the convergence flag by design */
+  if (herr && HYPRE_CheckError(herr, HYPRE_ERROR_CONV)) {
+    HYPRE_ClearError(HYPRE_ERROR_CONV);
+    herr = HYPRE_GetError();
+  }
+  PetscCheck(!herr, PETSC_COMM_SELF, PETSC_ERR_LIB, "hypre error %d in the cycle of I - s Lap_2", (int)herr);
+  HypreCall(HYPRE_StructVectorGetBoxValues(H->x, H->lo, H->hi, H->buf));
+  PetscCall(VecGetArray(u, &y));
+  for (PetscInt c = 0; c < g->nlocal; c++) y[c] = H->buf[c];
+  PetscCall(VecRestoreArray(u, &y));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 PetscErrorCode HelmholtzSolveP(Helmholtz *H, Vec f, Vec u, PetscInt *its)
 {
   PetscInt i1, i2;

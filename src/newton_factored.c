@@ -1,7 +1,8 @@
 /* -newton_pc factored (newton_factored.h). K = sigma + W'' - Lap_2 is self-adjoint in the r-
  * weighted product of the finite-volume Laplacian, so CG runs on y = sqrt(r) x, where it is
  * symmetric in the Euclidean one; its preconditioner, (2 - Lap_2)^{-1} = (I - Lap_2/2)^{-1} / 2,
- * likewise. A PFMG solve stops at a tolerance (not a fixed linear map): then flexible CG. */
+ * likewise: the direct solve on one rank, one PFMG cycle on more (a fixed linear map, unlike the
+ * PCG solve to a tolerance). */
 #include "newton_factored.h"
 #include "energy.h"
 
@@ -36,12 +37,11 @@ static PetscErrorCode MatMultK(Mat K, Vec y, Vec z)
 static PetscErrorCode PCApplyPair(PC pc, Vec y, Vec z)
 {
   Factored *fp;
-  PetscInt  its;
 
   PetscFunctionBeginUser;
   PetscCall(PCShellGetContext(pc, &fp));
   PetscCall(VecPointwiseDivide(fp->t1, y, fp->d));
-  PetscCall(HelmholtzSolve(fp->H, fp->t1, z, &its));
+  PetscCall(HelmholtzPrecondition(fp->H, fp->t1, z));
   PetscCall(VecPointwiseMult(z, z, fp->d));
   PetscCall(VecScale(z, fp->H->s));
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -72,7 +72,7 @@ PetscErrorCode FactoredCreate(Helmholtz *H, PetscReal m, PetscReal sigma, PetscR
   PetscCall(KSPCreate(comm, &fp->ksp));
   PetscCall(KSPSetOptionsPrefix(fp->ksp, "newton_factored_"));
   PetscCall(KSPSetOperators(fp->ksp, fp->K, fp->K));
-  PetscCall(KSPSetType(fp->ksp, H->type == SOLVER_FFT ? KSPCG : KSPFCG));
+  PetscCall(KSPSetType(fp->ksp, KSPCG));
   PetscCall(KSPSetTolerances(fp->ksp, 1e-2, PETSC_DEFAULT, PETSC_DEFAULT, 2000));
   PetscCall(KSPGetPC(fp->ksp, &pc));
   PetscCall(PCSetType(pc, PCSHELL));
