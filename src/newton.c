@@ -40,7 +40,7 @@ PetscErrorCode NewtonOptionsFromOptions(MPI_Comm comm, const StepOptions *so, Ne
   o->jacobian = (NewtonJacobianKind)idx;
   PetscCall(OptGetReal(comm, "-newton_dt_max", 1e10, &o->dt_max, NULL));
   USER_CHECK(o->dt_max >= so->dt, "-newton_dt_max: expected a largest pseudo-time step >= -dt (%g), got %g", (double)so->dt, (double)o->dt_max);
-  PetscCall(OptGetReal(comm, "-newton_factored_shift", 0.05, &o->shift, NULL));
+  PetscCall(OptGetReal(comm, "-newton_factored_shift", 0.1, &o->shift, NULL));
   USER_CHECK(o->shift > 0, "-newton_factored_shift: expected a shift > 0, got %g", (double)o->shift);
   PetscCall(OptGetReal(comm, "-newton_deflate", 0, &o->deflate, NULL));
   /* below eps the hats would resolve the interface's profile, which the pair already gets right */

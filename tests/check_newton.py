@@ -130,7 +130,7 @@ def factored(runs, check):
     modes the pair charges 4c); and started from a shift below K's lowest eigenvalue, CG finds K
     indefinite, the shift is raised, and the run lands on the same state."""
     ref, _ = runs.relax(capsule(20) + NEWTON + ["-rtol", "1e-8"], earlier=False)
-    # measured 2026-12-17: 11 iterations of 20 Krylov iterations each; the pair 11 of 130
+    # measured 2026-12-17: 11 iterations of 23 Krylov iterations each; the pair 11 of 130
     s, _ = runs.relax(capsule(20) + NEWTON + ["-rtol", "1e-8", "-newton_pc", "helmholtz"], earlier=False)
     gap = abs(s["E"] / ref["E"] - 1)
     check(ref["status"] == s["status"] == "converged" and gap < 1e-10 and ref["solver_its_per_step"] <= 0.3 * s["solver_its_per_step"],

@@ -4,9 +4,10 @@
 The issue-12 scene (L = 1.753 R, k_G = 0, both constraints, h = eps/2, the half box with the z = 0
 plane, 8 eps of margin beyond the relaxed shape) at R = 10, 20, 40 and 80: Newton iterations or steps and wall time to a
 residual 1e-8 of its first (-rtol 1e-8; -tol 1 and -etol 0, so that the residual alone decides).
-Rows: Newton with its defaults; with the linear update and the residual's merit (the defaults
-before -newton_update profile and -newton_merit energy); with -newton_deflate 4; from the solved R/2 capsule (the default
-run's) scaled up (tools/rescale_field.py,
+Rows: Newton with its defaults (-newton_pc factored); with the Helmholtz pair (-newton_pc helmholtz,
+the default before); with the pair, the linear update and the residual's merit (the defaults before
+-newton_update profile and -newton_merit energy); with the pair and -newton_deflate 4; from the solved
+R/2 capsule (the default run's) scaled up (tools/rescale_field.py,
 the targets A0, V0 of the R capsule's own start: the same fixed point); the linearized step (dt 80)
 and the stabilized one with Anderson mixing (dt 1.6, depth 8), each capped at a number of steps
 that keeps the run in minutes (CAPS). Then the validation pair (input/two_spheres_rz.opts), and
@@ -27,7 +28,9 @@ from benchlib import ROOT, finish, load_summary, machine, markdown, parse_args
 
 STOP = ["-rtol", "1e-8", "-tol", "1", "-etol", "0", "-every", "0", "-progress", "0", "-checkpoint_every", "100000"]
 FROM_HALF = "newton from R/2"
-LINEAR = "newton -newton_update linear -newton_merit residual"
+PAIR_PC = "newton -newton_pc helmholtz"
+LINEAR = "newton -newton_pc helmholtz -newton_update linear -newton_merit residual"
+DEFLATE = "newton -newton_pc helmholtz -newton_deflate 4"
 FIXED_V = "newton, v = 0.9005, from R/2"
 # The sharp capsule's reduced volume: a cylinder of length 1.753 R between two hemispheres,
 # v = V / (4 pi / 3 (A / 4 pi)^(3/2)) = (4/3 + 1.753) / ((4/3) (1 + 1.753 / 2)^(3/2)). The capsule
@@ -36,23 +39,25 @@ FIXED_V = "newton, v = 0.9005, from R/2"
 V_SHARP = (4 / 3 + 1.753) / (4 / 3 * (1 + 1.753 / 2) ** 1.5)
 METHODS = {
     "newton": ["-step", "newton"],
-    LINEAR: ["-step", "newton", "-newton_update", "linear", "-newton_merit", "residual"],
-    "newton -newton_deflate 4": ["-step", "newton", "-newton_deflate", "4"],
+    PAIR_PC: ["-step", "newton", "-newton_pc", "helmholtz"],
+    LINEAR: ["-step", "newton", "-newton_pc", "helmholtz", "-newton_update", "linear", "-newton_merit", "residual"],
+    DEFLATE: ["-step", "newton", "-newton_pc", "helmholtz", "-newton_deflate", "4"],
     FROM_HALF: ["-step", "newton"],
     FIXED_V: ["-step", "newton"],
     "linearized dt 80": ["-step", "linearized", "-dt", "80"],
     "stabilized+Anderson(8) dt 1.6": ["-step", "stabilized", "-dt", "1.6", "-anderson", "8"],
 }
 # step caps per method and R: (full, quick); None: not run. Chosen so that the bench takes about
-# 30 minutes on 2 idle cores (one R = 80 Newton iteration costs about 3.5 s): the
-# gradient-flow steps at R = 40 and Newton from the R = 80 capsule (there for the targets and as
-# the old solver's reference) are capped far from convergence.
+# 30 minutes on 2 idle cores (one R = 80 Newton iteration costs about 3.5 s with the pair, 5 s
+# factored): the gradient-flow steps at R = 40 and the pair from the R = 80 capsule (the old
+# solver's reference) are capped far from convergence.
 CAPS = {
-    "newton": {10: (400, 400), 20: (400, 400), 40: (400, None), 80: (100, None)},
-    LINEAR: {10: (400, 400), 20: (400, 400), 40: (400, None), 80: (None, None)},
-    "newton -newton_deflate 4": {10: (400, 400), 20: (400, 400), 40: (None, None), 80: (None, None)},
-    FROM_HALF: {10: (None, None), 20: (400, 400), 40: (400, None), 80: (None, None)},
-    FIXED_V: {10: (400, 400), 20: (400, 400), 40: (400, None), 80: (60, None)},
+    "newton": {10: (400, 400), 20: (400, 400), 40: (400, None), 80: (200, None)},
+    PAIR_PC: {10: (400, 400), 20: (400, 400), 40: (400, None), 80: (100, None)},
+    LINEAR: {10: (400, 400), 20: (400, 400), 40: (None, None), 80: (None, None)},
+    DEFLATE: {10: (400, 400), 20: (400, 400), 40: (None, None), 80: (None, None)},
+    FROM_HALF: {10: (None, None), 20: (400, 400), 40: (400, None), 80: (400, None)},
+    FIXED_V: {10: (400, 400), 20: (400, 400), 40: (400, None), 80: (100, None)},
     "linearized dt 80": {10: (20000, 3000), 20: (1000, 500), 40: (200, None), 80: (None, None)},
     "stabilized+Anderson(8) dt 1.6": {10: (20000, 20000), 20: (60000, 5000), 40: (10000, None), 80: (None, None)},
 }
@@ -160,8 +165,8 @@ def main():
         tmp = pathlib.Path(tmpdir)
         binary = shutil.copy2(args.binary, tmp / "vesicle")  # immune to a concurrent relink
         rows = capsules(binary, tmp, radii, args.quick)
-        for method in ("newton", "newton -newton_deflate 4"):
-            r = run(binary, tmp, f"pair_{method.split()[0]}", PAIR, method, 400)
+        for i, method in enumerate(("newton", PAIR_PC, DEFLATE)):
+            r = run(binary, tmp, f"pair_{i}", PAIR, method, 400)
             r["R"], r["scale_s"] = "pair", 0.0
             rows.append(r)
             print(f"pair {method}: {r['status']} after {r['steps']} steps, {r['wall_s']:.1f} s", file=sys.stderr, flush=True)
