@@ -35,6 +35,8 @@ PetscErrorCode HelmholtzCreate(Grid *g, PetscReal s, HelmholtzSolver type, Petsc
 PetscErrorCode HelmholtzDestroy(Helmholtz *H);
 /* y = (I - s Lap_2) x (the assembled operator, for matrix-free products with Lap_2). */
 PetscErrorCode HelmholtzApply(Helmholtz *H, Vec x, Vec y);
+/* y = Lap_2 x = (x - (I - s Lap_2) x) / s, from the assembled operator (x and y distinct). */
+PetscErrorCode HelmholtzLaplacian(Helmholtz *H, Vec x, Vec y);
 /* u = (I - s Lap_2)^{-1} f (f and u may be the same vector); *its = PCG iterations, or 1 for
  * the direct solve (one exact application, so mg_its in a run's log counts its solves). */
 PetscErrorCode HelmholtzSolve(Helmholtz *H, Vec f, Vec u, PetscInt *its);

@@ -199,6 +199,15 @@ PetscErrorCode HelmholtzSolve(Helmholtz *H, Vec f, Vec u, PetscInt *its)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+PetscErrorCode HelmholtzLaplacian(Helmholtz *H, Vec x, Vec y)
+{
+  PetscFunctionBeginUser;
+  PetscCall(HelmholtzApply(H, x, y));
+  PetscCall(VecAYPX(y, -1.0, x));
+  PetscCall(VecScale(y, 1.0 / H->s));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 PetscErrorCode HelmholtzPrecondition(Helmholtz *H, Vec f, Vec u)
 {
   Grid              *g = H->grid;

@@ -4,13 +4,11 @@
 #include "linearized_step.h"
 #include "energy.h"
 
-/* y = L x = Lap_2 x - W'' x, with Lap_2 x = (x - (I - s Lap_2) x) / s. */
+/* y = L x = Lap_2 x - W'' x */
 static PetscErrorCode ApplyL(Linearized *ls, Vec x, Vec y)
 {
   PetscFunctionBeginUser;
-  PetscCall(HelmholtzApply(ls->H, x, y));
-  PetscCall(VecAYPX(y, -1.0, x));
-  PetscCall(VecScale(y, 1.0 / ls->H->s));
+  PetscCall(HelmholtzLaplacian(ls->H, x, y));
   PetscCall(VecPointwiseMult(ls->t2, ls->w, x));
   PetscCall(VecAXPY(y, -1.0, ls->t2));
   PetscFunctionReturn(PETSC_SUCCESS);

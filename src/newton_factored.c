@@ -9,15 +9,13 @@
 /* the most doublings of sigma in one solve */
 #define FACTORED_RAISES 10
 
-/* t = K x in x's variable: (sigma + shift + W'') x + (H x - x) / s, H x = (I - s Lap_2) x */
+/* t = K x in x's variable: (sigma + shift + W'') x - Lap_2 x */
 static PetscErrorCode ApplyK(Factored *fp, Vec x, Vec t)
 {
   PetscFunctionBeginUser;
-  PetscCall(HelmholtzApply(fp->H, x, t));
-  PetscCall(VecAXPY(t, -1.0, x));
-  PetscCall(VecScale(t, 1.0 / fp->H->s));
-  PetscCall(VecPointwiseMult(fp->t2, fp->w, x));
-  PetscCall(VecAXPY(t, 1.0, fp->t2));
+  PetscCall(HelmholtzLaplacian(fp->H, x, fp->t2));
+  PetscCall(VecPointwiseMult(t, fp->w, x));
+  PetscCall(VecAXPY(t, -1.0, fp->t2));
   PetscCall(VecAXPY(t, fp->sigma + fp->shift, x));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
