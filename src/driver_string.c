@@ -59,6 +59,9 @@ typedef struct {
 #define USER_CHECK(cond, ...) PetscCheck(cond, comm, PETSC_ERR_USER_INPUT, __VA_ARGS__)
 /* -step newton: the linearized step's dt until Newton starts (the scenes' string setting) */
 #define STRING_FLOW_DT 50
+/* -step newton: the interior images' first pseudo-time cap, raised as the string's residual falls
+ * below where Newton started, up to -string_dt_max (InteriorCap) */
+#define STRING_NEWTON_DT_FIRST 200
 /* |phi| stays near 1 (a tanh profile); far beyond, a step has blown up before it overflows */
 #define PHI_BLOWN 1e3
 
@@ -96,6 +99,19 @@ static PetscErrorCode GatherFigures(Str *st, PetscBool components)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+/* The interior images' pseudo-time cap: STRING_NEWTON_DT_FIRST times the fall of the largest
+ * residual below where Newton started (-string_newton_rtol of the first), up to -string_dt_max.
+ * Far from the path a large step throws the images off (input/fusion_small.opts from its start
+ * at a fixed 2000: E_saddle 51 after 170 iterations); near it the soft shape modes need one
+ * (the same scene from its iteration 1800: at 200 the residual stays at 7e-4 for hundreds of
+ * iterations; at 2000 it falls to 8e-8 in 1000). */
+static PetscReal InteriorCap(const Str *st)
+{
+  PetscReal on = st->str.newton_rtol * st->run.rs.res0, r = st->sm.res_max;
+  PetscReal first = PetscMin(STRING_NEWTON_DT_FIRST, st->str.dt_max);
+  return PetscMin(st->str.dt_max, first * (r > 0 && r < on ? on / r : 1));
+}
+
 /* The string method's step of image i: the shared context, the image's own state. */
 static PetscErrorCode StepImage(void *ctx, PetscInt i, StringMode mode, Vec tau, PetscReal *E, PetscReal *res)
 {
@@ -105,11 +121,14 @@ static PetscErrorCode StepImage(void *ctx, PetscInt i, StringMode mode, Vec tau,
 
   PetscFunctionBeginUser;
   if (st->newton_on && mode == STRING_FREE) PetscCall(NewtonTakeImage(&st->nfree, im, NEWTON_FREE, NULL, &st->nst[i]));
-  else if (st->newton_on && mode == STRING_NORMAL) PetscCall(NewtonTakeImage(&st->nhyp, im, NEWTON_HYPERPLANE, tau, &st->nst[i]));
-  else if (st->newton_on && mode == STRING_CLIMB) {
+  else if (st->newton_on && mode == STRING_NORMAL) {
+    st->nhyp.opt.dt_max = PetscMin(st->no.dt_max, InteriorCap(st));
+    st->nst[i].dt       = PetscMin(st->nst[i].dt, st->nhyp.opt.dt_max); /* a cap that fell binds at once */
+    PetscCall(NewtonTakeImage(&st->nhyp, im, NEWTON_HYPERPLANE, tau, &st->nst[i]));
+  } else if (st->newton_on && mode == STRING_CLIMB) {
     /* the cap grows as the climber's residual falls below where it started (switched evolution
      * relaxation of the cap): Newton's own step only once it is near its saddle */
-    st->nclimb.opt.dt_max = PetscMin(st->no.dt_max, st->str.dt_max * PetscMax(1, st->climb_res0 / st->climb_res));
+    st->nclimb.opt.dt_max = PetscMin(st->no.dt_max, InteriorCap(st) * PetscMax(1, st->climb_res0 / st->climb_res));
     PetscCall(NewtonTakeImage(&st->nclimb, im, NEWTON_CLIMB, tau, &st->nst[i]));
   } else if (mode == STRING_FREE) PetscCall(StepTake(flow, im));
   else if (mode == STRING_NORMAL) PetscCall(StepTakeNormal(flow, im, tau));
