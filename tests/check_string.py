@@ -120,6 +120,9 @@ def newton(runs, check):
     check(s["step"] == "newton" and s["climbing"], "the scene's string: -step %s, climbing %s (need newton, true)" % (s["step"], s["climbing"]))
     check(s["status"] == "converged", "-step newton: %s after %d iterations, largest residual %.2e, motion %.2e (%.0f s)"
           % (s["status"], s["iterations"], s["residual"], s["motion"], s["wall_s"]))
+    # the pseudo-time cap rises with the string's convergence to the scene's -string_dt_max 2000:
+    # measured 78 iterations (350 with the cap fixed at 200)
+    check(s["iterations"] <= 150, "-step newton: the rising cap: %d iterations (need <= 150; a fixed cap of 200 takes 350)" % s["iterations"])
     comps = [int(r["components"]) for r in m]
     check(comps[0] == 2 and comps[-1] == 1 and comps == sorted(comps, reverse=True), "-step newton: components %s" % comps)
     # measured 9.6e-14 and 5.7e-8 (the flow's string: 6.1e-6 and 7.5e-6)
