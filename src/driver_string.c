@@ -141,7 +141,7 @@ static PetscErrorCode StepImage(void *ctx, PetscInt i, StringMode mode, Vec tau,
   if (mode != STRING_MEASURE) {
     PetscReal top;
     PetscCall(VecNorm(im->phi, NORM_INFINITY, &top));
-    if (!(top < PHI_BLOWN)) *res = PETSC_INFINITY; /* the string method stops on it */
+    if (!(top < PHI_BLOWN)) *res = (PetscReal)INFINITY; /* the string method stops on it (PETSC_INFINITY is finite: a blown-up fusion_unequal string ran on) */
   }
   PetscFunctionReturn(PETSC_SUCCESS);
 }
