@@ -22,7 +22,9 @@ pkg_check_modules(SLEPC REQUIRED IMPORTED_TARGET slepc)
 find_library(MATH_LIB m)
 
 add_compile_definitions(_POSIX_C_SOURCE=200809L)
-add_compile_options(-Wall -Wextra)
+# -Wfloat-conversion: a real added into an integer truncates silently (it made the first path
+# drop every state closer than 1 to the last kept one, and -Wall said nothing)
+add_compile_options(-Wall -Wextra -Wfloat-conversion)
 if(VESICLE_WERROR)
   add_compile_options(-Werror)
 endif()

@@ -46,7 +46,24 @@ typedef struct {
  * accepted by FieldCheck on the scene's grid, before anything is built. */
 PetscErrorCode StringOptionsFromOptions(MPI_Comm comm, const Scene *s, StringOptions *o);
 PetscErrorCode StringOptionsDestroy(StringOptions *o);
-/* The n images of the first path on grid g (every group builds the same): the files' fields, or
- * the built-in merge's states, after the separated pairs of -init_apart if any, re-sampled at
- * equal arc length in pm. comm: every rank, for messages. */
-PetscErrorCode StringInitialPath(MPI_Comm comm, const Scene *s, const StringOptions *o, const StepOptions *so, Grid *g, const PathMetric *pm, PetscInt n, Vec *phi);
+/* States of a run kept for a path: every stride-th (the first at step 0), the stride doubling
+ * whenever cap are held, and the last; or any list of states (n of them, room for cap). */
+typedef struct {
+  Vec     *v;
+  PetscInt n, cap, stride, last;
+} StateKeep;
+PetscErrorCode StateKeepCreate(Vec like, PetscInt cap, StateKeep *k);
+PetscErrorCode StateKeepAdd(StateKeep *k, PetscInt step, Vec phi);
+PetscErrorCode StateKeepEnd(StateKeep *k, PetscInt step, Vec phi); /* the last state, if not kept */
+PetscErrorCode StateKeepDestroy(StateKeep *k);
+
+/* The first path's states on grid g (every group builds the same), repeats dropped: the
+ * separated pairs of -init_apart if any, then the files' fields or the built-in merge's states.
+ * comm: every rank, for messages. like: a field of g. */
+PetscErrorCode StringFirstStates(MPI_Comm comm, const Scene *s, const StringOptions *o, const StepOptions *so, Grid *g, const PathMetric *pm, Vec like, StateKeep *first);
+/* The n images at equal arc length in pm along: the start's relaxation backwards (its minimum
+ * first), the first path's states between its ends, the end's relaxation. A NULL start or end:
+ * that end of the first path as it is. Joined so, no image interpolates across the jump from a
+ * first path's end to its relaxed minimum (a ghost with two interfaces: at R* = 12, E 1.27
+ * between 1.13 and the end's 1.10). */
+PetscErrorCode StringJoinPath(const PathMetric *pm, PathInterp interp, const StateKeep *start, const StateKeep *first, const StateKeep *end, PetscInt n, Vec *phi);

@@ -655,17 +655,31 @@ static PetscErrorCode SetUpConstraints(MPI_Comm comm, Str *st)
 }
 
 /* Every group built the same first path, but FFTW's measured plans may differ in round-off
- * between processes: group 0's is everyone's, so all groups start from the same string. */
+ * between processes: group 0's image i is everyone's, so all groups start from the same string. */
+static PetscErrorCode ShareFromFirstGroup(Str *st, PetscInt i)
+{
+  PetscScalar *a;
+
+  PetscFunctionBeginUser;
+  if (st->ngroups == 1) PetscFunctionReturn(PETSC_SUCCESS);
+  PetscCall(VecGetArray(st->phi[i], &a));
+  PetscCallMPI(MPI_Bcast(a, (PetscMPIInt)st->g.nlocal, MPIU_SCALAR, 0, st->cross));
+  PetscCall(VecRestoreArray(st->phi[i], &a));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode ShareEnds(Str *st)
+{
+  PetscFunctionBeginUser;
+  PetscCall(ShareFromFirstGroup(st, 0));
+  PetscCall(ShareFromFirstGroup(st, st->n - 1));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 static PetscErrorCode ShareFirstPath(Str *st)
 {
   PetscFunctionBeginUser;
-  if (st->ngroups == 1) PetscFunctionReturn(PETSC_SUCCESS);
-  for (PetscInt i = 0; i < st->n; i++) {
-    PetscScalar *a;
-    PetscCall(VecGetArray(st->phi[i], &a));
-    PetscCallMPI(MPI_Bcast(a, (PetscMPIInt)st->g.nlocal, MPIU_SCALAR, 0, st->cross));
-    PetscCall(VecRestoreArray(st->phi[i], &a));
-  }
+  for (PetscInt i = 0; i < st->n; i++) PetscCall(ShareFromFirstGroup(st, i));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -678,10 +692,32 @@ static PetscErrorCode EndStep(Str *st, Newton *nt, Image *im)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+/* The states an end's owner kept, on every group. */
+static PetscErrorCode ShareKeep(Str *st, PetscInt i, StateKeep *k)
+{
+  PetscMPIInt root = StringOwner(st->n, st->ngroups, i);
+  PetscInt    n    = k->n;
+
+  PetscFunctionBeginUser;
+  if (st->ngroups == 1) PetscFunctionReturn(PETSC_SUCCESS);
+  PetscCallMPI(MPI_Bcast(&n, 1, MPIU_INT, root, st->cross));
+  k->n = n;
+  for (PetscInt j = 0; j < n; j++) {
+    PetscScalar *a;
+    PetscCall(VecGetArray(k->v[j], &a));
+    PetscCallMPI(MPI_Bcast(a, (PetscMPIInt)st->g.nlocal, MPIU_SCALAR, root, st->cross));
+    PetscCall(VecRestoreArray(k->v[j], &a));
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+#define ENDS_KEEP 64 /* an end's relaxation: the states it passes through, kept for the first path */
+
 /* -string_ends relax: every group relaxes the ends it owns, alone (one image per step, not the
  * string's n), until the residual is ends_rtol of its first; then they are pinned. With
- * -string_ends_newton by Newton-Krylov from a first pseudo-time step -dt. */
-static PetscErrorCode RelaxEnds(Str *st)
+ * -string_ends_newton by Newton-Krylov from a first pseudo-time step -dt. The states each end
+ * passes through go into keep[0] (start) and keep[1] (end), on every group. */
+static PetscErrorCode RelaxEnds(Str *st, StateKeep keep[2])
 {
   StringMethod *sm = &st->sm;
   const char   *which[2] = {"start", "end"};
@@ -693,7 +729,9 @@ static PetscErrorCode RelaxEnds(Str *st)
     PetscReal res0 = 0;
     double    t0 = MPI_Wtime(), last = t0;
     Newton    nt, *ntp = NULL;
+    PetscCall(StateKeepCreate(im->phi, ENDS_KEEP, &keep[e]));
     if (i < sm->lo || i >= sm->hi) continue;
+    PetscCall(StateKeepAdd(&keep[e], 0, im->phi));
     if (st->str.ends_newton || st->newton) {
       PetscCall(PetscMemzero(&nt, sizeof nt));
       PetscCall(StepEvaluate(&st->ctx, im));
@@ -707,6 +745,7 @@ static PetscErrorCode RelaxEnds(Str *st)
       if (ierr && ntp) PetscCall(NewtonDestroy(ntp)); /* the solver goes with the error */
       PetscCheck(ierr != PETSC_ERR_NOT_CONVERGED || !PetscIsInfOrNanReal(im->resnorm), st->gcomm, PETSC_ERR_NOT_CONVERGED, "-string_ends relax: the %s image became NaN or Inf at step %d (a smaller -dt?)", which[e], (int)k);
       PetscCall(ierr);
+      PetscCall(StateKeepAdd(&keep[e], k + 1, im->phi));
       if (!k) res0 = im->resnorm;
       if (im->resnorm <= st->str.ends_rtol * res0) break;
       if (st->run.o.progress > 0 && MPI_Wtime() - last > st->run.o.progress) {
@@ -714,13 +753,28 @@ static PetscErrorCode RelaxEnds(Str *st)
         PetscCall(PetscFPrintf(st->gcomm, stderr, "string: relaxing the %s image: step %d, E %.10f, residual %.2e of its first, %.0f s\n", which[e], (int)k, (double)im->e.E, (double)(im->resnorm / res0), MPI_Wtime() - t0));
       }
     }
+    PetscCall(StateKeepEnd(&keep[e], PetscMin(k + 1, st->str.ends_steps), im->phi));
     if (ntp) PetscCall(NewtonDestroy(ntp));
     PetscCall(PetscFPrintf(st->gcomm, stderr, "string: the %s image relaxed in %d %s (%.1f s): E %.10f, residual %.2e of its first%s\n", which[e], (int)k, ntp ? "Newton iterations" : "steps", MPI_Wtime() - t0, (double)im->e.E, (double)(im->resnorm / res0),
                            k == st->str.ends_steps ? " (-string_ends_steps reached)" : ""));
   }
-  PetscCall(StringShare(sm));
-  PetscCall(PathArcLength(&st->pm, st->n, st->phi, sm->tau, sm->s));
-  sm->length = sm->s[st->n - 1];
+  for (int e = 0; e < 2; e++) PetscCall(ShareKeep(st, e ? st->n - 1 : 0, &keep[e]));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* The first path's images: its states re-sampled, with the ends' relaxations joined on. */
+static PetscErrorCode FirstPath(Str *st, StateKeep *first)
+{
+  StateKeep keep[2] = {{0}, {0}};
+  PetscBool relax   = (PetscBool)(st->str.ends == STRING_ENDS_RELAX);
+
+  PetscFunctionBeginUser;
+  if (relax) PetscCall(RelaxEnds(st, keep));
+  PetscCall(StringJoinPath(&st->pm, st->str.interp, relax ? &keep[0] : NULL, first, relax ? &keep[1] : NULL, st->n, st->phi));
+  PetscCall(ShareFirstPath(st));
+  PetscCall(PathArcLength(&st->pm, st->n, st->phi, st->sm.tau, st->sm.s));
+  st->sm.length = st->sm.s[st->n - 1];
+  for (int e = 0; e < 2; e++) PetscCall(StateKeepDestroy(&keep[e]));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -753,10 +807,13 @@ static PetscErrorCode SetUp(MPI_Comm comm, Str *st)
     PetscCall(PetscMalloc1(st->n, &st->nst));
     for (PetscInt i = 0; i < st->n; i++) st->nst[i] = (NewtonState){PetscMin(st->so.dt, st->str.dt_max), 0};
   }
+  StateKeep first = {0};
   if (ro.restart) PetscCall(ReadCheckpoint(st));
-  else {
-    PetscCall(StringInitialPath(comm, &st->s, &st->str, &st->so, &st->g, &st->pm, st->n, st->phi));
-    PetscCall(ShareFirstPath(st));
+  else { /* its ends first: the constraints' targets are the start's, the ends relax from them */
+    PetscCall(StringFirstStates(comm, &st->s, &st->str, &st->so, &st->g, &st->pm, st->phi[0], &first));
+    PetscCall(VecCopy(first.v[0], st->phi[0]));
+    PetscCall(VecCopy(first.v[first.n - 1], st->phi[st->n - 1]));
+    PetscCall(ShareEnds(st));
   }
   PetscCall(SetUpConstraints(comm, st));
   PetscCall(StringMethodCreate(st->n, st->phi, &st->pm, st->str.interp, st->str.fix_ends, st->newton_on ? 1.0 : st->newton ? STRING_FLOW_DT : st->so.dt, StepImage, st, st->cross, st->group, st->ngroups, &st->sm));
@@ -776,7 +833,8 @@ static PetscErrorCode SetUp(MPI_Comm comm, Str *st)
   }
   st->sm.upwind = st->str.upwind, st->sm.tangent = (StringTangent)st->str.tangent;
   if (ro.restart) st->sm.climber = st->climber, st->sm.res_max = st->res_max;
-  else if (st->str.ends == STRING_ENDS_RELAX) PetscCall(RelaxEnds(st));
+  else PetscCall(FirstPath(st, &first));
+  PetscCall(StateKeepDestroy(&first));
   PetscCall(OutputOpen(comm, ro.dir, ro.restart, &st->run.out));
   if (!ro.restart) {
     char opts[sizeof st->given + 128];

@@ -201,7 +201,8 @@ static PetscErrorCode DropRepeats(const PathMetric *pm, PetscInt *k, Vec *v)
     PetscCall(pm->inner(pm->ctx, v[*k], v[*k], &d[i]));
     d[i] = PetscSqrtReal(d[i]), total += d[i];
   }
-  for (PetscInt i = 1, since = 0; i < *k; i++) {
+  PetscReal since = 0;
+  for (PetscInt i = 1; i < *k; i++) {
     since += d[i]; /* distance from the last state kept, along the path */
     if (since > 1e-9 * total || i == *k - 1) {
       if (since <= 1e-9 * total) m--; /* the last state replaces a kept one too close to it */
@@ -231,33 +232,28 @@ static PetscErrorCode ApartStates(const Scene *s, const StringOptions *o, Grid *
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-/* The k states v (after the -init_apart pairs) re-sampled into the n images: the pairs first. */
-static PetscErrorCode Resample(const Scene *s, const StringOptions *o, Grid *g, const PathMetric *pm, PetscInt k, Vec *v, PetscInt n, Vec *phi)
+/* The k states v after the -init_apart pairs, repeats dropped, into first (allocated here). */
+static PetscErrorCode Collect(const Scene *s, const StringOptions *o, Grid *g, const PathMetric *pm, PetscInt k, Vec *v, StateKeep *first)
 {
-  Vec       *all;
-  PetscInt   m = o->napart + k;
-  PetscReal *arc;
+  PetscInt m = o->napart + k;
 
   PetscFunctionBeginUser;
-  PetscCall(VecDuplicateVecs(phi[0], m + 1, &all)); /* one spare for DropRepeats */
-  PetscCall(ApartStates(s, o, g, all));
-  for (PetscInt i = 0; i < k; i++) PetscCall(VecCopy(v[i], all[o->napart + i]));
-  PetscCall(DropRepeats(pm, &m, all));
-  PetscCall(PetscMalloc1(m, &arc));
-  PetscCall(PathResample(pm, o->interp, m, all, n, phi, arc));
-  PetscCall(PetscFree(arc));
-  PetscCall(VecDestroyVecs(o->napart + k + 1, &all));
+  PetscCall(StateKeepCreate(v[0], m + 1, first)); /* one spare for DropRepeats */
+  PetscCall(ApartStates(s, o, g, first->v));
+  for (PetscInt i = 0; i < k; i++) PetscCall(VecCopy(v[i], first->v[o->napart + i]));
+  PetscCall(DropRepeats(pm, &m, first->v));
+  first->n = m;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-static PetscErrorCode FromFiles(const Scene *s, const StringOptions *o, Grid *g, const PathMetric *pm, PetscInt n, Vec *phi)
+static PetscErrorCode FromFiles(const Scene *s, const StringOptions *o, Grid *g, const PathMetric *pm, Vec like, StateKeep *first)
 {
   Vec *v;
 
   PetscFunctionBeginUser;
-  PetscCall(VecDuplicateVecs(phi[0], o->nfiles, &v));
+  PetscCall(VecDuplicateVecs(like, o->nfiles, &v));
   for (PetscInt i = 0; i < o->nfiles; i++) PetscCall(FieldRead(g, o->files[i], "phi", v[i]));
-  PetscCall(Resample(s, o, g, pm, o->nfiles, v, n, phi));
+  PetscCall(Collect(s, o, g, pm, o->nfiles, v, first));
   PetscCall(VecDestroyVecs(o->nfiles, &v));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -265,19 +261,58 @@ static PetscErrorCode FromFiles(const Scene *s, const StringOptions *o, Grid *g,
 #define MERGE_KEEP 256
 #define MERGE_DT   50 /* the linearized step, exact constraints: measured on the R = 20 merge (input/dumbbell_merge.opts) */
 
+PetscErrorCode StateKeepCreate(Vec like, PetscInt cap, StateKeep *k)
+{
+  PetscFunctionBeginUser;
+  PetscCheck(cap >= 2, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "a state keeper needs room for at least 2 states, got %" PetscInt_FMT, cap);
+  k->n = 0, k->cap = cap, k->stride = 1, k->last = -1;
+  PetscCall(VecDuplicateVecs(like, cap, &k->v));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode StateKeepAdd(StateKeep *k, PetscInt step, Vec phi)
+{
+  PetscFunctionBeginUser;
+  if (step % k->stride) PetscFunctionReturn(PETSC_SUCCESS);
+  if (k->n == k->cap) { /* every other state goes, the interval doubles */
+    for (PetscInt i = 1; i < k->cap / 2; i++) PetscCall(VecCopy(k->v[2 * i], k->v[i]));
+    k->n = k->cap / 2, k->stride *= 2;
+  }
+  if (step % k->stride) PetscFunctionReturn(PETSC_SUCCESS);
+  PetscCall(VecCopy(phi, k->v[k->n++]));
+  k->last = step;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode StateKeepEnd(StateKeep *k, PetscInt step, Vec phi)
+{
+  PetscFunctionBeginUser;
+  if (k->last != step) PetscCall(VecCopy(phi, k->v[k->n == k->cap ? k->n - 1 : k->n++]));
+  k->last = step;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode StateKeepDestroy(StateKeep *k)
+{
+  PetscFunctionBeginUser;
+  if (k->v) PetscCall(VecDestroyVecs(k->cap, &k->v));
+  k->n = k->cap = 0;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 /* The k_G = 0 merge of the scene's shapes under both constraints (exact), its states kept at an
  * interval that doubles whenever MERGE_KEEP are held, by the linearized step at dt MERGE_DT: a path from the touching pair to the
  * dumbbell, stopped once one component is left and the residual has fallen to merge_rtol of its
- * peak after the merge (the neck's widening is slow; the string's free end finishes it). */
-static PetscErrorCode FromMerge(MPI_Comm comm, const Scene *s, const StringOptions *o, const StepOptions *so, Grid *g, const PathMetric *pm, PetscInt n, Vec *phi)
+ * peak after the merge (the neck's widening is slow; the end's relaxation finishes it). */
+static PetscErrorCode FromMerge(MPI_Comm comm, const Scene *s, const StringOptions *o, const StepOptions *so, Grid *g, const PathMetric *pm, Vec like, StateKeep *first)
 {
   Scene       s0 = *s;
   Diff        D;
   EnergyModel em;
   StepContext ctx;
   Image       im;
-  Vec        *keep;
-  PetscInt    nkeep = 1, stride = 1, ncomp = 2, step, last_kept = 0;
+  StateKeep   keep;
+  PetscInt    ncomp = 2, step;
   PetscReal   peak = 0;
   double      t0 = MPI_Wtime(), last = t0;
   StepOptions mo = *so;
@@ -294,20 +329,11 @@ static PetscErrorCode FromMerge(MPI_Comm comm, const Scene *s, const StringOptio
   PetscCall(StepEvaluate(&ctx, &im));
   im.con.area = im.con.volume = PETSC_TRUE, im.con.method = CONSTRAINT_PROJECTION;
   im.con.A0 = im.e.A, im.con.V0 = im.e.V;
-  PetscCall(VecDuplicateVecs(im.phi, MERGE_KEEP + 1, &keep));
-  PetscCall(VecCopy(im.phi, keep[0]));
+  PetscCall(StateKeepCreate(like, MERGE_KEEP, &keep));
+  PetscCall(StateKeepAdd(&keep, 0, im.phi));
   for (step = 1; step <= o->merge_steps; step++) {
     PetscCall(StepTake(&ctx, &im));
-    if (step % stride == 0) {
-      if (nkeep == MERGE_KEEP) { /* every other state goes, the interval doubles */
-        for (PetscInt i = 1; i < MERGE_KEEP / 2; i++) PetscCall(VecCopy(keep[2 * i], keep[i]));
-        nkeep = MERGE_KEEP / 2, stride *= 2;
-      }
-      if (step % stride == 0) {
-        PetscCall(VecCopy(im.phi, keep[nkeep++]));
-        last_kept = step;
-      }
-    }
+    PetscCall(StateKeepAdd(&keep, step, im.phi));
     if (step % 50 == 0 && ncomp > 1) PetscCall(TopologyComponents(&s0, g, im.phi, &ncomp));
     /* the neck opens fast and then widens slowly: the residual peaks after the merge */
     if (ncomp == 1) peak = PetscMax(peak, im.resnorm);
@@ -318,10 +344,11 @@ static PetscErrorCode FromMerge(MPI_Comm comm, const Scene *s, const StringOptio
     }
   }
   PetscCheck(ncomp == 1, comm, PETSC_ERR_USER_INPUT, "-init_merge_steps: the built-in path, the k_G = 0 merge of the scene's shapes, left %d components after %d steps (expected one vesicle: shapes that touch, more steps, or -init_path)", (int)ncomp, (int)o->merge_steps);
-  if (last_kept != PetscMin(step, o->merge_steps)) PetscCall(VecCopy(im.phi, keep[nkeep == MERGE_KEEP ? nkeep - 1 : nkeep++]));
-  PetscCall(PetscFPrintf(comm, stderr, "string: built-in path: the k_G = 0 merge made one vesicle in %d steps (%.1f s); %d of its states make the first path\n", (int)PetscMin(step, o->merge_steps), MPI_Wtime() - t0, (int)nkeep));
-  PetscCall(Resample(s, o, g, pm, nkeep, keep, n, phi));
-  PetscCall(VecDestroyVecs(MERGE_KEEP + 1, &keep));
+  step = PetscMin(step, o->merge_steps);
+  PetscCall(StateKeepEnd(&keep, step, im.phi));
+  PetscCall(PetscFPrintf(comm, stderr, "string: built-in path: the k_G = 0 merge made one vesicle in %d steps (%.1f s); %d of its states make the first path\n", (int)step, MPI_Wtime() - t0, (int)keep.n));
+  PetscCall(Collect(s, o, g, pm, keep.n, keep.v, first));
+  PetscCall(StateKeepDestroy(&keep));
   PetscCall(ImageDestroy(&im));
   PetscCall(StepContextDestroy(&ctx));
   PetscCall(EnergyModelDestroy(&em));
@@ -329,10 +356,31 @@ static PetscErrorCode FromMerge(MPI_Comm comm, const Scene *s, const StringOptio
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode StringInitialPath(MPI_Comm comm, const Scene *s, const StringOptions *o, const StepOptions *so, Grid *g, const PathMetric *pm, PetscInt n, Vec *phi)
+PetscErrorCode StringFirstStates(MPI_Comm comm, const Scene *s, const StringOptions *o, const StepOptions *so, Grid *g, const PathMetric *pm, Vec like, StateKeep *first)
 {
   PetscFunctionBeginUser;
-  if (o->nfiles) PetscCall(FromFiles(s, o, g, pm, n, phi));
-  else PetscCall(FromMerge(comm, s, o, so, g, pm, n, phi));
+  if (o->nfiles) PetscCall(FromFiles(s, o, g, pm, like, first));
+  else PetscCall(FromMerge(comm, s, o, so, g, pm, like, first));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* The start's relaxation runs backwards into the path: its minimum first. */
+PetscErrorCode StringJoinPath(const PathMetric *pm, PathInterp interp, const StateKeep *start, const StateKeep *first, const StateKeep *end, PetscInt n, Vec *phi)
+{
+  PetscInt   ns = start ? start->n : 1, ne = end ? end->n : 1, m = ns + first->n - 2 + ne, j = 0;
+  Vec       *all;
+  PetscReal *arc;
+
+  PetscFunctionBeginUser;
+  PetscCheck(first->n >= 2, pm->comm, PETSC_ERR_ARG_OUTOFRANGE, "a first path needs at least 2 states, got %" PetscInt_FMT, first->n);
+  PetscCall(VecDuplicateVecs(phi[0], m + 1, &all)); /* one spare for DropRepeats */
+  for (PetscInt i = ns - 1; i >= 0; i--) PetscCall(VecCopy(start ? start->v[i] : first->v[0], all[j++]));
+  for (PetscInt i = 1; i < first->n - 1; i++) PetscCall(VecCopy(first->v[i], all[j++]));
+  for (PetscInt i = 0; i < ne; i++) PetscCall(VecCopy(end ? end->v[i] : first->v[first->n - 1], all[j++]));
+  PetscCall(DropRepeats(pm, &m, all));
+  PetscCall(PetscMalloc1(m, &arc));
+  PetscCall(PathResample(pm, interp, m, all, n, phi, arc));
+  PetscCall(PetscFree(arc));
+  PetscCall(VecDestroyVecs(j + 1, &all));
   PetscFunctionReturn(PETSC_SUCCESS);
 }

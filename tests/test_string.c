@@ -3,6 +3,7 @@
  * h = 1), sampled at the uneven centres z0 + L u^2, against the same family at equal arc length.
  * usage: test_string   (1 or 2 ranks; on 2 the figures are also compared with one rank's) */
 #include "string_path.h"
+#include "string_init.h"
 #include "checks.h"
 #include <math.h>
 #include <string.h>
@@ -591,12 +592,68 @@ static PetscErrorCode TestFewImages(void)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+/* StringJoinPath on the translating sphere sampled finely (JOIN_STATES states, each about 0.5
+ * apart in the metric: had any been dropped as a repeat, an image would lie on a chord across the
+ * gap), with the ends' relaxations on either side (the sphere moving on by JOIN_EXTRA). */
+#define JOIN_STATES 401
+#define JOIN_ENDS   11
+#define JOIN_EXTRA  1.0
+#define JOIN_IMAGES 21
+static PetscErrorCode FillKeep(Family *f, PetscInt n, PetscReal z, PetscReal dz, StateKeep *k)
+{
+  PetscFunctionBeginUser;
+  PetscCall(StateKeepCreate(f->a, n, k));
+  for (PetscInt i = 0; i < n; i++) PetscCall(Fill(f, z + dz * i, k->v[i], NULL));
+  k->n = n;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode TestJoinPath(void)
+{
+  Family   *f;
+  StateKeep first, start, end;
+  Vec      *phi;
+  PetscReal s[JOIN_IMAGES], d01, shape = 0, spread, travel = TRAVEL + 2 * JOIN_EXTRA;
+  PetscBool same = PETSC_TRUE;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscNew(&f));
+  PetscCall(FamilyCreate(PETSC_COMM_WORLD, 2, world_layout, f));
+  PetscCall(FillKeep(f, JOIN_STATES, f->z0, TRAVEL / (JOIN_STATES - 1), &first));
+  PetscCall(FillKeep(f, JOIN_ENDS, f->z0, -JOIN_EXTRA / (JOIN_ENDS - 1), &start));
+  PetscCall(FillKeep(f, JOIN_ENDS, f->z0 + TRAVEL, JOIN_EXTRA / (JOIN_ENDS - 1), &end));
+  PetscCall(VecDuplicateVecs(f->a, JOIN_IMAGES, &phi));
+  PetscCall(StringJoinPath(&f->pm, PATH_LINEAR, &start, &first, &end, JOIN_IMAGES, phi));
+  PetscCall(SameEnds(JOIN_IMAGES, phi, start.v[JOIN_ENDS - 1], end.v[JOIN_ENDS - 1], &same));
+  PetscCall(DistanceTo(f, first.v[0], f->z0 + TRAVEL / (JOIN_STATES - 1), &d01));
+  PetscCall(Spread(f, JOIN_IMAGES, phi, s, &spread));
+  for (PetscInt j = 1; j < JOIN_IMAGES - 1; j++) {
+    PetscReal d;
+    PetscCall(DistanceToPath(f, phi[j], f->z0 - JOIN_EXTRA + travel * j / (JOIN_IMAGES - 1), 2 * travel / (JOIN_IMAGES - 1), &d));
+    shape = PetscMax(shape, d / s[JOIN_IMAGES - 1]);
+  }
+  PetscCall(PetscPrintf(PETSC_COMM_WORLD, "joined path: %d states %.3f apart, ends moved on by %g: length %.6f, shape %.2e, spread %.2e\n", JOIN_STATES, (double)d01, (double)JOIN_EXTRA, (double)s[JOIN_IMAGES - 1], (double)shape, (double)spread));
+  Check(same, "joined path: its ends are the ends' last states, bit for bit");
+  /* the chords between states ds apart sag by kappa ds^2 / 8, kappa about 0.5 per eps of travel
+   * (FineTable): 1e-7 of the length here; a state dropped (the bug this catches) makes 0.28 */
+  Check((PetscBool)(shape <= 1e-5), "joined path: every image on the path, max distance / length %.2e (need <= 1e-5)", (double)shape);
+  Check((PetscBool)(spread <= 1e-2), "joined path: equal arc length, segment spread %.2e (need <= 1e-2)", (double)spread);
+  PetscCall(VecDestroyVecs(JOIN_IMAGES, &phi));
+  PetscCall(StateKeepDestroy(&first));
+  PetscCall(StateKeepDestroy(&start));
+  PetscCall(StateKeepDestroy(&end));
+  PetscCall(FamilyDestroy(f));
+  PetscCall(PetscFree(f));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 int main(int argc, char **argv)
 {
   PetscCall(PetscInitialize(&argc, &argv, NULL, NULL));
   PetscCall(GridLayoutFromOptions(world_layout));
   for (PetscInt dim = 2; dim <= 3; dim++) PetscCall(TestGeometry(dim));
   PetscCall(TestFewImages());
+  PetscCall(TestJoinPath());
   PetscCall(TestRefusals());
   PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%d passed, %d failed\n", counts.passed, counts.failed));
   PetscCall(PetscFinalize());
