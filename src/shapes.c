@@ -2,6 +2,7 @@
  * (r, z - c_z) about the z axis, so one set of distance formulas serves both geometries. */
 #include "shapes.h"
 #include "noise.h"
+#include <stdio.h>
 
 /* The radius at axial position t: a modulation seeds pearling (the distance is then the radial
  * one, exact only without modulation; a seed needs no more). */
@@ -36,6 +37,50 @@ PetscReal ShapeDistance(const Shape *s, PetscBool axisymmetric, const PetscReal 
   return 0;
 }
 
+/* How far shape s stays from the wall of direction d (its upper one if hi): minus its largest
+ * signed distance over the face's cell-centre points (<= 0: it reaches the wall). */
+static PetscReal WallGap(const Scene *sc, const Shape *s, int d, PetscBool hi)
+{
+  PetscInt  dim = sc->dim, a = (d + 1) % dim, b = (d + 2) % dim, na = sc->cells[a], nb = dim == 3 ? sc->cells[b] : 1;
+  PetscReal best = -PETSC_MAX_REAL;
+
+  for (PetscInt j = 0; j < nb; j++)
+    for (PetscInt i = 0; i < na; i++) {
+      PetscReal x[3] = {0, 0, 0};
+      x[d] = hi ? sc->domain[d] : 0;
+      x[a] = (i + 0.5) * sc->domain[a] / na;
+      if (dim == 3) x[b] = (j + 0.5) * sc->domain[b] / nb;
+      best = PetscMax(best, ShapeDistance(s, (PetscBool)(sc->geometry == GEOM_AXISYMMETRIC), x));
+    }
+  return -best;
+}
+
+#define WALL_GAP_WARN 3.0 /* eps: closer, a shape's tail meets its mirror image's */
+
+/* A shape near a wall (not a symmetry plane, not the axis) without reaching it: the Neumann wall
+ * mirrors the field, so the shape meets its mirror image across twice the gap (measured: a sphere
+ * 2 eps from the wall fused with its image in a k_G = 0 merge, input/fusion_unequal.opts as first
+ * written). Warned, since a wall may be meant. */
+static PetscErrorCode WarnNearWalls(MPI_Comm comm, const Scene *sc)
+{
+  const char *axes[2][3] = {{"x", "y", "z"}, {"r", "z", ""}};
+  PetscBool   rz = (PetscBool)(sc->geometry == GEOM_AXISYMMETRIC);
+
+  PetscFunctionBeginUser;
+  for (PetscInt k = 0; k < sc->nshapes; k++)
+    for (int d = 0; d < sc->dim; d++)
+      for (int hi = 0; hi < 2; hi++) {
+        if (!hi && (sc->symmetry[d] || (rz && d == 0))) continue;
+        PetscReal gap = WallGap(sc, &sc->shapes[k], d, (PetscBool)hi);
+        if (gap > 0 && gap < WALL_GAP_WARN) {
+          char msg[512]; /* snprintf: PETSc's printf writes %g of 3 as "3." */
+          snprintf(msg, sizeof msg, "warning: -shape%d_center: this %s is %.2g eps from the wall %s = %g, which mirrors the field: it meets its mirror image %.2g eps away and may fuse with it (move it %g eps or more off the wall, or make the plane a symmetry plane with -symmetry)\n", (int)sc->shapes[k].key, ShapeTypeNames[sc->shapes[k].type], (double)gap, axes[rz][d], (double)(hi ? sc->domain[d] : 0), (double)(2 * gap), WALL_GAP_WARN);
+          PetscCall(PetscFPrintf(comm, stderr, "%s", msg));
+        }
+      }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 PetscErrorCode ShapesCheckInside(MPI_Comm comm, const Scene *sc)
 {
   PetscMPIInt rank, size;
@@ -58,6 +103,7 @@ PetscErrorCode ShapesCheckInside(MPI_Comm comm, const Scene *sc)
     PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &inside, 1, MPI_INT, MPI_MAX, comm));
     PetscCheck(inside, comm, PETSC_ERR_USER_INPUT, "-shape%" PetscInt_FMT "_type: this %s has no cell centre inside the domain (check its centre and radius)", sc->shapes[s].key, ShapeTypeNames[sc->shapes[s].type]);
   }
+  PetscCall(WarnNearWalls(comm, sc));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

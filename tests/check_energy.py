@@ -199,6 +199,15 @@ def bad_input(vesicle, check):
         ok = rc != 0 and len(lines) == 1 and lines[0].startswith("vesicle: error: ") and want in lines[0] \
             and not out and not os.path.exists(out_file) and not os.path.exists(out_file + ".tmp")
         check(ok, "bad input: %-26s exit %d: %s" % (name, rc, lines[0] if len(lines) == 1 else repr(err[:300])))
+    # a shape near a wall that mirrors it is warned, once (a sphere 2 eps off a wall fused with
+    # its mirror image in a k_G = 0 merge); on a symmetry plane, or 8 eps off, it is not
+    near = ["-domain", "40,40", "-cells", "40,40", "-shape0_type", "sphere", "-shape0_center", "0,12", "-shape0_radius", "10"]
+    rc, out, err = run([vesicle, "energy"] + near)
+    lines = [l for l in err.splitlines() if l.strip()]
+    check(rc == 0 and len(lines) == 1 and "2 eps from the wall z = 0" in lines[0] and "-symmetry" in lines[0],
+          "a sphere 2 eps from a wall: warned once, exit %d: %s" % (rc, lines[0] if len(lines) == 1 else repr(err[:300])))
+    quiet = [run([vesicle, "energy"] + near + ["-symmetry", "z"])[2], run([vesicle, "energy"] + sphere)[2]]
+    check(all(not e.strip() for e in quiet), "the same sphere on a symmetry plane, and one 10 eps off the walls: no warning (%r)" % quiet)
     rc, out, err = run([vesicle, "energy", "--help"])
     check(rc == 0 and "-shape<N>_radius" in out and "default" in out, "--help lists the keys with defaults")
     shutil.rmtree(tmp)
