@@ -87,13 +87,13 @@ def fusion(runs, check):
     check(0 < k < n - 1 and 0.1 < frac < 0.9,
           "the highest image (%d, climbing) lies in the change: E_G there %.4f, %.2f of the way (need 0.1 to 0.9)" % (k, m[k]["E_G"], frac))
     check(s["climbing"] and s["E_saddle"] >= max(r["E"] for r in m) - 1e-12 and s["saddle_residual"] < 1e-5,
-          "climbing image %d: E %.8f is the path's largest, its whole residual %.2e (need < 1e-5; measured 1.0e-6)" % (k, s["E_saddle"], s["saddle_residual"]))
+          "climbing image %d: E %.8f is the path's largest, its whole residual %.2e (need < 1e-5; measured 1.7e-6)" % (k, s["E_saddle"], s["saddle_residual"]))
     check(s["barrier_forward"] > s["barrier_backward"] > 0,
           "fusion barrier %.6f exceeds fission barrier %.6f > 0" % (s["barrier_forward"], s["barrier_backward"]))
     check(s["dA_rel"] < 1e-6 and s["dV_rel"] < 1e-6, "every image keeps A and V: largest |A/A0 - 1| %.1e, |V/V0 - 1| %.1e (need < 1e-6)" % (s["dA_rel"], s["dV_rel"]))
     # the check of the result, recomputed from the final images with its own multipliers: the
     # constrained gradient normal to the path, against the gradient along it (the path runs down
-    # the gradient, so that one is large); measured 1.5e-6, 1.5e-4 of it (2026-12-16)
+    # the gradient, so that one is large); measured 2.2e-6, 2.6e-4 of it (2026-12-17)
     inner = [r for r in m[1:-1] if int(r["image"]) != k]
     ng, full = max(r["normal_gradient"] for r in inner), max(r["residual_full"] for r in inner)
     check(ng < 1e-3 * full and s["normal_gradient_max"] < 1e-5,
@@ -121,7 +121,7 @@ def newton(runs, check):
     check(s["status"] == "converged", "-step newton: %s after %d iterations, largest residual %.2e, motion %.2e (%.0f s)"
           % (s["status"], s["iterations"], s["residual"], s["motion"], s["wall_s"]))
     # the pseudo-time cap rises with the string's convergence to the scene's -string_dt_max 2000:
-    # measured 78 iterations (350 with the cap fixed at 200)
+    # measured 77 iterations (350 with the cap fixed at 200)
     check(s["iterations"] <= 150, "-step newton: the rising cap: %d iterations (need <= 150; a fixed cap of 200 takes 350)" % s["iterations"])
     comps = [int(r["components"]) for r in m]
     check(comps[0] == 2 and comps[-1] == 1 and comps == sorted(comps, reverse=True), "-step newton: components %s" % comps)
@@ -187,7 +187,7 @@ def path_figures(out, s, m, check):
         band = np.abs(phi) < 0.9
         dot = (fv[..., 0] * pr + fv[..., 1] * pz) / np.maximum(np.hypot(pr, pz), 1e-300)
         ndev = np.linalg.norm((dot - fn)[band]) / np.linalg.norm(fn[band])
-    check(ndev < 1e-2, "force_normal is f . grad phi / |grad phi|: on image %d's membrane within %.1e of it with numpy's gradient (need < 1e-2; measured 7.7e-4)" % (j, ndev))
+    check(ndev < 1e-2, "force_normal is f . grad phi / |grad phi|: on image %d's membrane within %.1e of it with numpy's gradient (need < 1e-2; measured 6.7e-4)" % (j, ndev))
     check(phi_ok and max(abs(a / r["force_max"] - 1) for a, r in zip(fmax, m)) <= 1e-9,
           "forces.h5: every image's force field (3 components), its largest |f| mep.csv's force_max")
     check(m[k]["force_max"] < 1e-2 * max(fmax), "the saddle is held by almost no force: max |f| %.2e there, %.1e of the path's largest %.2e" % (m[k]["force_max"], m[k]["force_max"] / max(fmax), max(fmax)))
