@@ -64,6 +64,7 @@ PetscErrorCode StringFirstStates(MPI_Comm comm, const Scene *s, const StringOpti
 /* The n images at equal arc length in pm along: the start's relaxation backwards (its minimum
  * first), the first path's states between its ends, the end's relaxation. A NULL start or end:
  * that end of the first path as it is. Joined so, no image interpolates across the jump from a
- * first path's end to its relaxed minimum (a ghost with two interfaces: at R* = 12, E 1.27
- * between 1.13 and the end's 1.10). */
+ * first path's end to its relaxed minimum (at R* = 12 the end's Newton iterates step 10.9
+ * in the path's norm, against 26 between images: an image there would be a blend of two
+ * interfaces). */
 PetscErrorCode StringJoinPath(const PathMetric *pm, PathInterp interp, const StateKeep *start, const StateKeep *first, const StateKeep *end, PetscInt n, Vec *phi);

@@ -1,6 +1,7 @@
 /* The string's options and its first path: field files (a relax run's snapshots) or the built-in
- * k_G = 0 merge of the scene's shapes, either re-sampled at equal arc length. A path of two states
- * alone is their linear interpolation, whose middle images have two interfaces: warned. */
+ * k_G = 0 merge of the scene's shapes, joined to the ends' relaxations and re-sampled at equal arc
+ * length. A path of two states alone is their linear interpolation, whose middle images have two
+ * interfaces: warned. */
 #include "string_init.h"
 #include "string_method.h"
 #include "options.h"
