@@ -654,17 +654,25 @@ static PetscErrorCode SetUpConstraints(MPI_Comm comm, Str *st)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-/* Every group built the same first path, but FFTW's measured plans may differ in round-off
- * between processes: group 0's image i is everyone's, so all groups start from the same string. */
-static PetscErrorCode ShareFromFirstGroup(Str *st, PetscInt i)
+/* Field v as group root holds it, on every group (the same cells across groups: cross). */
+static PetscErrorCode ShareField(Str *st, Vec v, PetscMPIInt root)
 {
   PetscScalar *a;
 
   PetscFunctionBeginUser;
   if (st->ngroups == 1) PetscFunctionReturn(PETSC_SUCCESS);
-  PetscCall(VecGetArray(st->phi[i], &a));
-  PetscCallMPI(MPI_Bcast(a, (PetscMPIInt)st->g.nlocal, MPIU_SCALAR, 0, st->cross));
-  PetscCall(VecRestoreArray(st->phi[i], &a));
+  PetscCall(VecGetArray(v, &a));
+  PetscCallMPI(MPI_Bcast(a, (PetscMPIInt)st->g.nlocal, MPIU_SCALAR, root, st->cross));
+  PetscCall(VecRestoreArray(v, &a));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* Every group built the same first path, but FFTW's measured plans may differ in round-off
+ * between processes: group 0's image i is everyone's, so all groups start from the same string. */
+static PetscErrorCode ShareFromFirstGroup(Str *st, PetscInt i)
+{
+  PetscFunctionBeginUser;
+  PetscCall(ShareField(st, st->phi[i], 0));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -702,12 +710,7 @@ static PetscErrorCode ShareKeep(Str *st, PetscInt i, StateKeep *k)
   if (st->ngroups == 1) PetscFunctionReturn(PETSC_SUCCESS);
   PetscCallMPI(MPI_Bcast(&n, 1, MPIU_INT, root, st->cross));
   k->n = n;
-  for (PetscInt j = 0; j < n; j++) {
-    PetscScalar *a;
-    PetscCall(VecGetArray(k->v[j], &a));
-    PetscCallMPI(MPI_Bcast(a, (PetscMPIInt)st->g.nlocal, MPIU_SCALAR, root, st->cross));
-    PetscCall(VecRestoreArray(k->v[j], &a));
-  }
+  for (PetscInt j = 0; j < n; j++) PetscCall(ShareField(st, k->v[j], root));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
