@@ -60,7 +60,7 @@ def mirror(vesicle, check, top):
 def zero_modulus(vesicle, check, top):
     """k_G = 0: mu_G is not added to the chemical potential, and E_G is still evaluated.
 
-    What the skip saves: one vector update per evaluation (src/functional_derivative.c adds
+    What the skip saves: one vector update per evaluation (src/model/functional_derivative.c adds
     k_G mu_G with one VecAXPY; the Gaussian integrand is computed whatever k_G, because E_G with
     unit modulus is the topology diagnostic `euler`). That is below the timing noise, so it is not
     timed: the model times are printed, not checked. What can go wrong instead, and is checked:

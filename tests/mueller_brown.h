@@ -2,7 +2,7 @@
  * saddles that string-method tests and benchmarks are measured on: its value, gradient and
  * Hessian, and the published approximate locations of its stationary points. */
 #pragma once
-#include "petsc_compat.h"
+#include "base/petsc_compat.h"
 #include <petscsys.h>
 
 /* V = sum_k A_k exp(a_k dx^2 + b_k dx dy + c_k dy^2), dx = x - x0_k, dy = y - y0_k */

@@ -3,9 +3,9 @@
  * transforms to round-off, and distributed results against one-rank results; the bulk skip
  * against no skip (derivatives, energies, relaxation steps) on one and on all ranks.
  * usage: test_differences orders|transform|ranks|skip */
-#include "differences.h"
-#include "stepper.h"
-#include "shapes.h"
+#include "model/differences.h"
+#include "step/step.h"
+#include "model/shapes.h"
 #include "checks.h"
 #include <string.h>
 

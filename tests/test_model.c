@@ -7,10 +7,10 @@
  * hessian checks the second variation (the Newton step's analytic Jacobian) against central
  * differences of mu and dA/dphi, at order 2 in the step.
  * usage: test_model gradient | area_volume | energy_to_go | anderson | hessian */
-#include "functional_derivative.h"
-#include "shapes.h"
-#include "energy_to_go.h"
-#include "anderson.h"
+#include "model/functional_derivative.h"
+#include "model/shapes.h"
+#include "run/energy_to_go.h"
+#include "solve/anderson.h"
 #include "checks.h"
 #include <math.h>
 #include <string.h>

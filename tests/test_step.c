@@ -5,10 +5,10 @@
  * The string's step (StepTakeNormal) projects the residual normal to a tangent before it
  * preconditions.
  * usage: test_step projection | state | normal   (either on 1 or 2 ranks) */
-#include "stepper.h"
-#include "shapes.h"
-#include "field_io.h"
-#include "text_file.h"
+#include "step/step.h"
+#include "model/shapes.h"
+#include "model/field_io.h"
+#include "base/text_file.h"
 #include "checks.h"
 #include <errno.h>
 #include <stdlib.h>

@@ -1,9 +1,9 @@
-/* Checks of the string's path geometry (string_path.h) on a path whose equal-arc-length
+/* Checks of the string's path geometry (path/path_geometry.h) on a path whose equal-arc-length
  * parametrization is known: a sphere R = 8 translating along z (r-z at h = 1/2, a 3D quarter at
  * h = 1), sampled at the uneven centres z0 + L u^2, against the same family at equal arc length.
  * usage: test_string   (1 or 2 ranks; on 2 the figures are also compared with one rank's) */
-#include "string_path.h"
-#include "string_init.h"
+#include "path/path_geometry.h"
+#include "path/first_path.h"
 #include "checks.h"
 #include <math.h>
 #include <string.h>

@@ -5,7 +5,7 @@
  * images, explicit and under two stand-in preconditioners, at time steps the own steps cannot
  * take.
  * usage: test_string_method   (one rank) */
-#include "string_method.h"
+#include "path/string_method.h"
 #include "mueller_brown.h"
 #include "checks.h"
 

@@ -1,7 +1,7 @@
 /* bench_solve: cost and accuracy of the relaxation step's implicit solve (I - s Lap_2) u = f with
  * mirror walls, as the code runs it (hypre PCG, or -solver fft: the FFTW direct floor) against
  * PETSc CG on the same assembled matrix; it doubles as a check that all of them solve the same operator. */
-#include "helmholtz.h"
+#include "solve/helmholtz.h"
 #include <HYPRE_utilities.h>
 #include <petscksp.h>
 #include <stdint.h>

@@ -1,9 +1,9 @@
 /* Measures tangent and step variants of the string method's normal step on the Mueller-Brown
- * potential (the figures in include/string_method.h): the largest stable time step, the
+ * potential (the figures in include/path/string_method.h): the largest stable time step, the
  * iterations to converge there and a margin below, the converged images' distance from the
  * minimum energy path (traced from the saddles as in tests/test_string_method.c) and their normal
  * gradient along the central tangent, and the climbing image's saddle error at the largest step
- * it converges with. The iteration of src/string_method.c on one group is restated here so that
+ * it converges with. The iteration of src/path/string_method.c on one group is restated here so that
  * the variants need no hooks in the library (the re-placement is the library's); -lib runs the
  * library's StringIterate instead (-tangent central|spline, -update none|sweep), on every rank
  * one group (mpiexec -n 2: the same images bit for bit).
@@ -23,7 +23,7 @@
  *   -strip, -kproj: the normal images' steps without their part along tau, or kept normal to tau
  *      by a multiplier on tau inside the K solve; -v 1|2: iterations, failures, sigma's estimate
  */
-#include "string_method.h"
+#include "path/string_method.h"
 #include "../tests/mueller_brown.h"
 
 static PetscReal       point[NPOINTS][2], point_E[NPOINTS];

@@ -1,0 +1,59 @@
+/* A scene: everything the options say about the domain, the grid, the scheme, the model
+ * parameters and the initial field. Filled once from the options database, then read-only. */
+#pragma once
+#include "base/petsc_compat.h"
+
+#define VESICLE_MAX_SHAPES 64
+
+/* -skip_bulk default, measured (3D octant sphere R 20 eps in a 96^3 box at h = eps; r-z sphere
+ * R 8 in 60 x 120 at h = eps/2): energies are bit for bit those without skipping up to tau = 1e-8
+ * (their error is quadratic in tau: 1e-13 at 1e-6, 1e-9 at 1e-4), but fields relaxed for 100 steps
+ * (octant sphere R 8, m 0.05, 40^3) differ linearly: 2e-14 at 1e-12 (round-off), 1.5e-12 at 1e-10,
+ * 3e-10 at 1e-8. 1e-12 keeps relaxation at round-off and still saves nearly all that 1e-6 would
+ * (one energy evaluation on/off 0.52-0.57 against 0.50-0.54 in repeated runs). */
+#define SCENE_SKIP_BULK_DEFAULT 1e-12
+
+typedef enum { GEOM_AXISYMMETRIC, GEOM_CARTESIAN } Geometry;
+typedef enum { FD_C4, FD_E2, FD_SPECTRAL } FDScheme;
+typedef enum { QUAD_MIDPOINT, QUAD_CORRECTED } Quadrature;
+typedef enum { SHAPE_SPHERE, SHAPE_TORUS, SHAPE_CYLINDER, SHAPE_CAPSULE } ShapeType;
+
+extern const char *const GeometryNames[];
+extern const char *const FDSchemeNames[];
+extern const char *const QuadratureNames[];
+extern const char *const ShapeTypeNames[];
+
+typedef struct {
+  ShapeType type;
+  PetscReal center[3]; /* axisymmetric: (0, z); cartesian: (x, y, z) */
+  PetscReal radius[2]; /* sphere, cylinder, capsule: radius[0]; torus: major, minor */
+  PetscReal length;    /* capsule: length of the straight part */
+  PetscReal modulation[2]; /* cylinder, capsule: relative amplitude and wavelength of a radius
+                              modulation R (1 + a cos(2 pi t / wavelength)), t along the axis */
+  PetscInt  key;       /* N of its -shape<N>_ keys */
+  PetscInt  axis;      /* torus, cylinder, capsule: 0, 1, 2 = x, y, z (axisymmetric: the z axis) */
+} Shape;
+
+typedef struct {
+  Geometry   geometry;
+  PetscInt   dim;       /* number of grid directions: 2 (r, z) or 3 (x, y, z) */
+  PetscInt   cells[3];  /* unused directions hold 1 */
+  PetscInt   layout[3]; /* ranks per direction from -da_processors_* (0: free) */
+  PetscReal  domain[3];
+  FDScheme   fd;
+  Quadrature quadrature;
+  PetscReal  skip_bulk; /* c4: lines whose input varies by less than this get derivative 0 */
+  PetscReal  kG;        /* k_G / k */
+  PetscReal  m;         /* spontaneous curvature m* = m eps */
+  PetscBool  symmetry[3]; /* lower wall of this grid direction is a symmetry plane */
+  PetscInt   nshapes;
+  Shape      shapes[VESICLE_MAX_SHAPES];
+  char       init[PETSC_MAX_PATH_LEN]; /* -init file, or empty */
+  PetscReal  noise;      /* amplitude of the -noise perturbation of a field from shapes (0: off) */
+  PetscInt64 noise_seed;
+} Scene;
+
+/* Read and check the scene keys; any bad value is a one-line user-input error. */
+PetscErrorCode SceneFromOptions(MPI_Comm comm, Scene *s);
+/* 2^(number of declared symmetry planes): reported integrals are those of the whole vesicle. */
+PetscReal SceneSymmetryFactor(const Scene *s);

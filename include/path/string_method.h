@@ -1,0 +1,115 @@
+/* The simplified string method (E, Ren, Vanden-Eijnden 2007) over any images and any step: one
+ * step of every image (normal to the path, climbing, or free at an end), the images shared
+ * between the rank groups that own them, re-placement at equal arc length, and the figures the
+ * stop test reads (largest residual, largest displacement). No phase field here: the driver
+ * supplies the step, the tests a 2D potential. */
+#pragma once
+#include "path/path_geometry.h"
+
+/* How an image is stepped in one iteration. */
+typedef enum {
+  STRING_FREE,    /* an end relaxing to its minimum: the whole gradient */
+  STRING_NORMAL,  /* an interior image: the gradient's part normal to the path */
+  STRING_CLIMB,   /* the climbing image: the gradient reflected along the path */
+  STRING_MEASURE, /* a pinned end: no step, its energy and residual only */
+} StringMode;
+
+/* Where an interior image's tangent comes from: both from the string as it was before the
+ * iteration's steps.
+ *   CENTRAL: phi_{i+1} - phi_{i-1} (PathTangent), second order.
+ *   SPLINE:  the not-a-knot cubic spline through all the images (PathSplineTangent), fourth
+ *            order: n vector updates per image (the spline's slope weights formed once per
+ *            iteration), as the cubic re-placement. Its fixed point is
+ *            the same minimum energy path discretized closer: on Mueller-Brown the converged
+ *            images lie 1.97e-3, 3.4e-4, 1.2e-5 from the true path at 21, 41, 81 images, against
+ *            6.6e-3, 2.0e-3, 5.2e-4 with CENTRAL. Alone it is the less stable of the two (its
+ *            difference operator is 1.7 times larger at the worst wavelength): 81 images ran to
+ *            dt 2.0e-5, CENTRAL to 5.3e-5; with upwind steps (below) both run to the explicit
+ *            limit. */
+typedef enum { STRING_TANGENT_CENTRAL, STRING_TANGENT_SPLINE } StringTangent;
+extern const char *const StringTangentNames[];
+
+/* Step image i in place (tau: its unit tangent, NULL for STRING_FREE and STRING_MEASURE) and
+ * return the energy of the state it started from and the norm of the residual it stepped with
+ * (normal for STRING_NORMAL, whole otherwise). Collective on the images' communicator. */
+typedef PetscErrorCode (*StringStepFn)(void *ctx, PetscInt i, StringMode mode, Vec tau, PetscReal *E, PetscReal *res);
+
+typedef struct {
+  PetscInt     n;   /* images */
+  Vec         *phi; /* all n images, held by every group: the owner's copy is sent after each step */
+  PathMetric   pm;
+  PathInterp   interp;
+  PetscBool    fix_ends;
+  PetscReal    dt; /* time per iteration */
+  /* Both zero (central tangent, own steps: the behaviour before them) unless set after
+   * StringMethodCreate; the recommended setting is upwind on.
+   * upwind: each interior image's step d_i is corrected for the step its uphill neighbour u takes
+   * in the same iteration. The normal step reads its tangent from the neighbours as they were, so
+   * a sideways move e of a neighbour tilts it by about e / 2 ds, and the projection of the
+   * tangential gradient g_t along the tilted tangent moves image i by mu g_t e / 2 ds (mu: the
+   * step's mobility, dt for an explicit step): the string's shape is carried along it, downhill,
+   * by a central difference, which has no damping. Past dt ~ 2 k ds^2 / g_t^2 (k: the curvature
+   * across the path) the string wrinkles, and a linearized (implicit) step does not help, since
+   * the carrying stays explicit. The correction makes it implicit and upwind:
+   *   D_i = (d_i + sigma_i D_u) / (1 + sigma_i),  sigma_i = mu_i |dE/ds| / ds,
+   * swept from the highest image down so that D_u is final when read, with mu_i measured from the
+   * step itself (its displacement normal to the tangent over its residual) and dE/ds from the
+   * images' energies, so that any step and preconditioner are covered. It vanishes with the
+   * steps (D = 0 iff every d_i = 0), so the fixed point is unchanged: the zero of the normal
+   * residual along the tangent above, not the K path of a preconditioned step. Measured on
+   * Mueller-Brown (tests/test_string_method.c, tools/bench_string_tangent.c): explicit steps at
+   * 81 images run to dt 4.9e-4, the explicit limit 2 / 4068 of minimum A, where the own steps
+   * stop at 5.3e-5 (41 images: 3.2e-4), and take 160 iterations at 3.9e-4 where the own steps
+   * take 5100 at 4.3e-5; K = I + dt |H|, standing for the linearized step, from near the path:
+   * dt 30 (the measurement's top) at 21 to 81 images in 47 to 79 iterations, where the own steps
+   * stop at 5.1e-5 (81 images) and 3.2e-4 (41), except 81 images cubic, which ran to 24 (above,
+   * the preconditioned step's part along the path let two images pass each other by the
+   * intermediate minimum, a fold the re-placement keeps); a fixed K = diag(1, 5): the
+   * unpreconditioned images to 2e-13, 0.097 from K's own path. It leaves alone the period-2 cycle
+   * the program's reduced fusion string falls into at linearized dt 200 (images 2-4; residual
+   * 8.4e-2 / 6.0e-2 alternating with the own steps, 8.3e-2 / 5.9e-2 with these): that cycle is
+   * not this transport. Costs n - 2
+   * vector copies per iteration (every group keeps the string before the steps in work), two
+   * inner products per image and three vector updates per corrected image. */
+  StringTangent tangent;
+  PetscBool     upwind;
+  StringStepFn step;
+  void        *ctx;
+  /* images over ranks: the group of ranks that shares one grid owns images lo .. hi-1; cross
+   * joins the ranks that hold the same cells in every group (its rank is the group's index) */
+  MPI_Comm    cross;
+  PetscMPIInt group, ngroups;
+  PetscInt    lo, hi;
+  /* the climbing image: none (-1) until StringStartClimbing */
+  PetscInt climber;
+  /* what the last iteration measured, for every image (the same on every rank) */
+  PetscReal *E, *res, *disp, *s;  /* energy before the step, residual, displacement, arc length */
+  PetscReal  res_max;             /* largest residual over the images stepped */
+  PetscReal  motion;              /* largest displacement per unit time over the path's length */
+  PetscReal  length;              /* the path's arc length after the iteration */
+  PetscReal  E_saddle, a_saddle;  /* the spline's maximum of E against alpha = s / length */
+  PetscInt   highest;             /* the highest image */
+  PetscBool  measured;            /* the figures above are this process's (not before the first
+                                     iteration after a restart) */
+  PetscBool  ends_measured;       /* pinned ends: measured once */
+  Vec       *old, *work, tau, hold; /* old: this group's images before the step; hold: scratch */
+  Vec       *pre;                   /* n handles: the string before the steps, as Tangent reads it */
+} StringMethod;
+
+/* Image i's group: blocks of consecutive images, as even as they go. */
+PetscMPIInt StringOwner(PetscInt n, PetscMPIInt ngroups, PetscInt i);
+/* phi: n vectors laid out as pm says (the string keeps the array, not the vectors); cross, group
+ * and ngroups as above (MPI_COMM_SELF, 0, 1 on one group). */
+PetscErrorCode StringMethodCreate(PetscInt n, Vec *phi, const PathMetric *pm, PathInterp interp, PetscBool fix_ends, PetscReal dt, StringStepFn step, void *ctx, MPI_Comm cross, PetscMPIInt group, PetscMPIInt ngroups, StringMethod *sm);
+PetscErrorCode StringMethodDestroy(StringMethod *sm);
+/* One iteration: every image of this group stepped, the images shared, re-placed at equal arc
+ * length (on either side of the climbing image separately, which stays where its step took it),
+ * and the figures above measured. */
+PetscErrorCode StringIterate(StringMethod *sm);
+/* The highest interior image becomes the climbing image (the highest of the last iteration). */
+PetscErrorCode StringStartClimbing(StringMethod *sm);
+/* Send every image from its owner to every group (after a step, or a restart that read them). */
+PetscErrorCode StringShare(StringMethod *sm);
+/* Sum over the groups of n * k numbers each owner filled for its images (zeros elsewhere): what
+ * each image's owner knows, on every rank. */
+PetscErrorCode StringGather(StringMethod *sm, PetscInt k, PetscReal *x);

@@ -1,0 +1,92 @@
+/* `-step newton`: stationary states of the constrained energy by Newton-Krylov on PETSc's SNES,
+ * globalized by pseudo-transient continuation. One call of NewtonTake is one Newton iteration, so
+ * relax's run loop, log, checkpoint and restart serve it unchanged. */
+#pragma once
+#include "step/step.h"
+#include "step/newton_deflation.h"
+#include "step/newton_factored.h"
+#include <petscsnes.h>
+
+typedef enum { NEWTON_PC_HELMHOLTZ, NEWTON_PC_LINEARIZED, NEWTON_PC_FACTORED } NewtonPCKind;
+extern const char *const NewtonPCNames[];
+/* the Jacobian-vector product: a finite difference of F, or the second variation */
+typedef enum { NEWTON_JACOBIAN_FD, NEWTON_JACOBIAN_ANALYTIC } NewtonJacobianKind;
+extern const char *const NewtonJacobianNames[];
+/* how a Newton step delta is added to phi: phi - delta, or in the interface's profile variable
+ * u = atanh(phi), u - delta / (1 - phi^2), in which a displacement of the interface is linear */
+typedef enum { NEWTON_UPDATE_LINEAR, NEWTON_UPDATE_PROFILE } NewtonUpdateKind;
+extern const char *const NewtonUpdateNames[];
+/* what decides a step's length: the control norm's rise alone, or first, for a step that descends
+ * it, the Lagrangian of a FREE iteration (Armijo) */
+typedef enum { NEWTON_MERIT_RESIDUAL, NEWTON_MERIT_ENERGY } NewtonMeritKind;
+extern const char *const NewtonMeritNames[];
+
+/* -newton_pc, -newton_jacobian, -newton_dt_max, -newton_deflate, -newton_update; the first pseudo-time step is -dt. */
+typedef struct {
+  NewtonPCKind       pc;
+  NewtonJacobianKind jacobian;
+  PetscReal          dt_max;
+  PetscReal          deflate; /* the shape-mode coarse grid's spacing (eps); 0: none */
+  PetscReal          shift;   /* -newton_factored_shift: K's shift in -newton_pc factored */
+  NewtonUpdateKind   update;
+  NewtonMeritKind    merit;
+} NewtonOptions;
+
+/* What a checkpoint restores for an exact restart (relax writes it as the attributes newton_dt
+ * and newton_fprev): the pseudo-time step and the control norm its growth is measured against. */
+typedef struct {
+  PetscReal dt, fprev;
+} NewtonState;
+
+/* What is solved for. FREE: a stationary point of the constrained energy (relax, a string's free
+ * end). HYPERPLANE: a string image, held to the hyperplane through where it started normal to the
+ * unit tangent tau: a third multiplier mu, R + gamma dA/dphi + dp/2 + mu tau = 0, whose zeros are
+ * exactly the zeros of the L2 normal gradient (StepNormalGradient), the L2 minimal energy path's
+ * condition, not a preconditioner's. CLIMB: a stationary point again, with the pseudo-time shift
+ * reflected along tau, (I - 2 tau tau^T) / dt: the climbing image's flow, which rises along the
+ * path to the saddle while dt is small, and is Newton on the saddle once dt is large. */
+typedef enum { NEWTON_FREE, NEWTON_HYPERPLANE, NEWTON_CLIMB } NewtonMode;
+
+typedef struct {
+  NewtonOptions opt;
+  NewtonState   st;
+  StepContext  *ctx;  /* model, derivatives and timers shared with relax */
+  Image        *im;   /* the image being solved for (targets, multipliers) */
+  PetscInt      nc;   /* multipliers in the bordered unknown: area, volume, tangent, on rank 0 */
+  PetscBool     hyperplane; /* created with the tangent's slot: HYPERPLANE only */
+  NewtonMode    mode;
+  PetscBool     descended; /* the last step passed the energy's search (EnergySearch) */
+  Vec           tau;        /* HYPERPLANE, CLIMB: the unit tangent (ModelInner), not owned */
+  Vec           base, dphi; /* HYPERPLANE: phi where the iteration started; scratch */
+  const char   *who;        /* the command that names a retry on stderr */
+  SNES          snes;
+  Mat           J, mffd;
+  Vec           x, f, f0, xsave;           /* bordered: the unknown, F, F at the start, a copy */
+  Vec           phi, r, sqw, bA, half, t1, t2; /* fields: sqrt(w), dA/dphi, dV/dphi = 1/2 */
+  Vec           Z[3];                      /* P^{-1} dA/dphi, P^{-1} dV/dphi, P^{-1} tau */
+  Vec           dgA;                       /* the second variation of dA/dphi along v */
+  SecondVariation sv;                      /* NEWTON_JACOBIAN_ANALYTIC */
+  PetscReal     lam[3];                    /* gamma, dp, mu at the Jacobian's base point */
+  PetscReal     S[3][3]; /* the Schur complement C P^{-1} B of the multipliers */
+  Helmholtz     H;       /* (I - Lap_2 / 2): the bulk of L^2 = (Lap_2 - W'')^2 */
+  Linearized    lin;     /* NEWTON_PC_LINEARIZED: (I + a L^2) solved by FGMRES */
+  Factored      fac;     /* NEWTON_PC_FACTORED: c K^2, two CG solves of K */
+  Energies      e;       /* of the last residual evaluated */
+  Energies      e0;      /* of the state the iteration started from */
+  Deflation     dfl;     /* -newton_deflate: the shape modes, exact in the preconditioner */
+} Newton;
+
+PetscErrorCode NewtonOptionsFromOptions(MPI_Comm comm, const StepOptions *so, NewtonOptions *o);
+/* ctx and im must outlive the solver; the constraints of im decide the multipliers. */
+PetscErrorCode NewtonCreate(StepContext *ctx, Image *im, const NewtonOptions *o, Newton *nt);
+/* The same with the tangent's slot: for a string's interior images (NewtonTakeImage, HYPERPLANE). */
+PetscErrorCode NewtonCreateHyperplane(StepContext *ctx, Image *im, const NewtonOptions *o, Newton *nt);
+PetscErrorCode NewtonDestroy(Newton *nt);
+/* One pseudo-transient Newton iteration of the image in place. im->e, Eaug and resnorm are those
+ * of the state the iteration started from (as StepTake's), im->solves its Krylov iterations. A
+ * failed iteration is retried from the same state at a smaller pseudo-time step; when that runs
+ * out, a PETSC_ERR_NOT_CONVERGED error names SNES's reason and the state is left as it was. */
+PetscErrorCode NewtonTake(Newton *nt);
+/* One solver for many images: NewtonTake of image im in the given mode (tau: NULL for FREE), its
+ * pseudo-time state st swapped in and out, so each image keeps its own. */
+PetscErrorCode NewtonTakeImage(Newton *nt, Image *im, NewtonMode mode, Vec tau, NewtonState *st);

@@ -1,0 +1,49 @@
+/* The coarse space of -newton_deflate: the interface's shape modes, which the Helmholtz pair
+ * misses. A displacement of the interface by a smooth function Y along it changes phi by
+ * phi_0'(n) Y, phi_0' proportional to 1 - phi^2 for the tanh profile; such a mode costs the
+ * bending energy only through Y's own curvature (c L^2 ~ c q^4 on it, q its wavenumber along the
+ * interface), where the pair charges the bulk's 4c: the preconditioned operator has a small
+ * eigenvalue per shape mode, and their number grows with the interface's length (R). The modes are
+ * (1 - phi^2) times the hats of a coarse grid of spacing H: every smooth Y down to wavelength 2H.
+ * The preconditioner is the two-level one, coarse first: c = E^{-1} Y^T r, y = Z c + P^{-1} (r - A Z c),
+ * E = Y^T A Z, which is exact on span Z and a fixed linear map (left GMRES keeps it).
+ * Measured on the issue's capsule (H = 4): the early solves take 20 to 50 Krylov iterations
+ * instead of 300 (cut) at R = 40, 129 -> 88 per iteration at R = 20 (50 modes), 273 -> 107 at
+ * R = 40 (100 modes, with -newton_jacobian analytic); but the exact shape steps are the
+ * nonlinear ones, so the Newton count does not fall with it (R = 20: 48 iterations instead of 28;
+ * R = 40: 92 instead of 125), and at R = 80 (199 modes) the products cost as much as the solve.
+ * With the profile update (2026-12-17) the gain depends on where the coarse grid falls: R = 20
+ * in the 28 x 46 box 85 Krylov iterations per Newton iteration against 130, in the 28 x 48 box
+ * 139 against 130. At the R = 80 capsule's start 1000 GMRES iterations reduce the preconditioned
+ * residual to 1.6e-3 of its first without it, 8.9e-4 with H = 4; with the modes smoothed by two
+ * Richardson sweeps of the preconditioner (the hats approximate the soft modes only to O(eps/R),
+ * which the stiff part of the operator amplifies) 3.7e-6 in 600, yet the Newton iteration from
+ * there was no faster (E 1.1985 after 16 iterations, the residual still 0.26 of its first). Hence
+ * off by default. */
+#pragma once
+#include "base/grid.h"
+#include <petscvec.h>
+
+typedef struct {
+  PetscReal     H;        /* the coarse grid's spacing (eps); 0: off */
+  PetscInt      k, kmax;  /* modes of the current Jacobian; vectors allocated */
+  Vec          *Z, *Y, *AZ; /* bordered: the modes, their test vectors sqrt(w) Z, A Z */
+  Vec           t;        /* bordered scratch: r - A Z c */
+  PetscScalar  *E, *c;    /* E = Y^T A Z, LU-factored in place (column-major); the coarse solution */
+  PetscInt     *piv;
+} Deflation;
+
+/* The field modes (1 - phi^2) hat_a of every coarse node whose mode's norm (weighted by sqw, the
+ * quadrature weight's square root) is at least 1e-3 of the largest (the rest lie off the
+ * interface): *k of them, into modes[0..k) (created here like phi, NULL when k = 0; the caller
+ * destroys them with VecDestroyVecs). */
+PetscErrorCode DeflationFieldModes(const Grid *g, PetscReal H, Vec phi, Vec sqw, PetscInt *k, Vec **modes);
+/* Room for k bordered modes like tmpl (kept when there is already enough). */
+PetscErrorCode DeflationReserve(Deflation *d, PetscInt k, Vec tmpl);
+/* E = Y^T A Z from the filled Y and AZ of d->k modes, and its LU factors. */
+PetscErrorCode DeflationFactor(Deflation *d);
+/* c = E^{-1} Y^T r; d->t = r - A Z c. */
+PetscErrorCode DeflationPre(Deflation *d, Vec r);
+/* y += Z c */
+PetscErrorCode DeflationPost(Deflation *d, Vec y);
+PetscErrorCode DeflationDestroy(Deflation *d);

@@ -1,0 +1,279 @@
+/* The index of a stationary state: the lowest eigenpairs of the constrained Hessian by SLEPc.
+ * Newton lands on any non-degenerate stationary point; the count of negative eigenvalues says
+ * which (0: a minimum, 1: a transition state), and the unstable mode is the reaction coordinate. */
+#include "analysis/index.h"
+#include "base/options.h"
+#include <slepceps.h>
+
+#define USER_CHECK(cond, ...) PetscCheck(cond, comm, PETSC_ERR_USER_INPUT, __VA_ARGS__)
+
+/* The operator in u = sqrt(w) v, w the quadrature weight: S u = sqrt(w) H (u / sqrt(w)) is
+ * symmetric in the Euclidean product when H is self-adjoint in ModelInner's, so a Hermitian
+ * eigensolver applies and its eigenvalues are H's own, the L2 ones; the constraint directions
+ * become Euclidean ones, c = sqrt(w) dA/dphi, sqrt(w) / 2. */
+typedef struct {
+  EnergyModel    *em;
+  SecondVariation sv;
+  Helmholtz       H;          /* (I - Lap_2 / 2), the preconditioner's pair */
+  PetscReal       gamma;      /* the area multiplier: its term gamma d(dA/dphi) */
+  PetscInt        nc;         /* constraint directions on */
+  Vec             c[2];       /* their Euclidean orthonormal basis in u */
+  Vec             sqw, v, hv, dgA;
+  PetscInt        applies;
+} IndexOp;
+
+PetscErrorCode IndexOptionsFromOptions(MPI_Comm comm, PetscInt64 ncells, PetscInt nc, PetscInt *k)
+{
+  PetscBool set;
+  PetscInt  kmax = (PetscInt)PetscMin((PetscInt64)INDEX_MAX_PAIRS, ncells - nc - INDEX_MARGIN);
+
+  PetscFunctionBeginUser;
+  PetscCall(OptGetInt(comm, "-index", 0, k, &set));
+  /* 0 is none: what switches off an options file's -index */
+  USER_CHECK(!set || (*k >= 0 && *k <= kmax), "-index: expected the number of lowest eigenpairs, 0 (none) or 1 to %d (at most %d, and %d fewer than the cells less the constraints), got %d", (int)kmax, INDEX_MAX_PAIRS, INDEX_MARGIN, (int)*k);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* u -= its part along the constraint directions: the tangent space's orthogonal projector */
+static PetscErrorCode Tangent(IndexOp *op, Vec u)
+{
+  PetscReal a;
+
+  PetscFunctionBeginUser;
+  for (PetscInt k = 0; k < op->nc; k++) {
+    PetscCall(VecDot(u, op->c[k], &a));
+    PetscCall(VecAXPY(u, -a, op->c[k]));
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* y = T S T x, T the tangent projector: the constrained Hessian in the scaled unknown */
+static PetscErrorCode OpMult(Mat A, Vec x, Vec y)
+{
+  IndexOp *op;
+
+  PetscFunctionBeginUser;
+  PetscCall(MatShellGetContext(A, &op));
+  PetscCall(VecPointwiseDivide(op->v, x, op->sqw));
+  PetscCall(SecondVariationApply(&op->sv, op->v, op->hv, op->dgA));
+  PetscCall(VecAXPY(op->hv, op->gamma, op->dgA)); /* V is linear: no term of dp */
+  PetscCall(VecPointwiseMult(y, op->hv, op->sqw));
+  PetscCall(Tangent(op, y));
+  op->applies++;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* y = T sqrt(w) P^{-1} (x / sqrt(w)) / 4c: the Helmholtz pair of the Newton preconditioner, the
+ * bulk of c L^2 at low and high frequency, made symmetric like S (P is self-adjoint in the
+ * quadrature's product: Lap_2 is r-weighted) */
+static PetscErrorCode PrecondApply(PC pc, Vec x, Vec y)
+{
+  IndexOp *op;
+  PetscInt its;
+
+  PetscFunctionBeginUser;
+  PetscCall(PCShellGetContext(pc, &op));
+  PetscCall(VecPointwiseDivide(op->v, x, op->sqw));
+  PetscCall(Tangent(op, op->v)); /* harmless: x is tangent already, up to round-off */
+  PetscCall(HelmholtzSolveP(&op->H, op->v, op->hv, &its));
+  PetscCall(VecPointwiseMult(y, op->hv, op->sqw));
+  PetscCall(VecScale(y, 1 / (4 * MODEL_BENDING_C)));
+  PetscCall(Tangent(op, y));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* The orthonormal basis of the scaled constraint directions that are on (Gram-Schmidt twice:
+ * dA/dphi is nearly orthogonal to the constant, but not to round-off) */
+static PetscErrorCode ConstraintBasis(IndexOp *op, StepContext *ctx, const Constraints *c)
+{
+  Vec       d[2] = {ctx->dv.gA, NULL};
+  PetscReal nrm;
+
+  PetscFunctionBeginUser;
+  op->nc = 0;
+  PetscCall(VecSet(ctx->work, 0.5));
+  d[1] = ctx->work;
+  for (PetscInt j = 0; j < 2; j++) {
+    if (!(j ? c->volume : c->area)) continue;
+    Vec u = op->c[op->nc];
+    PetscCall(VecPointwiseMult(u, d[j], op->sqw));
+    for (PetscInt pass = 0; pass < 2; pass++) PetscCall(Tangent(op, u));
+    PetscCall(VecNormalize(u, &nrm));
+    op->nc++;
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode OpCreate(StepContext *ctx, Image *im, IndexOp *op, PetscReal mult[2])
+{
+  PetscReal g;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMemzero(op, sizeof *op));
+  op->em = ctx->em;
+  Vec *v[] = {&op->c[0], &op->c[1], &op->sqw, &op->v, &op->hv, &op->dgA};
+  for (size_t i = 0; i < sizeof v / sizeof v[0]; i++) PetscCall(VecDuplicate(ctx->R, v[i]));
+  PetscCall(ModelSqrtWeights(ctx->em, op->sqw));
+  /* a state read from a file carries no multipliers: those that make the gradient smallest */
+  PetscCall(StepConstrainedGradient(ctx, im, NULL, NULL, mult, &g));
+  op->gamma = mult[0];
+  PetscCall(ConstraintBasis(op, ctx, &im->con));
+  PetscCall(SecondVariationCreate(ctx->em, &op->sv));
+  PetscCall(SecondVariationSetBase(&op->sv, im->phi));
+  PetscCall(HelmholtzCreate(ctx->em->grid, 0.5, ctx->opt.solver, ctx->opt.solver_tol, 200, &op->H));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode OpDestroy(IndexOp *op)
+{
+  PetscFunctionBeginUser;
+  Vec *v[] = {&op->c[0], &op->c[1], &op->sqw, &op->v, &op->hv, &op->dgA};
+  for (size_t i = 0; i < sizeof v / sizeof v[0]; i++) PetscCall(VecDestroy(v[i]));
+  PetscCall(SecondVariationDestroy(&op->sv));
+  if (op->H.grid) PetscCall(HelmholtzDestroy(&op->H));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* Generalized Davidson for the smallest eigenvalues, preconditioned by the Helmholtz pair, in the
+ * orthogonal complement of the constraint directions (where T S T has its spurious zeros). The
+ * compact scheme's mu is not exactly the gradient of the discrete energy, so S is symmetric only
+ * to truncation error, which is largest at the grid's frequencies: LOBPCG, which needs a
+ * symmetric operator, stalled at a residual 1e-2 on the R = 10 capsule (its lowest Ritz value
+ * right to 3 digits), while the non-Hermitian Davidson converged to 1e-8 in 156 iterations. The
+ * defaults come before EPSSetFromOptions: every -eps_ and -st_ option overrides. */
+static PetscErrorCode CreateSolver(IndexOp *op, Mat A, PetscInt k, EPS *eps)
+{
+  ST  st;
+  KSP ksp;
+  PC  pc;
+
+  PetscFunctionBeginUser;
+  PetscCall(EPSCreate(PetscObjectComm((PetscObject)A), eps));
+  PetscCall(EPSSetOperators(*eps, A, NULL));
+  PetscCall(EPSSetProblemType(*eps, EPS_NHEP));
+  PetscCall(EPSSetType(*eps, EPSGD));
+  PetscCall(EPSSetWhichEigenpairs(*eps, EPS_SMALLEST_REAL));
+  /* Davidson locks the pairs it converges first, not the lowest: with nev 3 it missed the free
+   * translation of a sphere (2e-9, found with nev 8) and returned the next three. The margin
+   * gives the low end time to converge before the solver stops. */
+  PetscCall(EPSSetDimensions(*eps, k + INDEX_MARGIN, PETSC_DEFAULT, PETSC_DEFAULT));
+  PetscCall(EPSSetTolerances(*eps, 1e-8, 2000));
+  PetscCall(EPSSetConvergenceTest(*eps, EPS_CONV_ABS));
+  if (op->nc) PetscCall(EPSSetDeflationSpace(*eps, op->nc, op->c));
+  PetscCall(EPSGetST(*eps, &st));
+  PetscCall(STSetType(st, STPRECOND));
+  PetscCall(STGetKSP(st, &ksp));
+  PetscCall(KSPSetType(ksp, KSPPREONLY));
+  PetscCall(KSPGetPC(ksp, &pc));
+  PetscCall(PCSetType(pc, PCSHELL));
+  PetscCall(PCShellSetContext(pc, op));
+  PetscCall(PCShellSetApply(pc, PrecondApply));
+  PetscCall(PCShellSetName(pc, "vesicle: the Helmholtz pair (4c) (I - Lap_2/2)^2 on the tangent space"));
+  PetscCall(EPSSetFromOptions(*eps));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* The mode as a field v = u / sqrt(w), unit in the quadrature norm, signed so that its largest
+ * entry is positive (the same on any rank count), with its Rayleigh quotient and residual in the
+ * quadrature's norm (u's Euclidean ones) */
+static PetscErrorCode TakeMode(IndexOp *op, Mat A, Vec u, PetscReal lambda, Vec mode, PetscReal *rq, PetscReal *res)
+{
+  PetscReal mx, mn, nrm, uhu;
+  Vec       hu;
+
+  PetscFunctionBeginUser;
+  PetscCall(VecNormalize(u, &nrm));
+  PetscCall(VecMax(u, NULL, &mx));
+  PetscCall(VecMin(u, NULL, &mn));
+  if (-mn > mx) PetscCall(VecScale(u, -1));
+  PetscCall(VecDuplicate(u, &hu));
+  PetscCall(MatMult(A, u, hu));
+  PetscCall(VecDot(u, hu, &uhu));
+  *rq = uhu;
+  PetscCall(VecAXPY(hu, -lambda, u));
+  PetscCall(VecNorm(hu, NORM_2, res));
+  PetscCall(VecDestroy(&hu));
+  PetscCall(VecPointwiseDivide(mode, u, op->sqw));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode Collect(IndexOp *op, EPS eps, Mat A, IndexResult *res)
+{
+  Vec       u;
+  PetscReal li, lr;
+  PetscInt  all;
+
+  PetscFunctionBeginUser;
+  PetscCall(EPSGetConverged(eps, &all));
+  res->nconv = PetscMin(all, res->k);
+  res->all   = all;
+  PetscCall(EPSGetIterationNumber(eps, &res->its));
+  PetscCall(MatCreateVecs(A, &u, NULL));
+  PetscCall(VecDuplicateVecs(op->sqw, res->nconv ? res->nconv : 1, &res->modes));
+  res->index = 0;
+  for (PetscInt i = 0; i < res->nconv; i++) {
+    PetscCall(EPSGetEigenpair(eps, i, &res->lambda[i], &li, u, NULL));
+    res->imag = PetscMax(res->imag, PetscAbsReal(li));
+    PetscCall(TakeMode(op, A, u, res->lambda[i], res->modes[i], &res->rayleigh[i], &res->residual[i]));
+  }
+  /* the index counts every converged pair, the margin's too: K = 1 at a state of index 2 says 2 */
+  for (PetscInt i = 0; i < all; i++) {
+    PetscCall(EPSGetEigenvalue(eps, i, &lr, &li));
+    if (lr < -INDEX_TOL * INDEX_SCALE) res->index++;
+  }
+  res->lower_bound = (PetscBool)(all > 0 && res->index == all);
+  PetscCall(VecDestroy(&u));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode HessianIndex(StepContext *ctx, Image *im, PetscInt k, IndexResult *res)
+{
+  IndexOp   op;
+  Mat       A;
+  EPS       eps;
+  PetscInt  n, N;
+  PetscReal mult[2];
+  EPSType   type;
+  EPSConvergedReason reason;
+  PetscErrorCode     ierr;
+  MPI_Comm  comm = ctx->em->grid->comm;
+  double    t0   = MPI_Wtime();
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMemzero(res, sizeof *res));
+  res->k = k;
+  PetscCall(OpCreate(ctx, im, &op, mult));
+  res->gamma = mult[0], res->dp = mult[1];
+  PetscCall(VecGetLocalSize(ctx->R, &n));
+  PetscCall(VecGetSize(ctx->R, &N));
+  PetscCall(MatCreateShell(comm, n, n, N, N, &op, &A));
+  PetscCall(MatShellSetOperation(A, MATOP_MULT, (void (*)(void))OpMult));
+  PetscCall(CreateSolver(&op, A, k, &eps));
+  /* SLEPc 3.18's Davidson can stop at its iteration cap with an error of its own ("Must call
+   * DSSetDimensions() first", measured at -eps_max_it 50 on the R = 10 capsule) instead of a
+   * reason: taken as not converged, with no pairs (its state is not to be read after that), so
+   * that the run's summary is still written */
+  PetscCall(PetscPushErrorHandler(PetscReturnErrorHandler, NULL));
+  ierr = EPSSolve(eps);
+  PetscCall(PetscPopErrorHandler());
+  if (ierr) reason = EPS_DIVERGED_ITS;
+  else PetscCall(EPSGetConvergedReason(eps, &reason));
+  res->complete = (PetscBool)(reason > 0); /* the caller says so when not: the relax itself is done */
+  PetscCall(EPSGetType(eps, &type));
+  PetscCall(PetscStrncpy(res->method, type, sizeof res->method));
+  if (ierr) PetscCall(VecDuplicateVecs(op.sqw, 1, &res->modes)); /* the solver's state is not to be read */
+  else PetscCall(Collect(&op, eps, A, res));
+  res->applies = op.applies;
+  PetscCall(EPSDestroy(&eps));
+  PetscCall(MatDestroy(&A));
+  PetscCall(OpDestroy(&op));
+  res->wall = MPI_Wtime() - t0;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode IndexResultDestroy(IndexResult *res)
+{
+  PetscFunctionBeginUser;
+  if (res->modes) PetscCall(VecDestroyVecs(res->nconv ? res->nconv : 1, &res->modes));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}

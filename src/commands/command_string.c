@@ -1,0 +1,895 @@
+/* `vesicle string`: the minimal energy path between two states by the simplified string method:
+ * images stepped through one shared step context (normal to the path, climbing, or free at the
+ * ends), re-placed at equal L2 arc length, by the shared run loop; mep.csv, the saddle and the
+ * barriers, string.h5 with an XDMF series, and atomic checkpoints in the run's folder. */
+#include "commands/commands.h"
+#include "base/options.h"
+#include "model/scene.h"
+#include "base/grid.h"
+#include "step/step.h"
+#include "run/run.h"
+#include "model/topology.h"
+#include "path/string_method.h"
+#include "path/first_path.h"
+#include "analysis/path_analysis.h"
+#include "step/newton.h"
+#include "analysis/index.h"
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+/* per-image figures gathered from the images' owners every iteration */
+enum { F_E, F_EB, F_EG, F_A, F_V, F_V_RED, F_EGUNIT, F_GAMMA, F_DP, F_STARTED, F_SOLVES, F_MISS, F_COMPONENTS, F_RESFULL, F_NGRAD, NFIG };
+
+typedef struct {
+  Scene             s;
+  StepOptions       so;
+  ConstraintOptions co;
+  StringOptions     str;
+  MPI_Comm          comm, gcomm, cross; /* all ranks; this rank's group; the same cells across groups */
+  PetscMPIInt       group, ngroups;
+  Grid              g;
+  Diff              D;
+  EnergyModel       em;
+  StepContext       ctx;
+  PathMetric        pm;
+  PetscInt          n;
+  Image            *im;
+  Vec              *phi; /* the images' fields, as the string method sees them */
+  StringMethod      sm;
+  PetscReal        *fig; /* fig[k * n + i]: figure k of image i */
+  Run               run;
+  PetscInt          climber; /* the string method's state as the checkpoint holds it */
+  PetscReal         res_max;
+  double            setup_s; /* the first path and the ends' relaxation: before the iterations */
+  PathAnalysis      pa;      /* what the final string says: necks, forces, the protein curve */
+  /* -step newton: one solver per kind of image on this group, each image's pseudo-time state */
+  PetscBool         newton;
+  NewtonOptions     no;
+  Newton            nhyp, nclimb, nfree; /* interior images (hyperplane), the climbing image, free ends */
+  NewtonState      *nst;
+  StepContext       flow;      /* the linearized step until Newton starts */
+  PetscBool         newton_on; /* Newton has started (-string_newton_rtol) */
+  PetscReal         climb_res0, climb_res; /* the climbing image's residual when it started to climb; last */
+  PetscInt          index_k;  /* -index: the lowest eigenpairs at the climbing image (0: none) */
+  IndexResult       ix;       /* group 0's; index and eigenvalues on every rank */
+  char              given[16384];
+} Str;
+
+#define USER_CHECK(cond, ...) PetscCheck(cond, comm, PETSC_ERR_USER_INPUT, __VA_ARGS__)
+/* -step newton: the linearized step's dt until Newton starts (the scenes' string setting) */
+#define STRING_FLOW_DT 50
+/* -step newton: the interior images' first pseudo-time cap, raised as the string's residual falls
+ * below where Newton started, up to -string_dt_max (InteriorCap) */
+#define STRING_NEWTON_DT_FIRST 200
+/* |phi| stays near 1 (a tanh profile); far beyond, a step has blown up before it overflows */
+#define PHI_BLOWN 1e3
+
+static PetscReal Fig(const Str *st, int k, PetscInt i)
+{
+  return st->fig[k * st->n + i];
+}
+
+/* What the images' owners know, on every rank: energies before the last step, constraint state,
+ * solver work; with measure, the topology too (collective per image: only at the end). */
+static PetscErrorCode GatherFigures(Str *st, PetscBool components)
+{
+  PetscInt n = st->n;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscArrayzero(st->fig, NFIG * n));
+  for (PetscInt i = st->sm.lo; i < st->sm.hi; i++) {
+    const Image *im = &st->im[i];
+    PetscReal   *f  = st->fig;
+    f[F_E * n + i] = im->e.E, f[F_EB * n + i] = im->e.EB, f[F_EG * n + i] = im->e.EG, f[F_A * n + i] = im->e.A, f[F_V * n + i] = im->e.V, f[F_V_RED * n + i] = im->e.v;
+    f[F_EGUNIT * n + i] = im->e.EGunit, f[F_GAMMA * n + i] = im->con.gamma, f[F_DP * n + i] = im->con.dp, f[F_STARTED * n + i] = im->con.started;
+    f[F_SOLVES * n + i] = im->solves, f[F_MISS * n + i] = im->miss, f[F_RESFULL * n + i] = im->resnorm;
+    if (components) {
+      PetscInt nc;
+      PetscCall(TopologyComponents(&st->s, &st->g, im->phi, &nc));
+      f[F_COMPONENTS * n + i] = nc;
+    }
+  }
+  PetscCall(StringGather(&st->sm, NFIG, st->fig));
+  /* every group holds every image's constraint state, for the checkpoint */
+  for (PetscInt i = 0; i < n; i++) {
+    Constraints *c = &st->im[i].con;
+    c->gamma = Fig(st, F_GAMMA, i), c->dp = Fig(st, F_DP, i), c->started = (PetscBool)(Fig(st, F_STARTED, i) != 0);
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* The interior images' pseudo-time cap: STRING_NEWTON_DT_FIRST times the fall of the largest
+ * residual below where Newton started (-string_newton_rtol of the first), up to -string_dt_max.
+ * Far from the path a large step throws the images off (input/fusion_small.opts from its start
+ * at a fixed 2000: E_saddle 51 after 170 iterations); near it the soft shape modes need one
+ * (the same scene from its iteration 1800: at 200 the residual stays at 7e-4 for hundreds of
+ * iterations; at 2000 it falls to 8e-8 in 1000). */
+static PetscReal InteriorCap(const Str *st)
+{
+  PetscReal on = st->str.newton_rtol * st->run.rs.res0, r = st->sm.res_max;
+  PetscReal first = PetscMin(STRING_NEWTON_DT_FIRST, st->str.dt_max);
+  return PetscMin(st->str.dt_max, first * (r > 0 && r < on ? on / r : 1));
+}
+
+/* The string method's step of image i: the shared context, the image's own state. */
+static PetscErrorCode StepImage(void *ctx, PetscInt i, StringMode mode, Vec tau, PetscReal *E, PetscReal *res)
+{
+  Str         *st   = (Str *)ctx;
+  Image       *im   = &st->im[i];
+  StepContext *flow = st->newton ? &st->flow : &st->ctx;
+
+  PetscFunctionBeginUser;
+  if (st->newton_on && mode == STRING_FREE) PetscCall(NewtonTakeImage(&st->nfree, im, NEWTON_FREE, NULL, &st->nst[i]));
+  else if (st->newton_on && mode == STRING_NORMAL) {
+    st->nhyp.opt.dt_max = PetscMin(st->no.dt_max, InteriorCap(st));
+    st->nst[i].dt       = PetscMin(st->nst[i].dt, st->nhyp.opt.dt_max); /* a cap that fell binds at once */
+    PetscCall(NewtonTakeImage(&st->nhyp, im, NEWTON_HYPERPLANE, tau, &st->nst[i]));
+  } else if (st->newton_on && mode == STRING_CLIMB) {
+    /* the cap grows as the climber's residual falls below where it started (switched evolution
+     * relaxation of the cap): Newton's own step only once it is near its saddle */
+    st->nclimb.opt.dt_max = PetscMin(st->no.dt_max, InteriorCap(st) * PetscMax(1, st->climb_res0 / st->climb_res));
+    PetscCall(NewtonTakeImage(&st->nclimb, im, NEWTON_CLIMB, tau, &st->nst[i]));
+  } else if (mode == STRING_FREE) PetscCall(StepTake(flow, im));
+  else if (mode == STRING_NORMAL) PetscCall(StepTakeNormal(flow, im, tau));
+  else if (mode == STRING_CLIMB) PetscCall(StepTakeClimbing(flow, im, tau));
+  else {
+    PetscCall(StepMeasure(&st->ctx, im));
+    im->solves = 0, im->miss = 0;
+  }
+  *E = im->e.E, *res = im->resnorm;
+  if (mode != STRING_MEASURE) {
+    PetscReal top;
+    PetscCall(VecNorm(im->phi, NORM_INFINITY, &top));
+    if (!(top < PHI_BLOWN)) *res = (PetscReal)INFINITY; /* the string method stops on it (PETSC_INFINITY is finite: a blown-up fusion_unequal string ran on) */
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* The largest relative constraint errors over the images stepped (a pinned end is the input's). */
+static void ConstraintErrors(const Str *st, PetscBool stepped_only, PetscReal *dA, PetscReal *dV)
+{
+  const Constraints *c = &st->im[0].con;
+
+  *dA = *dV = 0;
+  for (PetscInt i = 0; i < st->n; i++) {
+    if (stepped_only && st->str.fix_ends && (i == 0 || i == st->n - 1)) continue;
+    if (c->area) *dA = PetscMax(*dA, PetscAbsReal(Fig(st, F_A, i) / c->A0 - 1));
+    if (c->volume) *dV = PetscMax(*dV, PetscAbsReal(Fig(st, F_V, i) / c->V0 - 1));
+  }
+}
+
+static const char *LogHeader = "iteration,t,residual,motion,E_saddle,alpha_saddle,highest,climber,length,dA_rel,dV_rel,solver_its,wall_s\n";
+
+static PetscErrorCode Advance(void *ctx, Run *run, RunStep *stp)
+{
+  Str          *st = (Str *)ctx;
+  StringMethod *sm = &st->sm;
+  PetscReal     dA, dV;
+
+  PetscFunctionBeginUser;
+  /* the climbing image starts once the string has settled: before, the highest image is not
+   * near the saddle and would climb a path that is still moving */
+  /* (a restart climbs from its first iteration's energies: the checkpoint holds none) */
+  if (st->str.climb && sm->climber < 0 && sm->measured && sm->res_max <= st->str.climb_rtol * run->rs.res0) {
+    PetscCall(StringStartClimbing(sm));
+    st->climb_res0 = st->climb_res = sm->res[sm->climber];
+    PetscCall(PetscFPrintf(st->comm, stderr, "string: iteration %d: image %d climbs to the saddle (largest residual %.3e, %.2g of its first)\n", (int)run->rs.step, (int)sm->climber, (double)sm->res_max, (double)(sm->res_max / run->rs.res0)));
+  }
+  if (st->newton && !st->newton_on && run->rs.step > 0 && sm->res_max <= st->str.newton_rtol * run->rs.res0) {
+    st->newton_on = PETSC_TRUE, sm->dt = 1; /* a Newton iteration has no time step: the motion is per iteration */
+    PetscCall(PetscFPrintf(st->comm, stderr, "string: iteration %d: the images go on by Newton (largest residual %.3e, %.2g of its first)\n", (int)run->rs.step, (double)sm->res_max, (double)(sm->res_max / run->rs.res0)));
+  }
+  PetscCall(StringIterate(sm));
+  if (sm->climber >= 0) st->climb_res = sm->res[sm->climber];
+  PetscCall(GatherFigures(st, PETSC_FALSE));
+  ConstraintErrors(st, PETSC_TRUE, &dA, &dV);
+  stp->E = sm->E_saddle, stp->residual = sm->res_max, stp->motion = sm->motion;
+  stp->constraints_met = (PetscBool)(dA < run->o.ctol && dV < run->o.ctol);
+  stp->its = 0, stp->miss = 0;
+  for (PetscInt i = 0; i < st->n; i++) stp->its += (PetscInt)Fig(st, F_SOLVES, i), stp->miss = PetscMax(stp->miss, Fig(st, F_MISS, i));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode Log(void *ctx, Run *run, const RunStep *stp)
+{
+  Str                *st = (Str *)ctx;
+  const StringMethod *sm = &st->sm;
+  PetscReal           dA, dV;
+  char                row[1024];
+
+  PetscFunctionBeginUser;
+  ConstraintErrors(st, PETSC_TRUE, &dA, &dV);
+  PetscCall(PetscSNPrintf(row, sizeof row, "%d,%.17g,%.6e,%.6e,%.17g,%.6f,%d,%d,%.17g,%.3e,%.3e,%d,%.3f\n", (int)run->rs.step, (double)run->rs.t, (double)sm->res_max, (double)sm->motion, (double)sm->E_saddle, (double)sm->a_saddle, (int)sm->highest, (int)sm->climber, (double)sm->length,
+                          (double)dA, (double)dV, (int)stp->its, RunWall(run)));
+  PetscCall(OutputLogRow(&run->out, row));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* Group 0 holds every image and writes the files; the others learn whether it failed, so no rank
+ * waits for a group that stopped (group 0 has reported the error). */
+static PetscErrorCode Agree(Str *st, PetscErrorCode ierr)
+{
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &ierr, 1, MPI_INT, MPI_MAX, st->comm));
+  PetscFunctionReturn(ierr);
+}
+
+/* The image datasets image_000 ..., with each image's constraint state (tables[i]), in stem.h5. */
+static PetscErrorCode WriteImages(Str *st, const char *stem, StateAttrs *tables, PetscBool xdmf)
+{
+  FieldData     *f;
+  char         (*names)[16];
+  const char   **np;
+  PetscReal     *t;
+  PetscErrorCode ierr = PETSC_SUCCESS;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMalloc4(st->n, &f, st->n, &names, st->n, &np, st->n, &t));
+  for (PetscInt i = 0; i < st->n; i++) {
+    PetscCall(PetscSNPrintf(names[i], sizeof names[i], "image_%03d", (int)i));
+    f[i] = (FieldData){st->phi[i], names[i], tables ? &tables[i] : NULL}, np[i] = names[i], t[i] = (PetscReal)i;
+  }
+  if (st->group == 0) {
+    ierr = OutputWriteFields(&st->run.out, &st->s, &st->g, stem, st->n, f, PETSC_FALSE, 0);
+    if (!ierr && xdmf) {
+      char h5[PETSC_MAX_PATH_LEN], xmf[PETSC_MAX_PATH_LEN], px[PETSC_MAX_PATH_LEN];
+      PetscCall(PetscSNPrintf(h5, sizeof h5, "%s.h5", stem));
+      PetscCall(PetscSNPrintf(xmf, sizeof xmf, "%s.xmf", stem));
+      PetscCall(OutputPath(&st->run.out, xmf, px));
+      ierr = XdmfWriteSeries(&st->g, px, h5, st->n, np, "phi", t);
+    }
+  }
+  PetscCall(PetscFree4(f, names, np, t));
+  PetscCall(Agree(st, ierr));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* Checkpoint attributes: every image's multipliers; on image 0 also the run's state, the shared
+ * targets and penalties, the image count and the climbing image. */
+static PetscErrorCode CheckpointTables(Str *st, StateAttrs **tables, PetscInt *images)
+{
+  StateAttrs *t;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscCalloc1(st->n, &t));
+  for (PetscInt i = 0; i < st->n; i++) {
+    Constraints *c = &st->im[i].con;
+    StateAttrsReal(&t[i], "gamma", &c->gamma);
+    StateAttrsReal(&t[i], "dp", &c->dp);
+    StateAttrsBool(&t[i], "started", &c->started);
+    if (st->newton) {
+      StateAttrsReal(&t[i], "newton_dt", &st->nst[i].dt);
+      StateAttrsReal(&t[i], "newton_fprev", &st->nst[i].fprev);
+    }
+  }
+  Constraints *c0 = &st->im[0].con;
+  RunStateAttrs(&st->run, &t[0]);
+  StateAttrsReal(&t[0], "A0", &c0->A0);
+  StateAttrsReal(&t[0], "V0", &c0->V0);
+  StateAttrsReal(&t[0], "M1", &c0->M1);
+  StateAttrsReal(&t[0], "M2", &c0->M2);
+  StateAttrsInt(&t[0], "images", images);
+  StateAttrsInt(&t[0], "climber", &st->climber);
+  StateAttrsReal(&t[0], "res_max", &st->res_max);
+  if (st->newton) StateAttrsBool(&t[0], "newton_on", &st->newton_on);
+  if (st->newton) StateAttrsReal(&t[0], "climb_res0", &st->climb_res0);
+  if (st->newton) StateAttrsReal(&t[0], "climb_res", &st->climb_res);
+  *tables = t;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode WriteCheckpoint(Str *st)
+{
+  StateAttrs *t;
+  PetscInt    images = st->n;
+
+  PetscFunctionBeginUser;
+  st->climber = st->sm.climber, st->res_max = st->sm.res_max;
+  PetscCall(CheckpointTables(st, &t, &images));
+  PetscCall(WriteImages(st, "checkpoint", t, PETSC_FALSE));
+  PetscCall(PetscFree(t));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* Every group reads every image; the targets and penalties are image 0's, shared by all. */
+static PetscErrorCode ReadCheckpoint(Str *st)
+{
+  MPI_Comm    comm = st->comm;
+  StateAttrs *t;
+  PetscInt    images = -1;
+  char        path[PETSC_MAX_PATH_LEN], name[16];
+
+  PetscFunctionBeginUser;
+  PetscCall(CheckpointTables(st, &t, &images));
+  PetscCall(PetscSNPrintf(path, sizeof path, "%s/checkpoint.h5", st->run.o.dir));
+  PetscCall(FieldReadState(&st->g, "-restart", path, "image_000", &t[0]));
+  USER_CHECK(images == st->n, "-images: the run in %s has %d images, not %d", st->run.o.dir, (int)images, (int)st->n);
+  for (PetscInt i = 0; i < st->n; i++) {
+    PetscCall(PetscSNPrintf(name, sizeof name, "image_%03d", (int)i));
+    PetscCall(FieldRead(&st->g, path, name, st->phi[i]));
+    if (i) PetscCall(FieldReadState(&st->g, "-restart", path, name, &t[i]));
+    st->im[i].con.A0 = st->im[0].con.A0, st->im[i].con.V0 = st->im[0].con.V0, st->im[i].con.M1 = st->im[0].con.M1, st->im[i].con.M2 = st->im[0].con.M2;
+  }
+  PetscCall(PetscFree(t));
+  RunResume(&st->run);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode Snapshot(void *ctx, Run *run, const char *stem)
+{
+  (void)run;
+  return WriteImages((Str *)ctx, stem, NULL, PETSC_TRUE);
+}
+
+static PetscErrorCode Checkpoint(void *ctx, Run *run)
+{
+  (void)run;
+  return WriteCheckpoint((Str *)ctx);
+}
+
+static PetscErrorCode ProgressText(void *ctx, Run *run, char *buf, size_t len)
+{
+  Str *st = (Str *)ctx;
+
+  PetscFunctionBeginUser;
+  (void)run;
+  PetscCall(PetscSNPrintf(buf, len, "largest residual %.3e  motion %.3e  saddle %.8f at alpha %.3f%s", (double)st->sm.res_max, (double)st->sm.motion, (double)st->sm.E_saddle, (double)st->sm.a_saddle, st->sm.climber >= 0 ? " (climbing)" : ""));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* forces.h5 (force_NNN: the vector f, force_normal_NNN) from group 0, and string.xmf showing
+ * phi, f and its normal part of every image, a series ParaView steps through. */
+static PetscErrorCode WriteForces(Str *st)
+{
+  PetscInt       n = st->n;
+  FieldData     *f;
+  XdmfAttribute *a;
+  char         (*names)[3][24];
+  PetscReal     *t;
+  PetscErrorCode ierr = PETSC_SUCCESS;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMalloc4(2 * n, &f, 3 * n, &a, n, &names, n, &t));
+  for (PetscInt i = 0; i < n; i++) {
+    PetscCall(PetscSNPrintf(names[i][0], sizeof names[i][0], "image_%03d", (int)i));
+    PetscCall(PetscSNPrintf(names[i][1], sizeof names[i][1], "force_%03d", (int)i));
+    PetscCall(PetscSNPrintf(names[i][2], sizeof names[i][2], "force_normal_%03d", (int)i));
+    if (st->group == 0) f[2 * i] = (FieldData){st->pa.f[i], names[i][1], NULL}, f[2 * i + 1] = (FieldData){st->pa.fn[i], names[i][2], NULL};
+    a[3 * i]     = (XdmfAttribute){"string.h5", names[i][0], "phi", PETSC_FALSE};
+    a[3 * i + 1] = (XdmfAttribute){"forces.h5", names[i][1], "force", PETSC_TRUE};
+    a[3 * i + 2] = (XdmfAttribute){"forces.h5", names[i][2], "force_normal", PETSC_FALSE};
+    t[i]         = (PetscReal)i;
+  }
+  if (st->group == 0) {
+    char xmf[PETSC_MAX_PATH_LEN];
+    ierr = OutputWriteFields(&st->run.out, &st->s, &st->g, "forces", 2 * n, f, PETSC_FALSE, 0);
+    if (!ierr) ierr = OutputPath(&st->run.out, "string.xmf", xmf);
+    if (!ierr) ierr = XdmfWriteCollection(&st->g, xmf, n, 3, a, t, PETSC_TRUE);
+  }
+  PetscCall(PetscFree4(f, a, names, t));
+  PetscCall(Agree(st, ierr));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* A CSV field: the number, or nothing where there is none (no neck, no curve). */
+static const char *Csv(char buf[32], PetscReal x)
+{
+  if (isfinite(x)) snprintf(buf, 32, "%.10g", (double)x);
+  else buf[0] = 0;
+  return buf;
+}
+
+/* forces.csv: the protein-force curve of the fission branch, from the saddle to the fused end. */
+static PetscErrorCode WriteProteinCurve(Str *st)
+{
+  const ProteinCurve *pc = &st->pa.pc;
+  size_t              len = 256 + 160 * (size_t)(pc->n + 1), k;
+  char               *text, b[5][32];
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMalloc1(len, &text));
+  k = (size_t)snprintf(text, len, "image,alpha,neck_r_nm,dE_kT,slope_pN,f_p_pN\n");
+  for (PetscInt j = 0; j < pc->n && k < len; j++) {
+    PetscInt i = pc->image[j];
+    k += (size_t)snprintf(text + k, len - k, "%d,%s,%s,%s,%s,%s\n", (int)i, Csv(b[0], st->sm.s[i] / st->sm.length), Csv(b[1], pc->r_nm[j]), Csv(b[2], pc->dE_kT[j]), Csv(b[3], pc->slope_pN[j]), Csv(b[4], pc->fp_pN[j]));
+  }
+  PetscCheck(k < len, st->comm, PETSC_ERR_PLIB, "forces.csv: buffer too small");
+  PetscCall(OutputWriteText(&st->run.out, "forces.csv", text));
+  PetscCall(PetscFree(text));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* The saddle: the climbing image, or the spline's maximum through the final energies. */
+static PetscErrorCode SaddleOf(Str *st, PetscReal *E, PetscReal *alpha, PetscInt *image, PetscReal *res)
+{
+  StringMethod *sm = &st->sm;
+  PetscReal    *a, *e;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMalloc2(st->n, &a, st->n, &e));
+  for (PetscInt i = 0; i < st->n; i++) a[i] = sm->s[i] / sm->length, e[i] = st->im[i].e.E;
+  *image = 0;
+  for (PetscInt i = 1; i < st->n; i++)
+    if (e[i] > e[*image]) *image = i;
+  if (sm->climber >= 0) *image = sm->climber, *E = e[sm->climber], *alpha = a[sm->climber], *res = Fig(st, F_RESFULL, sm->climber);
+  else {
+    PetscCall(PathSplineMax(st->n, a, e, alpha, E));
+    *res = (PetscReal)NAN;
+  }
+  PetscCall(PetscFree2(a, e));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode WriteMep(Str *st)
+{
+  size_t len = 256 + 768 * (size_t)st->n, k;
+  char  *text, b[6][32];
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMalloc1(len, &text));
+  k = (size_t)snprintf(text, len, "image,alpha,E,E_B,E_G,A,V,v,euler,components,residual,residual_full,normal_gradient,neck_r,neck_z,neck_Z,E_G_neck,E_G_neck_sharp,force_max\n");
+  for (PetscInt i = 0; i < st->n && k < len; i++) {
+    const Neck *nk = &st->pa.neck[i];
+    PetscReal   none = (PetscReal)NAN;
+    k += (size_t)snprintf(text + k, len - k, "%d,%.10f,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.6f,%d,%.6e,%.6e,%.6e,%s,%s,%s,%s,%s,%s\n", (int)i, (double)(st->sm.s[i] / st->sm.length), (double)Fig(st, F_E, i), (double)Fig(st, F_EB, i), (double)Fig(st, F_EG, i), (double)Fig(st, F_A, i), (double)Fig(st, F_V, i),
+                          (double)Fig(st, F_V_RED, i), (double)TopologyEuler(Fig(st, F_EGUNIT, i)), (int)Fig(st, F_COMPONENTS, i), (double)st->sm.res[i], (double)Fig(st, F_RESFULL, i), (double)Fig(st, F_NGRAD, i), Csv(b[0], nk->found ? nk->r : none), Csv(b[1], nk->found ? nk->z : none),
+                          Csv(b[2], nk->found ? nk->Z[1] : none), Csv(b[3], nk->found ? nk->EG : none), Csv(b[4], nk->found ? nk->EGsharp : none), Csv(b[5], st->pa.fmax[i]));
+  }
+  PetscCheck(k < len, st->comm, PETSC_ERR_PLIB, "mep.csv: buffer too small");
+  PetscCall(OutputWriteText(&st->run.out, "mep.csv", text));
+  PetscCall(PetscFree(text));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode WriteSummary(Str *st, const char *status)
+{
+  const StringMethod *sm = &st->sm;
+  PetscInt            n = st->n, img = 0;
+  PetscReal           ng = 0, Es = 0, as = 0, rs = 0, dA, dV, kT = 8 * PETSC_PI * st->str.units.kappa_kT;
+  PetscReal           E0 = st->im[0].e.E, E1 = st->im[n - 1].e.E;
+  char                text[8192], b[24][32], kappa[32], cells[64], lam[1536] = "";
+  const PathAnalysis *pa = &st->pa;
+  PetscReal           none = (PetscReal)NAN, eps = st->str.units.eps_nm;
+
+  PetscFunctionBeginUser;
+  for (PetscInt k = 0; st->index_k && sm->climber >= 0 && k < st->ix.nconv; k++) {
+    char num[40];
+    PetscCall(PetscSNPrintf(num, sizeof num, "%s%s", k ? ", " : "", JsonNumber(b[21], 32, st->ix.lambda[k])));
+    PetscCall(PetscStrlcat(lam, num, sizeof lam));
+  }
+  PetscCall(SaddleOf(st, &Es, &as, &img, &rs));
+  PetscCall(PetscSNPrintf(cells, sizeof cells, st->s.dim == 3 ? "%d, %d, %d" : "%d, %d", (int)st->s.cells[0], (int)st->s.cells[1], (int)st->s.cells[2]));
+  ConstraintErrors(st, PETSC_FALSE, &dA, &dV);
+  for (PetscInt i = 1; i < n - 1; i++) ng = PetscMax(ng, Fig(st, F_NGRAD, i));
+  snprintf(text, sizeof text,
+           "{\"status\": \"%s\", \"E_start\": %s, \"E_end\": %s, \"E_saddle\": %s, \"saddle_alpha\": %s, \"saddle_image\": %d, \"saddle_residual\": %s, \"climbing\": %s,\n"
+           " \"barrier_forward\": %s, \"barrier_backward\": %s, \"kappa_kT\": %.17g, \"barrier_forward_kT\": %s, \"barrier_backward_kT\": %s,\n"
+           " \"components_start\": %d, \"components_end\": %d, \"dA_rel\": %s, \"dV_rel\": %s, \"A0\": %.17g, \"V0\": %.17g,\n"
+           " \"iterations\": %d, \"t\": %.17g, \"normal_gradient_max\": %s, \"residual\": %s, \"motion\": %s, \"length\": %s, \"wall_s\": %.3f, \"setup_s\": %.3f, \"projection_misses\": %d,\n"
+           " \"images\": %d, \"rank_groups\": %d, \"reparam\": \"%s\", \"ends\": \"%s\", \"step\": \"%s\", \"constraint_method\": \"%s\", \"dt\": %.17g, \"mobility\": %.17g,\n"
+           " \"geometry\": \"%s\", \"cells\": [%s], \"kG\": %.17g, \"m\": %.17g, \"solver\": \"%s\", \"model_s\": %.3f, \"solve_s\": %.3f,\n"
+           " \"eps_nm\": %.17g, \"E_G_neck_max\": %s, \"neck_r0\": %s, \"neck_r_max\": %s, \"delta_r_nm\": %s, \"f_p_pN\": %s,\n"
+           " \"saddle_index\": %s, \"saddle_eigenvalues\": [%s]}\n",
+           status, JsonNumber(b[0], 32, E0), JsonNumber(b[1], 32, E1), JsonNumber(b[2], 32, Es), JsonNumber(b[3], 32, as), (int)img, JsonNumber(b[4], 32, rs), sm->climber >= 0 ? "true" : "false", JsonNumber(b[5], 32, Es - E0), JsonNumber(b[6], 32, Es - E1), (double)st->str.units.kappa_kT,
+           JsonNumber(b[7], 32, (Es - E0) * kT), JsonNumber(b[8], 32, (Es - E1) * kT), (int)Fig(st, F_COMPONENTS, 0), (int)Fig(st, F_COMPONENTS, n - 1), JsonNumber(b[9], 32, dA), JsonNumber(b[10], 32, dV), (double)st->im[0].con.A0, (double)st->im[0].con.V0, (int)st->run.rs.step,
+           (double)st->run.rs.t, JsonNumber(b[14], 32, ng), JsonNumber(b[11], 32, sm->res_max), JsonNumber(b[12], 32, sm->motion), JsonNumber(b[13], 32, sm->length), RunWall(&st->run), st->setup_s, (int)st->run.rs.misses, (int)n, (int)st->ngroups, PathInterpNames[st->str.interp], StringEndsNames[st->str.ends],
+           StepKindNames[st->so.kind], ConstraintMethodNames[st->co.method], (double)st->so.dt, (double)st->so.M, GeometryNames[st->s.geometry], cells, (double)st->s.kG, (double)st->s.m, HelmholtzSolverNames[st->so.solver], st->ctx.t_model + st->flow.t_model,
+           st->ctx.t_solve + st->flow.t_solve, (double)eps, JsonNumber(b[15], 32, pa->neck ? pa->EGneck_max : none), JsonNumber(b[16], 32, pa->neck ? pa->pc.r0_nm / eps : none), JsonNumber(b[17], 32, pa->neck ? pa->pc.rmax_nm / eps : none), JsonNumber(b[18], 32, pa->neck ? pa->pc.delta_r_nm : none),
+           JsonNumber(b[19], 32, pa->neck ? pa->pc.fp_mean_pN : none), st->index_k && sm->climber >= 0 && st->ix.nconv ? JsonNumber(b[20], 32, (PetscReal)st->ix.index) : "null", lam);
+  PetscCall(OutputWriteText(&st->run.out, "summary.json", text));
+  snprintf(kappa, sizeof kappa, "%g", (double)st->str.units.kappa_kT); /* PetscFPrintf writes %g of 20 as "20." */
+  PetscCall(PetscFPrintf(st->comm, stderr, "string: %s after %d iterations: E_start %.8f, E_end %.8f, saddle %.8f at alpha %.4f (image %d%s); barriers %.6f forward, %.6f backward (%.1f and %.1f k_BT at k = %s k_BT); %.1f s (and %.1f s for the first path and the ends); see %s\n", status, (int)st->run.rs.step, (double)E0, (double)E1, (double)Es, (double)as, (int)img,
+                         sm->climber >= 0 ? ", climbing" : ", spline", (double)(Es - E0), (double)(Es - E1), (double)((Es - E0) * kT), (double)((Es - E1) * kT), kappa, RunWall(&st->run), st->setup_s, st->run.o.dir));
+  if (pa->neck && pa->pc.n)
+    PetscCall(PetscFPrintf(st->comm, stderr, "string: fission: the neck widens from r_0 = %.3f eps at the saddle to r_max = %.3f eps at the end, delta r = %.1f nm at eps = %.4g nm; f_p = barrier_backward / delta r = %.1f pN; the neck's Gaussian energy reaches %.4f (forces.csv, mep.csv)\n", (double)(pa->pc.r0_nm / eps),
+                           (double)(pa->pc.rmax_nm / eps), (double)pa->pc.delta_r_nm, (double)eps, (double)pa->pc.fp_mean_pN, (double)pa->EGneck_max));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* saddle.h5 (dataset phi, with its multipliers, and saddle.xmf): the climbing image alone, so that
+ * every command's -init reads the transition state (vesicle forces, relax -step newton). */
+static PetscErrorCode WriteSaddle(Str *st)
+{
+  PetscInt       c = st->sm.climber, nf = 1;
+  StateAttrs     t = {0}, tm = {0};
+  FieldData      f[2];
+  PetscErrorCode ierr = PETSC_SUCCESS;
+
+  PetscFunctionBeginUser;
+  if (c < 0) PetscFunctionReturn(PETSC_SUCCESS);
+  StateAttrsReal(&t, "gamma", &st->im[c].con.gamma);
+  StateAttrsReal(&t, "dp", &st->im[c].con.dp);
+  f[0] = (FieldData){st->phi[c], "phi", &t};
+  if (st->group == 0 && st->index_k && st->ix.nconv) {
+    StateAttrsReal(&tm, "eigenvalue", &st->ix.lambda[0]);
+    f[nf++] = (FieldData){st->ix.modes[0], "mode", &tm};
+  }
+  if (st->group == 0) ierr = OutputWriteFields(&st->run.out, &st->s, &st->g, "saddle", nf, f, PETSC_TRUE, (PetscReal)c);
+  PetscCall(Agree(st, ierr));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* -index: the lowest eigenpairs of the constrained Hessian at the climbing image, on group 0
+ * (which holds every image); the index and the eigenvalues are sent to every rank. */
+static PetscErrorCode SaddleIndex(Str *st)
+{
+  PetscInt       c = st->sm.climber;
+  PetscErrorCode ierr = PETSC_SUCCESS;
+  PetscReal      buf[2 + INDEX_MAX_PAIRS];
+
+  PetscFunctionBeginUser;
+  if (!st->index_k || c < 0) PetscFunctionReturn(PETSC_SUCCESS);
+  if (st->group == 0) ierr = HessianIndex(&st->ctx, &st->im[c], st->index_k, &st->ix);
+  PetscCall(Agree(st, ierr));
+  buf[0] = (PetscReal)st->ix.index, buf[1] = (PetscReal)st->ix.nconv;
+  for (PetscInt k = 0; k < INDEX_MAX_PAIRS; k++) buf[2 + k] = st->ix.lambda[k];
+  PetscCallMPI(MPI_Bcast(buf, 2 + INDEX_MAX_PAIRS, MPIU_REAL, 0, st->comm));
+  st->ix.index = (PetscInt)buf[0], st->ix.nconv = (PetscInt)buf[1];
+  for (PetscInt k = 0; k < INDEX_MAX_PAIRS; k++) st->ix.lambda[k] = buf[2 + k];
+  if (!st->ix.nconv) {
+    PetscCall(PetscFPrintf(st->comm, stderr, "string: the saddle's (image %d) index is unknown: the eigensolver converged no pair (%.2f s)\n", (int)c, st->ix.wall));
+    PetscFunctionReturn(PETSC_SUCCESS);
+  }
+  PetscCall(PetscFPrintf(st->comm, stderr, "string: the saddle (image %d) has index %d: lowest eigenvalues %.6g, %.6g (%s, %.2f s); its unstable mode in saddle.h5\n", (int)c, (int)st->ix.index, (double)st->ix.lambda[0], (double)(st->ix.nconv > 1 ? st->ix.lambda[1] : NAN),
+                         st->group == 0 ? st->ix.method : "", st->ix.wall));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* The final string's figures: every image measured where the last iteration left it, and the
+ * check of the result: the constrained gradient's part normal to the final string (the central
+ * tangent; at the ends all of it), with its own least-squares multipliers. Then what is read off
+ * it: necks everywhere (every group, for its own mep.csv figures), forces where they are written. */
+static PetscErrorCode Finish(Str *st, const char *status)
+{
+  PetscReal *ng, Es, as, rs;
+  PetscInt   img;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscCalloc1(st->n, &ng));
+  for (PetscInt i = st->sm.lo; i < st->sm.hi; i++) {
+    PetscBool interior = (PetscBool)(i > 0 && i < st->n - 1);
+    if (interior) PetscCall(PathTangent(&st->pm, st->n, st->phi, i, st->sm.tau));
+    PetscCall(StepNormalGradient(&st->ctx, &st->im[i], interior ? st->sm.tau : NULL, &ng[i]));
+    PetscCall(StepMeasure(&st->ctx, &st->im[i]));
+  }
+  PetscCall(GatherFigures(st, PETSC_TRUE));
+  PetscCall(StringGather(&st->sm, 1, ng));
+  for (PetscInt i = 0; i < st->n; i++) st->fig[F_NGRAD * st->n + i] = ng[i];
+  PetscCall(PetscFree(ng));
+  for (PetscInt i = 0; i < st->n; i++) st->im[i].e.E = Fig(st, F_E, i);
+  PetscCall(SaddleOf(st, &Es, &as, &img, &rs));
+  PetscCall(Agree(st, PathAnalyse(&st->ctx, &st->s, st->n, st->im, (PetscBool)(st->group == 0), img, st->str.units, &st->pa)));
+  st->run.rs.wall = RunWall(&st->run);
+  PetscCall(WriteCheckpoint(st));
+  PetscCall(WriteImages(st, "string", NULL, PETSC_FALSE));
+  PetscCall(SaddleIndex(st));
+  PetscCall(WriteSaddle(st));
+  PetscCall(WriteForces(st));
+  PetscCall(WriteMep(st));
+  PetscCall(WriteProteinCurve(st));
+  PetscCall(WriteSummary(st, status));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* One group per rank while there are images for them (the direct solve on each), more ranks than
+ * images share each image's grid: the largest divisor of the rank count not above the images. */
+static PetscErrorCode SplitRanks(Str *st)
+{
+  PetscMPIInt size, rank, per;
+
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_size(st->comm, &size));
+  PetscCallMPI(MPI_Comm_rank(st->comm, &rank));
+  st->ngroups = 1;
+  for (PetscMPIInt g = 1; g <= size; g++)
+    if (size % g == 0 && g <= st->n) st->ngroups = g;
+  per       = size / st->ngroups;
+  st->group = rank / per;
+  PetscCallMPI(MPI_Comm_split(st->comm, st->group, rank, &st->gcomm));
+  PetscCallMPI(MPI_Comm_split(st->comm, rank % per, st->group, &st->cross));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode ReadInput(MPI_Comm comm, Str *st, RunOptions *ro)
+{
+  PetscBool set;
+
+  PetscFunctionBeginUser;
+  PetscCall(OptionsRecord(comm, st->given, sizeof st->given));
+  PetscCall(OptionsValidate(comm));
+  PetscCall(SceneFromOptions(comm, &st->s));
+  PetscCall(StepOptionsFromOptionsNewton(comm, &st->so));
+  USER_CHECK(st->so.anderson == 0, "-anderson: not with string (the re-placement of the images between steps is no fixed-point iteration of one image); expected 0");
+  PetscCall(ConstraintOptionsFromOptions(comm, &st->co));
+  PetscCall(RunOptionsFromOptions(comm, ro));
+  /* the string's own defaults: no snapshots of the whole string unless asked, and -tol bounds the
+   * images' motion, not an energy change */
+  PetscCall(OptGetInt(comm, "-every", 0, &ro->every, NULL));
+  USER_CHECK(ro->every >= 0, "-every: expected a snapshot interval >= 0, got %d", (int)ro->every);
+  PetscCall(OptGetReal(comm, "-tol", STRING_TOL_DEFAULT, &ro->tol, &set));
+  USER_CHECK(ro->tol >= 0, "-tol: expected a tolerance >= 0, got %g", (double)ro->tol);
+  PetscCall(StringOptionsFromOptions(comm, &st->s, &st->str));
+  PetscCall(IndexOptionsFromOptions(comm, (PetscInt64)st->s.cells[0] * st->s.cells[1] * st->s.cells[2], (PetscInt)st->co.area + (PetscInt)st->co.volume, &st->index_k));
+  USER_CHECK(!st->index_k || st->str.climb, "-index: the index is the climbing image's; expected -climb");
+  USER_CHECK(!st->str.ends_newton || st->co.method == CONSTRAINT_PROJECTION, "-string_ends_newton: Newton solves for the exact multipliers; expected -constraint_method projection");
+  USER_CHECK(st->so.kind != STEP_NEWTON || st->co.method == CONSTRAINT_PROJECTION, "-constraint_method: -step newton solves for the exact multipliers; expected projection");
+  st->newton = (PetscBool)(st->so.kind == STEP_NEWTON);
+  if (st->newton || st->str.ends_newton) PetscCall(NewtonOptionsFromOptions(comm, &st->so, &st->no));
+  PetscCall(GridCheckLayout(comm, st->s.dim, st->s.cells, st->s.layout));
+  PetscCall(OutputCheckFolder(comm, ro->dir, ro->restart, "checkpoint.h5", "string"));
+  if (ro->restart) {
+    char ck[PETSC_MAX_PATH_LEN];
+    PetscCall(PetscSNPrintf(ck, sizeof ck, "%s/checkpoint.h5", ro->dir));
+    PetscCall(FieldCheck(comm, &st->s, "-restart", ck, "image_000"));
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* Shared targets (image 0's A and V unless given) and penalties (augmented: from image 0). */
+static PetscErrorCode SetUpConstraints(MPI_Comm comm, Str *st)
+{
+  const ConstraintOptions *o = &st->co;
+  Image                   *im0 = &st->im[0];
+  PetscReal                sA = 0, sV = 0;
+
+  PetscFunctionBeginUser;
+  for (PetscInt i = 0; i < st->n; i++) {
+    Constraints *c = &st->im[i].con;
+    c->area = o->area, c->volume = o->volume, c->method = o->method;
+  }
+  if (st->run.o.restart) PetscFunctionReturn(PETSC_SUCCESS);
+  PetscCall(StepConstraintScale(&st->ctx, im0, &sA, &sV));
+  const Energies *e    = &im0->e;
+  PetscReal       tiny = 1e-8 * PetscPowReal(st->g.h[0], st->g.dim - 1);
+  USER_CHECK(!(o->area || o->volume) || (e->A > tiny && e->V > 0), "-constrain: the first image has no membrane (A = %g, V = %g): nothing to constrain", (double)e->A, (double)e->V);
+  for (PetscInt i = 0; i < st->n; i++) {
+    Constraints *c = &st->im[i].con;
+    c->A0 = o->setA0 ? o->A0 : e->A;
+    c->V0 = o->setV0 ? o->V0 : e->V;
+    c->M1 = o->setM1 ? o->M1 : (sA > 0 ? 0.5 / sA : 0);
+    c->M2 = o->setM2 ? o->M2 : 1.0 / sV;
+    if (o->method == CONSTRAINT_PROJECTION) c->M1 = c->M2 = 0;
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* Field v as group root holds it, on every group (the same cells across groups: cross). */
+static PetscErrorCode ShareField(Str *st, Vec v, PetscMPIInt root)
+{
+  PetscScalar *a;
+
+  PetscFunctionBeginUser;
+  if (st->ngroups == 1) PetscFunctionReturn(PETSC_SUCCESS);
+  PetscCall(VecGetArray(v, &a));
+  PetscCallMPI(MPI_Bcast(a, (PetscMPIInt)st->g.nlocal, MPIU_SCALAR, root, st->cross));
+  PetscCall(VecRestoreArray(v, &a));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* Every group built the same first path, but FFTW's measured plans may differ in round-off
+ * between processes: group 0's image i is everyone's, so all groups start from the same string. */
+static PetscErrorCode ShareFromFirstGroup(Str *st, PetscInt i)
+{
+  PetscFunctionBeginUser;
+  PetscCall(ShareField(st, st->phi[i], 0));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode ShareEnds(Str *st)
+{
+  PetscFunctionBeginUser;
+  PetscCall(ShareFromFirstGroup(st, 0));
+  PetscCall(ShareFromFirstGroup(st, st->n - 1));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode ShareFirstPath(Str *st)
+{
+  PetscFunctionBeginUser;
+  for (PetscInt i = 0; i < st->n; i++) PetscCall(ShareFromFirstGroup(st, i));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* One step of an end's relaxation: the string's step, or a Newton-Krylov iteration. */
+static PetscErrorCode EndStep(Str *st, Newton *nt, Image *im)
+{
+  PetscFunctionBeginUser;
+  if (nt) PetscCall(NewtonTake(nt));
+  else PetscCall(StepTake(&st->ctx, im));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* The states an end's owner kept, on every group. */
+static PetscErrorCode ShareKeep(Str *st, PetscInt i, StateKeep *k)
+{
+  PetscMPIInt root = StringOwner(st->n, st->ngroups, i);
+  PetscInt    n    = k->n;
+
+  PetscFunctionBeginUser;
+  if (st->ngroups == 1) PetscFunctionReturn(PETSC_SUCCESS);
+  PetscCallMPI(MPI_Bcast(&n, 1, MPIU_INT, root, st->cross));
+  k->n = n;
+  for (PetscInt j = 0; j < n; j++) PetscCall(ShareField(st, k->v[j], root));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+#define ENDS_KEEP 64 /* an end's relaxation: the states it passes through, kept for the first path */
+
+/* -string_ends relax: every group relaxes the ends it owns, alone (one image per step, not the
+ * string's n), until the residual is ends_rtol of its first; then they are pinned. With
+ * -string_ends_newton by Newton-Krylov from a first pseudo-time step -dt. The states each end
+ * passes through go into keep[0] (start) and keep[1] (end), on every group. */
+static PetscErrorCode RelaxEnds(Str *st, StateKeep keep[2])
+{
+  StringMethod *sm = &st->sm;
+  const char   *which[2] = {"start", "end"};
+
+  PetscFunctionBeginUser;
+  for (int e = 0; e < 2; e++) {
+    PetscInt  i = e ? st->n - 1 : 0, k;
+    Image    *im = &st->im[i];
+    PetscReal res0 = 0;
+    double    t0 = MPI_Wtime(), last = t0;
+    Newton    nt, *ntp = NULL;
+    PetscCall(StateKeepCreate(im->phi, ENDS_KEEP, &keep[e]));
+    if (i < sm->lo || i >= sm->hi) continue;
+    PetscCall(StateKeepAdd(&keep[e], 0, im->phi));
+    if (st->str.ends_newton || st->newton) {
+      PetscCall(PetscMemzero(&nt, sizeof nt));
+      PetscCall(StepEvaluate(&st->ctx, im));
+      PetscCall(NewtonCreate(&st->ctx, im, &st->no, &nt));
+      nt.who = "string";
+      ntp = &nt;
+    }
+    for (k = 0; k < st->str.ends_steps; k++) {
+      PetscErrorCode ierr = EndStep(st, ntp, im);
+      if (!ierr && PetscIsInfOrNanReal(im->resnorm)) ierr = PETSC_ERR_NOT_CONVERGED;
+      if (ierr && ntp) PetscCall(NewtonDestroy(ntp)); /* the solver goes with the error */
+      PetscCheck(ierr != PETSC_ERR_NOT_CONVERGED || !PetscIsInfOrNanReal(im->resnorm), st->gcomm, PETSC_ERR_NOT_CONVERGED, "-string_ends relax: the %s image became NaN or Inf at step %d (a smaller -dt?)", which[e], (int)k);
+      PetscCall(ierr);
+      PetscCall(StateKeepAdd(&keep[e], k + 1, im->phi));
+      if (!k) res0 = im->resnorm;
+      if (im->resnorm <= st->str.ends_rtol * res0) break;
+      if (st->run.o.progress > 0 && MPI_Wtime() - last > st->run.o.progress) {
+        last = MPI_Wtime();
+        PetscCall(PetscFPrintf(st->gcomm, stderr, "string: relaxing the %s image: step %d, E %.10f, residual %.2e of its first, %.0f s\n", which[e], (int)k, (double)im->e.E, (double)(im->resnorm / res0), MPI_Wtime() - t0));
+      }
+    }
+    PetscCall(StateKeepEnd(&keep[e], PetscMin(k + 1, st->str.ends_steps), im->phi));
+    if (ntp) PetscCall(NewtonDestroy(ntp));
+    PetscCall(PetscFPrintf(st->gcomm, stderr, "string: the %s image relaxed in %d %s (%.1f s): E %.10f, residual %.2e of its first%s\n", which[e], (int)k, ntp ? "Newton iterations" : "steps", MPI_Wtime() - t0, (double)im->e.E, (double)(im->resnorm / res0),
+                           k == st->str.ends_steps ? " (-string_ends_steps reached)" : ""));
+  }
+  for (int e = 0; e < 2; e++) PetscCall(ShareKeep(st, e ? st->n - 1 : 0, &keep[e]));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* The first path's images: its states re-sampled, with the ends' relaxations joined on. */
+static PetscErrorCode FirstPath(Str *st, StateKeep *first)
+{
+  StateKeep keep[2] = {{0}, {0}};
+  PetscBool relax   = (PetscBool)(st->str.ends == STRING_ENDS_RELAX);
+
+  PetscFunctionBeginUser;
+  if (relax) PetscCall(RelaxEnds(st, keep));
+  PetscCall(StringJoinPath(&st->pm, st->str.interp, relax ? &keep[0] : NULL, first, relax ? &keep[1] : NULL, st->n, st->phi));
+  PetscCall(ShareFirstPath(st));
+  PetscCall(PathArcLength(&st->pm, st->n, st->phi, st->sm.tau, st->sm.s));
+  st->sm.length = st->sm.s[st->n - 1];
+  for (int e = 0; e < 2; e++) PetscCall(StateKeepDestroy(&keep[e]));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode SetUp(MPI_Comm comm, Str *st)
+{
+  RunOptions ro;
+
+  double t0 = MPI_Wtime();
+
+  PetscFunctionBeginUser;
+  st->comm = comm;
+  PetscCall(ReadInput(comm, st, &ro));
+  st->n = st->str.images;
+  PetscCall(SplitRanks(st));
+  /* the direct solve where an image's grid sits on one rank (the options were checked on comm) */
+  PetscCall(StepOptionsFromOptionsNewton(st->gcomm, &st->so));
+  RunInit(&st->run, comm, &ro, st->newton ? 1.0 : st->so.dt, PETSC_FALSE); /* Newton's t counts iterations */
+  PetscCall(GridCreate(st->gcomm, st->s.dim, (PetscBool)(st->s.geometry == GEOM_AXISYMMETRIC), st->s.cells, st->s.domain, st->s.layout, &st->g));
+  PetscCall(DiffCreate(&st->g, st->s.fd, &st->D));
+  PetscCall(DiffSetSkipBulk(&st->D, st->s.skip_bulk));
+  PetscCall(EnergyModelCreate(&st->g, &st->D, &st->s, &st->em));
+  PetscCall(StepContextCreate(&st->em, &st->so, &st->ctx));
+  st->pm = PathModelMetric(&st->em);
+  PetscCall(PetscCalloc3(st->n, &st->im, st->n, &st->phi, NFIG * st->n, &st->fig));
+  for (PetscInt i = 0; i < st->n; i++) {
+    PetscCall(ImageCreate(st->ctx.R, 0, &st->im[i]));
+    st->phi[i] = st->im[i].phi;
+  }
+  if (st->newton) {
+    PetscCall(PetscMalloc1(st->n, &st->nst));
+    for (PetscInt i = 0; i < st->n; i++) st->nst[i] = (NewtonState){PetscMin(st->so.dt, st->str.dt_max), 0};
+  }
+  StateKeep first = {0};
+  if (ro.restart) PetscCall(ReadCheckpoint(st));
+  else { /* its ends first: the constraints' targets are the start's, the ends relax from them */
+    PetscCall(StringFirstStates(comm, &st->s, &st->str, &st->so, &st->g, &st->pm, st->phi[0], &first));
+    PetscCall(VecCopy(first.v[0], st->phi[0]));
+    PetscCall(VecCopy(first.v[first.n - 1], st->phi[st->n - 1]));
+    PetscCall(ShareEnds(st));
+  }
+  PetscCall(SetUpConstraints(comm, st));
+  PetscCall(StringMethodCreate(st->n, st->phi, &st->pm, st->str.interp, st->str.fix_ends, st->newton_on ? 1.0 : st->newton ? STRING_FLOW_DT : st->so.dt, StepImage, st, st->cross, st->group, st->ngroups, &st->sm));
+  if (st->newton) {
+    StepOptions fo = st->so;
+    fo.kind = STEP_LINEARIZED, fo.dt = STRING_FLOW_DT;
+    PetscCall(StepContextCreate(&st->em, &fo, &st->flow));
+    NewtonOptions interior = st->no;
+    interior.dt_max        = PetscMin(st->str.dt_max, st->no.dt_max);
+    PetscCall(NewtonCreateHyperplane(&st->ctx, &st->im[0], &interior, &st->nhyp));
+    /* the climbing image too, at first: uncapped, Newton lands on the stationary point nearest
+     * to it, which need not be the path's saddle (measured on input/fusion_small.opts from
+     * iteration 800: the climber fell 0.015 below its neighbour and the residual rose 100-fold) */
+    PetscCall(NewtonCreate(&st->ctx, &st->im[0], &interior, &st->nclimb));
+    PetscCall(NewtonCreate(&st->ctx, &st->im[0], &st->no, &st->nfree));
+    st->nhyp.who = st->nclimb.who = st->nfree.who = "string";
+  }
+  st->sm.upwind = st->str.upwind, st->sm.tangent = (StringTangent)st->str.tangent;
+  if (ro.restart) st->sm.climber = st->climber, st->sm.res_max = st->res_max;
+  else PetscCall(FirstPath(st, &first));
+  PetscCall(StateKeepDestroy(&first));
+  PetscCall(OutputOpen(comm, ro.dir, ro.restart, &st->run.out));
+  if (!ro.restart) {
+    char opts[sizeof st->given + 128];
+    PetscCall(PetscSNPrintf(opts, sizeof opts, "# the options of this run; vesicle string -restart reads them first\n%s", st->given));
+    PetscCall(OutputWriteText(&st->run.out, "run.opts", opts));
+  }
+  PetscCall(OutputLogOpen(&st->run.out, "log.csv", LogHeader, ro.restart, st->run.rs.step));
+  st->run.rs.t0 = MPI_Wtime();
+  st->setup_s    = st->run.rs.t0 - t0;
+  if (!ro.restart) PetscCall(WriteCheckpoint(st));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode CleanUp(Str *st)
+{
+  PetscFunctionBeginUser;
+  PetscCall(OutputClose(&st->run.out));
+  PetscCall(RunDestroy(&st->run));
+  PetscCall(StringMethodDestroy(&st->sm));
+  if (st->nhyp.snes) PetscCall(NewtonDestroy(&st->nhyp));
+  if (st->nfree.snes) PetscCall(NewtonDestroy(&st->nfree));
+  if (st->nclimb.snes) PetscCall(NewtonDestroy(&st->nclimb));
+  PetscCall(PetscFree(st->nst));
+  if (st->flow.em) PetscCall(StepContextDestroy(&st->flow));
+  PetscCall(StringOptionsDestroy(&st->str));
+  for (PetscInt i = 0; st->im && i < st->n; i++) PetscCall(ImageDestroy(&st->im[i]));
+  PetscCall(PetscFree3(st->im, st->phi, st->fig));
+  PetscCall(PathAnalysisDestroy(&st->pa));
+  PetscCall(IndexResultDestroy(&st->ix));
+  PetscCall(StepContextDestroy(&st->ctx));
+  PetscCall(EnergyModelDestroy(&st->em));
+  PetscCall(DiffDestroy(&st->D));
+  PetscCall(GridDestroy(&st->g));
+  if (st->gcomm) PetscCallMPI(MPI_Comm_free(&st->gcomm));
+  if (st->cross) PetscCallMPI(MPI_Comm_free(&st->cross));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode DriverString(MPI_Comm comm)
+{
+  Str        *st;
+  const char *status = "steps";
+  RunProblem  p;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscCalloc1(1, &st));
+  p                   = (RunProblem){"string", st, Advance, Log, Snapshot, Checkpoint, ProgressText, PETSC_TRUE};
+  PetscErrorCode ierr = SetUp(comm, st);
+  if (!ierr) ierr = RunLoop(&st->run, &p, &status);
+  if (!ierr) ierr = Finish(st, status);
+  else if (ierr == PETSC_ERR_NOT_CONVERGED && st->run.rs.t0 > 0) PetscCall(WriteSummary(st, "diverged")); /* the NaN stop; the checkpoint stays */
+  PetscCall(CleanUp(st));
+  PetscCall(PetscFree(st));
+  PetscFunctionReturn(ierr);
+}

@@ -1,0 +1,240 @@
+/* The run loop and its stop tests. The steady state is declared when the energy change per unit
+ * time, the residual relative to its first value and the constraint errors are all small. */
+#include "run/run.h"
+#include "base/options.h"
+#include <math.h>
+#include <string.h>
+
+#define USER_CHECK(cond, ...) PetscCheck(cond, comm, PETSC_ERR_USER_INPUT, __VA_ARGS__)
+
+PetscErrorCode RunOptionsFromOptions(MPI_Comm comm, RunOptions *o)
+{
+  char      outdir[PETSC_MAX_PATH_LEN];
+  PetscBool out;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMemzero(o, sizeof *o));
+  PetscCall(OptGetInt(comm, "-steps", 100000, &o->steps, NULL));
+  USER_CHECK(o->steps >= 0, "-steps: expected a number of steps >= 0, got %d", (int)o->steps);
+  PetscCall(OptGetReal(comm, "-t_end", 0, &o->t_end, &o->has_t_end));
+  USER_CHECK(!o->has_t_end || o->t_end > 0, "-t_end: expected a positive time, got %g", (double)o->t_end);
+  PetscCall(OptGetReal(comm, "-tol", 1e-9, &o->tol, NULL));
+  USER_CHECK(o->tol >= 0, "-tol: expected a tolerance >= 0, got %g", (double)o->tol);
+  PetscCall(OptGetReal(comm, "-ctol", 1e-8, &o->ctol, NULL));
+  USER_CHECK(o->ctol > 0, "-ctol: expected a positive tolerance, got %g", (double)o->ctol);
+  PetscCall(OptGetReal(comm, "-rtol", 1e-4, &o->rtol, NULL));
+  USER_CHECK(o->rtol > 0, "-rtol: expected a positive tolerance, got %g", (double)o->rtol);
+  PetscCall(OptGetReal(comm, "-etol", RUN_ETOL_DEFAULT, &o->etol, NULL));
+  USER_CHECK(o->etol >= 0, "-etol: expected a tolerance >= 0 (0: off), got %g", (double)o->etol);
+  PetscCall(OptGetInt(comm, "-every", 100, &o->every, NULL));
+  USER_CHECK(o->every >= 0, "-every: expected a snapshot interval >= 0, got %d", (int)o->every);
+  PetscCall(OptGetInt(comm, "-checkpoint_every", 100, &o->ckpt_every, NULL));
+  USER_CHECK(o->ckpt_every >= 1, "-checkpoint_every: expected an interval >= 1, got %d", (int)o->ckpt_every);
+  PetscCall(OptGetReal(comm, "-progress", 5, &o->progress, NULL));
+  PetscCall(OptGetString(comm, "-restart", "", o->dir, sizeof o->dir, &o->restart));
+  PetscCall(OptGetString(comm, "-out", "", outdir, sizeof outdir, &out));
+  if (out) PetscCall(PetscStrncpy(o->dir, outdir, sizeof o->dir));
+  USER_CHECK(!(out && o->restart), "-out: give either -out DIR (a new run) or -restart DIR (continue one), not both");
+  USER_CHECK(o->dir[0], "-out: expected the output folder of the run (-out DIR)");
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+void RunInit(Run *run, MPI_Comm comm, const RunOptions *o, PetscReal dt, PetscBool time_history)
+{
+  run->comm = comm, run->o = *o, run->dt = dt, run->time_history = time_history;
+  memset(&run->rs, 0, sizeof run->rs);
+  EnergyHistoryInit(&run->hist);
+  ResidualHistoryInit(&run->rhist);
+}
+
+void RunStateAttrs(Run *run, StateAttrs *t)
+{
+  RunState *rs = &run->rs;
+  StateAttrsInt(t, "step", &rs->step);
+  StateAttrsReal(t, "t", &rs->t);
+  StateAttrsReal(t, "Eprev", &rs->Eprev);
+  StateAttrsReal(t, "wall_s", &rs->wall);
+  StateAttrsInt(t, "increases", &rs->increases);
+  StateAttrsInt(t, "its_total", &rs->its_total);
+  StateAttrsReal(t, "res0", &rs->res0);
+  StateAttrsInt(t, "projection_misses", &rs->misses);
+}
+
+void RunResume(Run *run)
+{
+  run->rs.wall_before = run->rs.wall;
+}
+
+/* The histories' layout in the packed vector: E, res, dEmax, then their counters. */
+#define PACKED_LEN (ENERGY_HISTORY + 2 * RESIDUAL_HISTORY + 7)
+
+PetscErrorCode RunHistoryPack(Run *run, Vec *v)
+{
+  PetscMPIInt  rank;
+  PetscScalar *a;
+
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(run->comm, &rank));
+  if (!run->packed) PetscCall(VecCreateMPI(run->comm, rank ? 0 : PACKED_LEN, PACKED_LEN, &run->packed));
+  PetscCall(VecGetArray(run->packed, &a));
+  if (!rank) {
+    const EnergyHistory *e = &run->hist;
+    const ResidualHistory *r = &run->rhist;
+    for (PetscInt i = 0; i < ENERGY_HISTORY; i++) a[i] = e->E[i];
+    for (PetscInt i = 0; i < RESIDUAL_HISTORY; i++) a[ENERGY_HISTORY + i] = r->res[i], a[ENERGY_HISTORY + RESIDUAL_HISTORY + i] = r->dEmax[i];
+    PetscScalar *c = a + ENERGY_HISTORY + 2 * RESIDUAL_HISTORY;
+    c[0] = e->n, c[1] = e->stride, c[2] = e->seen, c[3] = r->n, c[4] = r->stride, c[5] = r->seen, c[6] = r->pending;
+  }
+  PetscCall(VecRestoreArray(run->packed, &a));
+  *v = run->packed;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode RunHistoryUnpack(Run *run)
+{
+  PetscMPIInt        rank;
+  const PetscScalar *a;
+  PetscReal         *buf;
+
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(run->comm, &rank));
+  PetscCall(PetscMalloc1(PACKED_LEN, &buf));
+  PetscCall(VecGetArrayRead(run->packed, &a));
+  if (!rank)
+    for (PetscInt i = 0; i < PACKED_LEN; i++) buf[i] = a[i];
+  PetscCall(VecRestoreArrayRead(run->packed, &a));
+  PetscCallMPI(MPI_Bcast(buf, PACKED_LEN, MPIU_REAL, 0, run->comm));
+  EnergyHistory   *e = &run->hist;
+  ResidualHistory *r = &run->rhist;
+  for (PetscInt i = 0; i < ENERGY_HISTORY; i++) e->E[i] = buf[i];
+  for (PetscInt i = 0; i < RESIDUAL_HISTORY; i++) r->res[i] = buf[ENERGY_HISTORY + i], r->dEmax[i] = buf[ENERGY_HISTORY + RESIDUAL_HISTORY + i];
+  const PetscReal *c = buf + ENERGY_HISTORY + 2 * RESIDUAL_HISTORY;
+  e->n = (PetscInt)c[0], e->stride = (PetscInt)c[1], e->seen = (PetscInt)c[2];
+  r->n = (PetscInt)c[3], r->stride = (PetscInt)c[4], r->seen = (PetscInt)c[5], r->pending = c[6];
+  PetscCall(PetscFree(buf));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode RunDestroy(Run *run)
+{
+  PetscFunctionBeginUser;
+  PetscCall(VecDestroy(&run->packed));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+double RunWall(const Run *run)
+{
+  return run->rs.wall_before + (run->rs.t0 > 0 ? MPI_Wtime() - run->rs.t0 : 0);
+}
+
+static PetscBool Finite(PetscReal x)
+{
+  return (PetscBool)(isfinite((double)x) != 0);
+}
+
+static PetscErrorCode Progress(Run *run, const RunProblem *p, double *last, PetscInt first, PetscInt target)
+{
+  double now = MPI_Wtime();
+  char   mid[512] = "";
+
+  PetscFunctionBeginUser;
+  if (run->o.progress <= 0 || now - *last < run->o.progress) PetscFunctionReturn(PETSC_SUCCESS);
+  *last       = now;
+  double rate = (run->rs.step - first) / (now - run->rs.t0);
+  PetscCall(p->progress(p->ctx, run, mid, sizeof mid));
+  PetscCall(PetscFPrintf(run->comm, stderr, "%s: step %d/%d  t %.4g  %s  %.3g steps/s  about %.0f s left\n", p->name, (int)run->rs.step, (int)target, (double)run->rs.t, mid, rate, rate > 0 ? (target - run->rs.step) / rate : 0.0));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* The local test passes a slow mode long before its end (a torus: E_G 6 % off): the run goes on
+ * while the energy still to come, from the residual's rate, exceeds etol, or cannot be told yet. */
+static PetscBool SlowModeLeft(const Run *run, PetscReal E)
+{
+  PetscReal est;
+
+  return (PetscBool)(!ResidualToGo(&run->rhist, E, &est) || est > run->o.etol);
+}
+
+/* The energy-rise count and the steady test of a step just taken. */
+static PetscErrorCode Judge(Run *run, const RunProblem *p, const RunStep *st, PetscBool *converged)
+{
+  RunState *rs = &run->rs;
+  PetscReal dE = st->E - rs->Eprev;
+
+  PetscFunctionBeginUser;
+  if (run->time_history && !p->path) EnergyHistoryAdd(&run->hist, st->E);
+  if (!p->path) ResidualHistoryAdd(&run->rhist, st->residual, rs->step > 0 ? dE : 0);
+  if (rs->step > 0 && dE > 1e-13 * PetscAbsReal(st->E) && !p->path) {
+    if (!rs->increases) PetscCall(PetscFPrintf(run->comm, stderr, "%s: warning: E_aug rose by %.3e at step %d (counted in summary.json as energy_increases)\n", p->name, (double)dE, (int)rs->step));
+    rs->increases++;
+  }
+  if (st->miss > 0) {
+    if (!rs->misses) PetscCall(PetscFPrintf(run->comm, stderr, "%s: warning: step %d: the constraint projection could not reach the targets in one step (constraint error %.2e left; counted in summary.json as projection_misses)\n", p->name, (int)rs->step, (double)st->miss));
+    rs->misses++;
+  }
+  if (rs->step == 0) rs->res0 = st->residual;
+  if (p->path) *converged = (PetscBool)(rs->step > 0 && st->motion < run->o.tol && st->residual <= run->o.rtol * rs->res0 && st->constraints_met);
+  else {
+    *converged = (PetscBool)(rs->step > 0 && PetscAbsReal(dE) < run->o.tol * run->dt * PetscAbsReal(st->E) && st->residual <= run->o.rtol * rs->res0 && st->constraints_met);
+    if (*converged && run->o.etol > 0) *converged = (PetscBool)!SlowModeLeft(run, st->E);
+  }
+  rs->Eprev = st->E;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode RunLoop(Run *run, const RunProblem *p, const char **status)
+{
+  RunState *rs     = &run->rs;
+  PetscInt  first  = rs->step, target = run->o.steps;
+  double    last   = MPI_Wtime();
+
+  PetscFunctionBeginUser;
+  if (run->o.has_t_end) target = (PetscInt)ceil((double)(run->o.t_end / run->dt) - 1e-9);
+  *status = "steps";
+  while (rs->step < target) {
+    RunStep   st = {0, 0, PETSC_FALSE, 0, 0, 0};
+    PetscBool converged = PETSC_FALSE;
+    PetscCall(p->advance(p->ctx, run, &st));
+    rs->its_total += st.its;
+    PetscCall(p->log(p->ctx, run, &st));
+    PetscCheck(Finite(st.E) && Finite(st.residual), run->comm, PETSC_ERR_NOT_CONVERGED, "step %d: the field became NaN or Inf (dt = %.6g too large for this scene? try a smaller -dt or a larger -beta); the last good state is %s/checkpoint.h5", (int)rs->step, (double)run->dt, run->o.dir);
+    PetscCall(Judge(run, p, &st, &converged));
+    rs->step++;
+    rs->t = rs->step * run->dt;
+    if (run->o.every && rs->step % run->o.every == 0) {
+      char stem[32];
+      PetscCall(PetscSNPrintf(stem, sizeof stem, "snap_%06d", (int)rs->step));
+      PetscCall(p->snapshot(p->ctx, run, stem));
+    }
+    if (rs->step % run->o.ckpt_every == 0) {
+      rs->wall = RunWall(run);
+      PetscCall(p->checkpoint(p->ctx, run));
+    }
+    PetscCall(Progress(run, p, &last, first, target));
+    if (converged) {
+      *status = "converged";
+      break;
+    }
+  }
+  if (*status[0] == 's' && run->o.has_t_end) *status = "t_end";
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscBool RunEnergyToGo(const Run *run, PetscReal *togo, PetscReal *tau)
+{
+  *togo = *tau = 0;
+  if (!run->time_history) return PETSC_FALSE;
+  return EnergyToGo(&run->hist, run->dt, togo, tau);
+}
+
+PetscErrorCode RunReportEnergyToGo(Run *run, const char *name, const char *status)
+{
+  PetscReal togo, tau;
+
+  PetscFunctionBeginUser;
+  if (!RunEnergyToGo(run, &togo, &tau) || togo < 1e-6) PetscFunctionReturn(PETSC_SUCCESS);
+  if (!strcmp(status, "converged"))
+    PetscCall(PetscFPrintf(run->comm, stderr, "%s: warning: steady by -tol and -rtol, but E_aug still falls: about %.1e of it to go over a time scale of %.3g (summary.json E_to_go); a smaller -rtol goes on\n", name, (double)togo, (double)tau));
+  else PetscCall(PetscFPrintf(run->comm, stderr, "%s: E_aug still falls: about %.1e of it to go over a time scale of %.3g (summary.json E_to_go)\n", name, (double)togo, (double)tau));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
