@@ -11,6 +11,7 @@
 #include "model/shapes.h"
 #include "run/energy_to_go.h"
 #include "solve/anderson.h"
+#include "model/model.h"
 #include "checks.h"
 #include <math.h>
 #include <string.h>
@@ -67,13 +68,11 @@ static PetscErrorCode Perturbation(Grid *g, Vec phi, Vec eta)
 /* One case at spacing h: the scene, grid, model, phi, the perturbation eta, and the derivatives. */
 typedef struct {
   Scene       s;
-  Grid        g;
-  Diff        D;
-  EnergyModel em;
+  Model        m;
   Derivatives dv;
   Energies    e;
   Vec         phi, eta, tmp;
-} Model;
+} Fixture;
 
 static PetscErrorCode SceneOfCase(const Case *c, PetscReal h, Scene *s)
 {
@@ -95,39 +94,36 @@ static PetscErrorCode SceneOfCase(const Case *c, PetscReal h, Scene *s)
 }
 
 /* M is not to be moved once created: its model points at its grid and differences. */
-static PetscErrorCode ModelCreate(const Case *c, PetscReal h, Model *M)
+static PetscErrorCode FixtureCreate(const Case *c, PetscReal h, Fixture *M)
 {
   PetscFunctionBeginUser;
   PetscCall(SceneOfCase(c, h, &M->s));
-  PetscCall(GridCreate(PETSC_COMM_WORLD, M->s.dim, (PetscBool)(c->dim == 2), M->s.cells, M->s.domain, world_layout, &M->g));
-  PetscCall(DiffCreate(&M->g, FD_C4, &M->D));
-  PetscCall(EnergyModelCreate(&M->g, &M->D, &M->s, &M->em));
-  PetscCall(DerivativesCreate(&M->em, &M->dv));
-  PetscCall(DMCreateGlobalVector(M->g.da, &M->phi));
+  for (int d = 0; d < 3; d++) M->s.layout[d] = world_layout[d];
+  PetscCall(ModelCreate(PETSC_COMM_WORLD, &M->s, &M->m));
+  PetscCall(DerivativesCreate(&M->m.em, &M->dv));
+  PetscCall(DMCreateGlobalVector(M->m.g.da, &M->phi));
   PetscCall(VecDuplicate(M->phi, &M->eta));
   PetscCall(VecDuplicate(M->phi, &M->tmp));
-  PetscCall(ShapesFillField(&M->s, &M->g, M->phi));
-  PetscCall(Perturbation(&M->g, M->phi, M->eta));
-  PetscCall(DerivativesEvaluate(&M->em, M->phi, &M->dv, &M->e));
+  PetscCall(ShapesFillField(&M->s, &M->m.g, M->phi));
+  PetscCall(Perturbation(&M->m.g, M->phi, M->eta));
+  PetscCall(DerivativesEvaluate(&M->m.em, M->phi, &M->dv, &M->e));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-static PetscErrorCode ModelDestroy(Model *M)
+static PetscErrorCode FixtureDestroy(Fixture *M)
 {
   PetscFunctionBeginUser;
   PetscCall(VecDestroy(&M->phi));
   PetscCall(VecDestroy(&M->eta));
   PetscCall(VecDestroy(&M->tmp));
   PetscCall(DerivativesDestroy(&M->dv));
-  PetscCall(EnergyModelDestroy(&M->em));
-  PetscCall(DiffDestroy(&M->D));
-  PetscCall(GridDestroy(&M->g));
+  PetscCall(ModelDestroy(&M->m));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 /* d/de of E, A and V along phi + e eta at e = 0, by the fourth-order difference of step eps:
  * exact for a quartic in e (A, E_G, V), O(eps^4) for E_B (a sextic). */
-static PetscErrorCode DirectionalDerivative(Model *M, PetscReal eps, Energies *d)
+static PetscErrorCode DirectionalDerivative(Fixture *M, PetscReal eps, Energies *d)
 {
   const PetscReal w[4] = {1, -8, 8, -1}, st[4] = {-2, -1, 1, 2};
   Energies        ep;
@@ -136,7 +132,7 @@ static PetscErrorCode DirectionalDerivative(Model *M, PetscReal eps, Energies *d
   d->E = d->A = d->V = 0;
   for (int q = 0; q < 4; q++) {
     PetscCall(VecWAXPY(M->tmp, st[q] * eps, M->eta, M->phi));
-    PetscCall(EnergyEvaluate(&M->em, M->tmp, &ep));
+    PetscCall(EnergyEvaluate(&M->m.em, M->tmp, &ep));
     d->E += w[q] * ep.E, d->A += w[q] * ep.A, d->V += w[q] * ep.V;
   }
   d->E /= 12 * eps, d->A /= 12 * eps, d->V /= 12 * eps;
@@ -146,16 +142,16 @@ static PetscErrorCode DirectionalDerivative(Model *M, PetscReal eps, Energies *d
 /* Relative gap |dE/de - <mu, eta>| / |<mu, eta>| at spacing h. */
 static PetscErrorCode Gap(const Case *c, PetscReal h, PetscReal *gap)
 {
-  Model     M;
+  Fixture     M;
   Energies  d;
   PetscReal mueta;
 
   PetscFunctionBeginUser;
-  PetscCall(ModelCreate(c, h, &M));
-  PetscCall(ModelInner(&M.em, M.dv.muE, M.eta, &mueta));
+  PetscCall(FixtureCreate(c, h, &M));
+  PetscCall(ModelInner(&M.m.em, M.dv.muE, M.eta, &mueta));
   PetscCall(DirectionalDerivative(&M, 1e-3, &d));
   *gap = PetscAbsReal(d.E - mueta) / PetscAbsReal(mueta);
-  PetscCall(ModelDestroy(&M));
+  PetscCall(FixtureDestroy(&M));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -182,23 +178,23 @@ typedef struct {
  * a random walk over N cells, sets V's gap at about sqrt(N) u V / |dV/de|. */
 static PetscErrorCode AreaVolumeGaps(const Case *c, PetscReal h, AreaVolumeGap *gap)
 {
-  Model     M;
+  Fixture     M;
   Energies  d;
   PetscReal gAeta, heta, A, V, N;
 
   PetscFunctionBeginUser;
-  PetscCall(ModelCreate(c, h, &M));
-  PetscCall(ModelInner(&M.em, M.dv.gA, M.eta, &gAeta));
+  PetscCall(FixtureCreate(c, h, &M));
+  PetscCall(ModelInner(&M.m.em, M.dv.gA, M.eta, &gAeta));
   PetscCall(VecSet(M.tmp, 0.5));
-  PetscCall(ModelInner(&M.em, M.tmp, M.eta, &heta));
-  PetscCall(EnergyAreaVolume(&M.em, M.phi, &A, &V));
+  PetscCall(ModelInner(&M.m.em, M.tmp, M.eta, &heta));
+  PetscCall(EnergyAreaVolume(&M.m.em, M.phi, &A, &V));
   gap->agree = PetscMax(PetscAbsReal(A - M.e.A) / M.e.A, PetscAbsReal(V - M.e.V) / M.e.V);
   PetscCall(DirectionalDerivative(&M, 1.0, &d));
   N           = (PetscReal)M.s.cells[0] * M.s.cells[1] * M.s.cells[2];
   gap->A      = PetscAbsReal(d.A - gAeta) / PetscAbsReal(gAeta);
   gap->V      = PetscAbsReal(d.V - heta) / PetscAbsReal(heta);
   gap->Vround = PetscSqrtReal(N) * PETSC_MACHINE_EPSILON * M.e.V / PetscAbsReal(heta);
-  PetscCall(ModelDestroy(&M));
+  PetscCall(FixtureDestroy(&M));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -592,7 +588,7 @@ static PetscErrorCode TestAndersonMap(void)
 
 /* Relative gaps of the second variation from the central difference of mu and dA/dphi along
  * eta with step e: || (g(phi + e eta) - g(phi - e eta)) / 2e - H eta || / || H eta ||. */
-static PetscErrorCode HessianGap(Model *M, Vec Hmu, Vec HgA, PetscReal e, PetscReal gap[2])
+static PetscErrorCode HessianGap(Fixture *M, Vec Hmu, Vec HgA, PetscReal e, PetscReal gap[2])
 {
   Vec       fd[2], an[2] = {Hmu, HgA};
   Energies  en;
@@ -602,14 +598,14 @@ static PetscErrorCode HessianGap(Model *M, Vec Hmu, Vec HgA, PetscReal e, PetscR
   for (int k = 0; k < 2; k++) PetscCall(VecDuplicate(M->phi, &fd[k]));
   for (int q = 0; q < 2; q++) {
     PetscCall(VecWAXPY(M->tmp, q ? -e : e, M->eta, M->phi));
-    PetscCall(DerivativesEvaluate(&M->em, M->tmp, &M->dv, &en));
+    PetscCall(DerivativesEvaluate(&M->m.em, M->tmp, &M->dv, &en));
     PetscCall(VecAXPY(fd[0], q ? -1 / (2 * e) : 1 / (2 * e), M->dv.muE));
     PetscCall(VecAXPY(fd[1], q ? -1 / (2 * e) : 1 / (2 * e), M->dv.gA));
   }
   for (int k = 0; k < 2; k++) {
     PetscCall(VecAXPY(fd[k], -1.0, an[k]));
-    PetscCall(ModelInner(&M->em, fd[k], fd[k], &dd));
-    PetscCall(ModelInner(&M->em, an[k], an[k], &nn));
+    PetscCall(ModelInner(&M->m.em, fd[k], fd[k], &dd));
+    PetscCall(ModelInner(&M->m.em, an[k], an[k], &nn));
     gap[k] = PetscSqrtReal(dd / nn);
     PetscCall(VecDestroy(&fd[k]));
   }
@@ -623,12 +619,12 @@ static PetscErrorCode TestHessian(void)
 {
   PetscFunctionBeginUser;
   for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
-    Model           M;
+    Fixture           M;
     SecondVariation sv;
     Vec             Hmu, HgA;
     PetscReal       gap[3][2], e[3] = {4e-3, 2e-3, 1e-3};
-    PetscCall(ModelCreate(&cases[c], 0.5, &M));
-    PetscCall(SecondVariationCreate(&M.em, &sv));
+    PetscCall(FixtureCreate(&cases[c], 0.5, &M));
+    PetscCall(SecondVariationCreate(&M.m.em, &sv));
     PetscCall(VecDuplicate(M.phi, &Hmu));
     PetscCall(VecDuplicate(M.phi, &HgA));
     PetscCall(SecondVariationSetBase(&sv, M.phi));
@@ -641,7 +637,7 @@ static PetscErrorCode TestHessian(void)
     PetscCall(VecDestroy(&Hmu));
     PetscCall(VecDestroy(&HgA));
     PetscCall(SecondVariationDestroy(&sv));
-    PetscCall(ModelDestroy(&M));
+    PetscCall(FixtureDestroy(&M));
   }
   PetscFunctionReturn(PETSC_SUCCESS);
 }

@@ -9,6 +9,7 @@
 #include "model/shapes.h"
 #include "model/field_io.h"
 #include "base/text_file.h"
+#include "model/model.h"
 #include "checks.h"
 #include <errno.h>
 #include <stdlib.h>
@@ -23,9 +24,7 @@ static CheckCount counts;
 
 typedef struct {
   Scene       s;
-  Grid        g;
-  Diff        D;
-  EnergyModel em;
+  Model        m;
   StepContext ctx;
   Image       im;
 } Setup;
@@ -46,12 +45,11 @@ static PetscErrorCode SetupCreate(PetscInt dim, StepKind kind, Setup *u)
     s->symmetry[d] = (PetscBool)(dim == 3 || d == 1);
   }
   s->nshapes = 1, s->shapes[0].type = SHAPE_SPHERE, s->shapes[0].radius[0] = 10;
-  PetscCall(GridCreate(PETSC_COMM_WORLD, dim, (PetscBool)(dim == 2), s->cells, s->domain, world_layout, &u->g));
-  PetscCall(DiffCreate(&u->g, FD_C4, &u->D));
-  PetscCall(EnergyModelCreate(&u->g, &u->D, s, &u->em));
-  PetscCall(StepContextCreate(&u->em, &so, &u->ctx));
+  for (int d = 0; d < 3; d++) s->layout[d] = world_layout[d];
+  PetscCall(ModelCreate(PETSC_COMM_WORLD, s, &u->m));
+  PetscCall(StepContextCreate(&u->m.em, &so, &u->ctx));
   PetscCall(ImageCreate(u->ctx.R, 0, &u->im));
-  PetscCall(ShapesFillField(s, &u->g, u->im.phi));
+  PetscCall(ShapesFillField(s, &u->m.g, u->im.phi));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -60,9 +58,7 @@ static PetscErrorCode SetupDestroy(Setup *u)
   PetscFunctionBeginUser;
   PetscCall(ImageDestroy(&u->im));
   PetscCall(StepContextDestroy(&u->ctx));
-  PetscCall(EnergyModelDestroy(&u->em));
-  PetscCall(DiffDestroy(&u->D));
-  PetscCall(GridDestroy(&u->g));
+  PetscCall(ModelDestroy(&u->m));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -76,11 +72,11 @@ static PetscErrorCode ProjectionLands(PetscInt dim, StepKind kind, PetscReal dA,
 
   PetscFunctionBeginUser;
   PetscCall(SetupCreate(dim, kind, &u));
-  PetscCall(EnergyEvaluate(&u.em, u.im.phi, &e));
+  PetscCall(EnergyEvaluate(&u.m.em, u.im.phi, &e));
   u.im.con = (Constraints){CONSTRAINT_PROJECTION, PETSC_TRUE, PETSC_TRUE, e.A * (1 + dA), e.V * (1 + dV), 0, 0, 0, 0, PETSC_FALSE};
   PetscCall(StepTake(&u.ctx, &u.im));
-  PetscCall(EnergyEvaluate(&u.em, u.im.phi, &e));
-  tol = ConstraintsProjectTolerance((PetscInt64)u.g.N[0] * u.g.N[1] * u.g.N[2]);
+  PetscCall(EnergyEvaluate(&u.m.em, u.im.phi, &e));
+  tol = ConstraintsProjectTolerance((PetscInt64)u.m.g.N[0] * u.m.g.N[1] * u.m.g.N[2]);
   PetscReal eA = PetscAbsReal(e.A / u.im.con.A0 - 1), eV = PetscAbsReal(e.V / u.im.con.V0 - 1);
   Check((PetscBool)(eA <= tol && eV <= tol), "projection %s %s, targets off by %.0e (A), %.0e (V): after one step |A/A0 - 1| = %.1e, |V/V0 - 1| = %.1e (need <= %.1e, 8 sqrt(N) eps)", dim == 2 ? "r-z" : "3D", StepKindNames[kind], (double)dA, (double)dV, (double)eA, (double)eV, (double)tol);
   PetscCall(SetupDestroy(&u));
@@ -99,10 +95,10 @@ static PetscErrorCode ProjectionMisses(PetscInt dim)
 
   PetscFunctionBeginUser;
   PetscCall(SetupCreate(dim, STEP_STABILIZED, &u));
-  PetscCall(EnergyEvaluate(&u.em, u.im.phi, &e));
+  PetscCall(EnergyEvaluate(&u.m.em, u.im.phi, &e));
   u.im.con = (Constraints){CONSTRAINT_PROJECTION, PETSC_TRUE, PETSC_TRUE, 0.1 * e.A, e.V, 0, 0, 0, 0, PETSC_TRUE};
   PetscCall(StepTake(&u.ctx, &u.im));
-  PetscCall(EnergyAreaVolume(&u.em, u.im.phi, &A1, &V1));
+  PetscCall(EnergyAreaVolume(&u.m.em, u.im.phi, &A1, &V1));
   PetscReal eA = PetscAbsReal(A1 / u.im.con.A0 - 1), eV = PetscAbsReal(V1 / u.im.con.V0 - 1);
   /* the volume is traded against the unreachable area by the merit the backtracking minimises
    * (measured 4e-5 to 6e-5), so it is not at round-off; the area must have improved on the 9 of
@@ -119,7 +115,7 @@ static PetscErrorCode SmoothTangent(Setup *u, Vec tau)
 {
   PetscScalar       *a;
   const PetscScalar *f;
-  Grid              *g = &u->g;
+  Grid              *g = &u->m.g;
   PetscReal          nn;
 
   PetscFunctionBeginUser;
@@ -134,7 +130,7 @@ static PetscErrorCode SmoothTangent(Setup *u, Vec tau)
       }
   PetscCall(VecRestoreArrayRead(u->im.phi, &f));
   PetscCall(VecRestoreArray(tau, &a));
-  PetscCall(ModelInner(&u->em, tau, tau, &nn));
+  PetscCall(ModelInner(&u->m.em, tau, tau, &nn));
   PetscCall(VecScale(tau, 1 / PetscSqrtReal(nn)));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -155,32 +151,32 @@ static PetscErrorCode NormalStep(PetscInt dim)
   PetscCall(SetupCreate(dim, STEP_STABILIZED, &u));
   u.s.quadrature = QUAD_MIDPOINT;
   PetscCall(StepContextDestroy(&u.ctx));
-  PetscCall(EnergyModelDestroy(&u.em));
-  PetscCall(EnergyModelCreate(&u.g, &u.D, &u.s, &u.em));
-  PetscCall(StepContextCreate(&u.em, &so, &u.ctx));
+  PetscCall(EnergyModelDestroy(&u.m.em));
+  PetscCall(EnergyModelCreate(&u.m.g, &u.m.D, &u.s, &u.m.em));
+  PetscCall(StepContextCreate(&u.m.em, &so, &u.ctx));
   PetscCall(VecDuplicate(u.im.phi, &tau));
   PetscCall(VecDuplicate(u.im.phi, &before));
   PetscCall(VecDuplicate(u.im.phi, &Pd));
   PetscCall(SmoothTangent(&u, tau));
   for (int normal = 0; normal < 2; normal++) {
-    PetscCall(ShapesFillField(&u.s, &u.g, u.im.phi));
+    PetscCall(ShapesFillField(&u.s, &u.m.g, u.im.phi));
     PetscCall(VecCopy(u.im.phi, before));
     if (normal) PetscCall(StepTakeNormal(&u.ctx, &u.im, tau));
     else PetscCall(StepTake(&u.ctx, &u.im));
     PetscCall(VecAYPX(before, -1.0, u.im.phi)); /* delta */
     PetscCall(HelmholtzApply(&u.ctx.H, before, Pd));
     PetscCall(HelmholtzApply(&u.ctx.H, Pd, Pd));
-    PetscCall(ModelInner(&u.em, Pd, tau, &pt));
-    PetscCall(ModelInner(&u.em, Pd, Pd, &pn));
+    PetscCall(ModelInner(&u.m.em, Pd, tau, &pt));
+    PetscCall(ModelInner(&u.m.em, Pd, Pd, &pn));
     pt /= PetscSqrtReal(pn);
     if (normal) Check((PetscBool)(PetscAbsReal(pt) < 1e-12), "normal step %s: <P delta, tau> / |P delta| = %.1e (need < 1e-12; the plain step's is above)", dim == 2 ? "r-z" : "3D", (double)pt);
     else Check((PetscBool)(PetscAbsReal(pt) > 1e-3), "plain step %s: <P delta, tau> / |P delta| = %.2e (need > 1e-3: the test can tell)", dim == 2 ? "r-z" : "3D", (double)pt);
   }
   /* a tangent along the residual itself: nothing is left to move */
-  PetscCall(ShapesFillField(&u.s, &u.g, u.im.phi));
+  PetscCall(ShapesFillField(&u.s, &u.m.g, u.im.phi));
   PetscCall(StepMeasure(&u.ctx, &u.im));
   PetscCall(ConstraintsResidual(&u.im.con, &u.im.e, &u.ctx.dv, tau));
-  PetscCall(ModelInner(&u.em, tau, tau, &rr));
+  PetscCall(ModelInner(&u.m.em, tau, tau, &rr));
   PetscCall(VecScale(tau, 1 / PetscSqrtReal(rr)));
   PetscCall(VecCopy(u.im.phi, before));
   PetscCall(StepTakeNormal(&u.ctx, &u.im, tau));
@@ -190,13 +186,13 @@ static PetscErrorCode NormalStep(PetscInt dim)
   /* with exact constraints the directions the multipliers move along are normal too, and A and
    * V still land on their targets */
   Energies  e;
-  PetscReal A1, V1, tol = ConstraintsProjectTolerance((PetscInt64)u.g.N[0] * u.g.N[1] * u.g.N[2]);
-  PetscCall(ShapesFillField(&u.s, &u.g, u.im.phi));
+  PetscReal A1, V1, tol = ConstraintsProjectTolerance((PetscInt64)u.m.g.N[0] * u.m.g.N[1] * u.m.g.N[2]);
+  PetscCall(ShapesFillField(&u.s, &u.m.g, u.im.phi));
   PetscCall(SmoothTangent(&u, tau));
-  PetscCall(EnergyEvaluate(&u.em, u.im.phi, &e));
+  PetscCall(EnergyEvaluate(&u.m.em, u.im.phi, &e));
   u.im.con = (Constraints){CONSTRAINT_PROJECTION, PETSC_TRUE, PETSC_TRUE, e.A * (1 + 1e-3), e.V * (1 - 2e-3), 0, 0, 0, 0, PETSC_FALSE};
   PetscCall(StepTakeNormal(&u.ctx, &u.im, tau));
-  PetscCall(EnergyAreaVolume(&u.em, u.im.phi, &A1, &V1));
+  PetscCall(EnergyAreaVolume(&u.m.em, u.im.phi, &A1, &V1));
   PetscReal eA = PetscAbsReal(A1 / u.im.con.A0 - 1), eV = PetscAbsReal(V1 / u.im.con.V0 - 1);
   Check((PetscBool)(eA <= tol && eV <= tol && u.im.miss == 0), "normal step %s with exact constraints: |A/A0 - 1| = %.1e, |V/V0 - 1| = %.1e (need <= %.1e)", dim == 2 ? "r-z" : "3D", (double)eA, (double)eV, (double)tol);
   PetscCall(VecDestroy(&tau));
@@ -265,14 +261,14 @@ static PetscErrorCode StateRoundTrip(PetscInt dim, const char *dir)
   for (int i = 0; i < 2; i++) StateTable(&a[i], &ta[i]), StateTable(&b[i], &tb[i]);
   FieldData f[2] = {{u.im.phi, "phi", &ta[0]}, {second, "image_001", &ta[1]}};
   PetscCall(PetscSNPrintf(path, sizeof path, "%s/state_%dd.h5", dir, (int)dim));
-  PetscCall(FieldWrite(&u.s, &u.g, path, 2, f));
+  PetscCall(FieldWrite(&u.s, &u.m.g, path, 2, f));
   PetscCall(FieldCheck(PETSC_COMM_WORLD, &u.s, "-restart", path, "image_001"));
-  PetscCall(FieldReadState(&u.g, "-restart", path, "phi", &tb[0]));
-  PetscCall(FieldReadState(&u.g, "-restart", path, "image_001", &tb[1]));
-  PetscCall(FieldRead(&u.g, path, "phi", back));
+  PetscCall(FieldReadState(&u.m.g, "-restart", path, "phi", &tb[0]));
+  PetscCall(FieldReadState(&u.m.g, "-restart", path, "image_001", &tb[1]));
+  PetscCall(FieldRead(&u.m.g, path, "phi", back));
   PetscCall(VecAXPY(back, -1.0, u.im.phi));
   PetscCall(VecNorm(back, NORM_INFINITY, &d0));
-  PetscCall(FieldRead(&u.g, path, "image_001", back));
+  PetscCall(FieldRead(&u.m.g, path, "image_001", back));
   PetscCall(VecAXPY(back, -1.0, second));
   PetscCall(VecNorm(back, NORM_INFINITY, &d1));
   PetscBool same = (PetscBool)(!memcmp(&a[0], &b[0], sizeof a[0]) && !memcmp(&a[1], &b[1], sizeof a[1]));

@@ -4,6 +4,7 @@
  * usage: test_string   (1 or 2 ranks; on 2 the figures are also compared with one rank's) */
 #include "path/path_geometry.h"
 #include "path/first_path.h"
+#include "model/model.h"
 #include "checks.h"
 #include <math.h>
 #include <string.h>
@@ -27,10 +28,8 @@ static const PetscInt nimages[NRUNS] = {11, 21, 41};
 
 typedef struct {
   Scene       s;
-  Grid        g;
-  Diff        D;
-  EnergyModel em;
-  PathMetric  pm;
+  Model        m;
+  Metric  pm;
   PetscInt    axis;          /* the grid direction of z */
   PetscReal   z0;            /* the first centre; the last is z0 + TRAVEL */
   PetscReal   S[FINE + 1];   /* arc length at the centres z0 + TRAVEL k / FINE */
@@ -72,11 +71,10 @@ static PetscErrorCode FamilyCreate(MPI_Comm comm, PetscInt dim, const PetscInt l
   }
   f->axis = dim - 1;
   f->z0   = 0.5 * (s->domain[f->axis] - TRAVEL);
-  PetscCall(GridCreate(comm, dim, (PetscBool)(dim == 2), s->cells, s->domain, layout, &f->g));
-  PetscCall(DiffCreate(&f->g, FD_C4, &f->D));
-  PetscCall(EnergyModelCreate(&f->g, &f->D, s, &f->em));
-  f->pm = PathModelMetric(&f->em);
-  PetscCall(DMCreateGlobalVector(f->g.da, &f->a));
+  for (int d = 0; d < 3; d++) s->layout[d] = layout ? layout[d] : 0;
+  PetscCall(ModelCreate(comm, s, &f->m));
+  f->pm = ModelMetric(&f->m.em);
+  PetscCall(DMCreateGlobalVector(f->m.g.da, &f->a));
   PetscCall(VecDuplicate(f->a, &f->b));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -86,9 +84,7 @@ static PetscErrorCode FamilyDestroy(Family *f)
   PetscFunctionBeginUser;
   PetscCall(VecDestroy(&f->a));
   PetscCall(VecDestroy(&f->b));
-  PetscCall(EnergyModelDestroy(&f->em));
-  PetscCall(DiffDestroy(&f->D));
-  PetscCall(GridDestroy(&f->g));
+  PetscCall(ModelDestroy(&f->m));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -96,7 +92,7 @@ static PetscErrorCode FamilyDestroy(Family *f)
  * No cell centre is on the axis, so |x - c| > 0. */
 static PetscErrorCode Fill(Family *f, PetscReal cz, Vec phi, Vec dphi)
 {
-  Grid        *g = &f->g;
+  Grid        *g = &f->m.g;
   PetscScalar *p, *q = NULL;
 
   PetscFunctionBeginUser;
@@ -121,7 +117,7 @@ static PetscErrorCode Fill(Family *f, PetscReal cz, Vec phi, Vec dphi)
 static PetscErrorCode Norm(Family *f, Vec v, PetscReal *nv)
 {
   PetscFunctionBeginUser;
-  PetscCall(ModelInner(&f->em, v, v, nv));
+  PetscCall(ModelInner(&f->m.em, v, v, nv));
   *nv = PetscSqrtReal(*nv);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -286,19 +282,19 @@ static PetscErrorCode VolumeKept(Family *f, RoundOff *R)
   PetscCall(VecDuplicateVecs(f->a, n, &phi));
   PetscCall(VecDuplicateVecs(f->a, n - 2, &work));
   PetscCall(VecSet(f->b, 1));
-  PetscCall(ModelInner(&f->em, f->b, f->b, &vol));
+  PetscCall(ModelInner(&f->m.em, f->b, f->b, &vol));
   for (int kind = 0; kind < 2; kind++) {
     PetscCall(UnevenImages(f, n, phi));
     for (PetscInt i = 0; i < n; i++) {
-      PetscCall(EnergyAreaVolume(&f->em, phi[i], &A, &V));
+      PetscCall(EnergyAreaVolume(&f->m.em, phi[i], &A, &V));
       if (!i) V0 = V;
       PetscCall(VecShift(phi[i], 2 * (V0 - V) / vol));
-      PetscCall(EnergyAreaVolume(&f->em, phi[i], &A, &V));
+      PetscCall(EnergyAreaVolume(&f->m.em, phi[i], &A, &V));
       R->vold = PetscMax(R->vold, PetscAbsReal(V / V0 - 1));
     }
     PetscCall(PathReparametrize(&f->pm, (PathInterp)kind, n, phi, work, s));
     for (PetscInt i = 0; i < n; i++) {
-      PetscCall(EnergyAreaVolume(&f->em, phi[i], &A, &V));
+      PetscCall(EnergyAreaVolume(&f->m.em, phi[i], &A, &V));
       R->vnew[kind] = PetscMax(R->vnew[kind], PetscAbsReal(V / V0 - 1));
     }
   }
@@ -327,7 +323,7 @@ static PetscErrorCode Tangents(Family *f, PetscInt r, Figures *F, RoundOff *R)
   for (PetscInt i = 0; i < n; i++) {
     PetscReal tt, nd, e;
     PetscCall(PathTangent(&f->pm, n, phi, i, tau));
-    PetscCall(ModelInner(&f->em, tau, tau, &tt));
+    PetscCall(ModelInner(&f->m.em, tau, tau, &tt));
     R->unit = PetscMax(R->unit, PetscAbsReal(tt - 1));
     PetscCall(Fill(f, zs[i], f->a, f->b));
     PetscCall(Norm(f, f->b, &nd));

@@ -124,7 +124,7 @@ static PetscErrorCode Euclid(void *ctx, Vec a, Vec b, PetscReal *ab)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-static const PathMetric euclid = {Euclid, NULL, PETSC_COMM_SELF, 2};
+static const Metric euclid = {Euclid, NULL, PETSC_COMM_SELF, 2};
 
 static PetscErrorCode SetImage(Vec v, PetscReal x, PetscReal y)
 {

@@ -202,7 +202,7 @@ static PetscErrorCode Euclid(void *ctx, Vec a, Vec b, PetscReal *ab)
   *ab = PetscRealPart(d);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
-static const PathMetric euclid = {Euclid, NULL, PETSC_COMM_SELF, 2};
+static const Metric euclid = {Euclid, NULL, PETSC_COMM_SELF, 2};
 
 
 /* derivative at the knots of the not-a-knot cubic spline through x against the chord length */

@@ -3,6 +3,9 @@
 #pragma once
 #include "base/petsc_compat.h"
 
+/* Keys with <N> in their name (shape<N>_type, ...) take N = 0 .. OPTIONS_MAX_N - 1. */
+#define OPTIONS_MAX_N 64
+
 /* Print every key with its default and unit (the --help text). */
 PetscErrorCode OptionsPrintHelp(FILE *out);
 /* Reject unknown or misspelt keys and keys that need a value but have none. Call before reading. */

@@ -1,9 +1,9 @@
 /* A scene: everything the options say about the domain, the grid, the scheme, the model
  * parameters and the initial field. Filled once from the options database, then read-only. */
 #pragma once
-#include "base/petsc_compat.h"
+#include "base/options.h"
 
-#define VESICLE_MAX_SHAPES 64
+#define VESICLE_MAX_SHAPES OPTIONS_MAX_N
 
 /* -skip_bulk default, measured (3D octant sphere R 20 eps in a 96^3 box at h = eps; r-z sphere
  * R 8 in 60 x 120 at h = eps/2): energies are bit for bit those without skipping up to tau = 1e-8

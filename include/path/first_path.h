@@ -60,11 +60,11 @@ PetscErrorCode StateKeepDestroy(StateKeep *k);
 /* The first path's states on grid g (every group builds the same), repeats dropped: the
  * separated pairs of -init_apart if any, then the files' fields or the built-in merge's states.
  * comm: every rank, for messages. like: a field of g. */
-PetscErrorCode StringFirstStates(MPI_Comm comm, const Scene *s, const StringOptions *o, const StepOptions *so, Grid *g, const PathMetric *pm, Vec like, StateKeep *first);
+PetscErrorCode StringFirstStates(MPI_Comm comm, const Scene *s, const StringOptions *o, const StepOptions *so, Grid *g, const Metric *pm, Vec like, StateKeep *first);
 /* The n images at equal arc length in pm along: the start's relaxation backwards (its minimum
  * first), the first path's states between its ends, the end's relaxation. A NULL start or end:
  * that end of the first path as it is. Joined so, no image interpolates across the jump from a
  * first path's end to its relaxed minimum (at R* = 12 the end's Newton iterates step 10.9
  * in the path's norm, against 26 between images: an image there would be a blend of two
  * interfaces). */
-PetscErrorCode StringJoinPath(const PathMetric *pm, PathInterp interp, const StateKeep *start, const StateKeep *first, const StateKeep *end, PetscInt n, Vec *phi);
+PetscErrorCode StringJoinPath(const Metric *pm, PathInterp interp, const StateKeep *start, const StateKeep *first, const StateKeep *end, PetscInt n, Vec *phi);

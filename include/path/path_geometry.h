@@ -1,8 +1,8 @@
 /* The geometry of a string of images phi_0 .. phi_{n-1} for the simplified string method (E, Ren,
- * Vanden-Eijnden 2007): arc lengths in the model's volume-weighted L2 norm, re-placement of the
+ * Vanden-Eijnden 2007): arc lengths in a Metric (the model.s volume-weighted L2 for fields), re-placement of the
  * images at equal arc length by interpolation in that parameter, and unit tangents. No stepping. */
 #pragma once
-#include "model/functional_derivative.h"
+#include "base/metric.h"
 
 /* How the path between images is interpolated in the arc-length parameter s: piecewise linear
  * (the paper's), or the cubic spline through all n images with not-a-knot ends (one cubic over the
@@ -10,23 +10,12 @@
  * line). */
 typedef enum { PATH_LINEAR, PATH_CUBIC } PathInterp;
 
-/* The inner product the path is measured in, on the images' communicator, and the local length
- * every image must have: the model's volume-weighted L2 (PathModelMetric), or any other (the
- * string method's tests use the Euclidean one of a 2D potential). */
-typedef struct {
-  PetscErrorCode (*inner)(void *ctx, Vec a, Vec b, PetscReal *ab);
-  void    *ctx;
-  MPI_Comm comm;
-  PetscInt nlocal;
-} PathMetric;
-
-PathMetric PathModelMetric(EnergyModel *em);
 extern const char *const PathInterpNames[];
 
 /* s[0] = 0, s[i] = s[i-1] + ||phi_i - phi_{i-1}||, ||.||^2 = pm's inner product (the model's: 2 pi r dr dz
  * in r-z, times the symmetry factor): the chord lengths of the polygon through the images. Every image and work
  * have pm's layout (n >= 2). Coinciding images are measured (a zero segment), not refused. */
-PetscErrorCode PathArcLength(const PathMetric *pm, PetscInt n, Vec *phi, Vec work, PetscReal *s);
+PetscErrorCode PathArcLength(const Metric *pm, PetscInt n, Vec *phi, Vec work, PetscReal *s);
 
 /* Replaces phi_1 .. phi_{n-2} by the path interpolated at s = alpha_j s[n-1], alpha_j = j/(n-1);
  * phi_0 and phi_{n-1} are not touched (bit for bit). s (n entries) returns the arc lengths of the
@@ -51,13 +40,13 @@ PetscErrorCode PathArcLength(const PathMetric *pm, PetscInt n, Vec *phi, Vec wor
  * that distance, orders 3.38, 3.80. n = 2 moves nothing.
  * n < 2, or two consecutive images that coincide (a zero segment: no arc-length parameter), is
  * an error naming the images. */
-PetscErrorCode PathReparametrize(const PathMetric *pm, PathInterp kind, PetscInt n, Vec *phi, Vec *work, PetscReal *s);
+PetscErrorCode PathReparametrize(const Metric *pm, PathInterp kind, PetscInt n, Vec *phi, Vec *work, PetscReal *s);
 
 /* The m images dst_0 .. dst_{m-1} at equal arc length along the path through the n images src
  * (the same interpolation as PathReparametrize; dst_0 = src_0, dst_{m-1} = src_{n-1}): a path
  * of another number of images, such as a relax run's snapshots turned into a string. s (n
  * entries) returns the arc lengths of src. The dst must not be src. */
-PetscErrorCode PathResample(const PathMetric *pm, PathInterp kind, PetscInt n, Vec *src, PetscInt m, Vec *dst, PetscReal *s);
+PetscErrorCode PathResample(const Metric *pm, PathInterp kind, PetscInt n, Vec *src, PetscInt m, Vec *dst, PetscReal *s);
 
 /* The largest value of the not-a-knot cubic spline through (s_i, y_i), i < n, s increasing, and
  * where it is: the highest point, or a higher one in the two cells beside it (sampled at 1/4096
@@ -67,7 +56,7 @@ PetscErrorCode PathSplineMax(PetscInt n, const PetscReal *s, const PetscReal *y,
 /* The unit tangent at image i: phi_{i+1} - phi_{i-1} for interior images (second order on an
  * evenly spaced path, as reparametrized ones are), phi_1 - phi_0 and phi_{n-1} - phi_{n-2} at
  * the ends (first order), normalised in pm. Coinciding images are an error. */
-PetscErrorCode PathTangent(const PathMetric *pm, PetscInt n, Vec *phi, PetscInt i, Vec tau);
+PetscErrorCode PathTangent(const Metric *pm, PetscInt n, Vec *phi, PetscInt i, Vec tau);
 
 /* The slopes of the not-a-knot cubic spline through (s_k, y_k), k < n (s the images' chord arc
  * lengths, PathArcLength's), as weights: S'(s_i) = sum_k W[i n + k] y_k (each row sums to zero),
@@ -79,4 +68,4 @@ PetscErrorCode PathSplineSlopeWeights(PetscInt n, const PetscReal *s, PetscScala
  * own, so every image is read: n vector updates), normalised in pm. On Mueller-Brown's minimum
  * energy path (tests/test_string_method.c) the string method's images land 1.2e-5 from it with
  * this tangent at 81 images, 5.2e-4 with PathTangent's. */
-PetscErrorCode PathSplineTangent(const PathMetric *pm, PetscInt n, Vec *phi, const PetscScalar *w, Vec tau);
+PetscErrorCode PathSplineTangent(const Metric *pm, PetscInt n, Vec *phi, const PetscScalar *w, Vec tau);

@@ -37,7 +37,7 @@ typedef PetscErrorCode (*StringStepFn)(void *ctx, PetscInt i, StringMode mode, V
 typedef struct {
   PetscInt     n;   /* images */
   Vec         *phi; /* all n images, held by every group: the owner's copy is sent after each step */
-  PathMetric   pm;
+  Metric   pm;
   PathInterp   interp;
   PetscBool    fix_ends;
   PetscReal    dt; /* time per iteration */
@@ -100,7 +100,7 @@ typedef struct {
 PetscMPIInt StringOwner(PetscInt n, PetscMPIInt ngroups, PetscInt i);
 /* phi: n vectors laid out as pm says (the string keeps the array, not the vectors); cross, group
  * and ngroups as above (MPI_COMM_SELF, 0, 1 on one group). */
-PetscErrorCode StringMethodCreate(PetscInt n, Vec *phi, const PathMetric *pm, PathInterp interp, PetscBool fix_ends, PetscReal dt, StringStepFn step, void *ctx, MPI_Comm cross, PetscMPIInt group, PetscMPIInt ngroups, StringMethod *sm);
+PetscErrorCode StringMethodCreate(PetscInt n, Vec *phi, const Metric *pm, PathInterp interp, PetscBool fix_ends, PetscReal dt, StringStepFn step, void *ctx, MPI_Comm cross, PetscMPIInt group, PetscMPIInt ngroups, StringMethod *sm);
 PetscErrorCode StringMethodDestroy(StringMethod *sm);
 /* One iteration: every image of this group stepped, the images shared, re-placed at equal arc
  * length (on either side of the climbing image separately, which stays where its step took it),

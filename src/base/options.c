@@ -2,7 +2,6 @@
  * or PETSc/hypre knows, plus strict value parsers: a bad value stops the run before any work,
  * with one line naming the key and what was expected. */
 #include "base/options.h"
-#include "model/scene.h"
 #include <ctype.h>
 #include <errno.h>
 #include <stdlib.h>
@@ -165,8 +164,8 @@ PetscErrorCode OptionsValidate(MPI_Comm comm)
     } else if (k->arg && (!values[i] || !values[i][0])) {
       snprintf(msg, sizeof msg, "-%s: missing value, expected %s", names[i], k->arg);
       err = PETSC_ERR_USER_INPUT;
-    } else if (num >= VESICLE_MAX_SHAPES) {
-      snprintf(msg, sizeof msg, "-%s: at most %d shapes (numbered 0 to %d)", names[i], VESICLE_MAX_SHAPES, VESICLE_MAX_SHAPES - 1);
+    } else if (num >= OPTIONS_MAX_N) {
+      snprintf(msg, sizeof msg, "-%s: at most %d shapes (numbered 0 to %d)", names[i], OPTIONS_MAX_N, OPTIONS_MAX_N - 1);
       err = PETSC_ERR_USER_INPUT;
     } else if (num >= 0 && strcmp(k->name, "shape<N>_type")) {
       char      tkey[64];

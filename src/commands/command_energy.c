@@ -3,9 +3,7 @@
 #include "commands/commands.h"
 #include "base/options.h"
 #include "model/scene.h"
-#include "base/grid.h"
-#include "model/differences.h"
-#include "model/energy.h"
+#include "model/model.h"
 #include "model/shapes.h"
 #include "model/field_io.h"
 #include <stdio.h>
@@ -78,9 +76,7 @@ static PetscErrorCode Report(MPI_Comm comm, const Scene *s, const Energies *e, P
 
 typedef struct {
   Scene       s;
-  Grid        g;
-  Diff        D;
-  EnergyModel em;
+  Model        m; /* grid, differences, energy model */
   Vec         phi;
 } EnergyRun;
 
@@ -105,25 +101,22 @@ static PetscErrorCode Evaluate(MPI_Comm comm, EnergyRun *r)
   PetscCall(GridCheckLayout(comm, r->s.dim, r->s.cells, r->s.layout));
   if (r->s.init[0]) PetscCall(FieldCheck(comm, &r->s, "-init", r->s.init, "phi"));
   else PetscCall(ShapesCheckInside(comm, &r->s));
-  PetscCall(GridCreate(comm, r->s.dim, (PetscBool)(r->s.geometry == GEOM_AXISYMMETRIC), r->s.cells, r->s.domain, r->s.layout, &r->g));
-  PetscCall(DiffCreate(&r->g, r->s.fd, &r->D));
-  PetscCall(DiffSetSkipBulk(&r->D, r->s.skip_bulk));
-  PetscCall(DMCreateGlobalVector(r->g.da, &r->phi));
-  if (r->s.init[0]) PetscCall(FieldRead(&r->g, r->s.init, "phi", r->phi));
-  else PetscCall(ShapesFillField(&r->s, &r->g, r->phi));
-  PetscCall(EnergyModelCreate(&r->g, &r->D, &r->s, &r->em));
+  PetscCall(ModelCreate(comm, &r->s, &r->m));
+  PetscCall(DMCreateGlobalVector(r->m.g.da, &r->phi));
+  if (r->s.init[0]) PetscCall(FieldRead(&r->m.g, r->s.init, "phi", r->phi));
+  else PetscCall(ShapesFillField(&r->s, &r->m.g, r->phi));
   for (PetscInt k = 0; k < repeat; k++) {
     PetscCallMPI(MPI_Barrier(comm));
     double t0 = MPI_Wtime();
-    PetscCall(EnergyEvaluate(&r->em, r->phi, &e));
+    PetscCall(EnergyEvaluate(&r->m.em, r->phi, &e));
     double t = MPI_Wtime() - t0;
     PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &t, 1, MPI_DOUBLE, MPI_MAX, comm));
     best = PetscMin(best, t);
   }
-  PetscCall(Report(comm, &r->s, &e, json, best, r->g.N[0] * r->g.N[1] * r->g.N[2]));
+  PetscCall(Report(comm, &r->s, &e, json, best, r->m.g.N[0] * r->m.g.N[1] * r->m.g.N[2]));
   if (save) {
     FieldData f = {r->phi, "phi", NULL};
-    PetscCall(FieldWrite(&r->s, &r->g, savepath, 1, &f));
+    PetscCall(FieldWrite(&r->s, &r->m.g, savepath, 1, &f));
   }
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -136,9 +129,7 @@ PetscErrorCode DriverEnergy(MPI_Comm comm)
   PetscCall(PetscMemzero(&r, sizeof r));
   PetscErrorCode ierr = Evaluate(comm, &r);
   /* every destroy accepts what was never made, so an error part-way frees all the same */
-  PetscCall(EnergyModelDestroy(&r.em));
   PetscCall(VecDestroy(&r.phi));
-  PetscCall(DiffDestroy(&r.D));
-  PetscCall(GridDestroy(&r.g));
+  PetscCall(ModelDestroy(&r.m));
   PetscFunctionReturn(ierr);
 }

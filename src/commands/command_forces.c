@@ -5,6 +5,7 @@
 #include "base/options.h"
 #include "model/scene.h"
 #include "model/shapes.h"
+#include "model/model.h"
 #include "run/output.h"
 #include "analysis/path_analysis.h"
 #include <math.h>
@@ -15,9 +16,7 @@ typedef struct {
   StepOptions       so;
   ConstraintOptions co;
   ProteinUnits      u;
-  Grid              g;
-  Diff              D;
-  EnergyModel       em;
+  Model              m; /* grid, differences, energy model */
   StepContext       ctx;
   Image             im;
   ForceField        ff;
@@ -50,16 +49,13 @@ static PetscErrorCode SetUp(MPI_Comm comm, Forces *fo)
 {
   PetscFunctionBeginUser;
   PetscCall(ReadInput(comm, fo));
-  PetscCall(GridCreate(comm, fo->s.dim, (PetscBool)(fo->s.geometry == GEOM_AXISYMMETRIC), fo->s.cells, fo->s.domain, fo->s.layout, &fo->g));
-  PetscCall(DiffCreate(&fo->g, fo->s.fd, &fo->D));
-  PetscCall(DiffSetSkipBulk(&fo->D, fo->s.skip_bulk));
-  PetscCall(EnergyModelCreate(&fo->g, &fo->D, &fo->s, &fo->em));
-  PetscCall(StepContextCreate(&fo->em, &fo->so, &fo->ctx));
+  PetscCall(ModelCreate(comm, &fo->s, &fo->m));
+  PetscCall(StepContextCreate(&fo->m.em, &fo->so, &fo->ctx));
   PetscCall(ImageCreate(fo->ctx.R, 0, &fo->im));
   fo->im.con.area = fo->co.area, fo->im.con.volume = fo->co.volume;
-  if (fo->s.init[0]) PetscCall(FieldRead(&fo->g, fo->s.init, "phi", fo->im.phi));
-  else PetscCall(ShapesFillField(&fo->s, &fo->g, fo->im.phi));
-  PetscCall(ForceFieldCreate(&fo->g, &fo->ff));
+  if (fo->s.init[0]) PetscCall(FieldRead(&fo->m.g, fo->s.init, "phi", fo->im.phi));
+  else PetscCall(ShapesFillField(&fo->s, &fo->m.g, fo->im.phi));
+  PetscCall(ForceFieldCreate(&fo->m.g, &fo->ff));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -93,14 +89,14 @@ static PetscErrorCode Compute(MPI_Comm comm, Forces *fo)
   PetscFunctionBeginUser;
   PetscCall(SetUp(comm, fo));
   PetscCall(ForceFieldCompute(&fo->ctx, &fo->im, &fo->ff));
-  PetscCall(NeckMeasure(&fo->em, &fo->s, fo->im.phi, fo->ff.dens, &fo->neck));
+  PetscCall(NeckMeasure(&fo->m.em, &fo->s, fo->im.phi, fo->ff.dens, &fo->neck));
   PetscCall(OutputOpen(comm, fo->dir, PETSC_FALSE, &fo->out));
   PetscCall(OutputWriteText(&fo->out, "run.opts", fo->given));
   f[0] = (FieldData){fo->im.phi, "phi", NULL}, f[1] = (FieldData){fo->ff.f, "force", NULL};
   f[2] = (FieldData){fo->ff.fn, "force_normal", NULL}, f[3] = (FieldData){fo->ff.R, "residual", NULL};
-  PetscCall(OutputWriteFields(&fo->out, &fo->s, &fo->g, "forces", 4, f, PETSC_FALSE, 0));
+  PetscCall(OutputWriteFields(&fo->out, &fo->s, &fo->m.g, "forces", 4, f, PETSC_FALSE, 0));
   PetscCall(OutputPath(&fo->out, "forces.xmf", xmf));
-  PetscCall(XdmfWriteCollection(&fo->g, xmf, 1, 4, a, &t, PETSC_FALSE));
+  PetscCall(XdmfWriteCollection(&fo->m.g, xmf, 1, 4, a, &t, PETSC_FALSE));
   PetscCall(WriteSummary(fo, MPI_Wtime() - t0));
   PetscCall(PetscFPrintf(comm, stderr, "forces: E = %.10f, gamma = %.6g, dp = %.6g, ||dEbar/dphi|| = %.3e, max |f| = %.3e (8 pi k / eps^4)%s; see %s\n", (double)fo->im.e.E, (double)fo->ff.gamma, (double)fo->ff.dp, (double)fo->ff.resnorm, (double)fo->ff.fmax, fo->neck.found ? ", a neck" : "", fo->dir));
   if (fo->neck.found)
@@ -119,9 +115,7 @@ PetscErrorCode DriverForces(MPI_Comm comm)
   PetscCall(ForceFieldDestroy(&fo->ff));
   PetscCall(ImageDestroy(&fo->im));
   PetscCall(StepContextDestroy(&fo->ctx));
-  PetscCall(EnergyModelDestroy(&fo->em));
-  PetscCall(DiffDestroy(&fo->D));
-  PetscCall(GridDestroy(&fo->g));
+  PetscCall(ModelDestroy(&fo->m));
   PetscCall(PetscFree(fo));
   PetscFunctionReturn(ierr);
 }

@@ -4,7 +4,7 @@
 #include "commands/commands.h"
 #include "base/options.h"
 #include "model/scene.h"
-#include "base/grid.h"
+#include "model/model.h"
 #include "model/shapes.h"
 #include "step/step.h"
 #include "step/newton.h"
@@ -19,9 +19,7 @@ typedef struct {
   Scene             s;
   StepOptions       so;
   ConstraintOptions co;
-  Grid              g;
-  Diff              D;
-  EnergyModel       em;
+  Model              m; /* grid, differences, energy model */
   StepContext       ctx;
   NewtonOptions     no;
   Newton            nt;  /* -step newton only */
@@ -82,7 +80,7 @@ static PetscErrorCode WriteCheckpoint(Relax *rx)
   PetscCall(RunHistoryPack(&rx->run, &hist));
   f[0] = (FieldData){rx->im.phi, "phi", &t};
   f[1] = (FieldData){hist, "run_history", NULL};
-  PetscCall(OutputWriteFields(&rx->run.out, &rx->s, &rx->g, "checkpoint", 2, f, PETSC_FALSE, rx->run.rs.t));
+  PetscCall(OutputWriteFields(&rx->run.out, &rx->s, &rx->m.g, "checkpoint", 2, f, PETSC_FALSE, rx->run.rs.t));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -95,10 +93,10 @@ static PetscErrorCode ReadCheckpoint(Relax *rx)
   PetscFunctionBeginUser;
   CheckpointAttrs(rx, &t);
   PetscCall(PetscSNPrintf(path, sizeof path, "%s/checkpoint.h5", rx->run.o.dir));
-  PetscCall(FieldRead(&rx->g, path, "phi", rx->im.phi));
-  PetscCall(FieldReadState(&rx->g, "-restart", path, "phi", &t));
+  PetscCall(FieldRead(&rx->m.g, path, "phi", rx->im.phi));
+  PetscCall(FieldReadState(&rx->m.g, "-restart", path, "phi", &t));
   PetscCall(RunHistoryPack(&rx->run, &hist)); /* the vector to read into */
-  PetscCall(FieldRead(&rx->g, path, "run_history", hist));
+  PetscCall(FieldRead(&rx->m.g, path, "run_history", hist));
   PetscCall(RunHistoryUnpack(&rx->run));
   RunResume(&rx->run);
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -109,7 +107,7 @@ static PetscErrorCode WriteSnapshot(Relax *rx, const char *stem)
   FieldData f = {rx->im.phi, "phi", NULL};
 
   PetscFunctionBeginUser;
-  PetscCall(OutputWriteFields(&rx->run.out, &rx->s, &rx->g, stem, 1, &f, PETSC_TRUE, rx->run.rs.t));
+  PetscCall(OutputWriteFields(&rx->run.out, &rx->s, &rx->m.g, stem, 1, &f, PETSC_TRUE, rx->run.rs.t));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -205,9 +203,9 @@ static PetscErrorCode WriteModes(Relax *rx)
     StateAttrsReal(&t[i], "eigenvalue", &lam[i]);
     f[i] = (FieldData){r->modes[i], names[i], &t[i]};
   }
-  PetscErrorCode ierr = OutputWriteFields(&rx->run.out, &rx->s, &rx->g, "modes", n, f, PETSC_FALSE, 0);
+  PetscErrorCode ierr = OutputWriteFields(&rx->run.out, &rx->s, &rx->m.g, "modes", n, f, PETSC_FALSE, 0);
   if (!ierr) ierr = OutputPath(&rx->run.out, "modes.xmf", xmf);
-  if (!ierr) ierr = XdmfWriteSeries(&rx->g, xmf, "modes.h5", n, np, "mode", time);
+  if (!ierr) ierr = XdmfWriteSeries(&rx->m.g, xmf, "modes.h5", n, np, "mode", time);
   PetscCall(PetscFree6(f, t, names, np, time, lam));
   PetscCall(ierr);
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -231,12 +229,12 @@ static PetscErrorCode FinalIndex(Relax *rx)
     PetscCall(PetscStrlcat(lam, num, sizeof lam));
   }
   if (!r->complete)
-    PetscCall(PetscFPrintf(rx->g.comm, stderr, "relax: warning: -index: the eigensolver stopped at its iteration cap with %d of the %d pairs it computes (K and a margin) converged: the index counts those, and a slower, lower one may be missing (a zero mode, such as a free translation: README, The index)\n", (int)r->all, (int)(r->k + INDEX_MARGIN)));
+    PetscCall(PetscFPrintf(rx->m.g.comm, stderr, "relax: warning: -index: the eigensolver stopped at its iteration cap with %d of the %d pairs it computes (K and a margin) converged: the index counts those, and a slower, lower one may be missing (a zero mode, such as a free translation: README, The index)\n", (int)r->all, (int)(r->k + INDEX_MARGIN)));
   if (!r->all) {
-    PetscCall(PetscFPrintf(rx->g.comm, stderr, "relax: index unknown at the final state: the eigensolver (%s) converged no pair in %d products, %.2f s; no modes.h5\n", r->method, (int)r->applies, r->wall));
+    PetscCall(PetscFPrintf(rx->m.g.comm, stderr, "relax: index unknown at the final state: the eigensolver (%s) converged no pair in %d products, %.2f s; no modes.h5\n", r->method, (int)r->applies, r->wall));
     PetscFunctionReturn(PETSC_SUCCESS);
   }
-  PetscCall(PetscFPrintf(rx->g.comm, stderr, "relax: index %d%s at the final state (eigenvalues %s; negative below %.2g): %s, %d iterations, %d products, %.2f s (the relax %.2f s); modes in %s/modes.h5\n", (int)r->index, r->lower_bound ? " or more" : "", lam, (double)(-INDEX_TOL * INDEX_SCALE), r->method, (int)r->its, (int)r->applies, r->wall, relax_s,
+  PetscCall(PetscFPrintf(rx->m.g.comm, stderr, "relax: index %d%s at the final state (eigenvalues %s; negative below %.2g): %s, %d iterations, %d products, %.2f s (the relax %.2f s); modes in %s/modes.h5\n", (int)r->index, r->lower_bound ? " or more" : "", lam, (double)(-INDEX_TOL * INDEX_SCALE), r->method, (int)r->its, (int)r->applies, r->wall, relax_s,
                          rx->run.o.dir));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -251,7 +249,7 @@ static PetscErrorCode WriteSummary(Relax *rx, const char *status)
   PetscReal          togo, tau;
 
   PetscFunctionBeginUser;
-  PetscCall(TopologyComponents(&rx->s, &rx->g, rx->im.phi, &ncomp));
+  PetscCall(TopologyComponents(&rx->s, &rx->m.g, rx->im.phi, &ncomp));
   PetscCall(IndexSummary(rx, index, sizeof index));
   if (!RunEnergyToGo(&rx->run, &togo, &tau)) togo = tau = (PetscReal)NAN;
   PetscCall(PetscSNPrintf(cells, sizeof cells, rx->s.dim == 3 ? "%d, %d, %d" : "%d, %d", (int)rx->s.cells[0], (int)rx->s.cells[1], (int)rx->s.cells[2]));
@@ -283,7 +281,7 @@ static PetscErrorCode SetUpConstraints(MPI_Comm comm, Relax *rx)
   if (rx->run.o.restart) PetscFunctionReturn(PETSC_SUCCESS);
   PetscCall(StepConstraintScale(&rx->ctx, &rx->im, &sA, &sV));
   const Energies *e    = &rx->im.e;
-  PetscReal       tiny = 1e-8 * PetscPowReal(rx->g.h[0], rx->g.dim - 1);
+  PetscReal       tiny = 1e-8 * PetscPowReal(rx->m.g.h[0], rx->m.g.dim - 1);
   USER_CHECK(!(o->area || o->volume) || (e->A > tiny && e->V > 0), "-constrain: the initial field has no membrane (A = %g, V = %g): nothing to constrain", (double)e->A, (double)e->V);
   c->A0 = o->setA0 ? o->A0 : e->A;
   c->V0 = o->setV0 ? o->V0 : e->V;
@@ -309,7 +307,7 @@ static PetscErrorCode Finish(Relax *rx, const char *status)
   PetscCall(FinalIndex(rx));
   PetscCall(WriteSummary(rx, status));
   PetscCall(RunReportEnergyToGo(&rx->run, "relax", status));
-  PetscCall(PetscFPrintf(rx->g.comm, stderr, "relax: %s after %d steps, t = %.6g: E = %.10f (E_B %.10f, E_G %.10f), dA/A0 = %.2e, dV/V0 = %.2e, %.1f s; see %s\n", status, (int)rx->run.rs.step, (double)rx->run.rs.t, (double)e->E, (double)e->EB, (double)e->EG,
+  PetscCall(PetscFPrintf(rx->m.g.comm, stderr, "relax: %s after %d steps, t = %.6g: E = %.10f (E_B %.10f, E_G %.10f), dA/A0 = %.2e, dV/V0 = %.2e, %.1f s; see %s\n", status, (int)rx->run.rs.step, (double)rx->run.rs.t, (double)e->E, (double)e->EB, (double)e->EG,
                          c->area ? (double)(e->A / c->A0 - 1) : 0.0, c->volume ? (double)(e->V / c->V0 - 1) : 0.0, RunWall(&rx->run), rx->run.o.dir));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -353,15 +351,12 @@ static PetscErrorCode SetUp(MPI_Comm comm, Relax *rx)
   PetscBool newton = (PetscBool)(rx->so.kind == STEP_NEWTON);
   /* a Newton iteration is one unit of run time: no time history, -t_end counts iterations */
   RunInit(&rx->run, comm, &ro, newton ? 1.0 : rx->so.dt, (PetscBool)(rx->so.anderson == 0 && !newton));
-  PetscCall(GridCreate(comm, rx->s.dim, (PetscBool)(rx->s.geometry == GEOM_AXISYMMETRIC), rx->s.cells, rx->s.domain, rx->s.layout, &rx->g));
-  PetscCall(DiffCreate(&rx->g, rx->s.fd, &rx->D));
-  PetscCall(DiffSetSkipBulk(&rx->D, rx->s.skip_bulk));
-  PetscCall(EnergyModelCreate(&rx->g, &rx->D, &rx->s, &rx->em));
-  PetscCall(StepContextCreate(&rx->em, &rx->so, &rx->ctx));
+  PetscCall(ModelCreate(comm, &rx->s, &rx->m));
+  PetscCall(StepContextCreate(&rx->m.em, &rx->so, &rx->ctx));
   PetscCall(ImageCreate(rx->ctx.R, rx->so.anderson, &rx->im));
   if (ro.restart) PetscCall(ReadCheckpoint(rx));
-  else if (rx->s.init[0]) PetscCall(FieldRead(&rx->g, rx->s.init, "phi", rx->im.phi));
-  else PetscCall(ShapesFillField(&rx->s, &rx->g, rx->im.phi));
+  else if (rx->s.init[0]) PetscCall(FieldRead(&rx->m.g, rx->s.init, "phi", rx->im.phi));
+  else PetscCall(ShapesFillField(&rx->s, &rx->m.g, rx->im.phi));
   PetscCall(SetUpConstraints(comm, rx));
   if (newton) {
     PetscCall(NewtonCreate(&rx->ctx, &rx->im, &rx->no, &rx->nt));
@@ -389,9 +384,7 @@ static PetscErrorCode CleanUp(Relax *rx)
   PetscCall(IndexResultDestroy(&rx->ix));
   PetscCall(ImageDestroy(&rx->im));
   PetscCall(StepContextDestroy(&rx->ctx));
-  PetscCall(EnergyModelDestroy(&rx->em));
-  PetscCall(DiffDestroy(&rx->D));
-  PetscCall(GridDestroy(&rx->g));
+  PetscCall(ModelDestroy(&rx->m));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

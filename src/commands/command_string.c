@@ -5,7 +5,7 @@
 #include "commands/commands.h"
 #include "base/options.h"
 #include "model/scene.h"
-#include "base/grid.h"
+#include "model/model.h"
 #include "step/step.h"
 #include "run/run.h"
 #include "model/topology.h"
@@ -28,11 +28,9 @@ typedef struct {
   StringOptions     str;
   MPI_Comm          comm, gcomm, cross; /* all ranks; this rank's group; the same cells across groups */
   PetscMPIInt       group, ngroups;
-  Grid              g;
-  Diff              D;
-  EnergyModel       em;
+  Model              m; /* grid, differences, energy model */
   StepContext       ctx;
-  PathMetric        pm;
+  Metric        pm;
   PetscInt          n;
   Image            *im;
   Vec              *phi; /* the images' fields, as the string method sees them */
@@ -86,7 +84,7 @@ static PetscErrorCode GatherFigures(Str *st, PetscBool components)
     f[F_SOLVES * n + i] = im->solves, f[F_MISS * n + i] = im->miss, f[F_RESFULL * n + i] = im->resnorm;
     if (components) {
       PetscInt nc;
-      PetscCall(TopologyComponents(&st->s, &st->g, im->phi, &nc));
+      PetscCall(TopologyComponents(&st->s, &st->m.g, im->phi, &nc));
       f[F_COMPONENTS * n + i] = nc;
     }
   }
@@ -231,13 +229,13 @@ static PetscErrorCode WriteImages(Str *st, const char *stem, StateAttrs *tables,
     f[i] = (FieldData){st->phi[i], names[i], tables ? &tables[i] : NULL}, np[i] = names[i], t[i] = (PetscReal)i;
   }
   if (st->group == 0) {
-    ierr = OutputWriteFields(&st->run.out, &st->s, &st->g, stem, st->n, f, PETSC_FALSE, 0);
+    ierr = OutputWriteFields(&st->run.out, &st->s, &st->m.g, stem, st->n, f, PETSC_FALSE, 0);
     if (!ierr && xdmf) {
       char h5[PETSC_MAX_PATH_LEN], xmf[PETSC_MAX_PATH_LEN], px[PETSC_MAX_PATH_LEN];
       PetscCall(PetscSNPrintf(h5, sizeof h5, "%s.h5", stem));
       PetscCall(PetscSNPrintf(xmf, sizeof xmf, "%s.xmf", stem));
       PetscCall(OutputPath(&st->run.out, xmf, px));
-      ierr = XdmfWriteSeries(&st->g, px, h5, st->n, np, "phi", t);
+      ierr = XdmfWriteSeries(&st->m.g, px, h5, st->n, np, "phi", t);
     }
   }
   PetscCall(PetscFree4(f, names, np, t));
@@ -303,12 +301,12 @@ static PetscErrorCode ReadCheckpoint(Str *st)
   PetscFunctionBeginUser;
   PetscCall(CheckpointTables(st, &t, &images));
   PetscCall(PetscSNPrintf(path, sizeof path, "%s/checkpoint.h5", st->run.o.dir));
-  PetscCall(FieldReadState(&st->g, "-restart", path, "image_000", &t[0]));
+  PetscCall(FieldReadState(&st->m.g, "-restart", path, "image_000", &t[0]));
   USER_CHECK(images == st->n, "-images: the run in %s has %d images, not %d", st->run.o.dir, (int)images, (int)st->n);
   for (PetscInt i = 0; i < st->n; i++) {
     PetscCall(PetscSNPrintf(name, sizeof name, "image_%03d", (int)i));
-    PetscCall(FieldRead(&st->g, path, name, st->phi[i]));
-    if (i) PetscCall(FieldReadState(&st->g, "-restart", path, name, &t[i]));
+    PetscCall(FieldRead(&st->m.g, path, name, st->phi[i]));
+    if (i) PetscCall(FieldReadState(&st->m.g, "-restart", path, name, &t[i]));
     st->im[i].con.A0 = st->im[0].con.A0, st->im[i].con.V0 = st->im[0].con.V0, st->im[i].con.M1 = st->im[0].con.M1, st->im[i].con.M2 = st->im[0].con.M2;
   }
   PetscCall(PetscFree(t));
@@ -363,9 +361,9 @@ static PetscErrorCode WriteForces(Str *st)
   }
   if (st->group == 0) {
     char xmf[PETSC_MAX_PATH_LEN];
-    ierr = OutputWriteFields(&st->run.out, &st->s, &st->g, "forces", 2 * n, f, PETSC_FALSE, 0);
+    ierr = OutputWriteFields(&st->run.out, &st->s, &st->m.g, "forces", 2 * n, f, PETSC_FALSE, 0);
     if (!ierr) ierr = OutputPath(&st->run.out, "string.xmf", xmf);
-    if (!ierr) ierr = XdmfWriteCollection(&st->g, xmf, n, 3, a, t, PETSC_TRUE);
+    if (!ierr) ierr = XdmfWriteCollection(&st->m.g, xmf, n, 3, a, t, PETSC_TRUE);
   }
   PetscCall(PetscFree4(f, a, names, t));
   PetscCall(Agree(st, ierr));
@@ -505,7 +503,7 @@ static PetscErrorCode WriteSaddle(Str *st)
     StateAttrsReal(&tm, "eigenvalue", &st->ix.lambda[0]);
     f[nf++] = (FieldData){st->ix.modes[0], "mode", &tm};
   }
-  if (st->group == 0) ierr = OutputWriteFields(&st->run.out, &st->s, &st->g, "saddle", nf, f, PETSC_TRUE, (PetscReal)c);
+  if (st->group == 0) ierr = OutputWriteFields(&st->run.out, &st->s, &st->m.g, "saddle", nf, f, PETSC_TRUE, (PetscReal)c);
   PetscCall(Agree(st, ierr));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -641,7 +639,7 @@ static PetscErrorCode SetUpConstraints(MPI_Comm comm, Str *st)
   if (st->run.o.restart) PetscFunctionReturn(PETSC_SUCCESS);
   PetscCall(StepConstraintScale(&st->ctx, im0, &sA, &sV));
   const Energies *e    = &im0->e;
-  PetscReal       tiny = 1e-8 * PetscPowReal(st->g.h[0], st->g.dim - 1);
+  PetscReal       tiny = 1e-8 * PetscPowReal(st->m.g.h[0], st->m.g.dim - 1);
   USER_CHECK(!(o->area || o->volume) || (e->A > tiny && e->V > 0), "-constrain: the first image has no membrane (A = %g, V = %g): nothing to constrain", (double)e->A, (double)e->V);
   for (PetscInt i = 0; i < st->n; i++) {
     Constraints *c = &st->im[i].con;
@@ -662,7 +660,7 @@ static PetscErrorCode ShareField(Str *st, Vec v, PetscMPIInt root)
   PetscFunctionBeginUser;
   if (st->ngroups == 1) PetscFunctionReturn(PETSC_SUCCESS);
   PetscCall(VecGetArray(v, &a));
-  PetscCallMPI(MPI_Bcast(a, (PetscMPIInt)st->g.nlocal, MPIU_SCALAR, root, st->cross));
+  PetscCallMPI(MPI_Bcast(a, (PetscMPIInt)st->m.g.nlocal, MPIU_SCALAR, root, st->cross));
   PetscCall(VecRestoreArray(v, &a));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -795,12 +793,9 @@ static PetscErrorCode SetUp(MPI_Comm comm, Str *st)
   /* the direct solve where an image's grid sits on one rank (the options were checked on comm) */
   PetscCall(StepOptionsFromOptionsNewton(st->gcomm, &st->so));
   RunInit(&st->run, comm, &ro, st->newton ? 1.0 : st->so.dt, PETSC_FALSE); /* Newton's t counts iterations */
-  PetscCall(GridCreate(st->gcomm, st->s.dim, (PetscBool)(st->s.geometry == GEOM_AXISYMMETRIC), st->s.cells, st->s.domain, st->s.layout, &st->g));
-  PetscCall(DiffCreate(&st->g, st->s.fd, &st->D));
-  PetscCall(DiffSetSkipBulk(&st->D, st->s.skip_bulk));
-  PetscCall(EnergyModelCreate(&st->g, &st->D, &st->s, &st->em));
-  PetscCall(StepContextCreate(&st->em, &st->so, &st->ctx));
-  st->pm = PathModelMetric(&st->em);
+  PetscCall(ModelCreate(st->gcomm, &st->s, &st->m));
+  PetscCall(StepContextCreate(&st->m.em, &st->so, &st->ctx));
+  st->pm = ModelMetric(&st->m.em);
   PetscCall(PetscCalloc3(st->n, &st->im, st->n, &st->phi, NFIG * st->n, &st->fig));
   for (PetscInt i = 0; i < st->n; i++) {
     PetscCall(ImageCreate(st->ctx.R, 0, &st->im[i]));
@@ -813,7 +808,7 @@ static PetscErrorCode SetUp(MPI_Comm comm, Str *st)
   StateKeep first = {0};
   if (ro.restart) PetscCall(ReadCheckpoint(st));
   else { /* its ends first: the constraints' targets are the start's, the ends relax from them */
-    PetscCall(StringFirstStates(comm, &st->s, &st->str, &st->so, &st->g, &st->pm, st->phi[0], &first));
+    PetscCall(StringFirstStates(comm, &st->s, &st->str, &st->so, &st->m.g, &st->pm, st->phi[0], &first));
     PetscCall(VecCopy(first.v[0], st->phi[0]));
     PetscCall(VecCopy(first.v[first.n - 1], st->phi[st->n - 1]));
     PetscCall(ShareEnds(st));
@@ -823,7 +818,7 @@ static PetscErrorCode SetUp(MPI_Comm comm, Str *st)
   if (st->newton) {
     StepOptions fo = st->so;
     fo.kind = STEP_LINEARIZED, fo.dt = STRING_FLOW_DT;
-    PetscCall(StepContextCreate(&st->em, &fo, &st->flow));
+    PetscCall(StepContextCreate(&st->m.em, &fo, &st->flow));
     NewtonOptions interior = st->no;
     interior.dt_max        = PetscMin(st->str.dt_max, st->no.dt_max);
     PetscCall(NewtonCreateHyperplane(&st->ctx, &st->im[0], &interior, &st->nhyp));
@@ -868,9 +863,7 @@ static PetscErrorCode CleanUp(Str *st)
   PetscCall(PathAnalysisDestroy(&st->pa));
   PetscCall(IndexResultDestroy(&st->ix));
   PetscCall(StepContextDestroy(&st->ctx));
-  PetscCall(EnergyModelDestroy(&st->em));
-  PetscCall(DiffDestroy(&st->D));
-  PetscCall(GridDestroy(&st->g));
+  PetscCall(ModelDestroy(&st->m));
   if (st->gcomm) PetscCallMPI(MPI_Comm_free(&st->gcomm));
   if (st->cross) PetscCallMPI(MPI_Comm_free(&st->cross));
   PetscFunctionReturn(PETSC_SUCCESS);

@@ -8,6 +8,7 @@
 #include "model/field_io.h"
 #include "model/shapes.h"
 #include "model/topology.h"
+#include "model/model.h"
 #include <dirent.h>
 #include <stdlib.h>
 #include <string.h>
@@ -190,7 +191,7 @@ PetscErrorCode StringOptionsDestroy(StringOptions *o)
 
 /* States closer than round-off to the one before (a converged run's last snapshots) would leave
  * the arc length without a parameter there: dropped, the last state kept. */
-static PetscErrorCode DropRepeats(const PathMetric *pm, PetscInt *k, Vec *v)
+static PetscErrorCode DropRepeats(const Metric *pm, PetscInt *k, Vec *v)
 {
   PetscReal *d, total = 0;
   PetscInt   m = 1;
@@ -234,7 +235,7 @@ static PetscErrorCode ApartStates(const Scene *s, const StringOptions *o, Grid *
 }
 
 /* The k states v after the -init_apart pairs, repeats dropped, into first (allocated here). */
-static PetscErrorCode Collect(const Scene *s, const StringOptions *o, Grid *g, const PathMetric *pm, PetscInt k, Vec *v, StateKeep *first)
+static PetscErrorCode Collect(const Scene *s, const StringOptions *o, Grid *g, const Metric *pm, PetscInt k, Vec *v, StateKeep *first)
 {
   PetscInt m = o->napart + k;
 
@@ -247,7 +248,7 @@ static PetscErrorCode Collect(const Scene *s, const StringOptions *o, Grid *g, c
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-static PetscErrorCode FromFiles(const Scene *s, const StringOptions *o, Grid *g, const PathMetric *pm, Vec like, StateKeep *first)
+static PetscErrorCode FromFiles(const Scene *s, const StringOptions *o, Grid *g, const Metric *pm, Vec like, StateKeep *first)
 {
   Vec *v;
 
@@ -305,11 +306,10 @@ PetscErrorCode StateKeepDestroy(StateKeep *k)
  * interval that doubles whenever MERGE_KEEP are held, by the linearized step at dt MERGE_DT: a path from the touching pair to the
  * dumbbell, stopped once one component is left and the residual has fallen to merge_rtol of its
  * peak after the merge (the neck's widening is slow; the end's relaxation finishes it). */
-static PetscErrorCode FromMerge(MPI_Comm comm, const Scene *s, const StringOptions *o, const StepOptions *so, Grid *g, const PathMetric *pm, Vec like, StateKeep *first)
+static PetscErrorCode FromMerge(MPI_Comm comm, const Scene *s, const StringOptions *o, const StepOptions *so, Grid *g, const Metric *pm, Vec like, StateKeep *first)
 {
   Scene       s0 = *s;
-  Diff        D;
-  EnergyModel em;
+  Model       m;
   StepContext ctx;
   Image       im;
   StateKeep   keep;
@@ -321,10 +321,8 @@ static PetscErrorCode FromMerge(MPI_Comm comm, const Scene *s, const StringOptio
   PetscFunctionBeginUser;
   /* one merge whatever the string's own step: the same first path for every step variant */
   s0.kG = 0, mo.kind = STEP_LINEARIZED, mo.dt = MERGE_DT, mo.anderson = 0;
-  PetscCall(DiffCreate(g, s->fd, &D));
-  PetscCall(DiffSetSkipBulk(&D, s->skip_bulk));
-  PetscCall(EnergyModelCreate(g, &D, &s0, &em));
-  PetscCall(StepContextCreate(&em, &mo, &ctx));
+  PetscCall(ModelCreateOnGrid(g, &s0, &m));
+  PetscCall(StepContextCreate(&m.em, &mo, &ctx));
   PetscCall(ImageCreate(ctx.R, 0, &im));
   PetscCall(ShapesFillField(s, g, im.phi));
   PetscCall(StepEvaluate(&ctx, &im));
@@ -352,12 +350,11 @@ static PetscErrorCode FromMerge(MPI_Comm comm, const Scene *s, const StringOptio
   PetscCall(StateKeepDestroy(&keep));
   PetscCall(ImageDestroy(&im));
   PetscCall(StepContextDestroy(&ctx));
-  PetscCall(EnergyModelDestroy(&em));
-  PetscCall(DiffDestroy(&D));
+  PetscCall(ModelDestroy(&m));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode StringFirstStates(MPI_Comm comm, const Scene *s, const StringOptions *o, const StepOptions *so, Grid *g, const PathMetric *pm, Vec like, StateKeep *first)
+PetscErrorCode StringFirstStates(MPI_Comm comm, const Scene *s, const StringOptions *o, const StepOptions *so, Grid *g, const Metric *pm, Vec like, StateKeep *first)
 {
   PetscFunctionBeginUser;
   if (o->nfiles) PetscCall(FromFiles(s, o, g, pm, like, first));
@@ -366,7 +363,7 @@ PetscErrorCode StringFirstStates(MPI_Comm comm, const Scene *s, const StringOpti
 }
 
 /* The start's relaxation runs backwards into the path: its minimum first. */
-PetscErrorCode StringJoinPath(const PathMetric *pm, PathInterp interp, const StateKeep *start, const StateKeep *first, const StateKeep *end, PetscInt n, Vec *phi)
+PetscErrorCode StringJoinPath(const Metric *pm, PathInterp interp, const StateKeep *start, const StateKeep *first, const StateKeep *end, PetscInt n, Vec *phi)
 {
   PetscInt   ns = start ? start->n : 1, ne = end ? end->n : 1, m = ns + first->n - 2 + ne, j = 0;
   Vec       *all;

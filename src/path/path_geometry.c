@@ -1,4 +1,4 @@
-/* Path geometry of the string method: chord arc lengths of the images in the model's L2 norm,
+/* Path geometry of the string method: chord arc lengths of the images in a Metric,
  * their re-placement at equal arc length as fixed linear combinations (linear or not-a-knot cubic
  * spline weights in that parameter), and unit tangents. */
 #include "path/path_geometry.h"
@@ -7,17 +7,7 @@ const char *const PathInterpNames[] = {"linear", "cubic", NULL};
 
 /* A vector of another grid would only show as a wrong norm (or a crash) far from here; the check
  * is collective so that a mismatch on one rank stops every rank. */
-static PetscErrorCode ModelMetricInner(void *ctx, Vec a, Vec b, PetscReal *ab)
-{
-  return ModelInner((EnergyModel *)ctx, a, b, ab);
-}
-
-PathMetric PathModelMetric(EnergyModel *em)
-{
-  return (PathMetric){ModelMetricInner, em, em->grid->comm, em->grid->nlocal};
-}
-
-static PetscErrorCode CheckImages(const PathMetric *pm, PetscInt n, Vec *phi)
+static PetscErrorCode CheckImages(const Metric *pm, PetscInt n, Vec *phi)
 {
   MPI_Comm comm = pm->comm;
   PetscInt bad  = -1;
@@ -34,7 +24,7 @@ static PetscErrorCode CheckImages(const PathMetric *pm, PetscInt n, Vec *phi)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-static PetscErrorCode Distance(const PathMetric *pm, Vec a, Vec b, Vec work, PetscReal *d)
+static PetscErrorCode Distance(const Metric *pm, Vec a, Vec b, Vec work, PetscReal *d)
 {
   PetscReal d2 = 0;
 
@@ -45,7 +35,7 @@ static PetscErrorCode Distance(const PathMetric *pm, Vec a, Vec b, Vec work, Pet
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode PathArcLength(const PathMetric *pm, PetscInt n, Vec *phi, Vec work, PetscReal *s)
+PetscErrorCode PathArcLength(const Metric *pm, PetscInt n, Vec *phi, Vec work, PetscReal *s)
 {
   PetscFunctionBeginUser;
   PetscCall(CheckImages(pm, n, phi));
@@ -199,7 +189,7 @@ static PetscErrorCode Combine(PetscInt n, const PetscScalar *w, Vec *phi, Vec ou
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode PathReparametrize(const PathMetric *pm, PathInterp kind, PetscInt n, Vec *phi, Vec *work, PetscReal *s)
+PetscErrorCode PathReparametrize(const Metric *pm, PathInterp kind, PetscInt n, Vec *phi, Vec *work, PetscReal *s)
 {
   PetscScalar *W;
 
@@ -217,7 +207,7 @@ PetscErrorCode PathReparametrize(const PathMetric *pm, PathInterp kind, PetscInt
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode PathResample(const PathMetric *pm, PathInterp kind, PetscInt n, Vec *src, PetscInt m, Vec *dst, PetscReal *s)
+PetscErrorCode PathResample(const Metric *pm, PathInterp kind, PetscInt n, Vec *src, PetscInt m, Vec *dst, PetscReal *s)
 {
   PetscScalar *W;
 
@@ -264,7 +254,7 @@ PetscErrorCode PathSplineMax(PetscInt n, const PetscReal *s, const PetscReal *y,
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode PathTangent(const PathMetric *pm, PetscInt n, Vec *phi, PetscInt i, Vec tau)
+PetscErrorCode PathTangent(const Metric *pm, PetscInt n, Vec *phi, PetscInt i, Vec tau)
 {
   PetscInt  a = PetscMax(i - 1, 0), b = PetscMin(i + 1, n - 1);
   PetscReal norm = 0;
@@ -300,7 +290,7 @@ PetscErrorCode PathSplineSlopeWeights(PetscInt n, const PetscReal *s, PetscScala
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode PathSplineTangent(const PathMetric *pm, PetscInt n, Vec *phi, const PetscScalar *w, Vec tau)
+PetscErrorCode PathSplineTangent(const Metric *pm, PetscInt n, Vec *phi, const PetscScalar *w, Vec tau)
 {
   PetscReal norm = 0;
 

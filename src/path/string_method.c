@@ -18,7 +18,7 @@ PetscMPIInt StringOwner(PetscInt n, PetscMPIInt ngroups, PetscInt i)
   return g;
 }
 
-PetscErrorCode StringMethodCreate(PetscInt n, Vec *phi, const PathMetric *pm, PathInterp interp, PetscBool fix_ends, PetscReal dt, StringStepFn step, void *ctx, MPI_Comm cross, PetscMPIInt group, PetscMPIInt ngroups, StringMethod *sm)
+PetscErrorCode StringMethodCreate(PetscInt n, Vec *phi, const Metric *pm, PathInterp interp, PetscBool fix_ends, PetscReal dt, StringStepFn step, void *ctx, MPI_Comm cross, PetscMPIInt group, PetscMPIInt ngroups, StringMethod *sm)
 {
   PetscFunctionBeginUser;
   PetscCall(PetscMemzero(sm, sizeof *sm));
