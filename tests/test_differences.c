@@ -5,7 +5,9 @@
  * usage: test_differences orders|transform|ranks|skip */
 #include "model/differences.h"
 #include "step/step.h"
+#include "step/flow.h"
 #include "model/shapes.h"
+#include "commands/keys.h"
 #include "checks.h"
 #include <string.h>
 
@@ -552,7 +554,7 @@ static PetscErrorCode SkipRelax(const SkipScene *c, MPI_Comm comm, PetscReal tau
   Diff        D;
   EnergyModel em;
   StepContext ctx;
-  StepOptions so = {STEP_STABILIZED, 0.8, 1, 1.5, SOLVER_PFMG, 1e-10, 1e-3, 0};
+  StepOptions so = {&StepStabilized, 0.8, 1, 1.5, PETSC_FALSE, SOLVER_PFMG, 1e-10, 1e-3, 0, {0}};
   Image       im;
   PetscReal   sA, sV;
 
@@ -562,7 +564,7 @@ static PetscErrorCode SkipRelax(const SkipScene *c, MPI_Comm comm, PetscReal tau
   PetscCall(DiffCreate(&g, FD_C4, &D));
   PetscCall(DiffSetSkipBulk(&D, tau));
   PetscCall(EnergyModelCreate(&g, &D, &s, &em));
-  PetscCall(StepContextCreate(&em, &so, &ctx));
+  PetscCall(StepContextCreate(&em, &so, "test", &ctx));
   PetscCall(ImageCreate(ctx.R, 0, &im));
   PetscCall(ShapesFillField(&s, &g, im.phi));
   PetscCall(EnergyEvaluate(&em, im.phi, &out->e0));
@@ -570,7 +572,7 @@ static PetscErrorCode SkipRelax(const SkipScene *c, MPI_Comm comm, PetscReal tau
   im.con.method = CONSTRAINT_AUGMENTED, im.con.area = im.con.volume = PETSC_TRUE;
   im.con.A0 = out->e0.A, im.con.V0 = out->e0.V, im.con.M1 = 0.5 / sA, im.con.M2 = 1 / sV;
   for (int n = 0; n < SKIP_STEPS; n++) {
-    PetscCall(StepTake(&ctx, &im));
+    PetscCall(StepTake(&ctx, &im, STEP_FREE, NULL));
     out->res[n] = im.resnorm;
   }
   PetscCall(StepEvaluate(&ctx, &im));
@@ -619,10 +621,13 @@ static PetscErrorCode TestSkipModel(void)
     {"r-z sphere R 8 in 60 x 120, h 1/2, m 0.05", 2, {60, 120, 0}, 0.5, {0, 60, 0}, 8, 0.05, {0, 0, 0}},
     {"3D octant sphere R 8 in 40^3, h 1, m 0.05", 3, {40, 40, 40}, 1, {0, 0, 0}, 8, 0.05, {1, 1, 1}},
   };
-  const PetscReal tau = SCENE_SKIP_BULK_DEFAULT;
-  const char     *ax[2][3] = {{"x", "y", "z"}, {"r", "z", ""}};
+  PetscReal   tau;
+  const char *ax[2][3] = {{"x", "y", "z"}, {"r", "z", ""}};
 
   PetscFunctionBeginUser;
+  /* the program's default, from its key table */
+  OptionsSetTable(VesicleKeys, VesicleKeyCount, "energy", NULL);
+  PetscCall(OptGetReal(PETSC_COMM_WORLD, "-skip_bulk", &tau, NULL));
   for (size_t c = 0; c < sizeof scenes / sizeof scenes[0]; c++) {
     const SkipScene *sc = &scenes[c];
     SkipRun          off, on;

@@ -6,6 +6,7 @@
  * preconditions.
  * usage: test_step projection | state | normal   (either on 1 or 2 ranks) */
 #include "step/step.h"
+#include "step/flow.h"
 #include "model/shapes.h"
 #include "model/field_io.h"
 #include "base/text_file.h"
@@ -30,9 +31,9 @@ typedef struct {
 } Setup;
 
 /* A sphere R = 10 on the axis and the z = 0 plane (r-z, h = 1/2), or its 3D octant (h = 1). */
-static PetscErrorCode SetupCreate(PetscInt dim, StepKind kind, Setup *u)
+static PetscErrorCode SetupCreate(PetscInt dim, const StepMethod *kind, Setup *u)
 {
-  StepOptions so = {kind, 1.0, 1, 1.5, SOLVER_PFMG, 1e-8, 1e-6, 0};
+  StepOptions so = {kind, 1.0, 1, 1.5, PETSC_FALSE, SOLVER_PFMG, 1e-8, 1e-6, 0, {0}};
   Scene      *s  = &u->s;
 
   PetscFunctionBeginUser;
@@ -47,7 +48,7 @@ static PetscErrorCode SetupCreate(PetscInt dim, StepKind kind, Setup *u)
   s->nshapes = 1, s->shapes[0].type = SHAPE_SPHERE, s->shapes[0].radius[0] = 10;
   for (int d = 0; d < 3; d++) s->layout[d] = world_layout[d];
   PetscCall(ModelCreate(PETSC_COMM_WORLD, s, &u->m));
-  PetscCall(StepContextCreate(&u->m.em, &so, &u->ctx));
+  PetscCall(StepContextCreate(&u->m.em, &so, "test", &u->ctx));
   PetscCall(ImageCreate(u->ctx.R, 0, &u->im));
   PetscCall(ShapesFillField(s, &u->m.g, u->im.phi));
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -64,7 +65,7 @@ static PetscErrorCode SetupDestroy(Setup *u)
 
 /* Targets a relative (dA, dV) off the field's own: one projected step must land on them to the
  * projection's tolerance. */
-static PetscErrorCode ProjectionLands(PetscInt dim, StepKind kind, PetscReal dA, PetscReal dV)
+static PetscErrorCode ProjectionLands(PetscInt dim, const StepMethod *kind, PetscReal dA, PetscReal dV)
 {
   Setup     u;
   Energies  e;
@@ -74,11 +75,11 @@ static PetscErrorCode ProjectionLands(PetscInt dim, StepKind kind, PetscReal dA,
   PetscCall(SetupCreate(dim, kind, &u));
   PetscCall(EnergyEvaluate(&u.m.em, u.im.phi, &e));
   u.im.con = (Constraints){CONSTRAINT_PROJECTION, PETSC_TRUE, PETSC_TRUE, e.A * (1 + dA), e.V * (1 + dV), 0, 0, 0, 0, PETSC_FALSE};
-  PetscCall(StepTake(&u.ctx, &u.im));
+  PetscCall(StepTake(&u.ctx, &u.im, STEP_FREE, NULL));
   PetscCall(EnergyEvaluate(&u.m.em, u.im.phi, &e));
   tol = ConstraintsProjectTolerance((PetscInt64)u.m.g.N[0] * u.m.g.N[1] * u.m.g.N[2]);
   PetscReal eA = PetscAbsReal(e.A / u.im.con.A0 - 1), eV = PetscAbsReal(e.V / u.im.con.V0 - 1);
-  Check((PetscBool)(eA <= tol && eV <= tol), "projection %s %s, targets off by %.0e (A), %.0e (V): after one step |A/A0 - 1| = %.1e, |V/V0 - 1| = %.1e (need <= %.1e, 8 sqrt(N) eps)", dim == 2 ? "r-z" : "3D", StepKindNames[kind], (double)dA, (double)dV, (double)eA, (double)eV, (double)tol);
+  Check((PetscBool)(eA <= tol && eV <= tol), "projection %s %s, targets off by %.0e (A), %.0e (V): after one step |A/A0 - 1| = %.1e, |V/V0 - 1| = %.1e (need <= %.1e, 8 sqrt(N) eps)", dim == 2 ? "r-z" : "3D", kind->name, (double)dA, (double)dV, (double)eA, (double)eV, (double)tol);
   PetscCall(SetupDestroy(&u));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -94,10 +95,10 @@ static PetscErrorCode ProjectionMisses(PetscInt dim)
   PetscReal A1, V1;
 
   PetscFunctionBeginUser;
-  PetscCall(SetupCreate(dim, STEP_STABILIZED, &u));
+  PetscCall(SetupCreate(dim, &StepStabilized, &u));
   PetscCall(EnergyEvaluate(&u.m.em, u.im.phi, &e));
   u.im.con = (Constraints){CONSTRAINT_PROJECTION, PETSC_TRUE, PETSC_TRUE, 0.1 * e.A, e.V, 0, 0, 0, 0, PETSC_TRUE};
-  PetscCall(StepTake(&u.ctx, &u.im));
+  PetscCall(StepTake(&u.ctx, &u.im, STEP_FREE, NULL));
   PetscCall(EnergyAreaVolume(&u.m.em, u.im.phi, &A1, &V1));
   PetscReal eA = PetscAbsReal(A1 / u.im.con.A0 - 1), eV = PetscAbsReal(V1 / u.im.con.V0 - 1);
   /* the volume is traded against the unreachable area by the merit the backtracking minimises
@@ -146,14 +147,14 @@ static PetscErrorCode NormalStep(PetscInt dim)
   PetscReal pt, pn, rr, moved;
 
   PetscFunctionBeginUser;
-  StepOptions so = {STEP_STABILIZED, 1.0, 1, 1.5, SOLVER_PFMG, 1e-13, 1e-6, 0}; /* P^{-1} to round-off */
+  StepOptions so = {&StepStabilized, 1.0, 1, 1.5, PETSC_FALSE, SOLVER_PFMG, 1e-13, 1e-6, 0, {0}}; /* P^{-1} to round-off */
 
-  PetscCall(SetupCreate(dim, STEP_STABILIZED, &u));
+  PetscCall(SetupCreate(dim, &StepStabilized, &u));
   u.s.quadrature = QUAD_MIDPOINT;
   PetscCall(StepContextDestroy(&u.ctx));
   PetscCall(EnergyModelDestroy(&u.m.em));
   PetscCall(EnergyModelCreate(&u.m.g, &u.m.D, &u.s, &u.m.em));
-  PetscCall(StepContextCreate(&u.m.em, &so, &u.ctx));
+  PetscCall(StepContextCreate(&u.m.em, &so, "test", &u.ctx));
   PetscCall(VecDuplicate(u.im.phi, &tau));
   PetscCall(VecDuplicate(u.im.phi, &before));
   PetscCall(VecDuplicate(u.im.phi, &Pd));
@@ -161,8 +162,8 @@ static PetscErrorCode NormalStep(PetscInt dim)
   for (int normal = 0; normal < 2; normal++) {
     PetscCall(ShapesFillField(&u.s, &u.m.g, u.im.phi));
     PetscCall(VecCopy(u.im.phi, before));
-    if (normal) PetscCall(StepTakeNormal(&u.ctx, &u.im, tau));
-    else PetscCall(StepTake(&u.ctx, &u.im));
+    if (normal) PetscCall(StepTake(&u.ctx, &u.im, STEP_NORMAL, tau));
+    else PetscCall(StepTake(&u.ctx, &u.im, STEP_FREE, NULL));
     PetscCall(VecAYPX(before, -1.0, u.im.phi)); /* delta */
     PetscCall(HelmholtzApply(&u.ctx.H, before, Pd));
     PetscCall(HelmholtzApply(&u.ctx.H, Pd, Pd));
@@ -179,7 +180,7 @@ static PetscErrorCode NormalStep(PetscInt dim)
   PetscCall(ModelInner(&u.m.em, tau, tau, &rr));
   PetscCall(VecScale(tau, 1 / PetscSqrtReal(rr)));
   PetscCall(VecCopy(u.im.phi, before));
-  PetscCall(StepTakeNormal(&u.ctx, &u.im, tau));
+  PetscCall(StepTake(&u.ctx, &u.im, STEP_NORMAL, tau));
   PetscCall(VecAXPY(before, -1.0, u.im.phi));
   PetscCall(VecNorm(before, NORM_INFINITY, &moved));
   Check((PetscBool)(moved < 1e-14 && u.im.resnorm < 1e-12 * PetscSqrtReal(rr)), "normal step %s with tau along the residual: phi moved by %.1e (need < 1e-14), normal residual %.1e of the full one (need < 1e-12)", dim == 2 ? "r-z" : "3D", (double)moved, (double)(u.im.resnorm / PetscSqrtReal(rr)));
@@ -191,7 +192,7 @@ static PetscErrorCode NormalStep(PetscInt dim)
   PetscCall(SmoothTangent(&u, tau));
   PetscCall(EnergyEvaluate(&u.m.em, u.im.phi, &e));
   u.im.con = (Constraints){CONSTRAINT_PROJECTION, PETSC_TRUE, PETSC_TRUE, e.A * (1 + 1e-3), e.V * (1 - 2e-3), 0, 0, 0, 0, PETSC_FALSE};
-  PetscCall(StepTakeNormal(&u.ctx, &u.im, tau));
+  PetscCall(StepTake(&u.ctx, &u.im, STEP_NORMAL, tau));
   PetscCall(EnergyAreaVolume(&u.m.em, u.im.phi, &A1, &V1));
   PetscReal eA = PetscAbsReal(A1 / u.im.con.A0 - 1), eV = PetscAbsReal(V1 / u.im.con.V0 - 1);
   Check((PetscBool)(eA <= tol && eV <= tol && u.im.miss == 0), "normal step %s with exact constraints: |A/A0 - 1| = %.1e, |V/V0 - 1| = %.1e (need <= %.1e)", dim == 2 ? "r-z" : "3D", (double)eA, (double)eV, (double)tol);
@@ -213,8 +214,8 @@ static PetscErrorCode TestProjection(void)
 {
   PetscFunctionBeginUser;
   for (PetscInt dim = 2; dim <= 3; dim++) {
-    PetscCall(ProjectionLands(dim, STEP_STABILIZED, 1e-3, -2e-3));
-    PetscCall(ProjectionLands(dim, STEP_LINEARIZED, -5e-3, 1e-2));
+    PetscCall(ProjectionLands(dim, &StepStabilized, 1e-3, -2e-3));
+    PetscCall(ProjectionLands(dim, &StepLinearized, -5e-3, 1e-2));
     PetscCall(ProjectionMisses(dim));
   }
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -251,7 +252,7 @@ static PetscErrorCode StateRoundTrip(PetscInt dim, const char *dir)
   PetscReal  d0, d1;
 
   PetscFunctionBeginUser;
-  PetscCall(SetupCreate(dim, STEP_STABILIZED, &u));
+  PetscCall(SetupCreate(dim, &StepStabilized, &u));
   PetscCall(VecDuplicate(u.im.phi, &second));
   PetscCall(VecDuplicate(u.im.phi, &back));
   PetscCall(VecCopy(u.im.phi, second));

@@ -7,10 +7,6 @@
 /* k_B T in pN nm at 298.15 K: the paper's f_p = 0.91 k pN / k_BT = 0.33 (8 pi k) / 37.4 nm */
 #define PROTEIN_KT_PN_NM 4.1164
 
-/* -eps_nm and -kappa_kT's defaults: the paper's 6 eps = 5 nm and k = 20 k_BT */
-#define PROTEIN_EPS_NM_DEFAULT (5.0 / 6.0)
-#define PROTEIN_KAPPA_KT_DEFAULT 20.0
-
 typedef struct {
   PetscReal eps_nm;   /* eps in nm (the paper: 6 eps = 5 nm, the bilayer's thickness) */
   PetscReal kappa_kT; /* k in k_BT; energies are in 8 pi k */

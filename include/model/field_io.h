@@ -26,6 +26,9 @@ typedef struct {
 void StateAttrsReal(StateAttrs *t, const char *name, PetscReal *x);
 void StateAttrsInt(StateAttrs *t, const char *name, PetscInt *x);
 void StateAttrsBool(StateAttrs *t, const char *name, PetscBool *x);
+/* One attribute's value as a double (the file's type), and back. */
+PetscReal StateAttrGet(const StateAttr *a);
+void      StateAttrSet(const StateAttr *a, PetscReal v);
 
 /* One dataset of a field file: the vector, its name, and its state attributes (or NULL). */
 typedef struct {

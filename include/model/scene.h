@@ -5,13 +5,6 @@
 
 #define VESICLE_MAX_SHAPES OPTIONS_MAX_N
 
-/* -skip_bulk default, measured (3D octant sphere R 20 eps in a 96^3 box at h = eps; r-z sphere
- * R 8 in 60 x 120 at h = eps/2): energies are bit for bit those without skipping up to tau = 1e-8
- * (their error is quadratic in tau: 1e-13 at 1e-6, 1e-9 at 1e-4), but fields relaxed for 100 steps
- * (octant sphere R 8, m 0.05, 40^3) differ linearly: 2e-14 at 1e-12 (round-off), 1.5e-12 at 1e-10,
- * 3e-10 at 1e-8. 1e-12 keeps relaxation at round-off and still saves nearly all that 1e-6 would
- * (one energy evaluation on/off 0.52-0.57 against 0.50-0.54 in repeated runs). */
-#define SCENE_SKIP_BULK_DEFAULT 1e-12
 
 typedef enum { GEOM_AXISYMMETRIC, GEOM_CARTESIAN } Geometry;
 typedef enum { FD_C4, FD_E2, FD_SPECTRAL } FDScheme;
@@ -22,6 +15,7 @@ extern const char *const GeometryNames[];
 extern const char *const FDSchemeNames[];
 extern const char *const QuadratureNames[];
 extern const char *const ShapeTypeNames[];
+extern const char *const AxisNames[]; /* x, y, z: -symmetry, -shape<N>_axis */
 
 typedef struct {
   ShapeType type;

@@ -8,9 +8,6 @@
 #include "step/step.h"
 #include "path/path_geometry.h"
 
-/* -tol's default for a string: the largest image displacement per unit time, relative to the
- * path's length (measured on input/fusion_small.opts: see tests/README.md). */
-#define STRING_TOL_DEFAULT 1e-8
 #define STRING_MAX_APART 64
 
 /* The end images: relaxed alone to their minima first and then pinned (the same ends as the
@@ -31,8 +28,6 @@ typedef struct {
   PetscInt   ends_steps;
   PetscBool  ends_newton; /* relax: the ends by Newton-Krylov (relax -step newton's solver) */
   PetscReal  climb_rtol;
-  PetscReal  dt_max;      /* -step newton: the interior images' largest pseudo-time step */
-  PetscReal  newton_rtol; /* -step newton: the flow's residual, relative to its first, Newton starts at */
   ProteinUnits units;                       /* -kappa_kT, -eps_nm: the barriers in k_BT, the neck in nm */
   PetscInt   merge_steps;                   /* the built-in path's merge: largest number of steps */
   PetscReal  merge_rtol;                    /* and its residual, relative to its peak after the merge */

@@ -6,10 +6,6 @@
 #include "run/output.h"
 #include "run/energy_to_go.h"
 
-/* -etol's default: steady only when the energy still to come, estimated from the residual's rate
- * (ResidualToGo), is below this fraction of E. */
-#define RUN_ETOL_DEFAULT 1e-8
-
 /* Run control, read from -steps, -t_end, -tol, -rtol, -ctol, -etol, -every, -checkpoint_every,
  * -progress, -out and -restart. */
 typedef struct {

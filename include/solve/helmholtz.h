@@ -10,6 +10,8 @@
 /* PCG with a PFMG, SMG or Jacobi preconditioner, or the FFT direct solve (one rank) */
 typedef enum { SOLVER_PFMG, SOLVER_SMG, SOLVER_JACOBI, SOLVER_FFT } HelmholtzSolver;
 extern const char *const HelmholtzSolverNames[];
+/* -solver's choices: auto (the direct solve on one rank, PFMG on more), then the solvers in order */
+extern const char *const HelmholtzSolverChoices[];
 
 typedef struct {
   Grid               *grid;

@@ -5,32 +5,8 @@
 #include "step/step.h"
 #include "step/newton_deflation.h"
 #include "step/newton_factored.h"
+#include "solve/linearized.h"
 #include <petscsnes.h>
-
-typedef enum { NEWTON_PC_HELMHOLTZ, NEWTON_PC_LINEARIZED, NEWTON_PC_FACTORED } NewtonPCKind;
-extern const char *const NewtonPCNames[];
-/* the Jacobian-vector product: a finite difference of F, or the second variation */
-typedef enum { NEWTON_JACOBIAN_FD, NEWTON_JACOBIAN_ANALYTIC } NewtonJacobianKind;
-extern const char *const NewtonJacobianNames[];
-/* how a Newton step delta is added to phi: phi - delta, or in the interface's profile variable
- * u = atanh(phi), u - delta / (1 - phi^2), in which a displacement of the interface is linear */
-typedef enum { NEWTON_UPDATE_LINEAR, NEWTON_UPDATE_PROFILE } NewtonUpdateKind;
-extern const char *const NewtonUpdateNames[];
-/* what decides a step's length: the control norm's rise alone, or first, for a step that descends
- * it, the Lagrangian of a FREE iteration (Armijo) */
-typedef enum { NEWTON_MERIT_RESIDUAL, NEWTON_MERIT_ENERGY } NewtonMeritKind;
-extern const char *const NewtonMeritNames[];
-
-/* -newton_pc, -newton_jacobian, -newton_dt_max, -newton_deflate, -newton_update; the first pseudo-time step is -dt. */
-typedef struct {
-  NewtonPCKind       pc;
-  NewtonJacobianKind jacobian;
-  PetscReal          dt_max;
-  PetscReal          deflate; /* the shape-mode coarse grid's spacing (eps); 0: none */
-  PetscReal          shift;   /* -newton_factored_shift: K's shift in -newton_pc factored */
-  NewtonUpdateKind   update;
-  NewtonMeritKind    merit;
-} NewtonOptions;
 
 /* What a checkpoint restores for an exact restart (relax writes it as the attributes newton_dt
  * and newton_fprev): the pseudo-time step and the control norm its growth is measured against. */
@@ -76,8 +52,9 @@ typedef struct {
   Deflation     dfl;     /* -newton_deflate: the shape modes, exact in the preconditioner */
 } Newton;
 
-PetscErrorCode NewtonOptionsFromOptions(MPI_Comm comm, const StepOptions *so, NewtonOptions *o);
 /* ctx and im must outlive the solver; the constraints of im decide the multipliers. */
+/* Newton's keys (newton_options.h), checked against the step's -dt. */
+PetscErrorCode NewtonOptionsFromOptions(MPI_Comm comm, const StepOptions *so, NewtonOptions *o);
 PetscErrorCode NewtonCreate(StepContext *ctx, Image *im, const NewtonOptions *o, Newton *nt);
 /* The same with the tangent's slot: for a string's interior images (NewtonTakeImage, HYPERPLANE). */
 PetscErrorCode NewtonCreateHyperplane(StepContext *ctx, Image *im, const NewtonOptions *o, Newton *nt);

@@ -1,66 +1,110 @@
-/* The relaxation step in correction form: K delta = -dt M R_h(phi^n), phi^{n+1} = phi^n + delta,
- * with K = P = (I - s Lap_2)^2, s = sqrt(beta dt M c) (stabilized), or the linearized operator
- * (solve/linearized.h). delta = 0 exactly when R_h = 0, so the steady state is the compact-FD one
- * whatever dt, beta or the solver tolerance. A StepContext holds what every image on one grid
- * and communicator shares (model, Helmholtz set-up, Krylov solver, scratch); a step takes the
- * context and one Image (image.h) and nothing else. */
+/* The one step interface. Every way an image moves is a method behind StepTake: the flows
+ * (stabilized, linearized: flow.h) and Newton (newton_method.h), each told the image's role on a
+ * path: free, held normal to the path's tangent, or climbing along it. A StepContext holds what
+ * every image on one grid and communicator shares (model, Helmholtz set-up, scratch, timers) and
+ * the method with its data; an Image (image.h) holds the field and each method's state of it. */
 #pragma once
 #include "step/image.h"
+#include "step/newton_options.h"
 #include "solve/helmholtz.h"
-#include "solve/linearized.h"
+#include "model/field_io.h"
 
-/* STEP_NEWTON is relax's only: its iteration is newton.h's, not a step of this file */
-typedef enum { STEP_STABILIZED, STEP_LINEARIZED, STEP_NEWTON } StepKind;
-extern const char *const StepKindNames[];
+typedef struct StepMethod  StepMethod;
+typedef struct StepContext StepContext;
 
-/* The numerics of a step, read from -step, -dt, -mobility, -beta, -solver, -solver_tol,
- * -ksp_step_rtol and -anderson. */
+/* The numerics of a step, read once from the options (-step, -dt, -mobility, -beta, -solver,
+ * -solver_tol, -ksp_step_rtol, -anderson and Newton's keys). */
 typedef struct {
-  StepKind        kind;
-  PetscReal       dt, M, beta;
-  HelmholtzSolver solver;
-  PetscReal       solver_tol, ksp_rtol;
-  PetscInt        anderson; /* depth of each image's Anderson mixing (0: off) */
+  const StepMethod *method;
+  PetscReal         dt, M, beta;
+  PetscBool         solver_auto; /* -solver auto: the direct solve on a context of one rank, PFMG on more */
+  HelmholtzSolver   solver;
+  PetscReal         solver_tol, ksp_rtol;
+  PetscInt          anderson; /* depth of each image's Anderson mixing (0: off) */
+  NewtonOptions     newton;
 } StepOptions;
 
+/* What the path asks of one image's step. */
+typedef enum {
+  STEP_FREE,   /* the whole constrained gradient: relax, a string's free end */
+  STEP_NORMAL, /* its part normal to the unit tangent tau: a string's interior image */
+  STEP_CLIMB,  /* reflected along tau: the climbing image, which rises to the saddle */
+} StepRole;
+extern const char *const StepRoleNames[];
+
+/* What a path knows of its own convergence before an iteration's steps, for a method's policy:
+ * the iteration, the largest residual over its images at the last one, and at its first. */
 typedef struct {
-  StepOptions  opt;
+  PetscInt  iteration;
+  PetscReal res, res0;
+} StepProgress;
+
+struct StepMethod {
+  const char *name;
+  PetscBool   time_history; /* its steps follow a time history (relax's energy-to-come reads it) */
+  PetscBool   exact_multipliers; /* it solves for the multipliers: -constraint_method projection only */
+  PetscBool   failure_keeps_state; /* a failed step leaves the image as it was (worth a checkpoint) */
+  PetscErrorCode (*create)(StepContext *ctx);
+  PetscErrorCode (*destroy)(StepContext *ctx);
+  /* optional: before a path iteration's steps (progress), or before steps of an image alone (NULL) */
+  PetscErrorCode (*prepare)(StepContext *ctx, const StepProgress *progress);
+  PetscErrorCode (*take)(StepContext *ctx, Image *im, StepRole role, Vec tau);
+  /* the time one step advances (a path measures its images' motion per unit of it) */
+  PetscReal (*time)(const StepContext *ctx);
+  /* optional: the checkpoint attributes of the method's own state, and of its state of an image
+   * (made here if the image has none yet, so that a restart can read into it) */
+  PetscErrorCode (*attrs)(StepContext *ctx, StateAttrs *t);
+  PetscErrorCode (*image_attrs)(StepContext *ctx, Image *im, StateAttrs *t);
+};
+
+struct StepContext {
+  StepOptions  opt; /* solver resolved on the context's communicator */
   EnergyModel *em;
+  const char  *who; /* the command, for the messages of a step */
   Derivatives  dv;  /* the derivatives of the image being stepped */
   Helmholtz    H;
-  Linearized   lin; /* STEP_LINEARIZED only */
   Vec          R, delta, deltaA, deltaV, work, normal;
-  PetscReal    along; /* what a string step removes of the tangential part: 1 (normal), 2 (climbing) */
-  double       t_model, t_solve; /* wall seconds in the model (energies, R_h) and in K^{-1}, summed
+  PetscReal    along;            /* what a flow step removes of the tangential part: 1 (normal), 2 (climbing) */
+  double       t_model, t_solve; /* wall seconds in the model (energies, R_h) and in solves, summed
                                     over every step taken: where a step's time goes */
-} StepContext;
+  void        *data;             /* the method's */
+};
 
-/* solver auto is the direct solve on one rank of comm, PFMG on more. -step newton is a user-input
- * error here (a merge's or a test's steps); relax and string, whose runs can iterate by
- * newton.h's Newton-Krylov, read the options with StepOptionsFromOptionsNewton. */
+/* The methods, by name (-step's choices), NULL-terminated. */
+const char *const *StepMethodNames(void);
+PetscErrorCode     StepMethodFind(MPI_Comm comm, const char *name, const StepMethod **m);
+
+/* Every step key, checked; -solver auto stays unresolved until a context is made. */
 PetscErrorCode StepOptionsFromOptions(MPI_Comm comm, StepOptions *o);
-PetscErrorCode StepOptionsFromOptionsNewton(MPI_Comm comm, StepOptions *o);
-PetscErrorCode StepContextCreate(EnergyModel *em, const StepOptions *o, StepContext *ctx);
+PetscErrorCode StepContextCreate(EnergyModel *em, const StepOptions *o, const char *who, StepContext *ctx);
 PetscErrorCode StepContextDestroy(StepContext *ctx);
+
+/* Steps of images alone (progress NULL) or of a path's iteration (optional for a method). */
+PetscErrorCode StepPrepare(StepContext *ctx, const StepProgress *progress);
+/* One step of the image in place, in its role (tau: the unit tangent in ModelInner, for NORMAL
+ * and CLIMB). im->e, Eaug and resnorm are those of the state the step started from, im->solves
+ * its linear-solver work, im->miss the projection's constraint error when it could not converge. */
+PetscErrorCode StepTake(StepContext *ctx, Image *im, StepRole role, Vec tau);
+PetscReal      StepTime(const StepContext *ctx);
+/* The steps follow a time history (not Anderson's nor Newton's iterates). */
+PetscBool      StepTimeHistory(const StepContext *ctx);
+/* The method's checkpoint attributes (method-wide, and of one image), appended to t. */
+PetscErrorCode StepAttrs(StepContext *ctx, StateAttrs *t);
+PetscErrorCode StepImageAttrs(StepContext *ctx, Image *im, StateAttrs *t);
+/* -constraint_method against the method: a one-line user-input error if it cannot serve it. */
+PetscErrorCode StepCheckConstraints(MPI_Comm comm, const StepOptions *o, PetscBool projection);
+
 /* Energies and derivatives of the image's field, and its E_aug, without stepping. */
 PetscErrorCode StepEvaluate(StepContext *ctx, Image *im);
 /* StepEvaluate, then the constrained residual's norm with the current multipliers: the figures
  * of a state that is not stepped from (a run's final row). */
 PetscErrorCode StepMeasure(StepContext *ctx, Image *im);
-/* One step of the image in place (multiplier update, solves, Anderson mixing). */
-PetscErrorCode StepTake(StepContext *ctx, Image *im);
-/* The step of a string image: the residual's L2 component along the unit tangent tau (unit in
- * ModelInner) is removed before the correction, and with exact constraints that of the directions
- * dA/dphi and dV/dphi too, so that the fixed points are the L2 minimal energy path, not the path
- * of the preconditioner's metric (project first, then precondition); resnorm is then the norm of
- * the normal residual. */
-PetscErrorCode StepTakeNormal(StepContext *ctx, Image *im, Vec tau);
-/* The step of a climbing image: the residual's L2 component along tau reversed instead of
- * removed (and with exact constraints that of dA/dphi and dV/dphi too: the same reflection of
- * every direction, so the multipliers still put A and V on target), so the image climbs the path
- * to its saddle: the reflection is invertible, so its fixed point is a stationary point of the
- * constrained energy. resnorm is then the norm of the whole constrained residual. */
-PetscErrorCode StepTakeClimbing(StepContext *ctx, Image *im, Vec tau);
+/* ctx->R = the constrained residual of the evaluated image with its current multipliers (its
+ * part normal to tau when tau is given; ctx->along decides how much of the tangential part goes)
+ * and im->resnorm its norm: what a flow step corrects. */
+PetscErrorCode StepResidual(StepContext *ctx, Image *im, Vec tau);
+/* out = v - along <v, tau> tau (out may be v). */
+PetscErrorCode StepNormal(StepContext *ctx, Vec tau, Vec v, Vec out);
 /* The L2 norm of the part of the constrained gradient normal to tau (tau NULL: of all of it),
  * with the multipliers that make it smallest (least squares over dA/dphi and dV/dphi), from the
  * image's field alone: no step, no multiplier of a step. What vanishes at every interior image
@@ -70,7 +114,7 @@ PetscErrorCode StepNormalGradient(StepContext *ctx, Image *im, Vec tau, PetscRea
 /* The same constrained gradient itself, into out (NULL: the context's residual vector), with the
  * least-squares multipliers in the code's convention, mult = {gamma, dp} (R = dE/dphi + gamma
  * dA/dphi + dp dV/dphi; 0 for a constraint that is off), and its norm g: the force field's
- * dEbar/dphi (forces.h). Leaves the derivatives of the image's field in the model. */
+ * dEbar/dphi (analysis/forces.h). Leaves the derivatives of the image's field in the model. */
 PetscErrorCode StepConstrainedGradient(StepContext *ctx, Image *im, Vec tau, Vec out, PetscReal mult[2], PetscReal *g);
 /* dt M <g, P^{-1} g> for g = dA/dphi and dV/dphi of the image's field: the scales that set the
  * default penalties. */

@@ -28,7 +28,7 @@ PetscErrorCode IndexOptionsFromOptions(MPI_Comm comm, PetscInt64 ncells, PetscIn
   PetscInt  kmax = (PetscInt)PetscMin((PetscInt64)INDEX_MAX_PAIRS, ncells - nc - INDEX_MARGIN);
 
   PetscFunctionBeginUser;
-  PetscCall(OptGetInt(comm, "-index", 0, k, &set));
+  PetscCall(OptGetInt(comm, "-index", k, &set));
   /* 0 is none: what switches off an options file's -index */
   USER_CHECK(!set || (*k >= 0 && *k <= kmax), "-index: expected the number of lowest eigenpairs, 0 (none) or 1 to %d (at most %d, and %d fewer than the cells less the constraints), got %d", (int)kmax, INDEX_MAX_PAIRS, INDEX_MARGIN, (int)*k);
   PetscFunctionReturn(PETSC_SUCCESS);

@@ -8,9 +8,9 @@
 PetscErrorCode ProteinUnitsFromOptions(MPI_Comm comm, ProteinUnits *u)
 {
   PetscFunctionBeginUser;
-  PetscCall(OptGetReal(comm, "-kappa_kT", PROTEIN_KAPPA_KT_DEFAULT, &u->kappa_kT, NULL));
+  PetscCall(OptGetReal(comm, "-kappa_kT", &u->kappa_kT, NULL));
   PetscCheck(u->kappa_kT > 0, comm, PETSC_ERR_USER_INPUT, "-kappa_kT: expected the bending rigidity k in k_BT (> 0), got %g", (double)u->kappa_kT);
-  PetscCall(OptGetReal(comm, "-eps_nm", PROTEIN_EPS_NM_DEFAULT, &u->eps_nm, NULL));
+  PetscCall(OptGetReal(comm, "-eps_nm", &u->eps_nm, NULL));
   PetscCheck(u->eps_nm > 0, comm, PETSC_ERR_USER_INPUT, "-eps_nm: expected the interface width eps in nm (> 0), got %g", (double)u->eps_nm);
   PetscFunctionReturn(PETSC_SUCCESS);
 }

@@ -92,10 +92,10 @@ static PetscErrorCode Evaluate(MPI_Comm comm, EnergyRun *r)
   PetscFunctionBeginUser;
   PetscCall(OptionsValidate(comm));
   PetscCall(SceneFromOptions(comm, &r->s));
-  PetscCall(OptGetBool(comm, "-json", PETSC_FALSE, &json, NULL));
-  PetscCall(OptGetInt(comm, "-repeat", 1, &repeat, NULL));
+  PetscCall(OptGetBool(comm, "-json", &json, NULL));
+  PetscCall(OptGetInt(comm, "-repeat", &repeat, NULL));
   PetscCheck(repeat >= 1, comm, PETSC_ERR_USER_INPUT, "-repeat: expected a positive integer, got %" PetscInt_FMT, repeat);
-  PetscCall(OptGetString(comm, "-save", "", savepath, sizeof savepath, &save));
+  PetscCall(OptGetString(comm, "-save", savepath, sizeof savepath, &save));
   PetscCheck(!save || savepath[0], comm, PETSC_ERR_USER_INPUT, "-save: missing value, expected FILE.h5");
   if (save) PetscCall(CheckWritable(comm, savepath));
   PetscCall(GridCheckLayout(comm, r->s.dim, r->s.cells, r->s.layout));
@@ -121,7 +121,7 @@ static PetscErrorCode Evaluate(MPI_Comm comm, EnergyRun *r)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode DriverEnergy(MPI_Comm comm)
+PetscErrorCode CommandEnergy(MPI_Comm comm)
 {
   EnergyRun r;
 

@@ -36,7 +36,7 @@ static PetscErrorCode ReadInput(MPI_Comm comm, Forces *fo)
   PetscCall(StepOptionsFromOptions(comm, &fo->so));
   PetscCall(ConstraintOptionsFromOptions(comm, &fo->co));
   PetscCall(ProteinUnitsFromOptions(comm, &fo->u));
-  PetscCall(OptGetString(comm, "-out", "", fo->dir, sizeof fo->dir, &set));
+  PetscCall(OptGetString(comm, "-out", fo->dir, sizeof fo->dir, &set));
   PetscCheck(set && fo->dir[0], comm, PETSC_ERR_USER_INPUT, "-out: expected the output folder (forces writes forces.h5, forces.xmf and summary.json there)");
   PetscCall(GridCheckLayout(comm, fo->s.dim, fo->s.cells, fo->s.layout));
   if (fo->s.init[0]) PetscCall(FieldCheck(comm, &fo->s, "-init", fo->s.init, "phi"));
@@ -50,7 +50,7 @@ static PetscErrorCode SetUp(MPI_Comm comm, Forces *fo)
   PetscFunctionBeginUser;
   PetscCall(ReadInput(comm, fo));
   PetscCall(ModelCreate(comm, &fo->s, &fo->m));
-  PetscCall(StepContextCreate(&fo->m.em, &fo->so, &fo->ctx));
+  PetscCall(StepContextCreate(&fo->m.em, &fo->so, "forces", &fo->ctx));
   PetscCall(ImageCreate(fo->ctx.R, 0, &fo->im));
   fo->im.con.area = fo->co.area, fo->im.con.volume = fo->co.volume;
   if (fo->s.init[0]) PetscCall(FieldRead(&fo->m.g, fo->s.init, "phi", fo->im.phi));
@@ -104,7 +104,7 @@ static PetscErrorCode Compute(MPI_Comm comm, Forces *fo)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode DriverForces(MPI_Comm comm)
+PetscErrorCode CommandForces(MPI_Comm comm)
 {
   Forces *fo;
 

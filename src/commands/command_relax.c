@@ -7,7 +7,6 @@
 #include "model/model.h"
 #include "model/shapes.h"
 #include "step/step.h"
-#include "step/newton.h"
 #include "run/run.h"
 #include "model/topology.h"
 #include "analysis/index.h"
@@ -21,9 +20,6 @@ typedef struct {
   ConstraintOptions co;
   Model              m; /* grid, differences, energy model */
   StepContext       ctx;
-  NewtonOptions     no;
-  Newton            nt;  /* -step newton only */
-  NewtonState       nst; /* its checkpointed state */
   Image             im;
   Run               run;
   PetscInt          index_k; /* -index: the lowest eigenpairs at the final state (0: none) */
@@ -48,9 +44,11 @@ static PetscErrorCode LogRow(Relax *rx, PetscInt its)
 }
 
 /* The image's constraint state as checkpoint attributes, after the run's. */
-static void CheckpointAttrs(Relax *rx, StateAttrs *t)
+static PetscErrorCode CheckpointAttrs(Relax *rx, StateAttrs *t)
 {
   Constraints *c = &rx->im.con;
+
+  PetscFunctionBeginUser;
   t->n           = 0;
   RunStateAttrs(&rx->run, t);
   StateAttrsReal(t, "gamma", &c->gamma);
@@ -60,10 +58,9 @@ static void CheckpointAttrs(Relax *rx, StateAttrs *t)
   StateAttrsReal(t, "M1", &c->M1);
   StateAttrsReal(t, "M2", &c->M2);
   StateAttrsBool(t, "started", &c->started);
-  if (rx->so.kind == STEP_NEWTON) {
-    StateAttrsReal(t, "newton_dt", &rx->nst.dt);
-    StateAttrsReal(t, "newton_fprev", &rx->nst.fprev);
-  }
+  PetscCall(StepAttrs(&rx->ctx, t));
+  PetscCall(StepImageAttrs(&rx->ctx, &rx->im, t));
+  PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 /* The field with the run's and the image's state, and the run's histories (so that a restart
@@ -75,8 +72,7 @@ static PetscErrorCode WriteCheckpoint(Relax *rx)
   FieldData  f[2];
 
   PetscFunctionBeginUser;
-  rx->nst = rx->nt.st;
-  CheckpointAttrs(rx, &t);
+  PetscCall(CheckpointAttrs(rx, &t));
   PetscCall(RunHistoryPack(&rx->run, &hist));
   f[0] = (FieldData){rx->im.phi, "phi", &t};
   f[1] = (FieldData){hist, "run_history", NULL};
@@ -91,7 +87,7 @@ static PetscErrorCode ReadCheckpoint(Relax *rx)
   char       path[PETSC_MAX_PATH_LEN];
 
   PetscFunctionBeginUser;
-  CheckpointAttrs(rx, &t);
+  PetscCall(CheckpointAttrs(rx, &t));
   PetscCall(PetscSNPrintf(path, sizeof path, "%s/checkpoint.h5", rx->run.o.dir));
   PetscCall(FieldRead(&rx->m.g, path, "phi", rx->im.phi));
   PetscCall(FieldReadState(&rx->m.g, "-restart", path, "phi", &t));
@@ -117,8 +113,7 @@ static PetscErrorCode Advance(void *ctx, Run *run, RunStep *st)
   Relax *rx = (Relax *)ctx;
 
   PetscFunctionBeginUser;
-  if (rx->so.kind == STEP_NEWTON) PetscCall(NewtonTake(&rx->nt));
-  else PetscCall(StepTake(&rx->ctx, &rx->im));
+  PetscCall(StepTake(&rx->ctx, &rx->im, STEP_FREE, NULL));
   st->E = rx->im.Eaug, st->residual = rx->im.resnorm, st->its = rx->im.solves, st->miss = rx->im.miss;
   st->constraints_met = ConstraintsMet(&rx->im.con, &rx->im.e, run->o.ctol);
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -262,8 +257,8 @@ static PetscErrorCode WriteSummary(Relax *rx, const char *status)
            " \"anderson\": %d, \"anderson_restarts\": %d, \"model_s\": %.3f, \"solve_s\": %.3f, \"E_to_go\": %s, \"tau_to_go\": %s%s}\n",
            status, JsonNumber(b[0], 32, e->E), JsonNumber(b[1], 32, rx->im.Eaug), JsonNumber(b[2], 32, e->EB), JsonNumber(b[3], 32, e->EG), JsonNumber(b[4], 32, e->A), JsonNumber(b[5], 32, e->V), JsonNumber(b[6], 32, e->v), (double)c->A0, (double)c->V0, JsonNumber(b[7], 32, c->area ? e->A / c->A0 - 1 : 0),
            JsonNumber(b[8], 32, c->volume ? e->V / c->V0 - 1 : 0), JsonNumber(b[9], 32, c->gamma), JsonNumber(b[10], 32, c->dp), JsonNumber(b[11], 32, TopologyEuler(e->EGunit)), (int)ncomp, JsonNumber(b[12], 32, rx->im.resnorm), (int)rs->step, (double)rs->t, RunWall(&rx->run),
-           rs->step ? (double)rs->its_total / rs->step : 0.0, (int)rs->increases, (int)rs->misses, StepKindNames[rx->so.kind], ConstraintMethodNames[c->method], (double)rx->so.dt, (double)rx->so.M, (double)rx->so.beta, (double)c->M1, (double)c->M2, GeometryNames[rx->s.geometry], cells,
-           FDSchemeNames[rx->s.fd], (double)rx->s.kG, (double)rx->s.m, HelmholtzSolverNames[rx->so.solver], (int)rx->so.anderson, (int)rx->im.acc.restarts, rx->ctx.t_model, rx->ctx.t_solve, JsonNumber(b[13], 32, togo), JsonNumber(b[14], 32, tau), index);
+           rs->step ? (double)rs->its_total / rs->step : 0.0, (int)rs->increases, (int)rs->misses, rx->so.method->name, ConstraintMethodNames[c->method], (double)rx->so.dt, (double)rx->so.M, (double)rx->so.beta, (double)c->M1, (double)c->M2, GeometryNames[rx->s.geometry], cells,
+           FDSchemeNames[rx->s.fd], (double)rx->s.kG, (double)rx->s.m, HelmholtzSolverNames[rx->ctx.opt.solver], (int)rx->so.anderson, (int)rx->im.acc.restarts, rx->ctx.t_model, rx->ctx.t_solve, JsonNumber(b[13], 32, togo), JsonNumber(b[14], 32, tau), index);
   PetscCall(OutputWriteText(&rx->run.out, "summary.json", text));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -319,16 +314,11 @@ static PetscErrorCode ReadInput(MPI_Comm comm, Relax *rx, RunOptions *ro)
   PetscCall(OptionsRecord(comm, rx->given, sizeof rx->given));
   PetscCall(OptionsValidate(comm));
   PetscCall(SceneFromOptions(comm, &rx->s));
-  PetscCall(StepOptionsFromOptionsNewton(comm, &rx->so));
-  PetscCall(NewtonOptionsFromOptions(comm, &rx->so, &rx->no));
+  PetscCall(StepOptionsFromOptions(comm, &rx->so));
   PetscCall(ConstraintOptionsFromOptions(comm, &rx->co));
-  USER_CHECK(rx->so.kind != STEP_NEWTON || rx->co.method == CONSTRAINT_PROJECTION, "-constraint_method: -step newton solves for the exact multipliers; expected projection");
+  PetscCall(StepCheckConstraints(comm, &rx->so, (PetscBool)(rx->co.method == CONSTRAINT_PROJECTION)));
   PetscCall(IndexOptionsFromOptions(comm, (PetscInt64)rx->s.cells[0] * rx->s.cells[1] * rx->s.cells[2], (PetscInt)rx->co.area + (PetscInt)rx->co.volume, &rx->index_k));
   PetscCall(RunOptionsFromOptions(comm, ro));
-  PetscBool etol_set;
-  PetscCall(PetscOptionsHasName(NULL, NULL, "-etol", &etol_set));
-  /* the energy still to come is read off a gradient flow's slow decay; Newton's falls quadratically */
-  if (rx->so.kind == STEP_NEWTON && !etol_set) ro->etol = 0;
   PetscCall(GridCheckLayout(comm, rx->s.dim, rx->s.cells, rx->s.layout));
   if (rx->s.init[0]) PetscCall(FieldCheck(comm, &rx->s, "-init", rx->s.init, "phi"));
   else PetscCall(ShapesCheckInside(comm, &rx->s));
@@ -348,20 +338,15 @@ static PetscErrorCode SetUp(MPI_Comm comm, Relax *rx)
 
   PetscFunctionBeginUser;
   PetscCall(ReadInput(comm, rx, &ro));
-  PetscBool newton = (PetscBool)(rx->so.kind == STEP_NEWTON);
-  /* a Newton iteration is one unit of run time: no time history, -t_end counts iterations */
-  RunInit(&rx->run, comm, &ro, newton ? 1.0 : rx->so.dt, (PetscBool)(rx->so.anderson == 0 && !newton));
   PetscCall(ModelCreate(comm, &rx->s, &rx->m));
-  PetscCall(StepContextCreate(&rx->m.em, &rx->so, &rx->ctx));
+  PetscCall(StepContextCreate(&rx->m.em, &rx->so, "relax", &rx->ctx));
+  /* a Newton iteration is one unit of run time: no time history, -t_end counts iterations */
+  RunInit(&rx->run, comm, &ro, StepTime(&rx->ctx), StepTimeHistory(&rx->ctx));
   PetscCall(ImageCreate(rx->ctx.R, rx->so.anderson, &rx->im));
   if (ro.restart) PetscCall(ReadCheckpoint(rx));
   else if (rx->s.init[0]) PetscCall(FieldRead(&rx->m.g, rx->s.init, "phi", rx->im.phi));
   else PetscCall(ShapesFillField(&rx->s, &rx->m.g, rx->im.phi));
   PetscCall(SetUpConstraints(comm, rx));
-  if (newton) {
-    PetscCall(NewtonCreate(&rx->ctx, &rx->im, &rx->no, &rx->nt));
-    if (ro.restart) rx->nt.st = rx->nst;
-  }
   PetscCall(OutputOpen(comm, ro.dir, ro.restart, &rx->run.out));
   if (!ro.restart) {
     char opts[sizeof rx->given + 128];
@@ -380,7 +365,6 @@ static PetscErrorCode CleanUp(Relax *rx)
   PetscFunctionBeginUser;
   PetscCall(OutputClose(&rx->run.out));
   PetscCall(RunDestroy(&rx->run));
-  PetscCall(NewtonDestroy(&rx->nt));
   PetscCall(IndexResultDestroy(&rx->ix));
   PetscCall(ImageDestroy(&rx->im));
   PetscCall(StepContextDestroy(&rx->ctx));
@@ -388,7 +372,7 @@ static PetscErrorCode CleanUp(Relax *rx)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode DriverRelax(MPI_Comm comm)
+PetscErrorCode CommandRelax(MPI_Comm comm)
 {
   Relax      *rx;
   const char *status = "steps";
@@ -402,7 +386,7 @@ PetscErrorCode DriverRelax(MPI_Comm comm)
   if (!ierr) ierr = Finish(rx, status);
   else if (ierr == PETSC_ERR_NOT_CONVERGED && rx->run.rs.t0 > 0) {
     /* a failed Newton iteration leaves the state as it was: worth a checkpoint, unlike a NaN */
-    if (rx->so.kind == STEP_NEWTON && rx->nt.snes) PetscCall(WriteCheckpoint(rx));
+    if (rx->so.method->failure_keeps_state) PetscCall(WriteCheckpoint(rx));
     PetscCall(WriteSummary(rx, "diverged")); /* the NaN stop; the checkpoint stays */
   }
   PetscCall(CleanUp(rx));

@@ -12,7 +12,6 @@
 #include "path/string_method.h"
 #include "path/first_path.h"
 #include "analysis/path_analysis.h"
-#include "step/newton.h"
 #include "analysis/index.h"
 #include <math.h>
 #include <stdio.h>
@@ -41,25 +40,12 @@ typedef struct {
   PetscReal         res_max;
   double            setup_s; /* the first path and the ends' relaxation: before the iterations */
   PathAnalysis      pa;      /* what the final string says: necks, forces, the protein curve */
-  /* -step newton: one solver per kind of image on this group, each image's pseudo-time state */
-  PetscBool         newton;
-  NewtonOptions     no;
-  Newton            nhyp, nclimb, nfree; /* interior images (hyperplane), the climbing image, free ends */
-  NewtonState      *nst;
-  StepContext       flow;      /* the linearized step until Newton starts */
-  PetscBool         newton_on; /* Newton has started (-string_newton_rtol) */
-  PetscReal         climb_res0, climb_res; /* the climbing image's residual when it started to climb; last */
   PetscInt          index_k;  /* -index: the lowest eigenpairs at the climbing image (0: none) */
   IndexResult       ix;       /* group 0's; index and eigenvalues on every rank */
   char              given[16384];
 } Str;
 
 #define USER_CHECK(cond, ...) PetscCheck(cond, comm, PETSC_ERR_USER_INPUT, __VA_ARGS__)
-/* -step newton: the linearized step's dt until Newton starts (the scenes' string setting) */
-#define STRING_FLOW_DT 50
-/* -step newton: the interior images' first pseudo-time cap, raised as the string's residual falls
- * below where Newton started, up to -string_dt_max (InteriorCap) */
-#define STRING_NEWTON_DT_FIRST 200
 /* |phi| stays near 1 (a tanh profile); far beyond, a step has blown up before it overflows */
 #define PHI_BLOWN 1e3
 
@@ -97,44 +83,19 @@ static PetscErrorCode GatherFigures(Str *st, PetscBool components)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-/* The interior images' pseudo-time cap: STRING_NEWTON_DT_FIRST times the fall of the largest
- * residual below where Newton started (-string_newton_rtol of the first), up to -string_dt_max.
- * Far from the path a large step throws the images off (input/fusion_small.opts from its start
- * at a fixed 2000: E_saddle 51 after 170 iterations); near it the soft shape modes need one
- * (the same scene from its iteration 1800: at 200 the residual stays at 7e-4 for hundreds of
- * iterations; at 2000 it falls to 8e-8 in 1000). */
-static PetscReal InteriorCap(const Str *st)
-{
-  PetscReal on = st->str.newton_rtol * st->run.rs.res0, r = st->sm.res_max;
-  PetscReal first = PetscMin(STRING_NEWTON_DT_FIRST, st->str.dt_max);
-  return PetscMin(st->str.dt_max, first * (r > 0 && r < on ? on / r : 1));
-}
-
-/* The string method's step of image i: the shared context, the image's own state. */
+/* The string method's step of image i: the one step call in the image's role; a pinned end is
+ * measured, not stepped. */
 static PetscErrorCode StepImage(void *ctx, PetscInt i, StringMode mode, Vec tau, PetscReal *E, PetscReal *res)
 {
-  Str         *st   = (Str *)ctx;
-  Image       *im   = &st->im[i];
-  StepContext *flow = st->newton ? &st->flow : &st->ctx;
+  Str               *st    = (Str *)ctx;
+  Image             *im    = &st->im[i];
+  const StepRole     roles[] = {STEP_FREE, STEP_NORMAL, STEP_CLIMB};
 
   PetscFunctionBeginUser;
-  if (st->newton_on && mode == STRING_FREE) PetscCall(NewtonTakeImage(&st->nfree, im, NEWTON_FREE, NULL, &st->nst[i]));
-  else if (st->newton_on && mode == STRING_NORMAL) {
-    st->nhyp.opt.dt_max = PetscMin(st->no.dt_max, InteriorCap(st));
-    st->nst[i].dt       = PetscMin(st->nst[i].dt, st->nhyp.opt.dt_max); /* a cap that fell binds at once */
-    PetscCall(NewtonTakeImage(&st->nhyp, im, NEWTON_HYPERPLANE, tau, &st->nst[i]));
-  } else if (st->newton_on && mode == STRING_CLIMB) {
-    /* the cap grows as the climber's residual falls below where it started (switched evolution
-     * relaxation of the cap): Newton's own step only once it is near its saddle */
-    st->nclimb.opt.dt_max = PetscMin(st->no.dt_max, InteriorCap(st) * PetscMax(1, st->climb_res0 / st->climb_res));
-    PetscCall(NewtonTakeImage(&st->nclimb, im, NEWTON_CLIMB, tau, &st->nst[i]));
-  } else if (mode == STRING_FREE) PetscCall(StepTake(flow, im));
-  else if (mode == STRING_NORMAL) PetscCall(StepTakeNormal(flow, im, tau));
-  else if (mode == STRING_CLIMB) PetscCall(StepTakeClimbing(flow, im, tau));
-  else {
+  if (mode == STRING_MEASURE) {
     PetscCall(StepMeasure(&st->ctx, im));
     im->solves = 0, im->miss = 0;
-  }
+  } else PetscCall(StepTake(&st->ctx, im, roles[mode], tau));
   *E = im->e.E, *res = im->resnorm;
   if (mode != STRING_MEASURE) {
     PetscReal top;
@@ -159,6 +120,18 @@ static void ConstraintErrors(const Str *st, PetscBool stepped_only, PetscReal *d
 
 static const char *LogHeader = "iteration,t,residual,motion,E_saddle,alpha_saddle,highest,climber,length,dA_rel,dV_rel,solver_its,wall_s\n";
 
+/* What the path knows of its convergence, for the step method's policy, before an iteration; the
+ * string's motion is measured per unit of the step's time. */
+static PetscErrorCode Prepare(Str *st)
+{
+  StepProgress p = {st->run.rs.step, st->sm.res_max, st->run.rs.res0};
+
+  PetscFunctionBeginUser;
+  PetscCall(StepPrepare(&st->ctx, &p));
+  st->sm.dt = StepTime(&st->ctx);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 static PetscErrorCode Advance(void *ctx, Run *run, RunStep *stp)
 {
   Str          *st = (Str *)ctx;
@@ -171,15 +144,10 @@ static PetscErrorCode Advance(void *ctx, Run *run, RunStep *stp)
   /* (a restart climbs from its first iteration's energies: the checkpoint holds none) */
   if (st->str.climb && sm->climber < 0 && sm->measured && sm->res_max <= st->str.climb_rtol * run->rs.res0) {
     PetscCall(StringStartClimbing(sm));
-    st->climb_res0 = st->climb_res = sm->res[sm->climber];
     PetscCall(PetscFPrintf(st->comm, stderr, "string: iteration %d: image %d climbs to the saddle (largest residual %.3e, %.2g of its first)\n", (int)run->rs.step, (int)sm->climber, (double)sm->res_max, (double)(sm->res_max / run->rs.res0)));
   }
-  if (st->newton && !st->newton_on && run->rs.step > 0 && sm->res_max <= st->str.newton_rtol * run->rs.res0) {
-    st->newton_on = PETSC_TRUE, sm->dt = 1; /* a Newton iteration has no time step: the motion is per iteration */
-    PetscCall(PetscFPrintf(st->comm, stderr, "string: iteration %d: the images go on by Newton (largest residual %.3e, %.2g of its first)\n", (int)run->rs.step, (double)sm->res_max, (double)(sm->res_max / run->rs.res0)));
-  }
+  PetscCall(Prepare(st));
   PetscCall(StringIterate(sm));
-  if (sm->climber >= 0) st->climb_res = sm->res[sm->climber];
   PetscCall(GatherFigures(st, PETSC_FALSE));
   ConstraintErrors(st, PETSC_TRUE, &dA, &dV);
   stp->E = sm->E_saddle, stp->residual = sm->res_max, stp->motion = sm->motion;
@@ -256,10 +224,7 @@ static PetscErrorCode CheckpointTables(Str *st, StateAttrs **tables, PetscInt *i
     StateAttrsReal(&t[i], "gamma", &c->gamma);
     StateAttrsReal(&t[i], "dp", &c->dp);
     StateAttrsBool(&t[i], "started", &c->started);
-    if (st->newton) {
-      StateAttrsReal(&t[i], "newton_dt", &st->nst[i].dt);
-      StateAttrsReal(&t[i], "newton_fprev", &st->nst[i].fprev);
-    }
+    PetscCall(StepImageAttrs(&st->ctx, &st->im[i], &t[i]));
   }
   Constraints *c0 = &st->im[0].con;
   RunStateAttrs(&st->run, &t[0]);
@@ -270,10 +235,37 @@ static PetscErrorCode CheckpointTables(Str *st, StateAttrs **tables, PetscInt *i
   StateAttrsInt(&t[0], "images", images);
   StateAttrsInt(&t[0], "climber", &st->climber);
   StateAttrsReal(&t[0], "res_max", &st->res_max);
-  if (st->newton) StateAttrsBool(&t[0], "newton_on", &st->newton_on);
-  if (st->newton) StateAttrsReal(&t[0], "climb_res0", &st->climb_res0);
-  if (st->newton) StateAttrsReal(&t[0], "climb_res", &st->climb_res);
+  PetscCall(StepAttrs(&st->ctx, &t[0]));
   *tables = t;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* Each group steps its own images, and group 0 writes the checkpoint: the step method's state of
+ * every image is sent from its owner first (the values its checkpoint attributes point at). */
+static PetscErrorCode ShareStepState(Str *st)
+{
+  PetscInt    n = st->n, m;
+  PetscReal  *x;
+  StateAttrs  t = {0};
+
+  PetscFunctionBeginUser;
+  if (st->ngroups == 1) PetscFunctionReturn(PETSC_SUCCESS);
+  PetscCall(StepImageAttrs(&st->ctx, &st->im[0], &t));
+  m = t.n;
+  if (!m) PetscFunctionReturn(PETSC_SUCCESS);
+  PetscCall(PetscCalloc1(n * m, &x));
+  for (PetscInt i = st->sm.lo; i < st->sm.hi; i++) {
+    t.n = 0;
+    PetscCall(StepImageAttrs(&st->ctx, &st->im[i], &t));
+    for (PetscInt k = 0; k < m; k++) x[k * n + i] = StateAttrGet(&t.a[k]);
+  }
+  PetscCall(StringGather(&st->sm, m, x));
+  for (PetscInt i = 0; i < n; i++) {
+    t.n = 0;
+    PetscCall(StepImageAttrs(&st->ctx, &st->im[i], &t));
+    for (PetscInt k = 0; k < m; k++) StateAttrSet(&t.a[k], x[k * n + i]);
+  }
+  PetscCall(PetscFree(x));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -283,6 +275,7 @@ static PetscErrorCode WriteCheckpoint(Str *st)
   PetscInt    images = st->n;
 
   PetscFunctionBeginUser;
+  PetscCall(ShareStepState(st));
   st->climber = st->sm.climber, st->res_max = st->sm.res_max;
   PetscCall(CheckpointTables(st, &t, &images));
   PetscCall(WriteImages(st, "checkpoint", t, PETSC_FALSE));
@@ -472,8 +465,8 @@ static PetscErrorCode WriteSummary(Str *st, const char *status)
            status, JsonNumber(b[0], 32, E0), JsonNumber(b[1], 32, E1), JsonNumber(b[2], 32, Es), JsonNumber(b[3], 32, as), (int)img, JsonNumber(b[4], 32, rs), sm->climber >= 0 ? "true" : "false", JsonNumber(b[5], 32, Es - E0), JsonNumber(b[6], 32, Es - E1), (double)st->str.units.kappa_kT,
            JsonNumber(b[7], 32, (Es - E0) * kT), JsonNumber(b[8], 32, (Es - E1) * kT), (int)Fig(st, F_COMPONENTS, 0), (int)Fig(st, F_COMPONENTS, n - 1), JsonNumber(b[9], 32, dA), JsonNumber(b[10], 32, dV), (double)st->im[0].con.A0, (double)st->im[0].con.V0, (int)st->run.rs.step,
            (double)st->run.rs.t, JsonNumber(b[14], 32, ng), JsonNumber(b[11], 32, sm->res_max), JsonNumber(b[12], 32, sm->motion), JsonNumber(b[13], 32, sm->length), RunWall(&st->run), st->setup_s, (int)st->run.rs.misses, (int)n, (int)st->ngroups, PathInterpNames[st->str.interp], StringEndsNames[st->str.ends],
-           StepKindNames[st->so.kind], ConstraintMethodNames[st->co.method], (double)st->so.dt, (double)st->so.M, GeometryNames[st->s.geometry], cells, (double)st->s.kG, (double)st->s.m, HelmholtzSolverNames[st->so.solver], st->ctx.t_model + st->flow.t_model,
-           st->ctx.t_solve + st->flow.t_solve, (double)eps, JsonNumber(b[15], 32, pa->neck ? pa->EGneck_max : none), JsonNumber(b[16], 32, pa->neck ? pa->pc.r0_nm / eps : none), JsonNumber(b[17], 32, pa->neck ? pa->pc.rmax_nm / eps : none), JsonNumber(b[18], 32, pa->neck ? pa->pc.delta_r_nm : none),
+           st->so.method->name, ConstraintMethodNames[st->co.method], (double)st->so.dt, (double)st->so.M, GeometryNames[st->s.geometry], cells, (double)st->s.kG, (double)st->s.m, HelmholtzSolverNames[st->ctx.opt.solver], st->ctx.t_model,
+           st->ctx.t_solve, (double)eps, JsonNumber(b[15], 32, pa->neck ? pa->EGneck_max : none), JsonNumber(b[16], 32, pa->neck ? pa->pc.r0_nm / eps : none), JsonNumber(b[17], 32, pa->neck ? pa->pc.rmax_nm / eps : none), JsonNumber(b[18], 32, pa->neck ? pa->pc.delta_r_nm : none),
            JsonNumber(b[19], 32, pa->neck ? pa->pc.fp_mean_pN : none), st->index_k && sm->climber >= 0 && st->ix.nconv ? JsonNumber(b[20], 32, (PetscReal)st->ix.index) : "null", lam);
   PetscCall(OutputWriteText(&st->run.out, "summary.json", text));
   snprintf(kappa, sizeof kappa, "%g", (double)st->str.units.kappa_kT); /* PetscFPrintf writes %g of 20 as "20." */
@@ -591,29 +584,19 @@ static PetscErrorCode SplitRanks(Str *st)
 
 static PetscErrorCode ReadInput(MPI_Comm comm, Str *st, RunOptions *ro)
 {
-  PetscBool set;
-
   PetscFunctionBeginUser;
   PetscCall(OptionsRecord(comm, st->given, sizeof st->given));
   PetscCall(OptionsValidate(comm));
   PetscCall(SceneFromOptions(comm, &st->s));
-  PetscCall(StepOptionsFromOptionsNewton(comm, &st->so));
+  PetscCall(StepOptionsFromOptions(comm, &st->so));
   USER_CHECK(st->so.anderson == 0, "-anderson: not with string (the re-placement of the images between steps is no fixed-point iteration of one image); expected 0");
   PetscCall(ConstraintOptionsFromOptions(comm, &st->co));
+  PetscCall(StepCheckConstraints(comm, &st->so, (PetscBool)(st->co.method == CONSTRAINT_PROJECTION)));
   PetscCall(RunOptionsFromOptions(comm, ro));
-  /* the string's own defaults: no snapshots of the whole string unless asked, and -tol bounds the
-   * images' motion, not an energy change */
-  PetscCall(OptGetInt(comm, "-every", 0, &ro->every, NULL));
-  USER_CHECK(ro->every >= 0, "-every: expected a snapshot interval >= 0, got %d", (int)ro->every);
-  PetscCall(OptGetReal(comm, "-tol", STRING_TOL_DEFAULT, &ro->tol, &set));
-  USER_CHECK(ro->tol >= 0, "-tol: expected a tolerance >= 0, got %g", (double)ro->tol);
   PetscCall(StringOptionsFromOptions(comm, &st->s, &st->str));
   PetscCall(IndexOptionsFromOptions(comm, (PetscInt64)st->s.cells[0] * st->s.cells[1] * st->s.cells[2], (PetscInt)st->co.area + (PetscInt)st->co.volume, &st->index_k));
   USER_CHECK(!st->index_k || st->str.climb, "-index: the index is the climbing image's; expected -climb");
   USER_CHECK(!st->str.ends_newton || st->co.method == CONSTRAINT_PROJECTION, "-string_ends_newton: Newton solves for the exact multipliers; expected -constraint_method projection");
-  USER_CHECK(st->so.kind != STEP_NEWTON || st->co.method == CONSTRAINT_PROJECTION, "-constraint_method: -step newton solves for the exact multipliers; expected projection");
-  st->newton = (PetscBool)(st->so.kind == STEP_NEWTON);
-  if (st->newton || st->str.ends_newton) PetscCall(NewtonOptionsFromOptions(comm, &st->so, &st->no));
   PetscCall(GridCheckLayout(comm, st->s.dim, st->s.cells, st->s.layout));
   PetscCall(OutputCheckFolder(comm, ro->dir, ro->restart, "checkpoint.h5", "string"));
   if (ro->restart) {
@@ -689,15 +672,6 @@ static PetscErrorCode ShareFirstPath(Str *st)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-/* One step of an end's relaxation: the string's step, or a Newton-Krylov iteration. */
-static PetscErrorCode EndStep(Str *st, Newton *nt, Image *im)
-{
-  PetscFunctionBeginUser;
-  if (nt) PetscCall(NewtonTake(nt));
-  else PetscCall(StepTake(&st->ctx, im));
-  PetscFunctionReturn(PETSC_SUCCESS);
-}
-
 /* The states an end's owner kept, on every group. */
 static PetscErrorCode ShareKeep(Str *st, PetscInt i, StateKeep *k)
 {
@@ -714,51 +688,59 @@ static PetscErrorCode ShareKeep(Str *st, PetscInt i, StateKeep *k)
 
 #define ENDS_KEEP 64 /* an end's relaxation: the states it passes through, kept for the first path */
 
-/* -string_ends relax: every group relaxes the ends it owns, alone (one image per step, not the
- * string's n), until the residual is ends_rtol of its first; then they are pinned. With
- * -string_ends_newton by Newton-Krylov from a first pseudo-time step -dt. The states each end
- * passes through go into keep[0] (start) and keep[1] (end), on every group. */
-static PetscErrorCode RelaxEnds(Str *st, StateKeep keep[2])
+/* One end relaxed alone, its states kept, until its residual is ends_rtol of its first. */
+static PetscErrorCode RelaxEnd(Str *st, StepContext *ctx, Image *im, const char *which, StateKeep *keep)
 {
-  StringMethod *sm = &st->sm;
-  const char   *which[2] = {"start", "end"};
+  PetscInt  k;
+  PetscReal res0 = 0;
+  double    t0 = MPI_Wtime(), last = t0;
 
   PetscFunctionBeginUser;
-  for (int e = 0; e < 2; e++) {
-    PetscInt  i = e ? st->n - 1 : 0, k;
-    Image    *im = &st->im[i];
-    PetscReal res0 = 0;
-    double    t0 = MPI_Wtime(), last = t0;
-    Newton    nt, *ntp = NULL;
-    PetscCall(StateKeepCreate(im->phi, ENDS_KEEP, &keep[e]));
-    if (i < sm->lo || i >= sm->hi) continue;
-    PetscCall(StateKeepAdd(&keep[e], 0, im->phi));
-    if (st->str.ends_newton || st->newton) {
-      PetscCall(PetscMemzero(&nt, sizeof nt));
-      PetscCall(StepEvaluate(&st->ctx, im));
-      PetscCall(NewtonCreate(&st->ctx, im, &st->no, &nt));
-      nt.who = "string";
-      ntp = &nt;
+  PetscCall(StepPrepare(ctx, NULL)); /* an image alone: its method starts afresh */
+  PetscCall(StateKeepAdd(keep, 0, im->phi));
+  for (k = 0; k < st->str.ends_steps; k++) {
+    PetscErrorCode ierr = StepTake(ctx, im, STEP_FREE, NULL);
+    if (!ierr && PetscIsInfOrNanReal(im->resnorm)) ierr = PETSC_ERR_NOT_CONVERGED;
+    PetscCheck(ierr != PETSC_ERR_NOT_CONVERGED || !PetscIsInfOrNanReal(im->resnorm), st->gcomm, PETSC_ERR_NOT_CONVERGED, "-string_ends relax: the %s image became NaN or Inf at step %d (a smaller -dt?)", which, (int)k);
+    PetscCall(ierr);
+    PetscCall(StateKeepAdd(keep, k + 1, im->phi));
+    if (!k) res0 = im->resnorm;
+    if (im->resnorm <= st->str.ends_rtol * res0) break;
+    if (st->run.o.progress > 0 && MPI_Wtime() - last > st->run.o.progress) {
+      last = MPI_Wtime();
+      PetscCall(PetscFPrintf(st->gcomm, stderr, "string: relaxing the %s image: step %d, E %.10f, residual %.2e of its first, %.0f s\n", which, (int)k, (double)im->e.E, (double)(im->resnorm / res0), MPI_Wtime() - t0));
     }
-    for (k = 0; k < st->str.ends_steps; k++) {
-      PetscErrorCode ierr = EndStep(st, ntp, im);
-      if (!ierr && PetscIsInfOrNanReal(im->resnorm)) ierr = PETSC_ERR_NOT_CONVERGED;
-      if (ierr && ntp) PetscCall(NewtonDestroy(ntp)); /* the solver goes with the error */
-      PetscCheck(ierr != PETSC_ERR_NOT_CONVERGED || !PetscIsInfOrNanReal(im->resnorm), st->gcomm, PETSC_ERR_NOT_CONVERGED, "-string_ends relax: the %s image became NaN or Inf at step %d (a smaller -dt?)", which[e], (int)k);
-      PetscCall(ierr);
-      PetscCall(StateKeepAdd(&keep[e], k + 1, im->phi));
-      if (!k) res0 = im->resnorm;
-      if (im->resnorm <= st->str.ends_rtol * res0) break;
-      if (st->run.o.progress > 0 && MPI_Wtime() - last > st->run.o.progress) {
-        last = MPI_Wtime();
-        PetscCall(PetscFPrintf(st->gcomm, stderr, "string: relaxing the %s image: step %d, E %.10f, residual %.2e of its first, %.0f s\n", which[e], (int)k, (double)im->e.E, (double)(im->resnorm / res0), MPI_Wtime() - t0));
-      }
-    }
-    PetscCall(StateKeepEnd(&keep[e], PetscMin(k + 1, st->str.ends_steps), im->phi));
-    if (ntp) PetscCall(NewtonDestroy(ntp));
-    PetscCall(PetscFPrintf(st->gcomm, stderr, "string: the %s image relaxed in %d %s (%.1f s): E %.10f, residual %.2e of its first%s\n", which[e], (int)k, ntp ? "Newton iterations" : "steps", MPI_Wtime() - t0, (double)im->e.E, (double)(im->resnorm / res0),
-                           k == st->str.ends_steps ? " (-string_ends_steps reached)" : ""));
   }
+  PetscCall(StateKeepEnd(keep, PetscMin(k + 1, st->str.ends_steps), im->phi));
+  PetscCall(ImageResetState(im)); /* the string's steps of it start afresh */
+  PetscCall(PetscFPrintf(st->gcomm, stderr, "string: the %s image relaxed in %d %s steps (%.1f s): E %.10f, residual %.2e of its first%s\n", which, (int)k, ctx->opt.method->name, MPI_Wtime() - t0, (double)im->e.E, (double)(im->resnorm / res0), k == st->str.ends_steps ? " (-string_ends_steps reached)" : ""));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* -string_ends relax: every group relaxes the ends it owns, alone (one image per step, not the
+ * string's n), by the string's step, or by Newton with -string_ends_newton; then they are
+ * pinned. The states each end passes through go into keep[0] (start) and keep[1] (end), on every
+ * group. */
+static PetscErrorCode RelaxEnds(Str *st, StateKeep keep[2])
+{
+  StringMethod *sm       = &st->sm;
+  const char   *which[2] = {"start", "end"};
+  StepContext   newton   = {0}, *ctx = &st->ctx;
+
+  PetscFunctionBeginUser;
+  if (st->str.ends_newton && strcmp(st->so.method->name, "newton")) {
+    StepOptions no = st->so;
+    PetscCall(StepMethodFind(st->comm, "newton", &no.method));
+    PetscCall(StepContextCreate(&st->m.em, &no, "string", &newton));
+    ctx = &newton;
+  }
+  for (int e = 0; e < 2; e++) {
+    PetscInt i = e ? st->n - 1 : 0;
+    PetscCall(StateKeepCreate(st->im[i].phi, ENDS_KEEP, &keep[e]));
+    if (i >= sm->lo && i < sm->hi) PetscCall(RelaxEnd(st, ctx, &st->im[i], which[e], &keep[e]));
+  }
+  st->ctx.t_model += newton.t_model, st->ctx.t_solve += newton.t_solve;
+  if (newton.em) PetscCall(StepContextDestroy(&newton));
   for (int e = 0; e < 2; e++) PetscCall(ShareKeep(st, e ? st->n - 1 : 0, &keep[e]));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -790,20 +772,15 @@ static PetscErrorCode SetUp(MPI_Comm comm, Str *st)
   PetscCall(ReadInput(comm, st, &ro));
   st->n = st->str.images;
   PetscCall(SplitRanks(st));
-  /* the direct solve where an image's grid sits on one rank (the options were checked on comm) */
-  PetscCall(StepOptionsFromOptionsNewton(st->gcomm, &st->so));
-  RunInit(&st->run, comm, &ro, st->newton ? 1.0 : st->so.dt, PETSC_FALSE); /* Newton's t counts iterations */
+  /* the direct solve where an image's grid sits on one rank (-solver auto, on the group) */
   PetscCall(ModelCreate(st->gcomm, &st->s, &st->m));
-  PetscCall(StepContextCreate(&st->m.em, &st->so, &st->ctx));
+  PetscCall(StepContextCreate(&st->m.em, &st->so, "string", &st->ctx));
+  RunInit(&st->run, comm, &ro, StepTime(&st->ctx), PETSC_FALSE); /* a Newton run's t counts iterations */
   st->pm = ModelMetric(&st->m.em);
   PetscCall(PetscCalloc3(st->n, &st->im, st->n, &st->phi, NFIG * st->n, &st->fig));
   for (PetscInt i = 0; i < st->n; i++) {
     PetscCall(ImageCreate(st->ctx.R, 0, &st->im[i]));
     st->phi[i] = st->im[i].phi;
-  }
-  if (st->newton) {
-    PetscCall(PetscMalloc1(st->n, &st->nst));
-    for (PetscInt i = 0; i < st->n; i++) st->nst[i] = (NewtonState){PetscMin(st->so.dt, st->str.dt_max), 0};
   }
   StateKeep first = {0};
   if (ro.restart) PetscCall(ReadCheckpoint(st));
@@ -814,25 +791,13 @@ static PetscErrorCode SetUp(MPI_Comm comm, Str *st)
     PetscCall(ShareEnds(st));
   }
   PetscCall(SetUpConstraints(comm, st));
-  PetscCall(StringMethodCreate(st->n, st->phi, &st->pm, st->str.interp, st->str.fix_ends, st->newton_on ? 1.0 : st->newton ? STRING_FLOW_DT : st->so.dt, StepImage, st, st->cross, st->group, st->ngroups, &st->sm));
-  if (st->newton) {
-    StepOptions fo = st->so;
-    fo.kind = STEP_LINEARIZED, fo.dt = STRING_FLOW_DT;
-    PetscCall(StepContextCreate(&st->m.em, &fo, &st->flow));
-    NewtonOptions interior = st->no;
-    interior.dt_max        = PetscMin(st->str.dt_max, st->no.dt_max);
-    PetscCall(NewtonCreateHyperplane(&st->ctx, &st->im[0], &interior, &st->nhyp));
-    /* the climbing image too, at first: uncapped, Newton lands on the stationary point nearest
-     * to it, which need not be the path's saddle (measured on input/fusion_small.opts from
-     * iteration 800: the climber fell 0.015 below its neighbour and the residual rose 100-fold) */
-    PetscCall(NewtonCreate(&st->ctx, &st->im[0], &interior, &st->nclimb));
-    PetscCall(NewtonCreate(&st->ctx, &st->im[0], &st->no, &st->nfree));
-    st->nhyp.who = st->nclimb.who = st->nfree.who = "string";
-  }
+  /* the time per iteration is the step's (Prepare, before every iteration) */
+  PetscCall(StringMethodCreate(st->n, st->phi, &st->pm, st->str.interp, st->str.fix_ends, StepTime(&st->ctx), StepImage, st, st->cross, st->group, st->ngroups, &st->sm));
   st->sm.upwind = st->str.upwind, st->sm.tangent = (StringTangent)st->str.tangent;
   if (ro.restart) st->sm.climber = st->climber, st->sm.res_max = st->res_max;
   else PetscCall(FirstPath(st, &first));
   PetscCall(StateKeepDestroy(&first));
+  PetscCall(Prepare(st)); /* from here the images are a path's (the step method's policy) */
   PetscCall(OutputOpen(comm, ro.dir, ro.restart, &st->run.out));
   if (!ro.restart) {
     char opts[sizeof st->given + 128];
@@ -852,11 +817,6 @@ static PetscErrorCode CleanUp(Str *st)
   PetscCall(OutputClose(&st->run.out));
   PetscCall(RunDestroy(&st->run));
   PetscCall(StringMethodDestroy(&st->sm));
-  if (st->nhyp.snes) PetscCall(NewtonDestroy(&st->nhyp));
-  if (st->nfree.snes) PetscCall(NewtonDestroy(&st->nfree));
-  if (st->nclimb.snes) PetscCall(NewtonDestroy(&st->nclimb));
-  PetscCall(PetscFree(st->nst));
-  if (st->flow.em) PetscCall(StepContextDestroy(&st->flow));
   PetscCall(StringOptionsDestroy(&st->str));
   for (PetscInt i = 0; st->im && i < st->n; i++) PetscCall(ImageDestroy(&st->im[i]));
   PetscCall(PetscFree3(st->im, st->phi, st->fig));
@@ -869,7 +829,7 @@ static PetscErrorCode CleanUp(Str *st)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode DriverString(MPI_Comm comm)
+PetscErrorCode CommandString(MPI_Comm comm)
 {
   Str        *st;
   const char *status = "steps";

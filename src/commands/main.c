@@ -1,7 +1,7 @@
 /* vesicle: the command-line entry. Picks the command, starts PETSc, and reports user-input
  * errors as one line (PETSC_ERR_USER_INPUT) while every other failure keeps PETSc's traceback. */
 #include "commands/commands.h"
-#include "base/options.h"
+#include "commands/keys.h"
 #include <HYPRE_utilities.h>
 #include <slepcsys.h>
 #include <stdlib.h>
@@ -32,28 +32,69 @@ static int IsHelp(const char *a)
   return !strcmp(a, "--help") || !strcmp(a, "-help") || !strcmp(a, "-h") || !strcmp(a, "help");
 }
 
+/* --help [KEY] anywhere, or --help-keys (the key reference's generated part, for tools/keys.py):
+ * answered before PETSc starts; returns -1 when the arguments ask for no help. */
+static int Help(int argc, char **argv)
+{
+  char usage[2048];
+
+  OptionsSetTable(VesicleKeys, VesicleKeyCount, NULL, VesicleManual);
+  for (int i = 1; i < argc; i++) {
+    if (!strcmp(argv[i], "--help-keys")) return OptionsPrintReference(stdout) ? 1 : 0;
+    if (!IsHelp(argv[i])) continue;
+    if (i + 1 < argc && strcmp(argv[i + 1], "-options_file")) return OptionsPrintKey(stdout, argv[i + 1]) ? 2 : 0;
+    CommandsUsage(usage, sizeof usage);
+    return OptionsPrintHelp(stdout, usage) ? 1 : 0;
+  }
+  return -1;
+}
+
+/* A restart reads the run's own options first (its run.opts), then the command line's. One
+ * -restart only: two folders are no one run. */
+static int RestartOptions(int argc, char **argv, char *path, size_t len)
+{
+  const char *dir = NULL;
+
+  path[0] = 0;
+  for (int i = 1; i < argc; i++) {
+    if (strcmp(argv[i], "-restart")) continue;
+    if (i + 1 >= argc || argv[i + 1][0] == '-') {
+      fprintf(stderr, "vesicle: error: -restart: missing value, expected DIR (a run folder)\n");
+      return 2;
+    }
+    if (dir) {
+      fprintf(stderr, "vesicle: error: -restart: given twice ('%s' and '%s'); expected one run folder\n", dir, argv[i + 1]);
+      return 2;
+    }
+    dir = argv[i + 1];
+  }
+  if (!dir) return 0;
+  snprintf(path, len, "%s/run.opts", dir);
+  FILE *fp = fopen(path, "r");
+  if (!fp) {
+    fprintf(stderr, "vesicle: error: -restart: '%s' is not a vesicle run folder (no run.opts)\n", dir);
+    return 2;
+  }
+  fclose(fp);
+  return 0;
+}
+
 int main(int argc, char **argv)
 {
-  PetscErrorCode (*cmd)(MPI_Comm) = NULL;
+  const Command *cmd;
   PetscErrorCode ierr;
+  int            rc = Help(argc, argv);
 
-  for (int i = 1; i < argc; i++)
-    if (IsHelp(argv[i])) {
-      OptionsPrintHelp(stdout);
-      return 0;
-    }
+  if (rc >= 0) return rc;
   if (argc < 2 || argv[1][0] == '-') {
     fprintf(stderr, "vesicle: error: expected a command first (energy, relax, string or forces); see vesicle --help\n");
     return 2;
   }
-  if (!strcmp(argv[1], "energy")) cmd = DriverEnergy;
-  else if (!strcmp(argv[1], "relax")) cmd = DriverRelax;
-  else if (!strcmp(argv[1], "string")) cmd = DriverString;
-  else if (!strcmp(argv[1], "forces")) cmd = DriverForces;
-  else {
+  if (!(cmd = CommandFind(argv[1]))) {
     fprintf(stderr, "vesicle: error: unknown command '%s', expected energy, relax, string or forces; see vesicle --help\n", argv[1]);
     return 2;
   }
+  OptionsSetTable(VesicleKeys, VesicleKeyCount, cmd->name, VesicleManual);
   /* PETSc would abort with a traceback on an unreadable options file: say it in one line */
   for (int i = 2; i < argc; i++)
     if (!strcmp(argv[i], "-options_file") || !strcmp(argv[i], "-options_file_yaml")) {
@@ -67,34 +108,23 @@ int main(int argc, char **argv)
     }
   argv[1] = argv[0]; /* PETSc sees the options only */
   argc--, argv++;
-  /* a restart reads the run's own options first; the command line overrides them */
-  char **args = malloc((size_t)(argc + 3) * sizeof *args), restart_opts[4096];
+  char restart_opts[4096];
+  if ((rc = RestartOptions(argc, argv, restart_opts, sizeof restart_opts))) return rc;
+  char **args = malloc((size_t)(argc + 3) * sizeof *args);
   int    nargs = 0;
   if (!args) {
     fprintf(stderr, "vesicle: error: out of memory\n");
     return 1;
   }
   args[nargs++] = argv[0];
-  for (int i = 1; i + 1 < argc; i++)
-    if (!strcmp(argv[i], "-restart")) {
-      snprintf(restart_opts, sizeof restart_opts, "%s/run.opts", argv[i + 1]);
-      FILE *fp = fopen(restart_opts, "r");
-      if (!fp) {
-        fprintf(stderr, "vesicle: error: -restart: '%s' is not a vesicle run folder (no run.opts)\n", argv[i + 1]);
-        free(args);
-        return 2;
-      }
-      fclose(fp);
-      args[nargs++] = "-options_file";
-      args[nargs++] = restart_opts;
-    }
+  if (restart_opts[0]) args[nargs++] = "-options_file", args[nargs++] = restart_opts;
   for (int i = 1; i < argc; i++) args[nargs++] = argv[i];
   args[nargs] = NULL;
-  /* SLEPc on top of PETSc: relax -index computes eigenpairs (analysis/index.c) */
+  /* SLEPc on top of PETSc: -index computes eigenpairs (analysis/index.c) */
   PetscCall(SlepcInitialize(&nargs, &args, NULL, NULL));
   PetscCall(HYPRE_Init());
   PetscCall(PetscPushErrorHandler(ErrorHandler, NULL));
-  ierr = cmd(PETSC_COMM_WORLD);
+  ierr = cmd->run(PETSC_COMM_WORLD);
   PetscCall(PetscPopErrorHandler());
   HYPRE_Finalize();
   if (SlepcFinalize()) return 1;

@@ -16,7 +16,7 @@ PetscErrorCode ConstraintOptionsFromOptions(MPI_Comm comm, ConstraintOptions *o)
 
   PetscFunctionBeginUser;
   PetscCall(PetscMemzero(o, sizeof *o));
-  PetscCall(OptGetString(comm, "-constrain", "area,volume", buf, sizeof buf, NULL));
+  PetscCall(OptGetString(comm, "-constrain", buf, sizeof buf, NULL));
   if (strcmp(buf, "none")) {
     char *save = NULL;
     for (char *tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
@@ -25,16 +25,16 @@ PetscErrorCode ConstraintOptionsFromOptions(MPI_Comm comm, ConstraintOptions *o)
       else SETERRQ(comm, PETSC_ERR_USER_INPUT, "-constrain: expected area, volume, area,volume or none, got '%s'", tok);
     }
   }
-  PetscCall(OptGetChoice(comm, "-constraint_method", ConstraintMethodNames, CONSTRAINT_PROJECTION, &idx, NULL));
+  PetscCall(OptGetChoice(comm, "-constraint_method", &idx, NULL));
   o->method = (ConstraintMethod)idx;
-  PetscCall(OptGetReal(comm, "-A0", 0, &o->A0, &o->setA0));
-  PetscCall(OptGetReal(comm, "-V0", 0, &o->V0, &o->setV0));
+  PetscCall(OptGetReal(comm, "-A0", &o->A0, &o->setA0));
+  PetscCall(OptGetReal(comm, "-V0", &o->V0, &o->setV0));
   USER_CHECK(!o->setA0 || o->A0 > 0, "-A0: expected a positive area, got %g", (double)o->A0);
   USER_CHECK(!o->setV0 || o->V0 > 0, "-V0: expected a positive volume, got %g", (double)o->V0);
   USER_CHECK(!o->setA0 || o->area, "-A0: the area is not constrained (see -constrain)");
   USER_CHECK(!o->setV0 || o->volume, "-V0: the volume is not constrained (see -constrain)");
-  PetscCall(OptGetReal(comm, "-M1", 0, &o->M1, &o->setM1));
-  PetscCall(OptGetReal(comm, "-M2", 0, &o->M2, &o->setM2));
+  PetscCall(OptGetReal(comm, "-M1", &o->M1, &o->setM1));
+  PetscCall(OptGetReal(comm, "-M2", &o->M2, &o->setM2));
   USER_CHECK(!o->setM1 || o->M1 > 0, "-M1: expected a positive penalty, got %g", (double)o->M1);
   USER_CHECK(!o->setM2 || o->M2 > 0, "-M2: expected a positive penalty, got %g", (double)o->M2);
   PetscFunctionReturn(PETSC_SUCCESS);

@@ -27,7 +27,7 @@ void StateAttrsBool(StateAttrs *t, const char *name, PetscBool *x)
 
 /* Attributes are stored as doubles: h5py reads them as numbers, and PetscInt values of a run
  * (steps, counts) are exact in a double. */
-static PetscReal AttrValue(const StateAttr *a)
+PetscReal StateAttrGet(const StateAttr *a)
 {
   switch (a->type) {
   case ATTR_INT:
@@ -39,7 +39,7 @@ static PetscReal AttrValue(const StateAttr *a)
   }
 }
 
-static void AttrSet(const StateAttr *a, PetscReal v)
+void StateAttrSet(const StateAttr *a, PetscReal v)
 {
   switch (a->type) {
   case ATTR_INT:
@@ -68,7 +68,7 @@ static PetscErrorCode WriteDataset(const Scene *s, Grid *g, PetscViewer v, const
     PetscCall(PetscViewerHDF5WriteAttribute(v, ds, lk[d], PETSC_REAL, &g->L[d]));
   }
   for (PetscInt a = 0; f->attrs && a < f->attrs->n; a++) {
-    PetscReal x = AttrValue(&f->attrs->a[a]);
+    PetscReal x = StateAttrGet(&f->attrs->a[a]);
     PetscCall(PetscViewerHDF5WriteAttribute(v, ds, f->attrs->a[a].name, PETSC_REAL, &x));
   }
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -290,7 +290,7 @@ PetscErrorCode FieldReadState(Grid *g, const char *key, const char *path, const 
     PetscCall(PetscViewerHDF5HasAttribute(v, ds, t->a[a].name, &has));
     PetscCheck(has, g->comm, PETSC_ERR_USER_INPUT, "%s: '%s' lacks the state attribute '%s' of %s", key, path, t->a[a].name, ds);
     PetscCall(PetscViewerHDF5ReadAttribute(v, ds, t->a[a].name, PETSC_REAL, NULL, &x));
-    AttrSet(&t->a[a], x);
+    StateAttrSet(&t->a[a], x);
   }
   PetscCall(PetscViewerDestroy(&v));
   PetscFunctionReturn(PETSC_SUCCESS);

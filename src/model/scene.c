@@ -9,7 +9,7 @@ const char *const GeometryNames[]   = {"axisymmetric", "cartesian", NULL};
 const char *const FDSchemeNames[]   = {"c4", "e2", "spectral", NULL};
 const char *const QuadratureNames[] = {"midpoint", "corrected", NULL};
 const char *const ShapeTypeNames[]  = {"sphere", "torus", "cylinder", "capsule", NULL};
-static const char *const AxisNames[] = {"x", "y", "z", NULL};
+const char *const AxisNames[]       = {"x", "y", "z", NULL};
 
 #define USER_CHECK(cond, ...) PetscCheck(cond, comm, PETSC_ERR_USER_INPUT, __VA_ARGS__)
 
@@ -21,16 +21,14 @@ static PetscErrorCode ReadGrid(MPI_Comm comm, Scene *s)
   const char *what = s->dim == 2 ? "Lr,Lz" : "Lx,Ly,Lz";
 
   PetscFunctionBeginUser;
-  PetscCall(OptGetChoice(comm, "-geometry", GeometryNames, GEOM_AXISYMMETRIC, &idx, NULL));
+  PetscCall(OptGetChoice(comm, "-geometry", &idx, NULL));
   s->geometry = (Geometry)idx;
   s->dim      = s->geometry == GEOM_AXISYMMETRIC ? 2 : 3;
   what        = s->dim == 2 ? "Lr,Lz" : "Lx,Ly,Lz";
-  for (int d = 0; d < 3; d++) {
-    s->domain[d] = d < s->dim ? 40.0 : 1.0;
-    s->cells[d]  = d < s->dim ? (s->dim == 2 ? 80 : 40) : 1;
-  }
+  for (int d = 0; d < 3; d++) s->domain[d] = 1, s->cells[d] = 1;
+  /* the defaults are the geometry's (the key table's): a list like a given one */
   PetscCall(OptGetRealList(comm, "-domain", 3, v, &n, &set));
-  if (set) {
+  {
     USER_CHECK(n == s->dim, "-domain: expected %s (%" PetscInt_FMT " numbers for geometry %s), got %" PetscInt_FMT, what, s->dim, GeometryNames[s->geometry], n);
     for (int d = 0; d < s->dim; d++) {
       USER_CHECK(v[d] > 0, "-domain: expected positive lengths, got %g", (double)v[d]);
@@ -39,7 +37,7 @@ static PetscErrorCode ReadGrid(MPI_Comm comm, Scene *s)
   }
   what = s->dim == 2 ? "nr,nz" : "nx,ny,nz";
   PetscCall(OptGetRealList(comm, "-cells", 3, v, &n, &set));
-  if (set) {
+  {
     USER_CHECK(n == s->dim, "-cells: expected %s (%" PetscInt_FMT " integers for geometry %s), got %" PetscInt_FMT, what, s->dim, GeometryNames[s->geometry], n);
     for (int d = 0; d < s->dim; d++) {
       USER_CHECK(v[d] >= 1 && v[d] == (PetscReal)(PetscInt)v[d], "-cells: expected positive integers, got %g", (double)v[d]);
@@ -56,16 +54,16 @@ static PetscErrorCode ReadModel(MPI_Comm comm, Scene *s)
   PetscBool set;
 
   PetscFunctionBeginUser;
-  PetscCall(OptGetChoice(comm, "-fd", FDSchemeNames, FD_C4, &idx, NULL));
+  PetscCall(OptGetChoice(comm, "-fd", &idx, NULL));
   s->fd = (FDScheme)idx;
-  PetscCall(OptGetReal(comm, "-skip_bulk", SCENE_SKIP_BULK_DEFAULT, &s->skip_bulk, NULL));
+  PetscCall(OptGetReal(comm, "-skip_bulk", &s->skip_bulk, NULL));
   USER_CHECK(s->skip_bulk >= 0, "-skip_bulk: expected a threshold >= 0 (0: off), got %g", (double)s->skip_bulk);
-  PetscCall(OptGetChoice(comm, "-quadrature", QuadratureNames, QUAD_MIDPOINT, &idx, NULL));
+  PetscCall(OptGetChoice(comm, "-quadrature", &idx, NULL));
   s->quadrature = (Quadrature)idx;
-  PetscCall(OptGetReal(comm, "-kG", -1.0, &s->kG, NULL));
-  PetscCall(OptGetReal(comm, "-m", 0.0, &s->m, NULL));
+  PetscCall(OptGetReal(comm, "-kG", &s->kG, NULL));
+  PetscCall(OptGetReal(comm, "-m", &s->m, NULL));
   for (int d = 0; d < 3; d++) s->symmetry[d] = PETSC_FALSE;
-  PetscCall(OptGetString(comm, "-symmetry", "", buf, sizeof buf, &set));
+  PetscCall(OptGetString(comm, "-symmetry", buf, sizeof buf, &set));
   if (set && strcmp(buf, "none")) {
     char *save = NULL;
     for (char *tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
@@ -106,10 +104,8 @@ static PetscErrorCode ReadShape(MPI_Comm comm, Scene *s, PetscInt i, ShapeType t
   }
   snprintf(key, sizeof key, "-shape%" PetscInt_FMT "_radius", i);
   PetscInt nrad = type == SHAPE_TORUS ? 2 : 1;
-  sh->radius[0] = type == SHAPE_TORUS ? 20 : 10;
-  sh->radius[1] = 10;
-  PetscCall(OptGetRealList(comm, key, 2, v, &n, &set));
-  if (set) {
+  PetscCall(OptGetRealList(comm, key, 2, v, &n, &set)); /* the default is the type's */
+  {
     USER_CHECK(n == nrad, "%s: expected %s for a %s, got %" PetscInt_FMT " numbers", key, nrad == 2 ? "R,r" : "one radius", ShapeTypeNames[type], n);
     for (int k = 0; k < n; k++) {
       USER_CHECK(v[k] > 0, "%s: expected positive radii, got %g", key, (double)v[k]);
@@ -117,7 +113,7 @@ static PetscErrorCode ReadShape(MPI_Comm comm, Scene *s, PetscInt i, ShapeType t
     }
   }
   snprintf(key, sizeof key, "-shape%" PetscInt_FMT "_length", i);
-  PetscCall(OptGetReal(comm, key, 20.0, &sh->length, &set));
+  PetscCall(OptGetReal(comm, key, &sh->length, &set));
   USER_CHECK(sh->length >= 0, "%s: expected a length >= 0, got %g", key, (double)sh->length);
   USER_CHECK(!set || type == SHAPE_CAPSULE, "%s: only a capsule has a length", key);
   snprintf(key, sizeof key, "-shape%" PetscInt_FMT "_modulation", i);
@@ -128,7 +124,7 @@ static PetscErrorCode ReadShape(MPI_Comm comm, Scene *s, PetscInt i, ShapeType t
     sh->modulation[0] = v[0], sh->modulation[1] = v[1];
   }
   snprintf(key, sizeof key, "-shape%" PetscInt_FMT "_axis", i);
-  PetscCall(OptGetChoice(comm, key, AxisNames, 2, &idx, &set));
+  PetscCall(OptGetChoice(comm, key, &idx, &set));
   USER_CHECK(!set || type != SHAPE_SPHERE, "%s: a sphere has no axis", key);
   USER_CHECK(!axi || idx == 2, "%s: axisymmetric shapes have the z axis, got '%s'", key, AxisNames[idx]);
   sh->axis = axi ? 1 : idx; /* grid direction of the axis: z is direction 1 in (r, z) */
@@ -170,11 +166,11 @@ PetscErrorCode SceneFromOptions(MPI_Comm comm, Scene *s)
   for (PetscInt i = 0; i < VESICLE_MAX_SHAPES; i++) {
     PetscInt idx;
     snprintf(key, sizeof key, "-shape%" PetscInt_FMT "_type", i);
-    PetscCall(OptGetChoice(comm, key, ShapeTypeNames, 0, &idx, &set));
+    PetscCall(OptGetChoice(comm, key, &idx, &set));
     if (!set) continue;
     PetscCall(ReadShape(comm, s, i, (ShapeType)idx, &s->shapes[s->nshapes++]));
   }
-  PetscCall(OptGetString(comm, "-init", "", s->init, sizeof s->init, &set));
+  PetscCall(OptGetString(comm, "-init", s->init, sizeof s->init, &set));
   USER_CHECK(!set || s->init[0], "-init: missing value, expected FILE.h5");
   USER_CHECK(!(s->init[0] && s->nshapes), "-init: the field comes either from -init or from shapes, not both");
   /* a string's first path may come from its own files instead (path/first_path.c reads them) */

@@ -9,6 +9,7 @@
 #include "model/shapes.h"
 #include "model/topology.h"
 #include "model/model.h"
+#include "step/flow.h"
 #include <dirent.h>
 #include <stdlib.h>
 #include <string.h>
@@ -143,37 +144,33 @@ PetscErrorCode StringOptionsFromOptions(MPI_Comm comm, const Scene *s, StringOpt
 
   PetscFunctionBeginUser;
   PetscCall(PetscMemzero(o, sizeof *o));
-  PetscCall(OptGetInt(comm, "-images", 24, &o->images, NULL));
+  PetscCall(OptGetInt(comm, "-images", &o->images, NULL));
   USER_CHECK(o->images >= 3, "-images: a string needs at least 3 images, got %d", (int)o->images);
   USER_CHECK(o->images <= 1000, "-images: expected at most 1000 images, got %d", (int)o->images);
-  PetscCall(OptGetChoice(comm, "-reparam", PathInterpNames, PATH_LINEAR, &idx, NULL));
+  PetscCall(OptGetChoice(comm, "-reparam", &idx, NULL));
   o->interp = (PathInterp)idx;
-  PetscCall(OptGetChoice(comm, "-string_ends", StringEndsNames, STRING_ENDS_RELAX, &idx, NULL));
+  PetscCall(OptGetChoice(comm, "-string_ends", &idx, NULL));
   o->ends     = (StringEnds)idx;
   o->fix_ends = (PetscBool)(o->ends != STRING_ENDS_FREE);
-  PetscCall(OptGetReal(comm, "-string_ends_rtol", 1e-6, &o->ends_rtol, NULL));
+  PetscCall(OptGetReal(comm, "-string_ends_rtol", &o->ends_rtol, NULL));
   USER_CHECK(o->ends_rtol > 0 && o->ends_rtol < 1, "-string_ends_rtol: expected a fraction of the first residual in (0, 1), got %g", (double)o->ends_rtol);
-  PetscCall(OptGetInt(comm, "-string_ends_steps", 100000, &o->ends_steps, NULL));
+  PetscCall(OptGetInt(comm, "-string_ends_steps", &o->ends_steps, NULL));
   USER_CHECK(o->ends_steps >= 1, "-string_ends_steps: expected a number of steps >= 1, got %d", (int)o->ends_steps);
-  PetscCall(OptGetBool(comm, "-string_ends_newton", PETSC_FALSE, &o->ends_newton, NULL));
+  PetscCall(OptGetBool(comm, "-string_ends_newton", &o->ends_newton, NULL));
   USER_CHECK(!o->ends_newton || o->ends == STRING_ENDS_RELAX, "-string_ends_newton: the ends are relaxed by Newton only with -string_ends relax, got %s", StringEndsNames[o->ends]);
-  PetscCall(OptGetBool(comm, "-climb", PETSC_FALSE, &o->climb, NULL));
-  PetscCall(OptGetBool(comm, "-string_upwind", PETSC_TRUE, &o->upwind, NULL));
-  PetscCall(OptGetChoice(comm, "-string_tangent", StringTangentNames, STRING_TANGENT_CENTRAL, &o->tangent, NULL));
+  PetscCall(OptGetBool(comm, "-climb", &o->climb, NULL));
+  PetscCall(OptGetBool(comm, "-string_upwind", &o->upwind, NULL));
+  PetscCall(OptGetChoice(comm, "-string_tangent", &o->tangent, NULL));
   /* measured on the demo's string (tools/bench_string.py): 200 converged in 324 iterations, 1000
    * in 224 but with a residual that stalled near 1e-1 for 100 iterations before the climb */
-  PetscCall(OptGetReal(comm, "-string_dt_max", 200, &o->dt_max, NULL));
-  USER_CHECK(o->dt_max > 0, "-string_dt_max: expected a positive largest pseudo-time step, got %g", (double)o->dt_max);
-  PetscCall(OptGetReal(comm, "-string_newton_rtol", 1e-1, &o->newton_rtol, NULL));
-  USER_CHECK(o->newton_rtol > 0 && o->newton_rtol <= 1, "-string_newton_rtol: expected a fraction of the first residual in (0, 1], got %g", (double)o->newton_rtol);
-  PetscCall(OptGetReal(comm, "-climb_rtol", 1e-2, &o->climb_rtol, NULL));
+  PetscCall(OptGetReal(comm, "-climb_rtol", &o->climb_rtol, NULL));
   USER_CHECK(o->climb_rtol > 0 && o->climb_rtol <= 1, "-climb_rtol: expected a fraction of the first residual in (0, 1], got %g", (double)o->climb_rtol);
   PetscCall(ProteinUnitsFromOptions(comm, &o->units));
-  PetscCall(OptGetInt(comm, "-init_merge_steps", 20000, &o->merge_steps, NULL));
-  PetscCall(OptGetReal(comm, "-init_merge_rtol", 1e-2, &o->merge_rtol, NULL));
+  PetscCall(OptGetInt(comm, "-init_merge_steps", &o->merge_steps, NULL));
+  PetscCall(OptGetReal(comm, "-init_merge_rtol", &o->merge_rtol, NULL));
   USER_CHECK(o->merge_rtol > 0 && o->merge_rtol < 1, "-init_merge_rtol: expected a fraction in (0, 1), got %g", (double)o->merge_rtol);
   USER_CHECK(o->merge_steps >= 1, "-init_merge_steps: expected a number of steps >= 1, got %d", (int)o->merge_steps);
-  PetscCall(OptGetString(comm, "-init_path", "", value, sizeof value, &set));
+  PetscCall(OptGetString(comm, "-init_path", value, sizeof value, &set));
   USER_CHECK(!s->init[0], "-init: a string starts from -init_path (files along the path) or from the scene's shapes; expected -init_path");
   if (set) PetscCall(ResolveFiles(comm, s, value, o));
   PetscCall(ReadApart(comm, s, o));
@@ -320,9 +317,9 @@ static PetscErrorCode FromMerge(MPI_Comm comm, const Scene *s, const StringOptio
 
   PetscFunctionBeginUser;
   /* one merge whatever the string's own step: the same first path for every step variant */
-  s0.kG = 0, mo.kind = STEP_LINEARIZED, mo.dt = MERGE_DT, mo.anderson = 0;
+  s0.kG = 0, mo.method = &StepLinearized, mo.dt = MERGE_DT, mo.anderson = 0;
   PetscCall(ModelCreateOnGrid(g, &s0, &m));
-  PetscCall(StepContextCreate(&m.em, &mo, &ctx));
+  PetscCall(StepContextCreate(&m.em, &mo, "string", &ctx));
   PetscCall(ImageCreate(ctx.R, 0, &im));
   PetscCall(ShapesFillField(s, g, im.phi));
   PetscCall(StepEvaluate(&ctx, &im));
@@ -331,7 +328,7 @@ static PetscErrorCode FromMerge(MPI_Comm comm, const Scene *s, const StringOptio
   PetscCall(StateKeepCreate(like, MERGE_KEEP, &keep));
   PetscCall(StateKeepAdd(&keep, 0, im.phi));
   for (step = 1; step <= o->merge_steps; step++) {
-    PetscCall(StepTake(&ctx, &im));
+    PetscCall(StepTake(&ctx, &im, STEP_FREE, NULL));
     PetscCall(StateKeepAdd(&keep, step, im.phi));
     if (step % 50 == 0 && ncomp > 1) PetscCall(TopologyComponents(&s0, g, im.phi, &ncomp));
     /* the neck opens fast and then widens slowly: the residual peaks after the merge */

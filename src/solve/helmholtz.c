@@ -4,7 +4,8 @@
  * use of hypre's Struct interface on the DMDA boxes. SOLVER_FFT solves in helmholtz_fft.c. */
 #include "solve/helmholtz.h"
 
-const char *const HelmholtzSolverNames[] = {"pfmg", "smg", "jacobi", "fft", NULL};
+const char *const HelmholtzSolverNames[]   = {"pfmg", "smg", "jacobi", "fft", NULL};
+const char *const HelmholtzSolverChoices[] = {"auto", "pfmg", "smg", "jacobi", "fft", NULL};
 
 #define HypreCall(call) \
   do { \

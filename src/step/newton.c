@@ -34,21 +34,25 @@ PetscErrorCode NewtonOptionsFromOptions(MPI_Comm comm, const StepOptions *so, Ne
 
   PetscFunctionBeginUser;
   PetscCall(PetscMemzero(o, sizeof *o));
-  PetscCall(OptGetChoice(comm, "-newton_pc", NewtonPCNames, NEWTON_PC_FACTORED, &idx, NULL));
+  PetscCall(OptGetChoice(comm, "-newton_pc", &idx, NULL));
   o->pc = (NewtonPCKind)idx;
-  PetscCall(OptGetChoice(comm, "-newton_jacobian", NewtonJacobianNames, NEWTON_JACOBIAN_FD, &idx, NULL));
+  PetscCall(OptGetChoice(comm, "-newton_jacobian", &idx, NULL));
   o->jacobian = (NewtonJacobianKind)idx;
-  PetscCall(OptGetReal(comm, "-newton_dt_max", 1e10, &o->dt_max, NULL));
+  PetscCall(OptGetReal(comm, "-newton_dt_max", &o->dt_max, NULL));
   USER_CHECK(o->dt_max >= so->dt, "-newton_dt_max: expected a largest pseudo-time step >= -dt (%g), got %g", (double)so->dt, (double)o->dt_max);
-  PetscCall(OptGetReal(comm, "-newton_factored_shift", 0.1, &o->shift, NULL));
+  PetscCall(OptGetReal(comm, "-newton_factored_shift", &o->shift, NULL));
   USER_CHECK(o->shift > 0, "-newton_factored_shift: expected a shift > 0, got %g", (double)o->shift);
-  PetscCall(OptGetReal(comm, "-newton_deflate", 0, &o->deflate, NULL));
+  PetscCall(OptGetReal(comm, "-newton_deflate", &o->deflate, NULL));
   /* below eps the hats would resolve the interface's profile, which the pair already gets right */
   USER_CHECK(o->deflate == 0 || o->deflate >= 1, "-newton_deflate: expected a coarse spacing >= 1 (eps), or 0 for none, got %g", (double)o->deflate);
-  PetscCall(OptGetChoice(comm, "-newton_update", NewtonUpdateNames, NEWTON_UPDATE_PROFILE, &idx, NULL));
+  PetscCall(OptGetChoice(comm, "-newton_update", &idx, NULL));
   o->update = (NewtonUpdateKind)idx;
-  PetscCall(OptGetChoice(comm, "-newton_merit", NewtonMeritNames, NEWTON_MERIT_ENERGY, &idx, NULL));
+  PetscCall(OptGetChoice(comm, "-newton_merit", &idx, NULL));
   o->merit = (NewtonMeritKind)idx;
+  PetscCall(OptGetReal(comm, "-string_dt_max", &o->path_dt_max, NULL));
+  USER_CHECK(o->path_dt_max > 0, "-string_dt_max: expected a positive largest pseudo-time step, got %g", (double)o->path_dt_max);
+  PetscCall(OptGetReal(comm, "-string_newton_rtol", &o->path_rtol, NULL));
+  USER_CHECK(o->path_rtol > 0 && o->path_rtol <= 1, "-string_newton_rtol: expected a fraction of the first residual in (0, 1], got %g", (double)o->path_rtol);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -662,7 +666,7 @@ static PetscErrorCode Create(StepContext *ctx, Image *im, const NewtonOptions *o
 
   PetscFunctionBeginUser;
   PetscCall(PetscMemzero(nt, sizeof *nt));
-  nt->opt = *o, nt->ctx = ctx, nt->im = im, nt->who = "relax";
+  nt->opt = *o, nt->ctx = ctx, nt->im = im, nt->who = ctx->who;
   nt->hyperplane = hyperplane, nt->mode = hyperplane ? NEWTON_HYPERPLANE : NEWTON_FREE;
   nt->st.dt = so->dt;
   nt->dfl.H = o->deflate;

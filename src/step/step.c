@@ -1,93 +1,142 @@
-/* One relaxation step: derivatives of phi^n, multiplier update, the constrained residual, its
- * correction by K^{-1}, and for the projection the multipliers that keep A and V on target. */
+/* The step interface: the method table and the one call per operation that dispatches to the
+ * context's method; the step keys; and what every method shares: evaluating an image, its
+ * constrained residual, the least-squares constrained gradient, the penalties' scales. */
 #include "step/step.h"
+#include "step/flow.h"
+#include "step/newton_method.h"
+#include "step/newton.h"
 #include "base/options.h"
 
-const char *const StepKindNames[] = {"stabilized", "linearized", "newton", NULL};
+/* The methods -step chooses from: adding one is its own file and one line here. */
+static const StepMethod *const methods[] = {&StepStabilized, &StepLinearized, &StepNewton};
 
+#define NMETHODS (sizeof methods / sizeof methods[0])
 #define USER_CHECK(cond, ...) PetscCheck(cond, comm, PETSC_ERR_USER_INPUT, __VA_ARGS__)
 
-static PetscErrorCode ReadStepOptions(MPI_Comm comm, PetscBool newton, StepOptions *o)
-{
-  PetscInt    idx;
-  PetscMPIInt size;
-  /* auto: one rank needs no multigrid, the cosine-transform solve is exact and 12-17x faster */
-  const char *const solvers[] = {"auto", "pfmg", "smg", "jacobi", "fft", NULL};
+const char *const StepRoleNames[] = {"free", "normal", "climb", NULL};
 
+const char *const *StepMethodNames(void)
+{
+  static const char *names[NMETHODS + 1];
+  for (size_t i = 0; i < NMETHODS; i++) names[i] = methods[i]->name;
+  names[NMETHODS] = NULL;
+  return names;
+}
+
+PetscErrorCode StepMethodFind(MPI_Comm comm, const char *name, const StepMethod **m)
+{
   PetscFunctionBeginUser;
-  PetscCall(PetscMemzero(o, sizeof *o));
-  PetscCall(OptGetChoice(comm, "-step", StepKindNames, STEP_LINEARIZED, &idx, NULL));
-  o->kind = (StepKind)idx;
-  USER_CHECK(newton || o->kind != STEP_NEWTON, "-step: newton is for relax and string only; expected linearized or stabilized");
-  /* measured over the validation scenes (tools/report/README.md): the linearized step needs the
-   * fewest solves per unit time at dt 80 without raising E_aug; the stabilized one is stable to
-   * about 1.6 */
-  /* newton: the first pseudo-time step, grown by the residual's fall (newton.h); 1e4 took 9
-   * iterations on the R = 10 capsule, 80 took 26 */
-  PetscCall(OptGetReal(comm, "-dt", o->kind == STEP_STABILIZED ? 1.0 : o->kind == STEP_LINEARIZED ? 80.0 : 1e4, &o->dt, NULL));
-  USER_CHECK(o->dt > 0, "-dt: expected a positive time step, got %g", (double)o->dt);
-  PetscCall(OptGetReal(comm, "-mobility", 1.0, &o->M, NULL));
-  USER_CHECK(o->M > 0, "-mobility: expected a positive mobility, got %g", (double)o->M);
-  PetscCall(OptGetReal(comm, "-beta", 1.5, &o->beta, NULL));
-  USER_CHECK(o->beta > 0, "-beta: expected a positive stabilization (9/8 or more is stable), got %g", (double)o->beta);
-  PetscCallMPI(MPI_Comm_size(comm, &size));
-  PetscCall(OptGetChoice(comm, "-solver", solvers, 0, &idx, NULL));
-  o->solver = idx ? (HelmholtzSolver)(idx - 1) : size == 1 ? SOLVER_FFT : SOLVER_PFMG;
-  PetscCall(OptGetReal(comm, "-solver_tol", 1e-4, &o->solver_tol, NULL));
-  USER_CHECK(o->solver_tol > 0 && o->solver_tol < 1, "-solver_tol: expected a relative tolerance in (0, 1), got %g", (double)o->solver_tol);
-  PetscCall(OptGetReal(comm, "-ksp_step_rtol", 1e-3, &o->ksp_rtol, NULL));
-  USER_CHECK(o->ksp_rtol > 0 && o->ksp_rtol < 1, "-ksp_step_rtol: expected a relative tolerance in (0, 1), got %g", (double)o->ksp_rtol);
-  PetscCall(OptGetInt(comm, "-anderson", 0, &o->anderson, NULL));
-  USER_CHECK(o->anderson >= 0 && o->anderson <= 20, "-anderson: expected a mixing depth from 0 (off) to 20, got %d", (int)o->anderson);
-  USER_CHECK(o->kind != STEP_NEWTON || o->anderson == 0, "-anderson: not with -step newton (its iterates are Newton's)");
+  *m = NULL;
+  for (size_t i = 0; i < NMETHODS; i++)
+    if (!strcmp(methods[i]->name, name)) *m = methods[i];
+  PetscCheck(*m, comm, PETSC_ERR_ARG_WRONG, "no step method '%s'", name);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 PetscErrorCode StepOptionsFromOptions(MPI_Comm comm, StepOptions *o)
 {
+  PetscInt idx;
+  char     name[32];
+
   PetscFunctionBeginUser;
-  PetscCall(ReadStepOptions(comm, PETSC_FALSE, o));
+  PetscCall(PetscMemzero(o, sizeof *o));
+  PetscCall(OptGetChoice(comm, "-step", &idx, NULL));
+  o->method = methods[idx];
+  PetscCall(PetscStrncpy(name, o->method->name, sizeof name));
+  PetscCall(OptGetReal(comm, "-dt", &o->dt, NULL));
+  USER_CHECK(o->dt > 0, "-dt: expected a positive time step, got %g", (double)o->dt);
+  PetscCall(OptGetReal(comm, "-mobility", &o->M, NULL));
+  USER_CHECK(o->M > 0, "-mobility: expected a positive mobility, got %g", (double)o->M);
+  PetscCall(OptGetReal(comm, "-beta", &o->beta, NULL));
+  USER_CHECK(o->beta > 0, "-beta: expected a positive stabilization (9/8 or more is stable), got %g", (double)o->beta);
+  PetscCall(OptGetChoice(comm, "-solver", &idx, NULL));
+  o->solver_auto = (PetscBool)(idx == 0);
+  o->solver      = idx ? (HelmholtzSolver)(idx - 1) : SOLVER_PFMG;
+  PetscCall(OptGetReal(comm, "-solver_tol", &o->solver_tol, NULL));
+  USER_CHECK(o->solver_tol > 0 && o->solver_tol < 1, "-solver_tol: expected a relative tolerance in (0, 1), got %g", (double)o->solver_tol);
+  PetscCall(OptGetReal(comm, "-ksp_step_rtol", &o->ksp_rtol, NULL));
+  USER_CHECK(o->ksp_rtol > 0 && o->ksp_rtol < 1, "-ksp_step_rtol: expected a relative tolerance in (0, 1), got %g", (double)o->ksp_rtol);
+  PetscCall(OptGetInt(comm, "-anderson", &o->anderson, NULL));
+  USER_CHECK(o->anderson >= 0 && o->anderson <= 20, "-anderson: expected a mixing depth from 0 (off) to 20, got %d", (int)o->anderson);
+  USER_CHECK(o->method->time_history || o->anderson == 0, "-anderson: not with -step %s (its iterates are no time history)", name);
+  PetscCall(NewtonOptionsFromOptions(comm, o, &o->newton));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode StepOptionsFromOptionsNewton(MPI_Comm comm, StepOptions *o)
+PetscErrorCode StepCheckConstraints(MPI_Comm comm, const StepOptions *o, PetscBool projection)
 {
   PetscFunctionBeginUser;
-  PetscCall(ReadStepOptions(comm, PETSC_TRUE, o));
+  USER_CHECK(!o->method->exact_multipliers || projection, "-constraint_method: -step %s solves for the exact multipliers; expected projection", o->method->name);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode StepContextCreate(EnergyModel *em, const StepOptions *o, StepContext *ctx)
+PetscErrorCode StepContextCreate(EnergyModel *em, const StepOptions *o, const char *who, StepContext *ctx)
 {
-  PetscReal a = o->beta * o->dt * o->M * MODEL_BENDING_C;
+  PetscMPIInt size;
+  PetscReal   a;
 
   PetscFunctionBeginUser;
   PetscCall(PetscMemzero(ctx, sizeof *ctx));
-  ctx->opt = *o, ctx->em = em, ctx->along = 1;
+  ctx->opt = *o, ctx->em = em, ctx->who = who, ctx->along = 1;
+  /* one rank needs no multigrid: the cosine-transform solve is exact and 12-17x faster */
+  PetscCallMPI(MPI_Comm_size(em->grid->comm, &size));
+  if (o->solver_auto) ctx->opt.solver = size == 1 ? SOLVER_FFT : SOLVER_PFMG;
+  a = o->beta * o->dt * o->M * MODEL_BENDING_C;
   PetscCall(DerivativesCreate(em, &ctx->dv));
-  PetscCall(VecDuplicate(ctx->dv.muE, &ctx->R));
-  PetscCall(VecDuplicate(ctx->dv.muE, &ctx->delta));
-  PetscCall(VecDuplicate(ctx->dv.muE, &ctx->deltaA));
-  PetscCall(VecDuplicate(ctx->dv.muE, &ctx->deltaV));
-  PetscCall(VecDuplicate(ctx->dv.muE, &ctx->work));
-  PetscCall(VecDuplicate(ctx->dv.muE, &ctx->normal));
-  PetscCall(HelmholtzCreate(em->grid, PetscSqrtReal(a), o->solver, o->solver_tol, 200, &ctx->H));
-  if (o->kind == STEP_LINEARIZED) PetscCall(LinearizedCreate(&ctx->H, em->m, a, o->ksp_rtol, ctx->R, &ctx->lin));
+  Vec *v[] = {&ctx->R, &ctx->delta, &ctx->deltaA, &ctx->deltaV, &ctx->work, &ctx->normal};
+  for (size_t i = 0; i < sizeof v / sizeof v[0]; i++) PetscCall(VecDuplicate(ctx->dv.muE, v[i]));
+  PetscCall(HelmholtzCreate(em->grid, PetscSqrtReal(a), ctx->opt.solver, o->solver_tol, 200, &ctx->H));
+  PetscCall(o->method->create(ctx));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 PetscErrorCode StepContextDestroy(StepContext *ctx)
 {
   PetscFunctionBeginUser;
-  PetscCall(LinearizedDestroy(&ctx->lin));
+  if (ctx->opt.method && ctx->data) PetscCall(ctx->opt.method->destroy(ctx));
   PetscCall(DerivativesDestroy(&ctx->dv));
-  PetscCall(VecDestroy(&ctx->R));
-  PetscCall(VecDestroy(&ctx->delta));
-  PetscCall(VecDestroy(&ctx->deltaA));
-  PetscCall(VecDestroy(&ctx->deltaV));
-  PetscCall(VecDestroy(&ctx->work));
-  PetscCall(VecDestroy(&ctx->normal));
+  Vec *v[] = {&ctx->R, &ctx->delta, &ctx->deltaA, &ctx->deltaV, &ctx->work, &ctx->normal};
+  for (size_t i = 0; i < sizeof v / sizeof v[0]; i++) PetscCall(VecDestroy(v[i]));
   PetscCall(HelmholtzDestroy(&ctx->H));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode StepPrepare(StepContext *ctx, const StepProgress *progress)
+{
+  PetscFunctionBeginUser;
+  if (ctx->opt.method->prepare) PetscCall(ctx->opt.method->prepare(ctx, progress));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode StepTake(StepContext *ctx, Image *im, StepRole role, Vec tau)
+{
+  PetscFunctionBeginUser;
+  PetscCheck(role == STEP_FREE || tau, ctx->em->grid->comm, PETSC_ERR_ARG_NULL, "a %s step needs the path's tangent", StepRoleNames[role]);
+  PetscCall(ctx->opt.method->take(ctx, im, role, role == STEP_FREE ? NULL : tau));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscReal StepTime(const StepContext *ctx)
+{
+  return ctx->opt.method->time(ctx);
+}
+
+PetscBool StepTimeHistory(const StepContext *ctx)
+{
+  return (PetscBool)(ctx->opt.method->time_history && ctx->opt.anderson == 0);
+}
+
+PetscErrorCode StepAttrs(StepContext *ctx, StateAttrs *t)
+{
+  PetscFunctionBeginUser;
+  if (ctx->opt.method->attrs) PetscCall(ctx->opt.method->attrs(ctx, t));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode StepImageAttrs(StepContext *ctx, Image *im, StateAttrs *t)
+{
+  PetscFunctionBeginUser;
+  if (ctx->opt.method->image_attrs) PetscCall(ctx->opt.method->image_attrs(ctx, im, t));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -102,9 +151,7 @@ PetscErrorCode StepEvaluate(StepContext *ctx, Image *im)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-/* out = v - f <v, tau> tau (out may be v): with f = 1 the part of v L2-normal to the unit tangent
- * tau, with f = 2 v reflected in the plane normal to tau (a climbing image). */
-static PetscErrorCode Normal(StepContext *ctx, Vec tau, Vec v, Vec out)
+PetscErrorCode StepNormal(StepContext *ctx, Vec tau, Vec v, Vec out)
 {
   PetscReal a;
 
@@ -115,15 +162,13 @@ static PetscErrorCode Normal(StepContext *ctx, Vec tau, Vec v, Vec out)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-/* ctx->R = the constrained residual with the current multipliers (its part normal to tau when
- * there is one), and its norm. */
-static PetscErrorCode Residual(StepContext *ctx, Image *im, Vec tau)
+PetscErrorCode StepResidual(StepContext *ctx, Image *im, Vec tau)
 {
   PetscReal rr;
 
   PetscFunctionBeginUser;
   PetscCall(ConstraintsResidual(&im->con, &im->e, &ctx->dv, ctx->R));
-  if (tau) PetscCall(Normal(ctx, tau, ctx->R, ctx->R));
+  if (tau) PetscCall(StepNormal(ctx, tau, ctx->R, ctx->R));
   PetscCall(ModelInner(ctx->em, ctx->R, ctx->R, &rr));
   im->resnorm = PetscSqrtReal(rr);
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -133,97 +178,9 @@ PetscErrorCode StepMeasure(StepContext *ctx, Image *im)
 {
   PetscFunctionBeginUser;
   PetscCall(StepEvaluate(ctx, im));
-  PetscCall(Residual(ctx, im, NULL));
+  PetscCall(StepResidual(ctx, im, NULL));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
-
-/* delta = K^{-1}(-dt M b), the solver work added to the image's count. */
-static PetscErrorCode Correction(StepContext *ctx, Image *im, Vec b, Vec delta)
-{
-  PetscInt its;
-  double   t0 = MPI_Wtime();
-
-  PetscFunctionBeginUser;
-  PetscCall(VecAXPBY(ctx->work, -ctx->opt.dt * ctx->opt.M, 0.0, b));
-  if (ctx->opt.kind == STEP_LINEARIZED) PetscCall(LinearizedSolve(&ctx->lin, ctx->work, delta, &its));
-  else PetscCall(HelmholtzSolveP(&ctx->H, ctx->work, delta, &its));
-  ctx->t_solve += MPI_Wtime() - t0;
-  im->solves += its;
-  PetscFunctionReturn(PETSC_SUCCESS);
-}
-
-/* The projected step: the multipliers that put A and V on target after it. With a tangent, every
- * direction the step moves along (the residual, dA/dphi, dV/dphi) is taken normal to it first;
- * the Jacobian of A and V still uses the full dA/dphi, since A's change is what it predicts. */
-static PetscErrorCode ProjectedStep(StepContext *ctx, Image *im, Vec tau)
-{
-  Constraints *c = &im->con;
-
-  PetscFunctionBeginUser;
-  PetscCall(Residual(ctx, im, tau));
-  PetscCall(Correction(ctx, im, ctx->R, ctx->delta));
-  if (c->area && tau) PetscCall(Normal(ctx, tau, ctx->dv.gA, ctx->normal));
-  if (c->area) PetscCall(Correction(ctx, im, tau ? ctx->normal : ctx->dv.gA, ctx->deltaA));
-  if (c->volume && ctx->opt.kind == STEP_STABILIZED && !tau) PetscCall(VecSet(ctx->deltaV, -0.5 * ctx->opt.dt * ctx->opt.M)); /* P^{-1} 1 = 1: zero-flux walls */
-  else if (c->volume) {
-    PetscCall(VecSet(ctx->R, 0.5));
-    if (tau) PetscCall(Normal(ctx, tau, ctx->R, ctx->R));
-    PetscCall(Correction(ctx, im, ctx->R, ctx->deltaV));
-  }
-  PetscCall(ConstraintsProject(c, ctx->em, &ctx->dv, im->phi, ctx->delta, ctx->deltaA, ctx->deltaV, ctx->work, &im->miss));
-  PetscFunctionReturn(PETSC_SUCCESS);
-}
-
-static PetscErrorCode Step(StepContext *ctx, Image *im, Vec tau)
-{
-  PetscBool project = (PetscBool)(im->con.method == CONSTRAINT_PROJECTION && (im->con.area || im->con.volume));
-
-  PetscFunctionBeginUser;
-  PetscCheck(ctx->opt.kind != STEP_NEWTON, ctx->em->grid->comm, PETSC_ERR_ARG_WRONGSTATE, "a Newton iteration is NewtonTake's, not a step of the gradient flow");
-  PetscCall(AndersonBegin(&im->acc, im->phi));
-  PetscCall(StepEvaluate(ctx, im));
-  ConstraintsUpdate(&im->con, &im->e);
-  im->solves = 0, im->miss = 0;
-  if (ctx->opt.kind == STEP_LINEARIZED) PetscCall(LinearizedPrepare(&ctx->lin, im->phi));
-  if (project) PetscCall(ProjectedStep(ctx, im, tau));
-  /* the residual of phi^n with the current multipliers (after the projection found them) */
-  im->Eaug = ConstraintsAugmentedEnergy(&im->con, &im->e);
-  PetscCall(Residual(ctx, im, tau));
-  if (!project) {
-    PetscCall(Correction(ctx, im, ctx->R, ctx->delta));
-    PetscCall(VecAXPY(im->phi, 1.0, ctx->delta));
-  }
-  PetscCall(AndersonMix(&im->acc, im->phi));
-  PetscFunctionReturn(PETSC_SUCCESS);
-}
-
-PetscErrorCode StepTake(StepContext *ctx, Image *im)
-{
-  PetscFunctionBeginUser;
-  PetscCall(Step(ctx, im, NULL));
-  PetscFunctionReturn(PETSC_SUCCESS);
-}
-
-PetscErrorCode StepTakeNormal(StepContext *ctx, Image *im, Vec tau)
-{
-  PetscFunctionBeginUser;
-  ctx->along = 1;
-  PetscCall(Step(ctx, im, tau));
-  PetscFunctionReturn(PETSC_SUCCESS);
-}
-
-PetscErrorCode StepTakeClimbing(StepContext *ctx, Image *im, Vec tau)
-{
-  PetscErrorCode ierr;
-
-  PetscFunctionBeginUser;
-  ctx->along = 2;
-  ierr       = Step(ctx, im, tau);
-  ctx->along = 1;
-  PetscCall(ierr);
-  PetscFunctionReturn(PETSC_SUCCESS);
-}
-
 /* Q v with Q = I - tau tau^T (Q v = v without a tangent), into out. */
 static PetscErrorCode Project(StepContext *ctx, Vec tau, Vec v, Vec out)
 {
@@ -235,7 +192,7 @@ static PetscErrorCode Project(StepContext *ctx, Vec tau, Vec v, Vec out)
     PetscFunctionReturn(PETSC_SUCCESS);
   }
   ctx->along = 1;
-  PetscCall(Normal(ctx, tau, v, out));
+  PetscCall(StepNormal(ctx, tau, v, out));
   ctx->along = along;
   PetscFunctionReturn(PETSC_SUCCESS);
 }

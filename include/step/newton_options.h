@@ -1,0 +1,32 @@
+/* The keys of -step newton, apart from the solver (newton.h) so that the step options carry them:
+ * every command reads them once, whatever its method (-string_ends_newton's ends run Newton under
+ * a flow's string). */
+#pragma once
+#include "base/petsc_compat.h"
+
+typedef enum { NEWTON_PC_HELMHOLTZ, NEWTON_PC_LINEARIZED, NEWTON_PC_FACTORED } NewtonPCKind;
+extern const char *const NewtonPCNames[];
+/* the Jacobian-vector product: a finite difference of F, or the second variation */
+typedef enum { NEWTON_JACOBIAN_FD, NEWTON_JACOBIAN_ANALYTIC } NewtonJacobianKind;
+extern const char *const NewtonJacobianNames[];
+/* how a Newton step delta is added to phi: phi - delta, or in the interface's profile variable
+ * u = atanh(phi), u - delta / (1 - phi^2), in which a displacement of the interface is linear */
+typedef enum { NEWTON_UPDATE_LINEAR, NEWTON_UPDATE_PROFILE } NewtonUpdateKind;
+extern const char *const NewtonUpdateNames[];
+/* what decides a step's length: the control norm's rise alone, or first, for a step that descends
+ * it, the Lagrangian of a FREE iteration (Armijo) */
+typedef enum { NEWTON_MERIT_RESIDUAL, NEWTON_MERIT_ENERGY } NewtonMeritKind;
+extern const char *const NewtonMeritNames[];
+
+typedef struct {
+  NewtonPCKind       pc;
+  NewtonJacobianKind jacobian;
+  PetscReal          dt_max;
+  PetscReal          deflate; /* the shape-mode coarse grid's spacing (eps); 0: none */
+  PetscReal          shift;   /* K's shift in the factored preconditioner */
+  NewtonUpdateKind   update;
+  NewtonMeritKind    merit;
+  /* a path's images (newton_method.c): the cap of the interior images' pseudo-time step, and the
+   * fraction of the path's first residual at which Newton takes over from the flow */
+  PetscReal path_dt_max, path_rtol;
+} NewtonOptions;

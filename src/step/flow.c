@@ -1,0 +1,124 @@
+/* The flow steps: derivatives of phi^n, multiplier update, the constrained residual (normal to
+ * the path's tangent, or reflected along it), its correction by K^{-1}, and for the projection
+ * the multipliers that keep A and V on target. */
+#include "step/flow.h"
+#include "solve/linearized.h"
+
+/* STEP_LINEARIZED's own: the operator (I + a L^2) with W'' frozen at each step's phi^n */
+typedef struct {
+  Linearized lin;
+} Flow;
+
+/* delta = K^{-1}(-dt M b), the solver work added to the image's count. */
+static PetscErrorCode Correction(StepContext *ctx, Image *im, Vec b, Vec delta)
+{
+  Flow    *fl = (Flow *)ctx->data;
+  PetscInt its;
+  double   t0 = MPI_Wtime();
+
+  PetscFunctionBeginUser;
+  PetscCall(VecAXPBY(ctx->work, -ctx->opt.dt * ctx->opt.M, 0.0, b));
+  if (fl->lin.ksp) PetscCall(LinearizedSolve(&fl->lin, ctx->work, delta, &its));
+  else PetscCall(HelmholtzSolveP(&ctx->H, ctx->work, delta, &its));
+  ctx->t_solve += MPI_Wtime() - t0;
+  im->solves += its;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* The projected step: the multipliers that put A and V on target after it. With a tangent, every
+ * direction the step moves along (the residual, dA/dphi, dV/dphi) is taken normal to it first;
+ * the Jacobian of A and V still uses the full dA/dphi, since A's change is what it predicts. */
+static PetscErrorCode ProjectedStep(StepContext *ctx, Image *im, Vec tau)
+{
+  Constraints *c  = &im->con;
+  Flow        *fl = (Flow *)ctx->data;
+
+  PetscFunctionBeginUser;
+  PetscCall(StepResidual(ctx, im, tau));
+  PetscCall(Correction(ctx, im, ctx->R, ctx->delta));
+  if (c->area && tau) PetscCall(StepNormal(ctx, tau, ctx->dv.gA, ctx->normal));
+  if (c->area) PetscCall(Correction(ctx, im, tau ? ctx->normal : ctx->dv.gA, ctx->deltaA));
+  if (c->volume && !fl->lin.ksp && !tau) PetscCall(VecSet(ctx->deltaV, -0.5 * ctx->opt.dt * ctx->opt.M)); /* P^{-1} 1 = 1: zero-flux walls */
+  else if (c->volume) {
+    PetscCall(VecSet(ctx->R, 0.5));
+    if (tau) PetscCall(StepNormal(ctx, tau, ctx->R, ctx->R));
+    PetscCall(Correction(ctx, im, ctx->R, ctx->deltaV));
+  }
+  PetscCall(ConstraintsProject(c, ctx->em, &ctx->dv, im->phi, ctx->delta, ctx->deltaA, ctx->deltaV, ctx->work, &im->miss));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode Step(StepContext *ctx, Image *im, Vec tau)
+{
+  Flow     *fl      = (Flow *)ctx->data;
+  PetscBool project = (PetscBool)(im->con.method == CONSTRAINT_PROJECTION && (im->con.area || im->con.volume));
+
+  PetscFunctionBeginUser;
+  PetscCall(AndersonBegin(&im->acc, im->phi));
+  PetscCall(StepEvaluate(ctx, im));
+  ConstraintsUpdate(&im->con, &im->e);
+  im->solves = 0, im->miss = 0;
+  if (fl->lin.ksp) PetscCall(LinearizedPrepare(&fl->lin, im->phi));
+  if (project) PetscCall(ProjectedStep(ctx, im, tau));
+  /* the residual of phi^n with the current multipliers (after the projection found them) */
+  im->Eaug = ConstraintsAugmentedEnergy(&im->con, &im->e);
+  PetscCall(StepResidual(ctx, im, tau));
+  if (!project) {
+    PetscCall(Correction(ctx, im, ctx->R, ctx->delta));
+    PetscCall(VecAXPY(im->phi, 1.0, ctx->delta));
+  }
+  PetscCall(AndersonMix(&im->acc, im->phi));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* NORMAL removes the residual's part along tau, CLIMB reflects it: the reflection is invertible,
+ * so the climbing image's fixed point is a stationary point of the constrained energy, and
+ * resnorm is then the norm of the whole constrained residual. */
+static PetscErrorCode Take(StepContext *ctx, Image *im, StepRole role, Vec tau)
+{
+  PetscErrorCode ierr;
+
+  PetscFunctionBeginUser;
+  ctx->along = role == STEP_CLIMB ? 2 : 1;
+  ierr       = Step(ctx, im, tau);
+  ctx->along = 1;
+  PetscCall(ierr);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscReal Time(const StepContext *ctx)
+{
+  return ctx->opt.dt;
+}
+
+static PetscErrorCode CreateStabilized(StepContext *ctx)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscNew((Flow **)&ctx->data));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode CreateLinearized(StepContext *ctx)
+{
+  Flow            *fl;
+  const StepOptions *o = &ctx->opt;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscNew(&fl));
+  ctx->data = fl;
+  PetscCall(LinearizedCreate(&ctx->H, ctx->em->m, o->beta * o->dt * o->M * MODEL_BENDING_C, o->ksp_rtol, ctx->R, &fl->lin));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode Destroy(StepContext *ctx)
+{
+  Flow *fl = (Flow *)ctx->data;
+
+  PetscFunctionBeginUser;
+  PetscCall(LinearizedDestroy(&fl->lin));
+  PetscCall(PetscFree(ctx->data));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+const StepMethod StepStabilized = {.name = "stabilized", .time_history = PETSC_TRUE, .create = CreateStabilized, .destroy = Destroy, .take = Take, .time = Time};
+const StepMethod StepLinearized = {.name = "linearized", .time_history = PETSC_TRUE, .create = CreateLinearized, .destroy = Destroy, .take = Take, .time = Time};
