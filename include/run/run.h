@@ -22,6 +22,8 @@ typedef struct {
   PetscInt  misses; /* steps whose constraint projection could not reach the targets */
   PetscReal t, Eprev, res0;
   PetscReal wall;        /* wall seconds of the whole run, as of the last checkpoint written or read */
+  PetscBool converged;   /* the run stopped steady, under the tolerances tols (-tol, -rtol, -ctol, -etol) */
+  PetscReal tols[4];
   double    wall_before; /* wall seconds before this process took over */
   double    t0;          /* when this process took over (0: not yet) */
 } RunState;
@@ -79,6 +81,8 @@ PetscErrorCode RunHistoryPack(Run *run, Vec *v);
 PetscErrorCode RunHistoryUnpack(Run *run);
 PetscErrorCode RunDestroy(Run *run);
 double RunWall(const Run *run);
+/* A restarted run that converged under tolerances no looser than this one's: nothing to do. */
+PetscBool RunAlreadyConverged(const Run *run);
 /* Steps until the step limit, the end time or the steady state; *status is steps, t_end or
  * converged. A NaN or Inf is a PETSC_ERR_NOT_CONVERGED error naming the step. */
 PetscErrorCode RunLoop(Run *run, const RunProblem *p, const char **status);

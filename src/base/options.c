@@ -297,7 +297,7 @@ static void ReferenceHead(FILE *out, const KeyInfo *k)
   ArgText(k, arg, sizeof arg);
   DefaultText(k, def, sizeof def);
   CommandsText(k->cmds, cmds, sizeof cmds);
-  fprintf(out, "### `-%s%s%s`\n%s. %s Default: %s.%s%s\n", k->name, arg[0] ? " " : "", arg, cmds, k->help, def, k->unit && k->unit[0] ? " Unit: " : "", k->unit && k->unit[0] ? k->unit : "");
+  fprintf(out, "### `-%s%s%s`\n%s; default: %s%s%s. %s.\n", k->name, arg[0] ? " " : "", arg, cmds, def, k->unit && k->unit[0] ? "; unit: " : "", k->unit && k->unit[0] ? k->unit : "", k->help);
 }
 
 PetscErrorCode OptionsPrintReference(FILE *out)
@@ -326,9 +326,10 @@ PetscErrorCode OptionsPrintKey(FILE *out, const char *key)
   if (!p) PetscFunctionReturn(PETSC_SUCCESS);
   p = strchr(p, '\n'), p = p ? strchr(p + 1, '\n') : NULL; /* past the generated two lines */
   if (!p) PetscFunctionReturn(PETSC_SUCCESS);
+  while (*p == '\n') p++;
   const char *end = strstr(p, "\n### "), *sec = strstr(p, "\n## ");
   if (!end || (sec && sec < end)) end = sec;
-  fprintf(out, "%.*s\n", (int)(end ? end - p : (long)strlen(p)), p);
+  fprintf(out, "\n%.*s\n", (int)(end ? end - p : (long)strlen(p)), p);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

@@ -24,6 +24,7 @@ typedef struct {
   Run               run;
   PetscInt          index_k; /* -index: the lowest eigenpairs at the final state (0: none) */
   IndexResult       ix;
+  PetscBool         done;         /* a restart of a run converged already: nothing to do */
   char              given[16384]; /* the options as given, for run.opts */
 } Relax;
 
@@ -344,6 +345,8 @@ static PetscErrorCode SetUp(MPI_Comm comm, Relax *rx)
   RunInit(&rx->run, comm, &ro, StepTime(&rx->ctx), StepTimeHistory(&rx->ctx));
   PetscCall(ImageCreate(rx->ctx.R, rx->so.anderson, &rx->im));
   if (ro.restart) PetscCall(ReadCheckpoint(rx));
+  /* before any output is opened (a restarted log is cut back to the checkpoint's step) */
+  if ((rx->done = RunAlreadyConverged(&rx->run))) PetscFunctionReturn(PETSC_SUCCESS);
   else if (rx->s.init[0]) PetscCall(FieldRead(&rx->m.g, rx->s.init, "phi", rx->im.phi));
   else PetscCall(ShapesFillField(&rx->s, &rx->m.g, rx->im.phi));
   PetscCall(SetUpConstraints(comm, rx));
@@ -382,6 +385,12 @@ PetscErrorCode CommandRelax(MPI_Comm comm)
   PetscCall(PetscCalloc1(1, &rx));
   p                   = (RunProblem){"relax", rx, Advance, Log, Snapshot, Checkpoint, ProgressText, PETSC_FALSE};
   PetscErrorCode ierr = SetUp(comm, rx);
+  if (!ierr && rx->done) {
+    PetscCall(PetscFPrintf(comm, stderr, "%s: the run in %s converged at step %d under these tolerances already: nothing to do (a smaller -tol, -rtol or -ctol goes on)\n", p.name, rx->run.o.dir, (int)rx->run.rs.step));
+    PetscCall(CleanUp(rx));
+    PetscCall(PetscFree(rx));
+    PetscFunctionReturn(PETSC_SUCCESS);
+  }
   if (!ierr) ierr = RunLoop(&rx->run, &p, &status);
   if (!ierr) ierr = Finish(rx, status);
   else if (ierr == PETSC_ERR_NOT_CONVERGED && rx->run.rs.t0 > 0) {

@@ -42,6 +42,7 @@ typedef struct {
   PathAnalysis      pa;      /* what the final string says: necks, forces, the protein curve */
   PetscInt          index_k;  /* -index: the lowest eigenpairs at the climbing image (0: none) */
   IndexResult       ix;       /* group 0's; index and eigenvalues on every rank */
+  PetscBool         done; /* a restart of a run converged already: nothing to do */
   char              given[16384];
 } Str;
 
@@ -784,6 +785,8 @@ static PetscErrorCode SetUp(MPI_Comm comm, Str *st)
   }
   StateKeep first = {0};
   if (ro.restart) PetscCall(ReadCheckpoint(st));
+  /* before any output is opened (a restarted log is cut back to the checkpoint's step) */
+  if ((st->done = RunAlreadyConverged(&st->run))) PetscFunctionReturn(PETSC_SUCCESS);
   else { /* its ends first: the constraints' targets are the start's, the ends relax from them */
     PetscCall(StringFirstStates(comm, &st->s, &st->str, &st->so, &st->m.g, &st->pm, st->phi[0], &first));
     PetscCall(VecCopy(first.v[0], st->phi[0]));
@@ -839,6 +842,12 @@ PetscErrorCode CommandString(MPI_Comm comm)
   PetscCall(PetscCalloc1(1, &st));
   p                   = (RunProblem){"string", st, Advance, Log, Snapshot, Checkpoint, ProgressText, PETSC_TRUE};
   PetscErrorCode ierr = SetUp(comm, st);
+  if (!ierr && st->done) {
+    PetscCall(PetscFPrintf(comm, stderr, "%s: the run in %s converged at step %d under these tolerances already: nothing to do (a smaller -tol, -rtol or -ctol goes on)\n", p.name, st->run.o.dir, (int)st->run.rs.step));
+    PetscCall(CleanUp(st));
+    PetscCall(PetscFree(st));
+    PetscFunctionReturn(PETSC_SUCCESS);
+  }
   if (!ierr) ierr = RunLoop(&st->run, &p, &status);
   if (!ierr) ierr = Finish(st, status);
   else if (ierr == PETSC_ERR_NOT_CONVERGED && st->run.rs.t0 > 0) PetscCall(WriteSummary(st, "diverged")); /* the NaN stop; the checkpoint stays */

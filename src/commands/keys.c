@@ -46,7 +46,7 @@ const KeyInfo VesicleKeys[] = {
   /* a run's folder */
   {"out", "DIR", NULL, NULL, {{0}}, "none", "", R | S | F, "the output folder (must not exist)", NULL},
   {"restart", "DIR", NULL, NULL, {{0}}, "none", "", RS, "go on with the run in DIR from its checkpoint", NULL},
-  {"run", "DIR", NULL, NULL, {{0}}, "none", "", F, "a run folder: its grid (run.opts) and final field", NULL},
+  {"run", "DIR", NULL, NULL, {{0}}, "none", "", E | F, "a run folder: its scene (run.opts) and final state", NULL},
   /* the step */
   {"step", NULL, NULL, "linearized", {{0}}, NULL, "", RS, "how an image moves: two flows, or Newton-Krylov", StepMethodNames},
   {"dt", "REAL", NULL, "80", {{"step=stabilized", "1"}, {"step=newton", "1e4"}}, NULL, "tau", RS, "time step (newton: its first)", NULL},

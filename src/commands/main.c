@@ -49,30 +49,30 @@ static int Help(int argc, char **argv)
   return -1;
 }
 
-/* A restart reads the run's own options first (its run.opts), then the command line's. One
- * -restart only: two folders are no one run. */
-static int RestartOptions(int argc, char **argv, char *path, size_t len)
+/* -restart DIR (and -run DIR) read the run's own options first (its run.opts), then the command
+ * line's. One run folder only: two are no one run. */
+static int RunFolderOptions(int argc, char **argv, char *path, size_t len)
 {
-  const char *dir = NULL;
+  const char *dir = NULL, *key = NULL;
 
   path[0] = 0;
   for (int i = 1; i < argc; i++) {
-    if (strcmp(argv[i], "-restart")) continue;
+    if (strcmp(argv[i], "-restart") && strcmp(argv[i], "-run")) continue;
     if (i + 1 >= argc || argv[i + 1][0] == '-') {
-      fprintf(stderr, "vesicle: error: -restart: missing value, expected DIR (a run folder)\n");
+      fprintf(stderr, "vesicle: error: %s: missing value, expected DIR (a run folder)\n", argv[i]);
       return 2;
     }
     if (dir) {
-      fprintf(stderr, "vesicle: error: -restart: given twice ('%s' and '%s'); expected one run folder\n", dir, argv[i + 1]);
+      fprintf(stderr, "vesicle: error: %s: given twice ('%s' and '%s'); expected one run folder\n", argv[i], dir, argv[i + 1]);
       return 2;
     }
-    dir = argv[i + 1];
+    dir = argv[i + 1], key = argv[i];
   }
   if (!dir) return 0;
   snprintf(path, len, "%s/run.opts", dir);
   FILE *fp = fopen(path, "r");
   if (!fp) {
-    fprintf(stderr, "vesicle: error: -restart: '%s' is not a vesicle run folder (no run.opts)\n", dir);
+    fprintf(stderr, "vesicle: error: %s: '%s' is not a vesicle run folder (no run.opts)\n", key, dir);
     return 2;
   }
   fclose(fp);
@@ -109,7 +109,7 @@ int main(int argc, char **argv)
   argv[1] = argv[0]; /* PETSc sees the options only */
   argc--, argv++;
   char restart_opts[4096];
-  if ((rc = RestartOptions(argc, argv, restart_opts, sizeof restart_opts))) return rc;
+  if ((rc = RunFolderOptions(argc, argv, restart_opts, sizeof restart_opts))) return rc;
   char **args = malloc((size_t)(argc + 3) * sizeof *args);
   int    nargs = 0;
   if (!args) {

@@ -153,10 +153,34 @@ static PetscErrorCode ReadNoise(MPI_Comm comm, Scene *s)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+/* -run DIR: the scene is the run's (its run.opts, which the entry point reads first) and the field
+ * its final state (final.h5 of relax; saddle.h5 of a climbing string): the run's own initial field
+ * (its shapes, noise, -init) is not this one's. */
+static PetscErrorCode ReadRun(MPI_Comm comm, Scene *s, PetscBool *run)
+{
+  char        dir[PETSC_MAX_PATH_LEN], path[PETSC_MAX_PATH_LEN];
+  PetscBool   set;
+  const char *fields[] = {"final.h5", "saddle.h5"};
+
+  PetscFunctionBeginUser;
+  PetscCall(OptGetString(comm, "-run", dir, sizeof dir, &set));
+  *run = set;
+  if (!set) PetscFunctionReturn(PETSC_SUCCESS);
+  for (int k = 0; k < 2 && set; k++) {
+    FILE *fp;
+    PetscCall(PetscSNPrintf(path, sizeof path, "%s/%s", dir, fields[k]));
+    if ((fp = fopen(path, "r"))) fclose(fp), set = PETSC_FALSE;
+  }
+  USER_CHECK(!set, "-run: '%s' holds no final state (final.h5 of relax, or saddle.h5 of string -climb)", dir);
+  PetscCall(PetscStrncpy(s->init, path, sizeof s->init));
+  s->nshapes = 0;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 PetscErrorCode SceneFromOptions(MPI_Comm comm, Scene *s)
 {
   char      key[64];
-  PetscBool set;
+  PetscBool set, run;
 
   PetscFunctionBeginUser;
   PetscCall(PetscMemzero(s, sizeof *s));
@@ -172,11 +196,12 @@ PetscErrorCode SceneFromOptions(MPI_Comm comm, Scene *s)
   }
   PetscCall(OptGetString(comm, "-init", s->init, sizeof s->init, &set));
   USER_CHECK(!set || s->init[0], "-init: missing value, expected FILE.h5");
+  PetscCall(ReadRun(comm, s, &run));
   USER_CHECK(!(s->init[0] && s->nshapes), "-init: the field comes either from -init or from shapes, not both");
   /* a string's first path may come from its own files instead (path/first_path.c reads them) */
   PetscCall(PetscOptionsHasName(NULL, NULL, "-init_path", &set));
   USER_CHECK(s->init[0] || s->nshapes || set, "no initial field: give shapes (-shape0_type sphere ...) or -init FILE.h5 (string: -init_path)");
-  PetscCall(ReadNoise(comm, s));
+  if (!run) PetscCall(ReadNoise(comm, s));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

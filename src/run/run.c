@@ -58,6 +58,20 @@ void RunStateAttrs(Run *run, StateAttrs *t)
   StateAttrsInt(t, "its_total", &rs->its_total);
   StateAttrsReal(t, "res0", &rs->res0);
   StateAttrsInt(t, "projection_misses", &rs->misses);
+  StateAttrsBool(t, "converged", &rs->converged);
+  StateAttrsReal(t, "converged_tol", &rs->tols[0]);
+  StateAttrsReal(t, "converged_rtol", &rs->tols[1]);
+  StateAttrsReal(t, "converged_ctol", &rs->tols[2]);
+  StateAttrsReal(t, "converged_etol", &rs->tols[3]);
+}
+
+PetscBool RunAlreadyConverged(const Run *run)
+{
+  const RunOptions *o  = &run->o;
+  const PetscReal  *tl = run->rs.tols;
+  /* -etol 0 is off: the loosest */
+  PetscReal etol = o->etol > 0 ? o->etol : PETSC_MAX_REAL, etol_then = tl[3] > 0 ? tl[3] : PETSC_MAX_REAL;
+  return (PetscBool)(o->restart && run->rs.converged && o->tol >= tl[0] && o->rtol >= tl[1] && o->ctol >= tl[2] && etol >= etol_then);
 }
 
 void RunResume(Run *run)
@@ -132,17 +146,33 @@ static PetscBool Finite(PetscReal x)
   return (PetscBool)(isfinite((double)x) != 0);
 }
 
-static PetscErrorCode Progress(Run *run, const RunProblem *p, double *last, PetscInt first, PetscInt target)
+/* The progress line. What is left is estimated from the residual's rate since the last line
+ * towards -rtol of its first (a run stops on that among its tests), not from the step cap, which
+ * a converging run never reaches; none while the residual does not fall. */
+typedef struct {
+  double    last;     /* when the last line was printed */
+  PetscInt  step;     /* and at which step, */
+  PetscReal residual; /* with which residual */
+} ProgressState;
+
+static PetscErrorCode Progress(Run *run, const RunProblem *p, ProgressState *ps, PetscInt first, PetscInt target, PetscReal residual)
 {
   double now = MPI_Wtime();
-  char   mid[512] = "";
+  char   mid[512] = "", left[96] = "";
 
   PetscFunctionBeginUser;
-  if (run->o.progress <= 0 || now - *last < run->o.progress) PetscFunctionReturn(PETSC_SUCCESS);
-  *last       = now;
-  double rate = (run->rs.step - first) / (now - run->rs.t0);
+  if (run->o.progress <= 0 || now - ps->last < run->o.progress) PetscFunctionReturn(PETSC_SUCCESS);
+  double    rate = (run->rs.step - first) / (now - run->rs.t0);
+  PetscReal goal = run->o.rtol * run->rs.res0;
+  PetscInt  steps = run->rs.step - ps->step;
+  if (steps > 0 && residual > goal && ps->residual > residual && rate > 0) {
+    double q    = pow((double)(residual / ps->residual), 1.0 / (double)steps); /* per step */
+    double more = PetscMin(log((double)(goal / residual)) / log(q), (double)(target - run->rs.step));
+    PetscCall(PetscSNPrintf(left, sizeof left, "  about %.0f s left at the residual's rate", more / rate));
+  } else if (residual > goal) PetscCall(PetscSNPrintf(left, sizeof left, "  residual not falling: no estimate of what is left"));
+  ps->last = now, ps->step = run->rs.step, ps->residual = residual;
   PetscCall(p->progress(p->ctx, run, mid, sizeof mid));
-  PetscCall(PetscFPrintf(run->comm, stderr, "%s: step %d/%d  t %.4g  %s  %.3g steps/s  about %.0f s left\n", p->name, (int)run->rs.step, (int)target, (double)run->rs.t, mid, rate, rate > 0 ? (target - run->rs.step) / rate : 0.0));
+  PetscCall(PetscFPrintf(run->comm, stderr, "%s: step %d/%d  t %.4g  %s  %.3g steps/s%s\n", p->name, (int)run->rs.step, (int)target, (double)run->rs.t, mid, rate, left));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -185,8 +215,8 @@ static PetscErrorCode Judge(Run *run, const RunProblem *p, const RunStep *st, Pe
 PetscErrorCode RunLoop(Run *run, const RunProblem *p, const char **status)
 {
   RunState *rs     = &run->rs;
-  PetscInt  first  = rs->step, target = run->o.steps;
-  double    last   = MPI_Wtime();
+  PetscInt      first = rs->step, target = run->o.steps;
+  ProgressState ps    = {MPI_Wtime(), rs->step, 0};
 
   PetscFunctionBeginUser;
   if (run->o.has_t_end) target = (PetscInt)ceil((double)(run->o.t_end / run->dt) - 1e-9);
@@ -210,9 +240,11 @@ PetscErrorCode RunLoop(Run *run, const RunProblem *p, const char **status)
       rs->wall = RunWall(run);
       PetscCall(p->checkpoint(p->ctx, run));
     }
-    PetscCall(Progress(run, p, &last, first, target));
+    PetscCall(Progress(run, p, &ps, first, target, st.residual));
     if (converged) {
-      *status = "converged";
+      *status       = "converged";
+      rs->converged = PETSC_TRUE;
+      rs->tols[0] = run->o.tol, rs->tols[1] = run->o.rtol, rs->tols[2] = run->o.ctol, rs->tols[3] = run->o.etol;
       break;
     }
   }
