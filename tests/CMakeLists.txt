@@ -1,5 +1,5 @@
 # Tests: `ctest` from the build folder; labels unit, convergence, mpi, regression.
-set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Debian python3 (the tests use its standard library only)")
+set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Debian python3, with its numpy and h5py (tools/setup.sh installs them)")
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 set(MPIRUN ${MPIEXEC_EXECUTABLE} --allow-run-as-root --oversubscribe ${MPIEXEC_NUMPROC_FLAG})
 

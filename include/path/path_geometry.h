@@ -32,12 +32,7 @@ PetscErrorCode PathArcLength(const Metric *pm, PetscInt n, Vec *phi, Vec work, P
  * 1000 times more; where the path's curvature kappa does not vary along it, as on a translation,
  * that landing error then goes). The linear images are O(h^2) from the path (the chords' sag),
  * the cubic ones O(h^4) at every image, the end cells included (natural ends, S'' = 0, would miss
- * the path's curvature there: O(h^2)). Measured on a translating sphere from an uneven start
- * (tests/test_string.c, n = 11, 21, 41, 2026-12-16): against the equal-arc reference linear order
- * 1.9-2.0, cubic 3.3 then 2.0 (the landing) with 0.18 of linear's error from n = 21; cubic's
- * distance from the path orders 3.35, 3.80 (its worst image the last but one, in the coarsest
- * cells; 4.8 over the middle half); after a second call cubic's error against the reference is
- * that distance, orders 3.38, 3.80. n = 2 moves nothing.
+ * the path's curvature there: O(h^2)). Measured on a translating sphere: tools/report/2026-12-16-string-geometry.md. n = 2 moves nothing.
  * n < 2, or two consecutive images that coincide (a zero segment: no arc-length parameter), is
  * an error naming the images. */
 PetscErrorCode PathReparametrize(const Metric *pm, PathInterp kind, PetscInt n, Vec *phi, Vec *work, PetscReal *s);
@@ -65,7 +60,6 @@ PetscErrorCode PathTangent(const Metric *pm, PetscInt n, Vec *phi, PetscInt i, V
 PetscErrorCode PathSplineSlopeWeights(PetscInt n, const PetscReal *s, PetscScalar *W);
 
 /* The unit tangent sum_k w_k phi_k / ||.|| for one row w of PathSplineSlopeWeights (the images'
- * own, so every image is read: n vector updates), normalised in pm. On Mueller-Brown's minimum
- * energy path (tests/test_string_method.c) the string method's images land 1.2e-5 from it with
- * this tangent at 81 images, 5.2e-4 with PathTangent's. */
+ * own, so every image is read: n vector updates), normalised in pm. Closer to the path than
+ * PathTangent's (tools/report/2026-12-16-string-geometry.md). */
 PetscErrorCode PathSplineTangent(const Metric *pm, PetscInt n, Vec *phi, const PetscScalar *w, Vec tau);

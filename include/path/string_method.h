@@ -19,13 +19,9 @@ typedef enum {
  *   CENTRAL: phi_{i+1} - phi_{i-1} (PathTangent), second order.
  *   SPLINE:  the not-a-knot cubic spline through all the images (PathSplineTangent), fourth
  *            order: n vector updates per image (the spline's slope weights formed once per
- *            iteration), as the cubic re-placement. Its fixed point is
- *            the same minimum energy path discretized closer: on Mueller-Brown the converged
- *            images lie 1.97e-3, 3.4e-4, 1.2e-5 from the true path at 21, 41, 81 images, against
- *            6.6e-3, 2.0e-3, 5.2e-4 with CENTRAL. Alone it is the less stable of the two (its
- *            difference operator is 1.7 times larger at the worst wavelength): 81 images ran to
- *            dt 2.0e-5, CENTRAL to 5.3e-5; with upwind steps (below) both run to the explicit
- *            limit. */
+ *            iteration), as the cubic re-placement. Its fixed point is the same minimum energy path,
+ *            discretized closer; alone it is the less stable of the two, with upwind steps
+ *            both run to the explicit limit (tools/report/2026-12-16-string-geometry.md). */
 typedef enum { STRING_TANGENT_CENTRAL, STRING_TANGENT_SPLINE } StringTangent;
 extern const char *const StringTangentNames[];
 
@@ -37,7 +33,7 @@ typedef PetscErrorCode (*StringStepFn)(void *ctx, PetscInt i, StringMode mode, V
 typedef struct {
   PetscInt     n;   /* images */
   Vec         *phi; /* all n images, held by every group: the owner's copy is sent after each step */
-  Metric   pm;
+  Metric       pm;
   PathInterp   interp;
   PetscBool    fix_ends;
   PetscReal    dt; /* time per iteration */
@@ -57,18 +53,7 @@ typedef struct {
    * images' energies, so that any step and preconditioner are covered. It vanishes with the
    * steps (D = 0 iff every d_i = 0), so the fixed point is unchanged: the zero of the normal
    * residual along the tangent above, not the K path of a preconditioned step. Measured on
-   * Mueller-Brown (tests/test_string_method.c, tools/bench_string_tangent.c): explicit steps at
-   * 81 images run to dt 4.9e-4, the explicit limit 2 / 4068 of minimum A, where the own steps
-   * stop at 5.3e-5 (41 images: 3.2e-4), and take 160 iterations at 3.9e-4 where the own steps
-   * take 5100 at 4.3e-5; K = I + dt |H|, standing for the linearized step, from near the path:
-   * dt 30 (the measurement's top) at 21 to 81 images in 47 to 79 iterations, where the own steps
-   * stop at 5.1e-5 (81 images) and 3.2e-4 (41), except 81 images cubic, which ran to 24 (above,
-   * the preconditioned step's part along the path let two images pass each other by the
-   * intermediate minimum, a fold the re-placement keeps); a fixed K = diag(1, 5): the
-   * unpreconditioned images to 2e-13, 0.097 from K's own path. It leaves alone the period-2 cycle
-   * the program's reduced fusion string falls into at linearized dt 200 (images 2-4; residual
-   * 8.4e-2 / 6.0e-2 alternating with the own steps, 8.3e-2 / 5.9e-2 with these): that cycle is
-   * not this transport. Costs n - 2
+   * Mueller-Brown: tools/report/2026-12-16-string-geometry.md. Costs n - 2
    * vector copies per iteration (every group keeps the string before the steps in work), two
    * inner products per image and three vector updates per corrected image. */
   StringTangent tangent;

@@ -1,6 +1,7 @@
-/* `-step newton`: stationary states of the constrained energy by Newton-Krylov on PETSc's SNES,
- * globalized by pseudo-transient continuation. One call of NewtonTake is one Newton iteration, so
- * relax's run loop, log, checkpoint and restart serve it unchanged. */
+/* The Newton-Krylov iteration on PETSc's SNES for stationary states of the constrained energy,
+ * globalized by pseudo-transient continuation: the solver under -step newton (newton_method.h,
+ * which decides which mode serves which role and keeps each image's NewtonState). One call of
+ * NewtonTake is one Newton iteration. */
 #pragma once
 #include "step/step.h"
 #include "step/newton_deflation.h"
@@ -8,8 +9,8 @@
 #include "solve/linearized.h"
 #include <petscsnes.h>
 
-/* What a checkpoint restores for an exact restart (relax writes it as the attributes newton_dt
- * and newton_fprev): the pseudo-time step and the control norm its growth is measured against. */
+/* An image's pseudo-time state, which a checkpoint restores for an exact restart: the pseudo-time
+ * step and the control norm its growth is measured against. */
 typedef struct {
   PetscReal dt, fprev;
 } NewtonState;

@@ -7,19 +7,8 @@
  * (1 - phi^2) times the hats of a coarse grid of spacing H: every smooth Y down to wavelength 2H.
  * The preconditioner is the two-level one, coarse first: c = E^{-1} Y^T r, y = Z c + P^{-1} (r - A Z c),
  * E = Y^T A Z, which is exact on span Z and a fixed linear map (left GMRES keeps it).
- * Measured on the issue's capsule (H = 4): the early solves take 20 to 50 Krylov iterations
- * instead of 300 (cut) at R = 40, 129 -> 88 per iteration at R = 20 (50 modes), 273 -> 107 at
- * R = 40 (100 modes, with -newton_jacobian analytic); but the exact shape steps are the
- * nonlinear ones, so the Newton count does not fall with it (R = 20: 48 iterations instead of 28;
- * R = 40: 92 instead of 125), and at R = 80 (199 modes) the products cost as much as the solve.
- * With the profile update (2026-12-17) the gain depends on where the coarse grid falls: R = 20
- * in the 28 x 46 box 85 Krylov iterations per Newton iteration against 130, in the 28 x 48 box
- * 139 against 130. At the R = 80 capsule's start 1000 GMRES iterations reduce the preconditioned
- * residual to 1.6e-3 of its first without it, 8.9e-4 with H = 4; with the modes smoothed by two
- * Richardson sweeps of the preconditioner (the hats approximate the soft modes only to O(eps/R),
- * which the stiff part of the operator amplifies) 3.7e-6 in 600, yet the Newton iteration from
- * there was no faster (E 1.1985 after 16 iterations, the residual still 0.26 of its first). Hence
- * off by default. */
+ * It speeds up the early linear solves but not the Newton count, and at R = 80 its products
+ * cost as much as the solve (tools/report/2026-12-17-newton-steady-states.md): off by default. */
 #pragma once
 #include "base/grid.h"
 #include <petscvec.h>

@@ -1,5 +1,7 @@
-/* The run loop and its stop tests. The steady state is declared when the energy change per unit
- * time, the residual relative to its first value and the constraint errors are all small. */
+/* The run loop and its stop tests. A flow is steady when its energy change per unit time, its
+ * residual relative to the first and its constraint errors are all small and (-etol) the energy
+ * still to come from the residual's rate is too; a path when its images' motion replaces the
+ * energy change. */
 #include "run/run.h"
 #include "base/options.h"
 #include <math.h>
