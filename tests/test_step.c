@@ -2,7 +2,7 @@
  * to its round-off tolerance and reports a target it cannot reach (taking its best iterate); a
  * field file's state attributes of every type come back bit for bit,
  * with every dataset; text files are whole or absent.
- * The string's step (StepTakeNormal) projects the residual normal to a tangent before it
+ * The string's step (StepTake, STEP_NORMAL) projects the residual normal to a tangent before it
  * preconditions.
  * usage: test_step projection | state | normal   (either on 1 or 2 ranks) */
 #include "step/step.h"
