@@ -83,6 +83,8 @@ PetscErrorCode RunDestroy(Run *run);
 double RunWall(const Run *run);
 /* A restarted run that converged under tolerances no looser than this one's: nothing to do. */
 PetscBool RunAlreadyConverged(const Run *run);
+/* Its one line on stderr. */
+PetscErrorCode RunReportConverged(const Run *run, const char *name);
 /* Steps until the step limit, the end time or the steady state; *status is steps, t_end or
  * converged. A NaN or Inf is a PETSC_ERR_NOT_CONVERGED error naming the step. */
 PetscErrorCode RunLoop(Run *run, const RunProblem *p, const char **status);

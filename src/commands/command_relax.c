@@ -385,14 +385,9 @@ PetscErrorCode CommandRelax(MPI_Comm comm)
   PetscCall(PetscCalloc1(1, &rx));
   p                   = (RunProblem){"relax", rx, Advance, Log, Snapshot, Checkpoint, ProgressText, PETSC_FALSE};
   PetscErrorCode ierr = SetUp(comm, rx);
-  if (!ierr && rx->done) {
-    PetscCall(PetscFPrintf(comm, stderr, "%s: the run in %s converged at step %d under these tolerances already: nothing to do (a smaller -tol, -rtol or -ctol goes on)\n", p.name, rx->run.o.dir, (int)rx->run.rs.step));
-    PetscCall(CleanUp(rx));
-    PetscCall(PetscFree(rx));
-    PetscFunctionReturn(PETSC_SUCCESS);
-  }
-  if (!ierr) ierr = RunLoop(&rx->run, &p, &status);
-  if (!ierr) ierr = Finish(rx, status);
+  if (!ierr && rx->done) PetscCall(RunReportConverged(&rx->run, p.name));
+  else if (!ierr) ierr = RunLoop(&rx->run, &p, &status);
+  if (!ierr && !rx->done) ierr = Finish(rx, status);
   else if (ierr == PETSC_ERR_NOT_CONVERGED && rx->run.rs.t0 > 0) {
     /* a failed Newton iteration leaves the state as it was: worth a checkpoint, unlike a NaN */
     if (rx->so.method->failure_keeps_state) PetscCall(WriteCheckpoint(rx));

@@ -842,14 +842,9 @@ PetscErrorCode CommandString(MPI_Comm comm)
   PetscCall(PetscCalloc1(1, &st));
   p                   = (RunProblem){"string", st, Advance, Log, Snapshot, Checkpoint, ProgressText, PETSC_TRUE};
   PetscErrorCode ierr = SetUp(comm, st);
-  if (!ierr && st->done) {
-    PetscCall(PetscFPrintf(comm, stderr, "%s: the run in %s converged at step %d under these tolerances already: nothing to do (a smaller -tol, -rtol or -ctol goes on)\n", p.name, st->run.o.dir, (int)st->run.rs.step));
-    PetscCall(CleanUp(st));
-    PetscCall(PetscFree(st));
-    PetscFunctionReturn(PETSC_SUCCESS);
-  }
-  if (!ierr) ierr = RunLoop(&st->run, &p, &status);
-  if (!ierr) ierr = Finish(st, status);
+  if (!ierr && st->done) PetscCall(RunReportConverged(&st->run, p.name));
+  else if (!ierr) ierr = RunLoop(&st->run, &p, &status);
+  if (!ierr && !st->done) ierr = Finish(st, status);
   else if (ierr == PETSC_ERR_NOT_CONVERGED && st->run.rs.t0 > 0) PetscCall(WriteSummary(st, "diverged")); /* the NaN stop; the checkpoint stays */
   PetscCall(CleanUp(st));
   PetscCall(PetscFree(st));

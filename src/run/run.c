@@ -67,6 +67,13 @@ void RunStateAttrs(Run *run, StateAttrs *t)
   StateAttrsReal(t, "converged_etol", &rs->tols[3]);
 }
 
+PetscErrorCode RunReportConverged(const Run *run, const char *name)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscFPrintf(run->comm, stderr, "%s: the run in %s converged at step %d under these tolerances already: nothing to do (a smaller -tol, -rtol or -ctol goes on)\n", name, run->o.dir, (int)run->rs.step));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 PetscBool RunAlreadyConverged(const Run *run)
 {
   const RunOptions *o  = &run->o;
