@@ -229,7 +229,8 @@ PetscErrorCode RunLoop(Run *run, const RunProblem *p, const char **status)
 
   PetscFunctionBeginUser;
   if (run->o.has_t_end) target = (PetscInt)ceil((double)(run->o.t_end / run->dt) - 1e-9);
-  *status = "steps";
+  *status       = "steps";
+  rs->converged = PETSC_FALSE; /* it goes on: steady again only by this run's tests */
   while (rs->step < target) {
     RunStep   st = {0, 0, PETSC_FALSE, 0, 0, 0};
     PetscBool converged = PETSC_FALSE;
