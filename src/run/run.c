@@ -155,31 +155,41 @@ static PetscBool Finite(PetscReal x)
   return (PetscBool)(isfinite((double)x) != 0);
 }
 
-/* The progress line. What is left is estimated from the residual's rate since the last line
- * towards -rtol of its first (a run stops on that among its tests), not from the step cap, which
- * a converging run never reaches; none while the residual does not fall. */
+/* The progress line. What is left is estimated from the rates since the last line of what the
+ * stop test reads, the residual towards -rtol of its first and a path's motion towards -tol,
+ * each at its own geometric rate (the slower binds), not from the step cap, which a converging
+ * run never reaches; none while one of them does not fall. */
 typedef struct {
-  double    last;     /* when the last line was printed */
-  PetscInt  step;     /* and at which step, */
-  PetscReal residual; /* with which residual */
+  double    last;      /* when the last line was printed */
+  PetscInt  step;      /* and at which step, */
+  PetscReal value[2];  /* with which residual and motion */
 } ProgressState;
 
-static PetscErrorCode Progress(Run *run, const RunProblem *p, ProgressState *ps, PetscInt first, PetscInt target, PetscReal residual)
+/* Steps for value to fall from now to goal at its rate since then over steps (0: there already;
+ * -1: not falling). */
+static double StepsTo(PetscReal then, PetscReal now, PetscReal goal, PetscInt steps)
 {
-  double now = MPI_Wtime();
-  char   mid[512] = "", left[96] = "";
+  if (now <= goal) return 0;
+  if (steps <= 0 || !(then > now) || now <= 0) return -1;
+  return log((double)(goal / now)) / (log((double)(now / then)) / (double)steps);
+}
+
+static PetscErrorCode Progress(Run *run, const RunProblem *p, ProgressState *ps, PetscInt first, PetscInt target, const RunStep *st)
+{
+  double    now = MPI_Wtime();
+  char      mid[512] = "", left[96] = "";
+  PetscReal value[2] = {st->residual, p->path ? st->motion : 0}, goal[2] = {run->o.rtol * run->rs.res0, run->o.tol};
 
   PetscFunctionBeginUser;
   if (run->o.progress <= 0 || now - ps->last < run->o.progress) PetscFunctionReturn(PETSC_SUCCESS);
-  double    rate = (run->rs.step - first) / (now - run->rs.t0);
-  PetscReal goal = run->o.rtol * run->rs.res0;
-  PetscInt  steps = run->rs.step - ps->step;
-  if (steps > 0 && residual > goal && ps->residual > residual && rate > 0) {
-    double q    = pow((double)(residual / ps->residual), 1.0 / (double)steps); /* per step */
-    double more = PetscMin(log((double)(goal / residual)) / log(q), (double)(target - run->rs.step));
-    PetscCall(PetscSNPrintf(left, sizeof left, "  about %.0f s left at the residual's rate", more / rate));
-  } else if (residual > goal) PetscCall(PetscSNPrintf(left, sizeof left, "  residual not falling: no estimate of what is left"));
-  ps->last = now, ps->step = run->rs.step, ps->residual = residual;
+  double rate = (run->rs.step - first) / (now - run->rs.t0), more = 0;
+  for (int k = 0; k < (p->path ? 2 : 1) && more >= 0; k++) {
+    double n = StepsTo(ps->value[k], value[k], goal[k], run->rs.step - ps->step);
+    more     = n < 0 ? -1 : PetscMax(more, n);
+  }
+  if (more > 0 && rate > 0) PetscCall(PetscSNPrintf(left, sizeof left, "  about %.0f s left at the current rates", PetscMin(more, (double)(target - run->rs.step)) / rate));
+  else if (more < 0) PetscCall(PetscSNPrintf(left, sizeof left, "  not yet falling steadily: no estimate of what is left"));
+  ps->last = now, ps->step = run->rs.step, ps->value[0] = value[0], ps->value[1] = value[1];
   PetscCall(p->progress(p->ctx, run, mid, sizeof mid));
   PetscCall(PetscFPrintf(run->comm, stderr, "%s: step %d/%d  t %.4g  %s  %.3g steps/s%s\n", p->name, (int)run->rs.step, (int)target, (double)run->rs.t, mid, rate, left));
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -225,7 +235,7 @@ PetscErrorCode RunLoop(Run *run, const RunProblem *p, const char **status)
 {
   RunState *rs     = &run->rs;
   PetscInt      first = rs->step, target = run->o.steps;
-  ProgressState ps    = {MPI_Wtime(), rs->step, 0};
+  ProgressState ps    = {MPI_Wtime(), rs->step, {0, 0}};
 
   PetscFunctionBeginUser;
   if (run->o.has_t_end) target = (PetscInt)ceil((double)(run->o.t_end / run->dt) - 1e-9);
@@ -250,7 +260,7 @@ PetscErrorCode RunLoop(Run *run, const RunProblem *p, const char **status)
       rs->wall = RunWall(run);
       PetscCall(p->checkpoint(p->ctx, run));
     }
-    PetscCall(Progress(run, p, &ps, first, target, st.residual));
+    PetscCall(Progress(run, p, &ps, first, target, &st));
     if (converged) {
       *status       = "converged";
       rs->converged = PETSC_TRUE;
