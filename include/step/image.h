@@ -19,6 +19,7 @@ typedef struct {
   PetscReal resnorm; /* volume-weighted L2 norm of its constrained residual */
   PetscInt  solves;  /* linear-solver work of the step: PCG iterations, or direct solves */
   PetscReal miss;    /* the projection's constraint error when it could not converge, else 0 */
+  PetscReal mu;      /* the multiplier of the role's own constraint (NORMAL, SPHERE), else 0 */
 } Image;
 
 /* phi is a new vector laid out like tmpl; anderson is the mixing depth (0: none). */

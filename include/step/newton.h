@@ -22,7 +22,13 @@ typedef struct {
  * condition, not a preconditioner's. CLIMB: a stationary point again, with the pseudo-time shift
  * reflected along tau, (I - 2 tau tau^T) / dt: the climbing image's flow, which rises along the
  * path to the saddle while dt is small, and is Newton on the saddle once dt is large. */
-typedef enum { NEWTON_FREE, NEWTON_HYPERPLANE, NEWTON_CLIMB } NewtonMode;
+typedef enum { NEWTON_FREE, NEWTON_HYPERPLANE, NEWTON_CLIMB, NEWTON_SPHERE } NewtonMode;
+/* SPHERE (a traced path's point, Gonzalez-Schlegel): a stationary point of the energy with A and V held and
+ * on the hypersphere |phi - pivot| = radius (ModelInner's norm): the third multiplier mu, R + gamma
+ * dA/dphi + dp/2 + mu (phi - pivot)/radius = 0, c = (|phi - pivot|^2 - radius^2)/(2 radius) = 0; the
+ * constraint's row and column (phi - pivot)/radius are those of the Jacobian's base point, and the
+ * phi block gains (mu/radius) I. mu starts every iteration at its least-squares value (as the
+ * hyperplane's). Takes a solver created with the tangent's slot. */
 
 typedef struct {
   NewtonOptions opt;
@@ -35,6 +41,9 @@ typedef struct {
   PetscBool     descended; /* the last step passed the energy's search (EnergySearch) */
   Vec           tau;        /* HYPERPLANE, CLIMB: the unit tangent (ModelInner), not owned */
   Vec           base, dphi; /* HYPERPLANE: phi where the iteration started; scratch */
+  Vec           pivot;      /* SPHERE: the sphere's centre, not owned */
+  PetscReal     radius;     /* SPHERE: its radius */
+  Vec           nsph;       /* SPHERE: (phi - pivot)/radius at the Jacobian's base point (tau points here) */
   const char   *who;        /* the command that names a retry on stderr */
   SNES          snes;
   Mat           J, mffd;
@@ -44,6 +53,8 @@ typedef struct {
   Vec           dgA;                       /* the second variation of dA/dphi along v */
   SecondVariation sv;                      /* NEWTON_JACOBIAN_ANALYTIC */
   PetscReal     lam[3];                    /* gamma, dp, mu at the Jacobian's base point */
+  PetscReal     pshift;                    /* SPHERE: max(0, mu/radius), the Helmholtz pair's extra shift */
+  PetscReal     mu;                        /* the tangent's or sphere's multiplier where the last iteration started */
   PetscReal     S[3][3]; /* the Schur complement C P^{-1} B of the multipliers */
   Helmholtz     H;       /* (I - Lap_2 / 2): the bulk of L^2 = (Lap_2 - W'')^2 */
   Linearized    lin;     /* NEWTON_PC_LINEARIZED: (I + a L^2) solved by FGMRES */
@@ -68,3 +79,8 @@ PetscErrorCode NewtonTake(Newton *nt);
 /* One solver for many images: NewtonTake of image im in the given mode (tau: NULL for FREE), its
  * pseudo-time state st swapped in and out, so each image keeps its own. */
 PetscErrorCode NewtonTakeImage(Newton *nt, Image *im, NewtonMode mode, Vec tau, NewtonState *st);
+/* The bound image's residual without a step, in the mode last set (HYPERPLANE, SPHERE: with the
+ * least-squares mu, returned in *mu; else 0): resnorm, the 2-norm of F's phi rows (the
+ * volume-weighted residual), and the constraint rows alone (A, V, the tangent's or sphere's:
+ * g[3]). */
+PetscErrorCode NewtonMeasure(Newton *nt, PetscReal *resnorm, PetscReal g[3], PetscReal *mu);

@@ -29,8 +29,18 @@ typedef enum {
   STEP_FREE,   /* the whole constrained gradient: relax, a string's free end */
   STEP_NORMAL, /* its part normal to the unit tangent tau: a string's interior image */
   STEP_CLIMB,  /* reflected along tau: the climbing image, which rises to the saddle */
+  STEP_SPHERE, /* held on the hypersphere |phi - pivot| = radius: a point of a traced path */
 } StepRole;
 extern const char *const StepRoleNames[];
+
+/* A role and what it needs: the unit tangent tau in ModelInner (NORMAL, CLIMB), the sphere's
+ * centre and radius (SPHERE). */
+typedef struct {
+  StepRole  role;
+  Vec       tau;
+  Vec       pivot;
+  PetscReal radius;
+} StepAsk;
 
 /* What a path knows of its own convergence before an iteration's steps, for a method's policy:
  * the iteration, the largest residual over its images at the last one, and at its first. */
@@ -48,7 +58,9 @@ struct StepMethod {
   PetscErrorCode (*destroy)(StepContext *ctx);
   /* optional: before a path iteration's steps (progress), or before steps of an image alone (NULL) */
   PetscErrorCode (*prepare)(StepContext *ctx, const StepProgress *progress);
-  PetscErrorCode (*take)(StepContext *ctx, Image *im, StepRole role, Vec tau);
+  PetscErrorCode (*take)(StepContext *ctx, Image *im, const StepAsk *ask);
+  /* optional: the image's figures in a role without a step (NULL: FREE alone, by StepMeasure) */
+  PetscErrorCode (*measure)(StepContext *ctx, Image *im, const StepAsk *ask, PetscReal cons[3]);
   /* the time one step advances (a path measures its images' motion per unit of it) */
   PetscReal (*time)(const StepContext *ctx);
   /* optional: the checkpoint attributes of the method's own state, and of its state of an image
@@ -81,10 +93,10 @@ PetscErrorCode StepContextDestroy(StepContext *ctx);
 
 /* Steps of images alone (progress NULL) or of a path's iteration (optional for a method). */
 PetscErrorCode StepPrepare(StepContext *ctx, const StepProgress *progress);
-/* One step of the image in place, in its role (tau: the unit tangent in ModelInner, for NORMAL
- * and CLIMB). im->e, Eaug and resnorm are those of the state the step started from, im->solves
- * its linear-solver work, im->miss the projection's constraint error when it could not converge. */
-PetscErrorCode StepTake(StepContext *ctx, Image *im, StepRole role, Vec tau);
+/* One step of the image in place, in the role asked. im->e, Eaug and resnorm are those of the
+ * state the step started from, im->solves its linear-solver work, im->miss the projection's
+ * constraint error when it could not converge. A role the method cannot take is an error. */
+PetscErrorCode StepTake(StepContext *ctx, Image *im, const StepAsk *ask);
 PetscReal      StepTime(const StepContext *ctx);
 /* The steps follow a time history (not Anderson's nor Newton's iterates). */
 PetscBool      StepTimeHistory(const StepContext *ctx);
@@ -99,6 +111,11 @@ PetscErrorCode StepEvaluate(StepContext *ctx, Image *im);
 /* StepEvaluate, then the constrained residual's norm with the current multipliers: the figures
  * of a state that is not stepped from (a run's final row). */
 PetscErrorCode StepMeasure(StepContext *ctx, Image *im);
+/* A state's figures in the role asked, without a step: im->e, im->resnorm (its residual with the
+ * image's multipliers and the role's own at its least-squares value), cons[3] the relative errors of A and V
+ * and the role's own constraint (SPHERE: (|phi - pivot|^2 - radius^2) / (2 radius); 0 for
+ * FREE), im->mu the role's multiplier. What a traced path's point is converged by. */
+PetscErrorCode StepMeasureAsk(StepContext *ctx, Image *im, const StepAsk *ask, PetscReal cons[3]);
 /* ctx->R = the constrained residual of the evaluated image with its current multipliers (its
  * part normal to tau when tau is given; ctx->along decides how much of the tangential part goes)
  * and im->resnorm its norm: what a flow step corrects. */

@@ -96,7 +96,7 @@ static PetscErrorCode StepImage(void *ctx, PetscInt i, StringMode mode, Vec tau,
   if (mode == STRING_MEASURE) {
     PetscCall(StepMeasure(&st->ctx, im));
     im->solves = 0, im->miss = 0;
-  } else PetscCall(StepTake(&st->ctx, im, roles[mode], tau));
+  } else PetscCall(StepTake(&st->ctx, im, &(StepAsk){roles[mode], tau, NULL, 0}));
   *E = im->e.E, *res = im->resnorm;
   if (mode != STRING_MEASURE) {
     PetscReal top;
@@ -700,7 +700,7 @@ static PetscErrorCode RelaxEnd(Str *st, StepContext *ctx, Image *im, const char 
   PetscCall(StepPrepare(ctx, NULL)); /* an image alone: its method starts afresh */
   PetscCall(StateKeepAdd(keep, 0, im->phi));
   for (k = 0; k < st->str.ends_steps; k++) {
-    PetscErrorCode ierr = StepTake(ctx, im, STEP_FREE, NULL);
+    PetscErrorCode ierr = StepTake(ctx, im, &(StepAsk){STEP_FREE, NULL, NULL, 0});
     if (!ierr && PetscIsInfOrNanReal(im->resnorm)) ierr = PETSC_ERR_NOT_CONVERGED;
     PetscCheck(ierr != PETSC_ERR_NOT_CONVERGED || !PetscIsInfOrNanReal(im->resnorm), st->gcomm, PETSC_ERR_NOT_CONVERGED, "-string_ends relax: the %s image became NaN or Inf at step %d (a smaller -dt?)", which, (int)k);
     PetscCall(ierr);

@@ -74,13 +74,14 @@ static PetscErrorCode Step(StepContext *ctx, Image *im, Vec tau)
 /* NORMAL removes the residual's part along tau, CLIMB reflects it: the reflection is invertible,
  * so the climbing image's fixed point is a stationary point of the constrained energy, and
  * resnorm is then the norm of the whole constrained residual. */
-static PetscErrorCode Take(StepContext *ctx, Image *im, StepRole role, Vec tau)
+static PetscErrorCode Take(StepContext *ctx, Image *im, const StepAsk *ask)
 {
   PetscErrorCode ierr;
 
   PetscFunctionBeginUser;
-  ctx->along = role == STEP_CLIMB ? 2 : 1;
-  ierr       = Step(ctx, im, tau);
+  PetscCheck(ask->role != STEP_SPHERE, ctx->em->grid->comm, PETSC_ERR_SUP, "-step %s: a flow cannot hold an image on a sphere (a traced path's points need -step newton)", ctx->opt.method->name);
+  ctx->along = ask->role == STEP_CLIMB ? 2 : 1;
+  ierr       = Step(ctx, im, ask->role == STEP_FREE ? NULL : ask->tau);
   ctx->along = 1;
   PetscCall(ierr);
   PetscFunctionReturn(PETSC_SUCCESS);

@@ -127,7 +127,13 @@ static PetscErrorCode FormFunction(SNES snes, Vec x, Vec f, void *ptr)
   c.method = CONSTRAINT_PROJECTION, c.gamma = lam[0], c.dp = lam[1]; /* exact multipliers: no penalty */
   PetscCall(DerivativesEvaluate(ctx->em, nt->phi, &ctx->dv, &nt->e));
   PetscCall(ConstraintsResidual(&c, &nt->e, &ctx->dv, nt->r));
-  if (nt->hyperplane) {
+  if (nt->hyperplane && nt->mode == NEWTON_SPHERE) {
+    PetscReal d2;
+    PetscCall(VecWAXPY(nt->dphi, -1.0, nt->pivot, nt->phi));
+    PetscCall(ModelInner(ctx->em, nt->dphi, nt->dphi, &d2));
+    PetscCall(VecAXPY(nt->r, lam[2] / nt->radius, nt->dphi));
+    g[2] = (d2 - nt->radius * nt->radius) / (2 * nt->radius);
+  } else if (nt->hyperplane) {
     PetscCall(VecAXPY(nt->r, lam[2], nt->tau));
     PetscCall(VecWAXPY(nt->dphi, -1.0, nt->base, nt->phi));
     PetscCall(ModelInner(ctx->em, nt->tau, nt->dphi, &g[2]));
@@ -182,6 +188,8 @@ static PetscErrorCode AnalyticMult(Newton *nt, Vec v, Vec y)
   if (nt->hyperplane) {
     PetscCall(VecAXPY(nt->t2, dl[2], nt->tau));
     PetscCall(ConstraintRow(nt, 2, nt->t1, &g[2]));
+    /* the sphere's curvature: mu d((phi - pivot)/radius) = (mu/radius) v */
+    if (nt->mode == NEWTON_SPHERE) PetscCall(VecAXPY(nt->t2, nt->lam[2] / nt->radius, nt->t1));
   }
   PetscCall(VecPointwiseMult(nt->t2, nt->t2, nt->sqw));
   PetscCall(Pack(nt, nt->t2, g, y));
@@ -224,7 +232,7 @@ static PetscErrorCode PhiSolve(Newton *nt, Vec b, Vec x)
   PetscFunctionBeginUser;
   if (nt->opt.pc == NEWTON_PC_HELMHOLTZ) {
     PetscCall(HelmholtzSolveP(&nt->H, b, x, &its));
-    PetscCall(VecScale(x, 1 / (4 * MODEL_BENDING_C + 1 / dtM)));
+    PetscCall(VecScale(x, 1 / (4 * MODEL_BENDING_C + 1 / dtM + nt->pshift)));
   } else if (nt->opt.pc == NEWTON_PC_FACTORED) {
     PetscCall(FactoredSolve(&nt->fac, b, x, &its));
   } else {
@@ -363,6 +371,12 @@ static PetscErrorCode FormJacobian(SNES snes, Vec x, Mat J, Mat P, void *ptr)
   PetscCall(DerivativesEvaluate(ctx->em, nt->phi, &ctx->dv, &e));
   PetscCall(VecCopy(ctx->dv.gA, nt->bA));
   nt->lam[0] = lam[0], nt->lam[1] = lam[1], nt->lam[2] = lam[2];
+  nt->pshift = 0;
+  if (nt->hyperplane && nt->mode == NEWTON_SPHERE) { /* the row and column of the base point, the shift mu/radius */
+    PetscCall(VecWAXPY(nt->nsph, -1.0, nt->pivot, nt->phi));
+    PetscCall(VecScale(nt->nsph, 1 / nt->radius));
+    nt->pshift = PetscMax(0, lam[2] / nt->radius);
+  }
   if (nt->opt.jacobian == NEWTON_JACOBIAN_ANALYTIC) PetscCall(SecondVariationSetBase(&nt->sv, nt->phi));
   if (nt->opt.pc == NEWTON_PC_LINEARIZED) {
     nt->lin.a = nt->st.dt * ctx->opt.M * MODEL_BENDING_C;
@@ -599,7 +613,7 @@ static PetscErrorCode CreateVectors(Newton *nt)
   PetscCall(VecDuplicate(nt->x, &nt->f));
   PetscCall(VecDuplicate(nt->x, &nt->f0));
   PetscCall(VecDuplicate(nt->x, &nt->xsave));
-  Vec *v[] = {&nt->phi, &nt->r, &nt->sqw, &nt->t1, &nt->t2, &nt->bA, &nt->half, &nt->Z[0], &nt->Z[1], &nt->Z[2], &nt->dgA, &nt->base, &nt->dphi};
+  Vec *v[] = {&nt->phi, &nt->r, &nt->sqw, &nt->t1, &nt->t2, &nt->bA, &nt->half, &nt->Z[0], &nt->Z[1], &nt->Z[2], &nt->dgA, &nt->base, &nt->dphi, &nt->nsph};
   for (size_t i = 0; i < sizeof v / sizeof v[0]; i++) PetscCall(VecDuplicate(tmpl, v[i]));
   PetscCall(VecSet(nt->half, 0.5));
   PetscCall(ModelSqrtWeights(nt->ctx->em, nt->sqw));
@@ -699,7 +713,7 @@ PetscErrorCode NewtonDestroy(Newton *nt)
   PetscCall(SNESDestroy(&nt->snes));
   PetscCall(MatDestroy(&nt->J));
   PetscCall(MatDestroy(&nt->mffd));
-  Vec *v[] = {&nt->x, &nt->f, &nt->f0, &nt->xsave, &nt->phi, &nt->r, &nt->sqw, &nt->t1, &nt->t2, &nt->bA, &nt->half, &nt->Z[0], &nt->Z[1], &nt->Z[2], &nt->dgA, &nt->base, &nt->dphi};
+  Vec *v[] = {&nt->x, &nt->f, &nt->f0, &nt->xsave, &nt->phi, &nt->r, &nt->sqw, &nt->t1, &nt->t2, &nt->bA, &nt->half, &nt->Z[0], &nt->Z[1], &nt->Z[2], &nt->dgA, &nt->base, &nt->dphi, &nt->nsph};
   for (size_t i = 0; i < sizeof v / sizeof v[0]; i++) PetscCall(VecDestroy(v[i]));
   PetscCall(LinearizedDestroy(&nt->lin));
   PetscCall(FactoredDestroy(&nt->fac));
@@ -715,16 +729,24 @@ PetscErrorCode NewtonDestroy(Newton *nt)
 static PetscErrorCode TangentStart(Newton *nt)
 {
   Image    *im = nt->im;
-  PetscReal lam[3] = {im->con.gamma, im->con.dp, 0}, mu;
+  PetscReal lam[3] = {im->con.gamma, im->con.dp, 0}, mu, nn = 1;
+  Vec       n = nt->tau;
 
   PetscFunctionBeginUser;
+  if (nt->mode == NEWTON_SPHERE) { /* n = (phi - pivot)/radius, not unit off the sphere: mu by least squares */
+    PetscCall(VecWAXPY(nt->nsph, -1.0, nt->pivot, im->phi));
+    PetscCall(VecScale(nt->nsph, 1 / nt->radius));
+    n = nt->nsph;
+    PetscCall(ModelInner(nt->ctx->em, n, n, &nn));
+  }
   PetscCall(VecPointwiseDivide(nt->dphi, nt->r, nt->sqw));
-  PetscCall(ModelInner(nt->ctx->em, nt->tau, nt->dphi, &mu));
-  lam[2] = -mu;
-  PetscCall(VecPointwiseMult(nt->dphi, nt->tau, nt->sqw));
+  PetscCall(ModelInner(nt->ctx->em, n, nt->dphi, &mu));
+  lam[2] = -mu / nn;
+  PetscCall(VecPointwiseMult(nt->dphi, n, nt->sqw));
   PetscCall(VecAXPY(nt->r, lam[2], nt->dphi));
   PetscCall(Pack(nt, im->phi, lam, nt->x));
-  PetscCall(AddPhi(nt, lam[2], nt->tau, nt->f0));
+  PetscCall(AddPhi(nt, lam[2], n, nt->f0));
+  nt->mu = lam[2];
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -738,7 +760,7 @@ static PetscErrorCode Start(Newton *nt, PetscReal *fnorm)
 
   PetscFunctionBeginUser;
   PetscCall(Pack(nt, im->phi, lam, nt->x));
-  if (nt->hyperplane) PetscCall(VecCopy(im->phi, nt->base));
+  if (nt->hyperplane && nt->mode == NEWTON_HYPERPLANE) PetscCall(VecCopy(im->phi, nt->base));
   PetscCall(FormFunction(nt->snes, nt->x, nt->f0, nt));
   if (nt->hyperplane) PetscCall(TangentStart(nt));
   im->e = nt->e0 = nt->e;
@@ -805,11 +827,29 @@ PetscErrorCode NewtonTakeImage(Newton *nt, Image *im, NewtonMode mode, Vec tau, 
   PetscErrorCode ierr;
 
   PetscFunctionBeginUser;
-  PetscCheck(nt->hyperplane == (mode == NEWTON_HYPERPLANE), nt->ctx->em->grid->comm, PETSC_ERR_ARG_WRONGSTATE, "newton: a solver with the tangent's slot takes HYPERPLANE iterations only, and only it");
+  PetscCheck(nt->hyperplane == (mode == NEWTON_HYPERPLANE || mode == NEWTON_SPHERE), nt->ctx->em->grid->comm, PETSC_ERR_ARG_WRONGSTATE, "newton: a solver with the tangent's slot takes HYPERPLANE and SPHERE iterations only, and only it");
   PetscCheck(mode == NEWTON_FREE || tau, nt->ctx->em->grid->comm, PETSC_ERR_ARG_NULL, "newton: a string image's iteration needs its tangent");
   nt->im = im, nt->mode = mode, nt->tau = tau, nt->st = *st;
   ierr    = NewtonTake(nt);
   *st     = nt->st; /* a failure leaves the step it ended at (NewtonTake): the run's to report */
   PetscCall(ierr);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode NewtonMeasure(Newton *nt, PetscReal *resnorm, PetscReal g[3], PetscReal *mu)
+{
+  Image    *im = nt->im;
+  PetscReal lam[3] = {im->con.gamma, im->con.dp, 0}, r2;
+
+  PetscFunctionBeginUser;
+  PetscCall(Pack(nt, im->phi, lam, nt->x));
+  if (nt->hyperplane && nt->mode == NEWTON_HYPERPLANE) PetscCall(VecCopy(im->phi, nt->base));
+  PetscCall(FormFunction(nt->snes, nt->x, nt->f0, nt));
+  nt->mu = 0;
+  if (nt->hyperplane) PetscCall(TangentStart(nt));
+  PetscCall(Unpack(nt, nt->f0, nt->t1, g));
+  PetscCall(VecNorm(nt->r, NORM_2, &r2));
+  *resnorm = r2;
+  *mu = nt->mu;
   PetscFunctionReturn(PETSC_SUCCESS);
 }

@@ -14,7 +14,7 @@
 #define DT_FIRST 200
 
 typedef struct {
-  Newton       solver[3]; /* by role (StepRole): made on first use */
+  Newton       solver[4]; /* by role (StepRole): made on first use */
   StepContext  flow;      /* a path's steps until Newton takes over */
   PetscBool    path;      /* the steps are a path iteration's (StepPrepare with progress) */
   PetscBool    on;        /* the path's images go on by Newton (checkpointed) */
@@ -59,7 +59,7 @@ static PetscErrorCode Solver(StepContext *ctx, Image *im, StepRole role, Newton 
   PetscFunctionBeginUser;
   *nt = &m->solver[role];
   if ((*nt)->snes) PetscFunctionReturn(PETSC_SUCCESS);
-  if (role == STEP_NORMAL) PetscCall(NewtonCreateHyperplane(ctx, im, &ctx->opt.newton, *nt));
+  if (role == STEP_NORMAL || role == STEP_SPHERE) PetscCall(NewtonCreateHyperplane(ctx, im, &ctx->opt.newton, *nt)); /* the third slot */
   else PetscCall(NewtonCreate(ctx, im, &ctx->opt.newton, *nt));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -100,33 +100,45 @@ static PetscErrorCode Prepare(StepContext *ctx, const StepProgress *p)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-static PetscErrorCode FlowTake(StepContext *ctx, Image *im, StepRole role, Vec tau)
+static PetscErrorCode FlowTake(StepContext *ctx, Image *im, const StepAsk *ask)
 {
   NewtonMethod *m = (NewtonMethod *)ctx->data;
   double        tm = m->flow.t_model, ts = m->flow.t_solve;
 
   PetscFunctionBeginUser;
-  PetscCall(StepTake(&m->flow, im, role, tau));
+  PetscCall(StepTake(&m->flow, im, ask));
   ctx->t_model += m->flow.t_model - tm, ctx->t_solve += m->flow.t_solve - ts;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-static PetscErrorCode Take(StepContext *ctx, Image *im, StepRole role, Vec tau)
+/* The role's solver, bound to the image and to what the role needs. */
+static PetscErrorCode Bind(StepContext *ctx, Image *im, const StepAsk *ask, Newton **nt)
 {
-  NewtonMethod       *m = (NewtonMethod *)ctx->data;
-  const NewtonMode    modes[] = {NEWTON_FREE, NEWTON_HYPERPLANE, NEWTON_CLIMB};
-  PetscReal           dt_max  = ctx->opt.newton.dt_max;
-  NewtonImage        *ni = NULL;
-  Newton             *nt;
-  PetscErrorCode      ierr;
+  const NewtonMode modes[] = {NEWTON_FREE, NEWTON_HYPERPLANE, NEWTON_CLIMB, NEWTON_SPHERE};
+
+  PetscFunctionBeginUser;
+  PetscCall(Solver(ctx, im, ask->role, nt));
+  (*nt)->im = im, (*nt)->mode = modes[ask->role], (*nt)->tau = ask->tau;
+  if (ask->role == STEP_SPHERE) (*nt)->pivot = ask->pivot, (*nt)->radius = ask->radius, (*nt)->tau = (*nt)->nsph;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode Take(StepContext *ctx, Image *im, const StepAsk *ask)
+{
+  NewtonMethod  *m      = (NewtonMethod *)ctx->data;
+  PetscReal      dt_max = ctx->opt.newton.dt_max;
+  StepRole       role   = ask->role;
+  NewtonImage   *ni     = NULL;
+  Newton        *nt;
+  PetscErrorCode ierr;
 
   PetscFunctionBeginUser;
   if (m->path && !m->on) {
-    PetscCall(FlowTake(ctx, im, role, tau));
+    PetscCall(FlowTake(ctx, im, ask));
     PetscFunctionReturn(PETSC_SUCCESS);
   }
   PetscCall(ImageState(ctx, im, &ni));
-  PetscCall(Solver(ctx, im, role, &nt));
+  PetscCall(Bind(ctx, im, ask, &nt));
   if (m->path && role == STEP_NORMAL) {
     nt->opt.dt_max = PetscMin(dt_max, InteriorCap(ctx));
     ni->st.dt      = PetscMin(ni->st.dt, nt->opt.dt_max); /* a cap that fell binds at once */
@@ -138,9 +150,20 @@ static PetscErrorCode Take(StepContext *ctx, Image *im, StepRole role, Vec tau)
     if (ni->climb_res0 == 0) ni->climb_res0 = ni->res;
     nt->opt.dt_max = PetscMin(dt_max, InteriorCap(ctx) * PetscMax(1, ni->res > 0 ? ni->climb_res0 / ni->res : 1));
   }
-  ierr    = NewtonTakeImage(nt, im, modes[role], tau, &ni->st);
-  ni->res = im->resnorm;
+  ierr    = NewtonTakeImage(nt, im, nt->mode, nt->tau, &ni->st);
+  ni->res = im->resnorm, im->mu = nt->mu;
   PetscCall(ierr);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode Measure(StepContext *ctx, Image *im, const StepAsk *ask, PetscReal cons[3])
+{
+  Newton *nt;
+
+  PetscFunctionBeginUser;
+  PetscCall(Bind(ctx, im, ask, &nt));
+  PetscCall(NewtonMeasure(nt, &im->resnorm, cons, &im->mu));
+  im->e = nt->e, im->Eaug = ConstraintsAugmentedEnergy(&im->con, &im->e);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -185,7 +208,7 @@ static PetscErrorCode Destroy(StepContext *ctx)
   NewtonMethod *m = (NewtonMethod *)ctx->data;
 
   PetscFunctionBeginUser;
-  for (int r = 0; r < 3; r++) PetscCall(NewtonDestroy(&m->solver[r]));
+  for (int r = 0; r < 4; r++) PetscCall(NewtonDestroy(&m->solver[r]));
   if (m->flow.em) PetscCall(StepContextDestroy(&m->flow));
   PetscCall(PetscFree(ctx->data));
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -198,6 +221,7 @@ const StepMethod StepNewton = {.name                = "newton",
                                .destroy             = Destroy,
                                .prepare             = Prepare,
                                .take                = Take,
+                               .measure             = Measure,
                                .time                = Time,
                                .attrs               = Attrs,
                                .image_attrs         = ImageAttrs};

@@ -13,7 +13,7 @@ static const StepMethod *const methods[] = {&StepStabilized, &StepLinearized, &S
 #define NMETHODS (sizeof methods / sizeof methods[0])
 #define USER_CHECK(cond, ...) PetscCheck(cond, comm, PETSC_ERR_USER_INPUT, __VA_ARGS__)
 
-const char *const StepRoleNames[] = {"free", "normal", "climb", NULL};
+const char *const StepRoleNames[] = {"free", "normal", "climb", "sphere", NULL};
 
 const char *const *StepMethodNames(void)
 {
@@ -108,11 +108,14 @@ PetscErrorCode StepPrepare(StepContext *ctx, const StepProgress *progress)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode StepTake(StepContext *ctx, Image *im, StepRole role, Vec tau)
+PetscErrorCode StepTake(StepContext *ctx, Image *im, const StepAsk *ask)
 {
+  MPI_Comm comm = ctx->em->grid->comm;
+
   PetscFunctionBeginUser;
-  PetscCheck(role == STEP_FREE || tau, ctx->em->grid->comm, PETSC_ERR_ARG_NULL, "a %s step needs the path's tangent", StepRoleNames[role]);
-  PetscCall(ctx->opt.method->take(ctx, im, role, role == STEP_FREE ? NULL : tau));
+  PetscCheck(ask->role == STEP_FREE || ask->role == STEP_SPHERE || ask->tau, comm, PETSC_ERR_ARG_NULL, "a %s step needs the path's tangent", StepRoleNames[ask->role]);
+  PetscCheck(ask->role != STEP_SPHERE || (ask->pivot && ask->radius > 0), comm, PETSC_ERR_ARG_NULL, "a sphere step needs its centre and a radius > 0");
+  PetscCall(ctx->opt.method->take(ctx, im, ask));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -159,6 +162,21 @@ PetscErrorCode StepNormal(StepContext *ctx, Vec tau, Vec v, Vec out)
   PetscCall(ModelInner(ctx->em, v, tau, &a));
   if (out != v) PetscCall(VecCopy(v, out));
   PetscCall(VecAXPY(out, -ctx->along * a, tau));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode StepMeasureAsk(StepContext *ctx, Image *im, const StepAsk *ask, PetscReal cons[3])
+{
+  PetscFunctionBeginUser;
+  if (ctx->opt.method->measure) {
+    PetscCall(ctx->opt.method->measure(ctx, im, ask, cons));
+    PetscFunctionReturn(PETSC_SUCCESS);
+  }
+  PetscCheck(ask->role == STEP_FREE, ctx->em->grid->comm, PETSC_ERR_SUP, "-step %s measures a free image only, not a %s one", ctx->opt.method->name, StepRoleNames[ask->role]);
+  PetscCall(StepMeasure(ctx, im));
+  cons[0] = im->con.area ? im->e.A / im->con.A0 - 1 : 0;
+  cons[1] = im->con.volume ? im->e.V / im->con.V0 - 1 : 0;
+  cons[2] = 0, im->mu = 0;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
