@@ -345,10 +345,10 @@ static PetscErrorCode SetUp(MPI_Comm comm, Relax *rx)
   RunInit(&rx->run, comm, &ro, StepTime(&rx->ctx), StepTimeHistory(&rx->ctx));
   PetscCall(ImageCreate(rx->ctx.R, rx->so.anderson, &rx->im));
   if (ro.restart) PetscCall(ReadCheckpoint(rx));
-  /* before any output is opened (a restarted log is cut back to the checkpoint's step) */
-  if ((rx->done = RunAlreadyConverged(&rx->run))) PetscFunctionReturn(PETSC_SUCCESS);
   else if (rx->s.init[0]) PetscCall(FieldRead(&rx->m.g, rx->s.init, "phi", rx->im.phi));
   else PetscCall(ShapesFillField(&rx->s, &rx->m.g, rx->im.phi));
+  /* before any output is opened (a restarted log is cut back to the checkpoint's step) */
+  if ((rx->done = RunAlreadyConverged(&rx->run))) PetscFunctionReturn(PETSC_SUCCESS);
   PetscCall(SetUpConstraints(comm, rx));
   PetscCall(OutputOpen(comm, ro.dir, ro.restart, &rx->run.out));
   if (!ro.restart) {

@@ -785,14 +785,14 @@ static PetscErrorCode SetUp(MPI_Comm comm, Str *st)
   }
   StateKeep first = {0};
   if (ro.restart) PetscCall(ReadCheckpoint(st));
-  /* before any output is opened (a restarted log is cut back to the checkpoint's step) */
-  if ((st->done = RunAlreadyConverged(&st->run))) PetscFunctionReturn(PETSC_SUCCESS);
   else { /* its ends first: the constraints' targets are the start's, the ends relax from them */
     PetscCall(StringFirstStates(comm, &st->s, &st->str, &st->so, &st->m.g, &st->pm, st->phi[0], &first));
     PetscCall(VecCopy(first.v[0], st->phi[0]));
     PetscCall(VecCopy(first.v[first.n - 1], st->phi[st->n - 1]));
     PetscCall(ShareEnds(st));
   }
+  /* before any output is opened (a restarted log is cut back to the checkpoint's step) */
+  if ((st->done = RunAlreadyConverged(&st->run))) PetscFunctionReturn(PETSC_SUCCESS);
   PetscCall(SetUpConstraints(comm, st));
   /* the time per iteration is the step's (Prepare, before every iteration) */
   PetscCall(StringMethodCreate(st->n, st->phi, &st->pm, st->str.interp, st->str.fix_ends, StepTime(&st->ctx), StepImage, st, st->cross, st->group, st->ngroups, &st->sm));
