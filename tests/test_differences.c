@@ -572,7 +572,7 @@ static PetscErrorCode SkipRelax(const SkipScene *c, MPI_Comm comm, PetscReal tau
   im.con.method = CONSTRAINT_AUGMENTED, im.con.area = im.con.volume = PETSC_TRUE;
   im.con.A0 = out->e0.A, im.con.V0 = out->e0.V, im.con.M1 = 0.5 / sA, im.con.M2 = 1 / sV;
   for (int n = 0; n < SKIP_STEPS; n++) {
-    PetscCall(StepTake(&ctx, &im, &(StepAsk){STEP_FREE, NULL, NULL, 0}));
+    PetscCall(StepTake(&ctx, &im, &(StepAsk){.role = STEP_FREE}));
     out->res[n] = im.resnorm;
   }
   PetscCall(StepEvaluate(&ctx, &im));

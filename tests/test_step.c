@@ -75,7 +75,7 @@ static PetscErrorCode ProjectionLands(PetscInt dim, const StepMethod *kind, Pets
   PetscCall(SetupCreate(dim, kind, &u));
   PetscCall(EnergyEvaluate(&u.m.em, u.im.phi, &e));
   u.im.con = (Constraints){CONSTRAINT_PROJECTION, PETSC_TRUE, PETSC_TRUE, e.A * (1 + dA), e.V * (1 + dV), 0, 0, 0, 0, PETSC_FALSE};
-  PetscCall(StepTake(&u.ctx, &u.im, &(StepAsk){STEP_FREE, NULL, NULL, 0}));
+  PetscCall(StepTake(&u.ctx, &u.im, &(StepAsk){.role = STEP_FREE}));
   PetscCall(EnergyEvaluate(&u.m.em, u.im.phi, &e));
   tol = ConstraintsProjectTolerance((PetscInt64)u.m.g.N[0] * u.m.g.N[1] * u.m.g.N[2]);
   PetscReal eA = PetscAbsReal(e.A / u.im.con.A0 - 1), eV = PetscAbsReal(e.V / u.im.con.V0 - 1);
@@ -98,7 +98,7 @@ static PetscErrorCode ProjectionMisses(PetscInt dim)
   PetscCall(SetupCreate(dim, &StepStabilized, &u));
   PetscCall(EnergyEvaluate(&u.m.em, u.im.phi, &e));
   u.im.con = (Constraints){CONSTRAINT_PROJECTION, PETSC_TRUE, PETSC_TRUE, 0.1 * e.A, e.V, 0, 0, 0, 0, PETSC_TRUE};
-  PetscCall(StepTake(&u.ctx, &u.im, &(StepAsk){STEP_FREE, NULL, NULL, 0}));
+  PetscCall(StepTake(&u.ctx, &u.im, &(StepAsk){.role = STEP_FREE}));
   PetscCall(EnergyAreaVolume(&u.m.em, u.im.phi, &A1, &V1));
   PetscReal eA = PetscAbsReal(A1 / u.im.con.A0 - 1), eV = PetscAbsReal(V1 / u.im.con.V0 - 1);
   /* the volume is traded against the unreachable area by the merit the backtracking minimises
@@ -162,8 +162,8 @@ static PetscErrorCode NormalStep(PetscInt dim)
   for (int normal = 0; normal < 2; normal++) {
     PetscCall(ShapesFillField(&u.s, &u.m.g, u.im.phi));
     PetscCall(VecCopy(u.im.phi, before));
-    if (normal) PetscCall(StepTake(&u.ctx, &u.im, &(StepAsk){STEP_NORMAL, tau, NULL, 0}));
-    else PetscCall(StepTake(&u.ctx, &u.im, &(StepAsk){STEP_FREE, NULL, NULL, 0}));
+    if (normal) PetscCall(StepTake(&u.ctx, &u.im, &(StepAsk){.role = STEP_NORMAL, .tau = tau}));
+    else PetscCall(StepTake(&u.ctx, &u.im, &(StepAsk){.role = STEP_FREE}));
     PetscCall(VecAYPX(before, -1.0, u.im.phi)); /* delta */
     PetscCall(HelmholtzApply(&u.ctx.H, before, Pd));
     PetscCall(HelmholtzApply(&u.ctx.H, Pd, Pd));
@@ -180,7 +180,7 @@ static PetscErrorCode NormalStep(PetscInt dim)
   PetscCall(ModelInner(&u.m.em, tau, tau, &rr));
   PetscCall(VecScale(tau, 1 / PetscSqrtReal(rr)));
   PetscCall(VecCopy(u.im.phi, before));
-  PetscCall(StepTake(&u.ctx, &u.im, &(StepAsk){STEP_NORMAL, tau, NULL, 0}));
+  PetscCall(StepTake(&u.ctx, &u.im, &(StepAsk){.role = STEP_NORMAL, .tau = tau}));
   PetscCall(VecAXPY(before, -1.0, u.im.phi));
   PetscCall(VecNorm(before, NORM_INFINITY, &moved));
   Check((PetscBool)(moved < 1e-14 && u.im.resnorm < 1e-12 * PetscSqrtReal(rr)), "normal step %s with tau along the residual: phi moved by %.1e (need < 1e-14), normal residual %.1e of the full one (need < 1e-12)", dim == 2 ? "r-z" : "3D", (double)moved, (double)(u.im.resnorm / PetscSqrtReal(rr)));
@@ -192,7 +192,7 @@ static PetscErrorCode NormalStep(PetscInt dim)
   PetscCall(SmoothTangent(&u, tau));
   PetscCall(EnergyEvaluate(&u.m.em, u.im.phi, &e));
   u.im.con = (Constraints){CONSTRAINT_PROJECTION, PETSC_TRUE, PETSC_TRUE, e.A * (1 + 1e-3), e.V * (1 - 2e-3), 0, 0, 0, 0, PETSC_FALSE};
-  PetscCall(StepTake(&u.ctx, &u.im, &(StepAsk){STEP_NORMAL, tau, NULL, 0}));
+  PetscCall(StepTake(&u.ctx, &u.im, &(StepAsk){.role = STEP_NORMAL, .tau = tau}));
   PetscCall(EnergyAreaVolume(&u.m.em, u.im.phi, &A1, &V1));
   PetscReal eA = PetscAbsReal(A1 / u.im.con.A0 - 1), eV = PetscAbsReal(V1 / u.im.con.V0 - 1);
   Check((PetscBool)(eA <= tol && eV <= tol && u.im.miss == 0), "normal step %s with exact constraints: |A/A0 - 1| = %.1e, |V/V0 - 1| = %.1e (need <= %.1e)", dim == 2 ? "r-z" : "3D", (double)eA, (double)eV, (double)tol);

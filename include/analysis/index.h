@@ -21,6 +21,7 @@ PetscErrorCode IndexOptionsFromOptions(MPI_Comm comm, PetscInt64 ncells, PetscIn
 
 typedef struct {
   PetscInt  k, nconv;                  /* asked for, converged */
+  PetscInt  margin;                    /* computed beyond k (INDEX_MARGIN for HessianIndex) */
   PetscInt  index;                     /* converged eigenvalues below -INDEX_TOL INDEX_SCALE */
   PetscBool lower_bound;               /* every converged one was: the index may be larger */
   PetscInt  all;                       /* pairs converged, the margin's included */
@@ -44,4 +45,32 @@ typedef struct {
  * ModelInner), with the least-squares multipliers of StepConstrainedGradient. Uses the context's
  * scratch and model; the image is not changed. */
 PetscErrorCode HessianIndex(StepContext *ctx, Image *im, PetscInt k, IndexResult *res);
+/* How HessianIndexSolve runs the eigensolver: a start vector (a field, NULL: none; a saddle
+ * search's last unstable mode), the pairs computed beyond k, the tolerance and iteration cap, and
+ * an options prefix for its -PREFIX_eps_ and -PREFIX_st_ keys (NULL: none). HessianIndex is
+ * {NULL, INDEX_MARGIN, 1e-8, 2000, NULL, PETSC_FALSE}; relative: the tolerance is on the residual
+ * over |lambda| (SLEPc's EPS_CONV_REL), not on the residual itself. */
+typedef struct {
+  Vec         start;
+  PetscInt    margin;
+  PetscReal   tol;
+  PetscInt    max_it;
+  const char *prefix;
+  PetscBool   relative;
+} IndexSolveOptions;
+PetscErrorCode HessianIndexSolve(StepContext *ctx, Image *im, PetscInt k, const IndexSolveOptions *o, IndexResult *res);
+/* <v, H v> / <v, v> of v's part in the constraints' tangent space (H as HessianIndex's) */
+PetscErrorCode HessianRayleigh(StepContext *ctx, Image *im, Vec v, PetscReal *rho);
+/* The lowest mode near tau, by the single-vector LOBPCG (the Rayleigh quotient minimized over
+ * x, the Helmholtz pair's preconditioned residual and the last step) in the scaled unknown, from
+ * tau, for at most max_it steps or until the residual is below max(rtol |lambda|, atol); tau
+ * becomes it (a field, unit in the quadrature norm, in the constraints' tangent space). For a
+ * saddle search's tracking of its unstable mode: every step's estimate is usable, unlike an
+ * eigensolver's unconverged pairs. One product and one pair solve per step. */
+typedef struct {
+  PetscReal lambda, residual; /* the Rayleigh quotient and ||S x - lambda x|| of the result */
+  PetscInt  its, applies;
+  double    wall;
+} HessianModeResult;
+PetscErrorCode HessianModeLOBPCG(StepContext *ctx, Image *im, Vec tau, PetscInt max_it, PetscReal rtol, PetscReal atol, HessianModeResult *res);
 PetscErrorCode IndexResultDestroy(IndexResult *res);

@@ -40,6 +40,11 @@ typedef struct {
   NewtonMode    mode;
   PetscBool     descended; /* the last step passed the energy's search (EnergySearch) */
   Vec           tau;        /* HYPERPLANE, CLIMB: the unit tangent (ModelInner), not owned */
+  PetscReal     climb_flip; /* CLIMB: -climb_flip tau tau^T added to the Jacobian: a saddle search sets
+                               2 max(rho, 0), rho = <tau, H tau>, so that the shifted Jacobian's tau
+                               row is -(1/dt + |rho|) whatever rho's sign, an ascent along tau at every
+                               dt (without it the climb turns downhill where the start's curvature
+                               along tau is positive) */
   Vec           base, dphi; /* HYPERPLANE: phi where the iteration started; scratch */
   Vec           pivot;      /* SPHERE: the sphere's centre, not owned */
   PetscReal     radius;     /* SPHERE: its radius */

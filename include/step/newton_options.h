@@ -29,4 +29,10 @@ typedef struct {
   /* a path's images (newton_method.c): the cap of the interior images' pseudo-time step, and the
    * fraction of the path's first residual at which Newton takes over from the flow */
   PetscReal path_dt_max, path_rtol;
+  /* not keys, set by the path method that makes the context (a saddle search): the pseudo-time
+   * step follows the control norm down as well as up, by its ratio to this power, never below -dt
+   * (a climb's residual rises on its way up, and a step that only grows reaches Newton's far from
+   * the saddle) */
+  PetscBool ser_both;
+  PetscReal ser_power;
 } NewtonOptions;

@@ -141,7 +141,7 @@ static PetscErrorCode OpDestroy(IndexOp *op)
  * symmetric operator, stalled at a residual 1e-2 on the R = 10 capsule (its lowest Ritz value
  * right to 3 digits), while the non-Hermitian Davidson converged to 1e-8 in 156 iterations. The
  * defaults come before EPSSetFromOptions: every -eps_ and -st_ option overrides. */
-static PetscErrorCode CreateSolver(IndexOp *op, Mat A, PetscInt k, EPS *eps)
+static PetscErrorCode CreateSolver(IndexOp *op, Mat A, PetscInt k, const IndexSolveOptions *o, EPS *eps)
 {
   ST  st;
   KSP ksp;
@@ -149,6 +149,7 @@ static PetscErrorCode CreateSolver(IndexOp *op, Mat A, PetscInt k, EPS *eps)
 
   PetscFunctionBeginUser;
   PetscCall(EPSCreate(PetscObjectComm((PetscObject)A), eps));
+  if (o->prefix) PetscCall(EPSSetOptionsPrefix(*eps, o->prefix));
   PetscCall(EPSSetOperators(*eps, A, NULL));
   PetscCall(EPSSetProblemType(*eps, EPS_NHEP));
   PetscCall(EPSSetType(*eps, EPSGD));
@@ -156,10 +157,20 @@ static PetscErrorCode CreateSolver(IndexOp *op, Mat A, PetscInt k, EPS *eps)
   /* Davidson locks the pairs it converges first, not the lowest: with nev 3 it missed the free
    * translation of a sphere (2e-9, found with nev 8) and returned the next three. The margin
    * gives the low end time to converge before the solver stops. */
-  PetscCall(EPSSetDimensions(*eps, k + INDEX_MARGIN, PETSC_DEFAULT, PETSC_DEFAULT));
-  PetscCall(EPSSetTolerances(*eps, 1e-8, 2000));
-  PetscCall(EPSSetConvergenceTest(*eps, EPS_CONV_ABS));
+  PetscCall(EPSSetDimensions(*eps, k + o->margin, PETSC_DEFAULT, PETSC_DEFAULT));
+  PetscCall(EPSSetTolerances(*eps, o->tol, o->max_it));
+  PetscCall(EPSSetConvergenceTest(*eps, o->relative ? EPS_CONV_REL : EPS_CONV_ABS));
   if (op->nc) PetscCall(EPSSetDeflationSpace(*eps, op->nc, op->c));
+  /* a start vector (the last mode of a saddle search) in the scaled unknown u = sqrt(w) v, made
+   * tangent: Davidson's first basis vector */
+  if (o->start) {
+    Vec u;
+    PetscCall(MatCreateVecs(A, &u, NULL));
+    PetscCall(VecPointwiseMult(u, o->start, op->sqw));
+    PetscCall(Tangent(op, u));
+    PetscCall(EPSSetInitialSpace(*eps, 1, &u));
+    PetscCall(VecDestroy(&u));
+  }
   PetscCall(EPSGetST(*eps, &st));
   PetscCall(STSetType(st, STPRECOND));
   PetscCall(STGetKSP(st, &ksp));
@@ -228,6 +239,15 @@ static PetscErrorCode Collect(IndexOp *op, EPS eps, Mat A, IndexResult *res)
 
 PetscErrorCode HessianIndex(StepContext *ctx, Image *im, PetscInt k, IndexResult *res)
 {
+  const IndexSolveOptions o = {NULL, INDEX_MARGIN, 1e-8, 2000, NULL, PETSC_FALSE};
+
+  PetscFunctionBeginUser;
+  PetscCall(HessianIndexSolve(ctx, im, k, &o, res));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode HessianIndexSolve(StepContext *ctx, Image *im, PetscInt k, const IndexSolveOptions *o, IndexResult *res)
+{
   IndexOp   op;
   Mat       A;
   EPS       eps;
@@ -248,7 +268,7 @@ PetscErrorCode HessianIndex(StepContext *ctx, Image *im, PetscInt k, IndexResult
   PetscCall(VecGetSize(ctx->R, &N));
   PetscCall(MatCreateShell(comm, n, n, N, N, &op, &A));
   PetscCall(MatShellSetOperation(A, MATOP_MULT, (void (*)(void))OpMult));
-  PetscCall(CreateSolver(&op, A, k, &eps));
+  PetscCall(CreateSolver(&op, A, k, o, &eps));
   /* SLEPc 3.18's Davidson can stop at its iteration cap with an error of its own ("Must call
    * DSSetDimensions() first", measured at -eps_max_it 50 on the R = 10 capsule) instead of a
    * reason: taken as not converged, with no pairs (its state is not to be read after that), so
@@ -258,7 +278,8 @@ PetscErrorCode HessianIndex(StepContext *ctx, Image *im, PetscInt k, IndexResult
   PetscCall(PetscPopErrorHandler());
   if (ierr) reason = EPS_DIVERGED_ITS;
   else PetscCall(EPSGetConvergedReason(eps, &reason));
-  res->complete = (PetscBool)(reason > 0); /* the caller says so when not: the relax itself is done */
+  res->complete = (PetscBool)(reason > 0);
+  res->margin   = o->margin; /* the caller says so when not: the relax itself is done */
   PetscCall(EPSGetType(eps, &type));
   PetscCall(PetscStrncpy(res->method, type, sizeof res->method));
   if (ierr) PetscCall(VecDuplicateVecs(op.sqw, 1, &res->modes)); /* the solver's state is not to be read */
@@ -268,6 +289,194 @@ PetscErrorCode HessianIndex(StepContext *ctx, Image *im, PetscInt k, IndexResult
   PetscCall(MatDestroy(&A));
   PetscCall(OpDestroy(&op));
   res->wall = MPI_Wtime() - t0;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode HessianRayleigh(StepContext *ctx, Image *im, Vec v, PetscReal *rho)
+{
+  IndexOp   op;
+  Mat       A;
+  Vec       u, hu;
+  PetscInt  n, N;
+  PetscReal mult[2], uu, uhu;
+
+  PetscFunctionBeginUser;
+  PetscCall(OpCreate(ctx, im, &op, mult));
+  PetscCall(VecGetLocalSize(ctx->R, &n));
+  PetscCall(VecGetSize(ctx->R, &N));
+  PetscCall(MatCreateShell(ctx->em->grid->comm, n, n, N, N, &op, &A));
+  PetscCall(MatShellSetOperation(A, MATOP_MULT, (void (*)(void))OpMult));
+  PetscCall(MatCreateVecs(A, &u, &hu));
+  PetscCall(VecPointwiseMult(u, v, op.sqw));
+  PetscCall(Tangent(&op, u));
+  PetscCall(MatMult(A, u, hu));
+  PetscCall(VecDot(u, u, &uu));
+  PetscCall(VecDot(u, hu, &uhu));
+  *rho = uhu / uu;
+  PetscCall(VecDestroy(&u));
+  PetscCall(VecDestroy(&hu));
+  PetscCall(MatDestroy(&A));
+  PetscCall(OpDestroy(&op));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* The smallest eigenpair of the symmetric k x k matrix a (k <= 3) by cyclic Jacobi rotations:
+ * theta and the unit vector c. */
+static void SmallestEigenpair(PetscInt k, PetscReal a[3][3], PetscReal *theta, PetscReal c[3])
+{
+  PetscReal v[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+
+  for (PetscInt sweep = 0; sweep < 50; sweep++) {
+    PetscReal off = 0;
+    for (PetscInt p = 0; p < k; p++)
+      for (PetscInt q = p + 1; q < k; q++) off += a[p][q] * a[p][q];
+    if (off < 1e-300) break;
+    for (PetscInt p = 0; p < k; p++)
+      for (PetscInt q = p + 1; q < k; q++) {
+        if (a[p][q] == 0) continue;
+        PetscReal th = (a[q][q] - a[p][p]) / (2 * a[p][q]);
+        PetscReal t  = (th >= 0 ? 1 : -1) / (PetscAbsReal(th) + PetscSqrtReal(th * th + 1));
+        PetscReal cs = 1 / PetscSqrtReal(t * t + 1), sn = t * cs;
+        for (PetscInt j = 0; j < k; j++) { /* a <- J^T a J */
+          PetscReal x = a[j][p], y = a[j][q];
+          a[j][p] = cs * x - sn * y, a[j][q] = sn * x + cs * y;
+        }
+        for (PetscInt j = 0; j < k; j++) {
+          PetscReal x = a[p][j], y = a[q][j];
+          a[p][j] = cs * x - sn * y, a[q][j] = sn * x + cs * y;
+        }
+        for (PetscInt j = 0; j < k; j++) {
+          PetscReal x = v[j][p], y = v[j][q];
+          v[j][p] = cs * x - sn * y, v[j][q] = sn * x + cs * y;
+        }
+      }
+  }
+  PetscInt m = 0;
+  for (PetscInt j = 1; j < k; j++)
+    if (a[j][j] < a[m][m]) m = j;
+  *theta = a[m][m];
+  for (PetscInt j = 0; j < 3; j++) c[j] = j < k ? v[j][m] : 0;
+}
+
+/* y = T sqrt(w) P^{-1} (x / sqrt(w)) / 4c: PrecondApply without the PC */
+static PetscErrorCode Precond(IndexOp *op, Vec x, Vec y)
+{
+  PetscInt its;
+
+  PetscFunctionBeginUser;
+  PetscCall(VecPointwiseDivide(op->v, x, op->sqw));
+  PetscCall(HelmholtzSolveP(&op->H, op->v, op->hv, &its));
+  PetscCall(VecPointwiseMult(y, op->hv, op->sqw));
+  PetscCall(VecScale(y, 1 / (4 * MODEL_BENDING_C)));
+  PetscCall(Tangent(op, y));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode HessianModeLOBPCG(StepContext *ctx, Image *im, Vec tau, PetscInt max_it, PetscReal rtol, PetscReal atol, HessianModeResult *res)
+{
+  IndexOp   op;
+  Mat       A;
+  Vec       V[3], SV[3], x, Sx, p = NULL, Sp = NULL, r;
+  PetscInt  n, N;
+  PetscReal mult[2], nrm;
+  double    t0 = MPI_Wtime();
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMemzero(res, sizeof *res));
+  PetscCall(OpCreate(ctx, im, &op, mult));
+  PetscCall(VecGetLocalSize(ctx->R, &n));
+  PetscCall(VecGetSize(ctx->R, &N));
+  PetscCall(MatCreateShell(ctx->em->grid->comm, n, n, N, N, &op, &A));
+  PetscCall(MatShellSetOperation(A, MATOP_MULT, (void (*)(void))OpMult));
+  PetscCall(MatCreateVecs(A, &x, &Sx));
+  PetscCall(VecDuplicate(x, &r));
+  for (PetscInt j = 0; j < 3; j++) {
+    PetscCall(VecDuplicate(x, &V[j]));
+    PetscCall(VecDuplicate(x, &SV[j]));
+  }
+  PetscCall(VecPointwiseMult(x, tau, op.sqw));
+  PetscCall(Tangent(&op, x));
+  PetscCall(VecNormalize(x, &nrm));
+  PetscCheck(nrm > 0, ctx->em->grid->comm, PETSC_ERR_ARG_WRONG, "HessianModeLOBPCG: the start has no part in the constraints' tangent space");
+  PetscCall(MatMult(A, x, Sx));
+  for (res->its = 0;; res->its++) {
+    PetscReal rho;
+    PetscCall(VecDot(x, Sx, &rho));
+    PetscCall(VecWAXPY(r, -rho, x, Sx));
+    PetscCall(VecNorm(r, NORM_2, &res->residual));
+    res->lambda = rho;
+    if (res->residual <= PetscMax(rtol * PetscAbsReal(rho), atol) || res->its >= max_it) break;
+    /* the basis x, P^{-1} r, p, orthonormalized (their images under S carried along) */
+    PetscInt k = 0;
+    PetscCall(VecCopy(x, V[0]));
+    PetscCall(VecCopy(Sx, SV[0]));
+    k = 1;
+    PetscCall(Precond(&op, r, V[1]));
+    PetscCall(MatMult(A, V[1], SV[1]));
+    k = 2;
+    if (p) {
+      PetscCall(VecCopy(p, V[2]));
+      PetscCall(VecCopy(Sp, SV[2]));
+      k = 3;
+    }
+    PetscInt m = 0;
+    for (PetscInt j = 0; j < k; j++) {
+      PetscReal before, after, a;
+      PetscCall(VecNorm(V[j], NORM_2, &before));
+      for (PetscInt pass = 0; pass < 2; pass++)
+        for (PetscInt q = 0; q < m; q++) {
+          PetscCall(VecDot(V[j], V[q], &a));
+          PetscCall(VecAXPY(V[j], -a, V[q]));
+          PetscCall(VecAXPY(SV[j], -a, SV[q]));
+        }
+      PetscCall(VecNorm(V[j], NORM_2, &after));
+      if (!(after > 1e-10 * before) || after == 0) continue; /* dependent: dropped */
+      PetscCall(VecScale(V[j], 1 / after));
+      PetscCall(VecScale(SV[j], 1 / after));
+      if (m != j) {
+        PetscCall(VecCopy(V[j], V[m]));
+        PetscCall(VecCopy(SV[j], SV[m]));
+      }
+      m++;
+    }
+    PetscReal M[3][3], theta, c[3];
+    for (PetscInt i = 0; i < m; i++)
+      for (PetscInt j = 0; j < m; j++) PetscCall(VecDot(V[i], SV[j], &M[i][j]));
+    for (PetscInt i = 0; i < m; i++)
+      for (PetscInt j = i + 1; j < m; j++) M[i][j] = M[j][i] = 0.5 * (M[i][j] + M[j][i]); /* S is symmetric to truncation error */
+    SmallestEigenpair(m, M, &theta, c);
+    if (!p) {
+      PetscCall(VecDuplicate(x, &p));
+      PetscCall(VecDuplicate(x, &Sp));
+    }
+    /* p: the new vector's part outside the old x (V[0] is x), then x = c_0 x + p */
+    PetscCall(VecSet(p, 0));
+    PetscCall(VecSet(Sp, 0));
+    for (PetscInt j = 1; j < m; j++) {
+      PetscCall(VecAXPY(p, c[j], V[j]));
+      PetscCall(VecAXPY(Sp, c[j], SV[j]));
+    }
+    PetscCall(VecAXPBY(x, 1, c[0], p));
+    PetscCall(VecAXPBY(Sx, 1, c[0], Sp));
+    PetscCall(VecNorm(x, NORM_2, &nrm));
+    PetscCall(VecScale(x, 1 / nrm));
+    PetscCall(VecScale(Sx, 1 / nrm));
+  }
+  /* back to a field, unit in the quadrature norm */
+  PetscCall(VecPointwiseDivide(tau, x, op.sqw));
+  res->applies = op.applies;
+  res->wall    = MPI_Wtime() - t0;
+  for (PetscInt j = 0; j < 3; j++) {
+    PetscCall(VecDestroy(&V[j]));
+    PetscCall(VecDestroy(&SV[j]));
+  }
+  PetscCall(VecDestroy(&x));
+  PetscCall(VecDestroy(&Sx));
+  PetscCall(VecDestroy(&r));
+  PetscCall(VecDestroy(&p));
+  PetscCall(VecDestroy(&Sp));
+  PetscCall(MatDestroy(&A));
+  PetscCall(OpDestroy(&op));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

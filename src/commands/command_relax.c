@@ -114,7 +114,7 @@ static PetscErrorCode Advance(void *ctx, Run *run, RunStep *st)
   Relax *rx = (Relax *)ctx;
 
   PetscFunctionBeginUser;
-  PetscCall(StepTake(&rx->ctx, &rx->im, &(StepAsk){STEP_FREE, NULL, NULL, 0}));
+  PetscCall(StepTake(&rx->ctx, &rx->im, &(StepAsk){.role = STEP_FREE}));
   st->E = rx->im.Eaug, st->residual = rx->im.resnorm, st->its = rx->im.solves, st->miss = rx->im.miss;
   st->constraints_met = ConstraintsMet(&rx->im.con, &rx->im.e, run->o.ctol);
   PetscFunctionReturn(PETSC_SUCCESS);

@@ -3,6 +3,7 @@
  * ends), re-placed at equal L2 arc length, by the shared run loop; mep.csv, the saddle and the
  * barriers, string.h5 with an XDMF series, and atomic checkpoints in the run's folder. */
 #include "commands/commands.h"
+#include "commands/string_run.h"
 #include "base/options.h"
 #include "model/scene.h"
 #include "model/model.h"
@@ -13,38 +14,11 @@
 #include "path/first_path.h"
 #include "analysis/path_analysis.h"
 #include "analysis/index.h"
+#include "model/shapes.h"
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
 
-/* per-image figures gathered from the images' owners every iteration */
-enum { F_E, F_EB, F_EG, F_A, F_V, F_V_RED, F_EGUNIT, F_GAMMA, F_DP, F_STARTED, F_SOLVES, F_MISS, F_COMPONENTS, F_RESFULL, F_NGRAD, NFIG };
-
-typedef struct {
-  Scene             s;
-  StepOptions       so;
-  ConstraintOptions co;
-  StringOptions     str;
-  MPI_Comm          comm, gcomm, cross; /* all ranks; this rank's group; the same cells across groups */
-  PetscMPIInt       group, ngroups;
-  Model              m; /* grid, differences, energy model */
-  StepContext       ctx;
-  Metric        pm;
-  PetscInt          n;
-  Image            *im;
-  Vec              *phi; /* the images' fields, as the string method sees them */
-  StringMethod      sm;
-  PetscReal        *fig; /* fig[k * n + i]: figure k of image i */
-  Run               run;
-  PetscInt          climber; /* the string method's state as the checkpoint holds it */
-  PetscReal         res_max;
-  double            setup_s; /* the first path and the ends' relaxation: before the iterations */
-  PathAnalysis      pa;      /* what the final string says: necks, forces, the protein curve */
-  PetscInt          index_k;  /* -index: the lowest eigenpairs at the climbing image (0: none) */
-  IndexResult       ix;       /* group 0's; index and eigenvalues on every rank */
-  PetscBool         done; /* a restart of a run converged already: nothing to do */
-  char              given[16384];
-} Str;
 
 #define USER_CHECK(cond, ...) PetscCheck(cond, comm, PETSC_ERR_USER_INPUT, __VA_ARGS__)
 /* |phi| stays near 1 (a tanh profile); far beyond, a step has blown up before it overflows */
@@ -96,7 +70,7 @@ static PetscErrorCode StepImage(void *ctx, PetscInt i, StringMode mode, Vec tau,
   if (mode == STRING_MEASURE) {
     PetscCall(StepMeasure(&st->ctx, im));
     im->solves = 0, im->miss = 0;
-  } else PetscCall(StepTake(&st->ctx, im, &(StepAsk){roles[mode], tau, NULL, 0}));
+  } else PetscCall(StepTake(&st->ctx, im, &(StepAsk){.role = roles[mode], .tau = tau}));
   *E = im->e.E, *res = im->resnorm;
   if (mode != STRING_MEASURE) {
     PetscReal top;
@@ -462,17 +436,17 @@ static PetscErrorCode WriteSummary(Str *st, const char *status)
            " \"images\": %d, \"rank_groups\": %d, \"reparam\": \"%s\", \"ends\": \"%s\", \"step\": \"%s\", \"constraint_method\": \"%s\", \"dt\": %.17g, \"mobility\": %.17g,\n"
            " \"geometry\": \"%s\", \"cells\": [%s], \"kG\": %.17g, \"m\": %.17g, \"solver\": \"%s\", \"model_s\": %.3f, \"solve_s\": %.3f,\n"
            " \"eps_nm\": %.17g, \"E_G_neck_max\": %s, \"neck_r0\": %s, \"neck_r_max\": %s, \"delta_r_nm\": %s, \"f_p_pN\": %s,\n"
-           " \"saddle_index\": %s, \"saddle_eigenvalues\": [%s]}\n",
+           " \"saddle_index\": %s, \"saddle_eigenvalues\": [%s], \"path\": \"%s\", \"path_s\": %.3f}\n",
            status, JsonNumber(b[0], 32, E0), JsonNumber(b[1], 32, E1), JsonNumber(b[2], 32, Es), JsonNumber(b[3], 32, as), (int)img, JsonNumber(b[4], 32, rs), sm->climber >= 0 ? "true" : "false", JsonNumber(b[5], 32, Es - E0), JsonNumber(b[6], 32, Es - E1), (double)st->str.units.kappa_kT,
            JsonNumber(b[7], 32, (Es - E0) * kT), JsonNumber(b[8], 32, (Es - E1) * kT), (int)Fig(st, F_COMPONENTS, 0), (int)Fig(st, F_COMPONENTS, n - 1), JsonNumber(b[9], 32, dA), JsonNumber(b[10], 32, dV), (double)st->im[0].con.A0, (double)st->im[0].con.V0, (int)st->run.rs.step,
            (double)st->run.rs.t, JsonNumber(b[14], 32, ng), JsonNumber(b[11], 32, sm->res_max), JsonNumber(b[12], 32, sm->motion), JsonNumber(b[13], 32, sm->length), RunWall(&st->run), st->setup_s, (int)st->run.rs.misses, (int)n, (int)st->ngroups, PathInterpNames[st->str.interp], StringEndsNames[st->str.ends],
            st->so.method->name, ConstraintMethodNames[st->co.method], (double)st->so.dt, (double)st->so.M, GeometryNames[st->s.geometry], cells, (double)st->s.kG, (double)st->s.m, HelmholtzSolverNames[st->ctx.opt.solver], st->ctx.t_model,
            st->ctx.t_solve, (double)eps, JsonNumber(b[15], 32, pa->neck ? pa->EGneck_max : none), JsonNumber(b[16], 32, pa->neck ? pa->pc.r0_nm / eps : none), JsonNumber(b[17], 32, pa->neck ? pa->pc.rmax_nm / eps : none), JsonNumber(b[18], 32, pa->neck ? pa->pc.delta_r_nm : none),
-           JsonNumber(b[19], 32, pa->neck ? pa->pc.fp_mean_pN : none), st->index_k && sm->climber >= 0 && st->ix.nconv ? JsonNumber(b[20], 32, (PetscReal)st->ix.index) : "null", lam);
+           JsonNumber(b[19], 32, pa->neck ? pa->pc.fp_mean_pN : none), st->index_k && sm->climber >= 0 && st->ix.nconv ? JsonNumber(b[20], 32, (PetscReal)st->ix.index) : "null", lam, StringPathNames[st->tp.kind], st->path_s);
   PetscCall(OutputWriteText(&st->run.out, "summary.json", text));
   snprintf(kappa, sizeof kappa, "%g", (double)st->str.units.kappa_kT); /* PetscFPrintf writes %g of 20 as "20." */
-  PetscCall(PetscFPrintf(st->comm, stderr, "string: %s after %d iterations: E_start %.8f, E_end %.8f, saddle %.8f at alpha %.4f (image %d%s); barriers %.6f forward, %.6f backward (%.1f and %.1f k_BT at k = %s k_BT); %.1f s (and %.1f s for the first path and the ends); see %s\n", status, (int)st->run.rs.step, (double)E0, (double)E1, (double)Es, (double)as, (int)img,
-                         sm->climber >= 0 ? ", climbing" : ", spline", (double)(Es - E0), (double)(Es - E1), (double)((Es - E0) * kT), (double)((Es - E1) * kT), kappa, RunWall(&st->run), st->setup_s, st->run.o.dir));
+  PetscCall(PetscFPrintf(st->comm, stderr, "string: %s after %d iterations: E_start %.8f, E_end %.8f, saddle %.8f at alpha %.4f (image %d%s); barriers %.6f forward, %.6f backward (%.1f and %.1f k_BT at k = %s k_BT); %.1f s (and %.1f s for %s); see %s\n", status, (int)st->run.rs.step, (double)E0, (double)E1, (double)Es, (double)as, (int)img,
+                         sm->climber >= 0 ? (st->tp.kind == STRING_PATH_TRACE ? ", the traced path's saddle" : ", climbing") : ", spline", (double)(Es - E0), (double)(Es - E1), (double)((Es - E0) * kT), (double)((Es - E1) * kT), kappa, RunWall(&st->run), st->tp.kind == STRING_PATH_TRACE ? st->path_s : st->setup_s, st->tp.kind == STRING_PATH_TRACE ? "the saddle's ladder and the tracing" : "the first path and the ends", st->run.o.dir));
   if (pa->neck && pa->pc.n)
     PetscCall(PetscFPrintf(st->comm, stderr, "string: fission: the neck widens from r_0 = %.3f eps at the saddle to r_max = %.3f eps at the end, delta r = %.1f nm at eps = %.4g nm; f_p = barrier_backward / delta r = %.1f pN; the neck's Gaussian energy reaches %.4f (forces.csv, mep.csv)\n", (double)(pa->pc.r0_nm / eps),
                            (double)(pa->pc.rmax_nm / eps), (double)pa->pc.delta_r_nm, (double)eps, (double)pa->pc.fp_mean_pN, (double)pa->EGneck_max));
@@ -532,7 +506,7 @@ static PetscErrorCode SaddleIndex(Str *st)
  * check of the result: the constrained gradient's part normal to the final string (the central
  * tangent; at the ends all of it), with its own least-squares multipliers. Then what is read off
  * it: necks everywhere (every group, for its own mep.csv figures), forces where they are written. */
-static PetscErrorCode Finish(Str *st, const char *status)
+PetscErrorCode StringFinish(Str *st, const char *status)
 {
   PetscReal *ng, Es, as, rs;
   PetscInt   img;
@@ -548,6 +522,9 @@ static PetscErrorCode Finish(Str *st, const char *status)
   PetscCall(GatherFigures(st, PETSC_TRUE));
   PetscCall(StringGather(&st->sm, 1, ng));
   for (PetscInt i = 0; i < st->n; i++) st->fig[F_NGRAD * st->n + i] = ng[i];
+  /* a traced path's images had no iteration: their residual is the normal gradient */
+  if (st->tp.kind == STRING_PATH_TRACE)
+    for (PetscInt i = 0; i < st->n; i++) st->sm.res[i] = ng[i];
   PetscCall(PetscFree(ng));
   for (PetscInt i = 0; i < st->n; i++) st->im[i].e.E = Fig(st, F_E, i);
   PetscCall(SaddleOf(st, &Es, &as, &img, &rs));
@@ -595,12 +572,16 @@ static PetscErrorCode ReadInput(MPI_Comm comm, Str *st, RunOptions *ro)
   PetscCall(StepCheckConstraints(comm, &st->so, (PetscBool)(st->co.method == CONSTRAINT_PROJECTION)));
   PetscCall(RunOptionsFromOptions(comm, ro));
   PetscCall(StringOptionsFromOptions(comm, &st->s, &st->str));
+  PetscCall(TracePathOptionsFromOptions(comm, &st->s, &st->tp));
+  PetscBool trace = (PetscBool)(st->tp.kind == STRING_PATH_TRACE);
   PetscCall(IndexOptionsFromOptions(comm, (PetscInt64)st->s.cells[0] * st->s.cells[1] * st->s.cells[2], (PetscInt)st->co.area + (PetscInt)st->co.volume, &st->index_k));
-  USER_CHECK(!st->index_k || st->str.climb, "-index: the index is the climbing image's; expected -climb");
+  USER_CHECK(!st->index_k || st->str.climb || trace, "-index: the index is the climbing image's; expected -climb");
   USER_CHECK(!st->str.ends_newton || st->co.method == CONSTRAINT_PROJECTION, "-string_ends_newton: Newton solves for the exact multipliers; expected -constraint_method projection");
+  USER_CHECK(!trace || st->co.method == CONSTRAINT_PROJECTION, "-path trace: the saddle and the traced points are solved for the exact multipliers; expected -constraint_method projection");
   PetscCall(GridCheckLayout(comm, st->s.dim, st->s.cells, st->s.layout));
-  PetscCall(OutputCheckFolder(comm, ro->dir, ro->restart, "checkpoint.h5", "string"));
-  if (ro->restart) {
+  /* a traced path restarts from its stages' folders, its run.opts the sign of a run */
+  PetscCall(OutputCheckFolder(comm, ro->dir, ro->restart, trace ? "run.opts" : "checkpoint.h5", "string"));
+  if (ro->restart && !trace) {
     char ck[PETSC_MAX_PATH_LEN];
     PetscCall(PetscSNPrintf(ck, sizeof ck, "%s/checkpoint.h5", ro->dir));
     PetscCall(FieldCheck(comm, &st->s, "-restart", ck, "image_000"));
@@ -637,7 +618,7 @@ static PetscErrorCode SetUpConstraints(MPI_Comm comm, Str *st)
 }
 
 /* Field v as group root holds it, on every group (the same cells across groups: cross). */
-static PetscErrorCode ShareField(Str *st, Vec v, PetscMPIInt root)
+PetscErrorCode StringShareField(Str *st, Vec v, PetscMPIInt root)
 {
   PetscScalar *a;
 
@@ -654,7 +635,7 @@ static PetscErrorCode ShareField(Str *st, Vec v, PetscMPIInt root)
 static PetscErrorCode ShareFromFirstGroup(Str *st, PetscInt i)
 {
   PetscFunctionBeginUser;
-  PetscCall(ShareField(st, st->phi[i], 0));
+  PetscCall(StringShareField(st, st->phi[i], 0));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -683,7 +664,7 @@ static PetscErrorCode ShareKeep(Str *st, PetscInt i, StateKeep *k)
   if (st->ngroups == 1) PetscFunctionReturn(PETSC_SUCCESS);
   PetscCallMPI(MPI_Bcast(&n, 1, MPIU_INT, root, st->cross));
   k->n = n;
-  for (PetscInt j = 0; j < n; j++) PetscCall(ShareField(st, k->v[j], root));
+  for (PetscInt j = 0; j < n; j++) PetscCall(StringShareField(st, k->v[j], root));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -700,7 +681,7 @@ static PetscErrorCode RelaxEnd(Str *st, StepContext *ctx, Image *im, const char 
   PetscCall(StepPrepare(ctx, NULL)); /* an image alone: its method starts afresh */
   PetscCall(StateKeepAdd(keep, 0, im->phi));
   for (k = 0; k < st->str.ends_steps; k++) {
-    PetscErrorCode ierr = StepTake(ctx, im, &(StepAsk){STEP_FREE, NULL, NULL, 0});
+    PetscErrorCode ierr = StepTake(ctx, im, &(StepAsk){.role = STEP_FREE});
     if (!ierr && PetscIsInfOrNanReal(im->resnorm)) ierr = PETSC_ERR_NOT_CONVERGED;
     PetscCheck(ierr != PETSC_ERR_NOT_CONVERGED || !PetscIsInfOrNanReal(im->resnorm), st->gcomm, PETSC_ERR_NOT_CONVERGED, "-string_ends relax: the %s image became NaN or Inf at step %d (a smaller -dt?)", which, (int)k);
     PetscCall(ierr);
@@ -762,6 +743,26 @@ static PetscErrorCode FirstPath(Str *st, StateKeep *first)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+/* -path trace: the images' constraints, targets from the scene's drawn field (a string's first
+ * image), and the run's folder; the path itself is StringTrace's. */
+static PetscErrorCode SetUpTrace(MPI_Comm comm, Str *st, RunOptions *ro)
+{
+  PetscFunctionBeginUser;
+  PetscCall(ShapesFillField(&st->s, &st->m.g, st->phi[0]));
+  PetscCall(StepEvaluate(&st->ctx, &st->im[0]));
+  st->run.o.restart = PETSC_FALSE; /* the targets are the drawn field's on a restart too */
+  PetscCall(SetUpConstraints(comm, st));
+  st->run.o.restart = ro->restart;
+  PetscCall(OutputOpen(comm, ro->dir, ro->restart, &st->run.out));
+  if (!ro->restart) {
+    char opts[sizeof st->given + 128];
+    PetscCall(PetscSNPrintf(opts, sizeof opts, "# the options of this run; vesicle string -restart reads them first\n%s", st->given));
+    PetscCall(OutputWriteText(&st->run.out, "run.opts", opts));
+  }
+  st->run.rs.t0 = MPI_Wtime();
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 static PetscErrorCode SetUp(MPI_Comm comm, Str *st)
 {
   RunOptions ro;
@@ -784,6 +785,7 @@ static PetscErrorCode SetUp(MPI_Comm comm, Str *st)
     st->phi[i] = st->im[i].phi;
   }
   StateKeep first = {0};
+  if (st->tp.kind == STRING_PATH_TRACE) PetscFunctionReturn(SetUpTrace(comm, st, &ro));
   if (ro.restart) PetscCall(ReadCheckpoint(st));
   else { /* its ends first: the constraints' targets are the start's, the ends relax from them */
     PetscCall(StringFirstStates(comm, &st->s, &st->str, &st->so, &st->m.g, &st->pm, st->phi[0], &first));
@@ -843,8 +845,11 @@ PetscErrorCode CommandString(MPI_Comm comm)
   p                   = (RunProblem){"string", st, Advance, Log, Snapshot, Checkpoint, ProgressText, PETSC_TRUE};
   PetscErrorCode ierr = SetUp(comm, st);
   if (!ierr && st->done) PetscCall(RunReportConverged(&st->run, p.name));
-  else if (!ierr) ierr = RunLoop(&st->run, &p, &status);
-  if (!ierr && !st->done) ierr = Finish(st, status);
+  else if (!ierr && st->tp.kind == STRING_PATH_TRACE) {
+    ierr   = StringTrace(st);
+    status = "converged";
+  } else if (!ierr) ierr = RunLoop(&st->run, &p, &status);
+  if (!ierr && !st->done) ierr = StringFinish(st, status);
   else if (ierr == PETSC_ERR_NOT_CONVERGED && st->run.rs.t0 > 0) PetscCall(WriteSummary(st, "diverged")); /* the NaN stop; the checkpoint stays */
   PetscCall(CleanUp(st));
   PetscCall(PetscFree(st));

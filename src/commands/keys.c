@@ -10,6 +10,7 @@
 #include "path/first_path.h"
 #include "path/path_geometry.h"
 #include "path/string_method.h"
+#include "commands/string_run.h"
 
 #define E CMD_ENERGY
 #define R CMD_RELAX
@@ -97,6 +98,18 @@ const KeyInfo VesicleKeys[] = {
   {"init_apart", "d1,d2,...", NULL, NULL, {{0}}, "none", "eps", S, "the path starts with the pair drawn apart by these", NULL},
   {"init_merge_steps", "N", NULL, "20000", {{0}}, NULL, "", S, "built-in path: largest number of merge steps", NULL},
   {"init_merge_rtol", "REAL", NULL, "1e-2", {{0}}, NULL, "", S, "built-in path: the merge's residual fraction to stop at", NULL},
+  /* -path trace */
+  {"path", NULL, StringPathNames, "string", {{0}}, NULL, "", S, "the string method, or the path traced down from its saddle", NULL},
+  {"ladder_start", "FILE", NULL, NULL, {{0}}, "none", "", S, "trace: the scene file of the ladder's first string", NULL},
+  {"ladder", "R1,R2,...", NULL, NULL, {{0}}, "none", "eps", S, "trace: the radii of the saddle's stages up to the scene's", NULL},
+  {"ladder_box", "a,b", NULL, NULL, {{0}}, "the scene's", "", S, "trace: a stage's box in multiples of its radius", NULL},
+  {"saddle_dt", "REAL", NULL, "1e3", {{0}}, NULL, "tau", S, "trace: a saddle search's first pseudo-time step", NULL},
+  {"saddle_its", "N", NULL, "200", {{0}}, NULL, "", S, "trace: a stage's Newton iterations at most", NULL},
+  {"trace_ell", "REAL", NULL, NULL, {{0}}, "0.8 R", "", S, "trace: the largest step along the path", NULL},
+  {"trace_theta", "REAL", NULL, "0.05", {{0}}, NULL, "", S, "trace: the turn of the downhill direction a step aims at", NULL},
+  {"trace_rtol", "REAL", NULL, "1e-6", {{0}}, NULL, "", S, "trace: a point converged at this fraction of |g|", NULL},
+  {"trace_its", "N", NULL, "12", {{0}}, NULL, "", S, "trace: Newton iterations of an attempt at a point at most", NULL},
+  {"trace_points", "N", NULL, "400", {{0}}, NULL, "", S, "trace: points of a branch at most", NULL},
   {"kappa_kT", "REAL", NULL, "20", {{0}}, NULL, "k_BT", S, "bending rigidity k, for barriers in k_BT and forces in pN", NULL},
   {"eps_nm", "REAL", NULL, "0.83333333333333337", {{0}}, "5/6", "nm", S | F, "interface width eps (the neck, protein force)", NULL},
 };

@@ -328,7 +328,7 @@ static PetscErrorCode FromMerge(MPI_Comm comm, const Scene *s, const StringOptio
   PetscCall(StateKeepCreate(like, MERGE_KEEP, &keep));
   PetscCall(StateKeepAdd(&keep, 0, im.phi));
   for (step = 1; step <= o->merge_steps; step++) {
-    PetscCall(StepTake(&ctx, &im, &(StepAsk){STEP_FREE, NULL, NULL, 0}));
+    PetscCall(StepTake(&ctx, &im, &(StepAsk){.role = STEP_FREE}));
     PetscCall(StateKeepAdd(&keep, step, im.phi));
     if (step % 50 == 0 && ncomp > 1) PetscCall(TopologyComponents(&s0, g, im.phi, &ncomp));
     /* the neck opens fast and then widens slowly: the residual peaks after the merge */

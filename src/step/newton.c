@@ -213,6 +213,7 @@ static PetscErrorCode JacobianMult(Mat J, Vec v, Vec y)
   PetscCall(Unpack(nt, v, nt->t1, lam));
   if (nt->mode == NEWTON_CLIMB) {
     PetscCall(ModelInner(nt->ctx->em, nt->tau, nt->t1, &vt));
+    if (nt->climb_flip != 0) PetscCall(AddPhi(nt, -nt->climb_flip * vt, nt->tau, y));
     PetscCall(VecAXPY(nt->t1, -2 * vt, nt->tau));
   }
   PetscCall(AddPhi(nt, 1 / (nt->st.dt * nt->ctx->opt.M), nt->t1, y));
@@ -772,6 +773,7 @@ static PetscErrorCode Start(Newton *nt, PetscReal *fnorm)
   if (nt->st.fprev > 0 && *fnorm > 0) {
     PetscReal q = nt->st.fprev / *fnorm;
     if (q >= 1) nt->st.dt = PetscMin(nt->st.dt * PetscMax(q, NEWTON_GROW), nt->opt.dt_max);
+    else if (nt->opt.ser_both) nt->st.dt = PetscMax(nt->st.dt * PetscPowReal(q, nt->opt.ser_power), nt->ctx->opt.dt);
   }
   nt->st.fprev = *fnorm;
   PetscCall(PetscInfo(nt->snes, "newton: dt %g control norm %g\n", (double)nt->st.dt, (double)*fnorm));

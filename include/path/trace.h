@@ -1,0 +1,50 @@
+/* A minimal energy path traced down from its saddle, point by point (Gonzalez and Schlegel, J.
+ * Chem. Phys. 90, 2154, 1989): from the point x_k with downhill direction t_k = -g_k / |g_k| (g
+ * the constrained gradient, unit in ModelInner), the next point is the minimizer of the energy with
+ * A and V held on the hypersphere of radius ell/2 about the pivot x_k + (ell/2) t_k, so that the
+ * arc through the two points is tangent to the gradient at both ends (second order in ell). Each
+ * point is an independent constrained minimization started near its answer: no coupling between
+ * points, so its Newton iterations do not grow with the vesicle's size, where the string's do.
+ * The sphere's multiplier adds (mu / radius) I to the Hessian, which stiffens the soft shape
+ * modes (a hyperplane instead lets the points slide off the path along them). */
+#pragma once
+#include "step/step.h"
+
+typedef struct {
+  PetscReal ell;       /* the largest arc step (0: not given; the caller's choice) */
+  PetscReal ell_first; /* the first step from the saddle */
+  PetscReal theta;     /* the next step makes the downhill direction turn by about this (rad) */
+  PetscReal theta_max; /* a step that turns it more is retried at half */
+  PetscReal ell_min;   /* a point not found down to this step ends the branch */
+  PetscReal rtol;      /* a point is converged when its residual is below this fraction of |g| */
+  PetscInt  its;       /* Newton iterations of one attempt at most */
+  PetscInt  points;    /* points of one branch at most */
+  PetscReal end_rtol;  /* the minimum's residual, relative to the saddle's gradient scale */
+} TraceOptions;
+
+/* One point of a branch and what finding it cost (every attempt at it). */
+typedef struct {
+  PetscBool end; /* the branch's minimum (a free Newton from the last point) */
+  PetscReal E, g, mu, step, turn, chord;
+  PetscInt  its, kits, tries;
+  double    wall;
+} TracePoint;
+
+typedef struct {
+  PetscInt    n, cap;
+  Vec        *x;  /* the points from the saddle out (the saddle not included), the minimum last */
+  TracePoint *pt;
+  char        why[192]; /* why the branch stopped */
+} TraceBranch;
+
+/* -trace_ell, -trace_theta, -trace_rtol, -trace_its, -trace_points. */
+PetscErrorCode TraceOptionsFromOptions(MPI_Comm comm, TraceOptions *o);
+
+/* One branch down from the saddle (a stationary point of im's constraints, which are held) along
+ * sign times mode (its unstable direction, any norm), each point by StepTake's SPHERE role on
+ * points (a Newton context; each point's iteration starts afresh from its first pseudo-time
+ * step), until the sphere's multiplier turns negative at a small gradient: the minimum is within
+ * the step; it is then converged by a free Newton on ends from the last point and joined on. im
+ * is scratch (its constraint targets are the path's); the branch's points are new vectors. */
+PetscErrorCode TraceDown(StepContext *points, StepContext *ends, Image *im, Vec saddle, Vec mode, PetscReal sign, const TraceOptions *o, TraceBranch *br);
+PetscErrorCode TraceBranchDestroy(TraceBranch *br);

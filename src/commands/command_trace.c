@@ -1,0 +1,588 @@
+/* `vesicle string -path trace`: the saddle first, then the path traced down from it. The saddle
+ * comes by continuation in R*: a climbing string at the ladder's first rung (-ladder_start, a small
+ * scene), then one saddle search per stage up the ladder (-ladder radii, then the scene's own),
+ * each started from the stage below scaled up; the scene's saddle is then traced down both ways
+ * to its minima (the rank groups trace one branch each), and the two branches become the string's
+ * images, the saddle one of them, for the string's own analysis and output. Every stage keeps its
+ * folder, and a restart takes up what is finished. */
+#include "commands/commands.h"
+#include "commands/string_run.h"
+#include "base/options.h"
+#include "model/field_map.h"
+#include "model/shapes.h"
+#include "model/topology.h"
+#include "path/saddle.h"
+#include <math.h>
+#include <string.h>
+#include <sys/stat.h>
+
+const char *const StringPathNames[] = {"string", "trace", NULL};
+
+#define USER_CHECK(cond, ...) PetscCheck(cond, comm, PETSC_ERR_USER_INPUT, __VA_ARGS__)
+/* a stage converges when its residual has fallen to this fraction of its first and an iteration
+ * moves the field by less than this fraction of its norm: Newton's last steps are quadratic */
+#define STAGE_RTOL   1e-6
+#define STAGE_MOTION 1e-9
+/* a traced point's Newton: each point is started near its answer, so its first pseudo-time step
+ * is Newton's own */
+#define TRACE_POINT_DT 1e10
+
+PetscErrorCode TracePathOptionsFromOptions(MPI_Comm comm, const Scene *s, TracePathOptions *o)
+{
+  PetscInt  idx;
+  PetscBool set;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMemzero(o, sizeof *o));
+  PetscCall(OptGetChoice(comm, "-path", &idx, NULL));
+  o->kind = (StringPathKind)idx;
+  if (o->kind != STRING_PATH_TRACE) PetscFunctionReturn(PETSC_SUCCESS);
+  USER_CHECK(s->geometry == GEOM_AXISYMMETRIC && s->nshapes >= 1, "-path trace: expected an axisymmetric scene of shapes (the ladder scales shape 0's radius)");
+  PetscCall(OptGetString(comm, "-ladder_start", o->start, sizeof o->start, &set));
+  USER_CHECK(set && o->start[0], "-ladder_start: expected the scene file of the ladder's first rung (a climbing string with -index: its saddle and unstable mode)");
+  {
+    FILE *fp = fopen(o->start, "r");
+    USER_CHECK(fp, "-ladder_start: cannot read '%s'", o->start);
+    fclose(fp);
+  }
+  PetscCall(OptGetRealList(comm, "-ladder", LADDER_MAX, o->ladder, &o->nladder, NULL));
+  for (PetscInt k = 0; k < o->nladder; k++) {
+    USER_CHECK(o->ladder[k] > 0 && o->ladder[k] < s->shapes[0].radius[0], "-ladder: expected radii below the scene's (%g), got %g", (double)s->shapes[0].radius[0], (double)o->ladder[k]);
+    USER_CHECK(!k || o->ladder[k] > o->ladder[k - 1], "-ladder: expected increasing radii, got %g after %g", (double)o->ladder[k], (double)o->ladder[k - 1]);
+  }
+  PetscCall(OptGetRealList(comm, "-ladder_box", 3, o->box, &o->nbox, NULL));
+  USER_CHECK(!o->nbox || o->nbox == s->dim, "-ladder_box: expected %d multiples of a stage's radius, got %d", (int)s->dim, (int)o->nbox);
+  for (PetscInt d = 0; d < o->nbox; d++) USER_CHECK(o->box[d] > 0, "-ladder_box: expected positive multiples, got %g", (double)o->box[d]);
+  PetscCall(OptGetReal(comm, "-saddle_dt", &o->saddle_dt, NULL));
+  USER_CHECK(o->saddle_dt > 0, "-saddle_dt: expected a positive first pseudo-time step, got %g", (double)o->saddle_dt);
+  PetscCall(OptGetInt(comm, "-saddle_its", &o->saddle_its, NULL));
+  USER_CHECK(o->saddle_its >= 1, "-saddle_its: expected at least 1 iteration a stage, got %d", (int)o->saddle_its);
+  PetscCall(TraceOptionsFromOptions(comm, &o->to));
+  o->ell_auto = (PetscBool)(o->to.ell == 0);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscBool Exists(const char *path)
+{
+  struct stat sb;
+  return (PetscBool)!stat(path, &sb);
+}
+
+/* A stage's folder is done when its summary says it converged (rank 0 reads, every rank learns). */
+static PetscErrorCode StageDone(MPI_Comm comm, const char *dir, PetscBool *done)
+{
+  char        path[PETSC_MAX_PATH_LEN], text[512] = "";
+  PetscMPIInt rank;
+  int         yes = 0;
+
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  PetscCall(PetscSNPrintf(path, sizeof path, "%s/summary.json", dir));
+  if (!rank) {
+    FILE *fp = fopen(path, "r");
+    if (fp) {
+      size_t n = fread(text, 1, sizeof text - 1, fp);
+      text[n] = 0;
+      fclose(fp);
+      yes = strstr(text, "\"status\": \"converged\"") != NULL;
+    }
+  }
+  PetscCallMPI(MPI_Bcast(&yes, 1, MPI_INT, 0, comm));
+  *done = (PetscBool)yes;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* The ladder's first rung: the string of -ladder_start's scene in DIR/stage_00, run as `vesicle
+ * string -options_file FILE -out DIR` would (or -restart, or not at all when it is done), with its
+ * own options database; its scene into s0. */
+static PetscErrorCode StartString(Str *st, const char *dir, Scene *s0)
+{
+  MPI_Comm     comm = st->comm;
+  PetscOptions db;
+  PetscBool    done, restart;
+  char         ropts[PETSC_MAX_PATH_LEN], ck[PETSC_MAX_PATH_LEN], sad[PETSC_MAX_PATH_LEN];
+
+  PetscFunctionBeginUser;
+  PetscCall(StageDone(comm, dir, &done));
+  PetscCall(PetscSNPrintf(ck, sizeof ck, "%s/checkpoint.h5", dir));
+  PetscCall(PetscSNPrintf(ropts, sizeof ropts, "%s/run.opts", dir));
+  restart = (PetscBool)(!done && Exists(ck) && Exists(ropts));
+  PetscCall(PetscOptionsCreate(&db));
+  PetscCall(PetscOptionsInsertFile(comm, db, restart || done ? ropts : st->tp.start, PETSC_TRUE));
+  PetscCall(PetscOptionsSetValue(db, restart ? "-restart" : "-out", dir));
+  PetscCall(PetscOptionsPush(db));
+  PetscErrorCode ierr = SceneFromOptions(comm, s0);
+  if (!ierr && !done) {
+    PetscCall(PetscFPrintf(comm, stderr, "string: ladder: the first rung's string (%s, R* %g) in %s\n", st->tp.start, (double)s0->shapes[0].radius[0], dir));
+    ierr = CommandString(comm);
+  }
+  PetscCall(PetscOptionsPop());
+  PetscCall(PetscOptionsDestroy(&db));
+  PetscCall(ierr);
+  PetscCall(PetscSNPrintf(sad, sizeof sad, "%s/saddle.h5", dir));
+  PetscCall(StageDone(comm, dir, &done));
+  PetscCheck(done, comm, PETSC_ERR_NOT_CONVERGED, "string: ladder: the first rung's string in %s did not converge", dir);
+  PetscCall(FieldCheck(comm, s0, "-ladder_start", sad, "mode")); /* its scene needs -climb and -index */
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* The scene at radius R: shape radii scaled by R / R_scene, each centre moved radially by the
+ * radius' change (the gaps between the shapes and to the symmetry planes kept: they are
+ * eps-sized), the box box[d] R (or the scene's scaled) on the scene's cell size. */
+static void StageScene(const Scene *s, PetscReal R, const TracePathOptions *tp, Scene *sk)
+{
+  PetscReal f = R / s->shapes[0].radius[0];
+
+  *sk = *s;
+  for (PetscInt i = 0; i < s->nshapes; i++) {
+    Shape    *sh = &sk->shapes[i];
+    PetscReal c = 0, dR = (f - 1) * s->shapes[i].radius[0];
+    for (int d = 0; d < s->dim; d++) c += sh->center[d] * sh->center[d];
+    c = PetscSqrtReal(c);
+    for (int d = 0; d < s->dim && c > 0; d++) sh->center[d] += dR * sh->center[d] / c;
+    sh->radius[0] *= f, sh->radius[1] *= f, sh->length *= f;
+  }
+  for (int d = 0; d < s->dim; d++) {
+    PetscReal h = s->domain[d] / (PetscReal)s->cells[d], L = tp->nbox ? tp->box[d] * R : s->domain[d] * f;
+    sk->cells[d]  = PetscMax(4, (PetscInt)round(L / h));
+    sk->domain[d] = (PetscReal)sk->cells[d] * h;
+  }
+}
+
+static PetscBool SameGrid(const Scene *a, const Scene *b)
+{
+  for (int d = 0; d < a->dim; d++)
+    if (a->cells[d] != b->cells[d] || a->domain[d] != b->domain[d]) return PETSC_FALSE;
+  return (PetscBool)(a->shapes[0].radius[0] == b->shapes[0].radius[0]);
+}
+
+/* One saddle-search stage: its scene's model on every rank, one image, its run. */
+typedef struct {
+  Str         *st;
+  Scene        s;
+  Model        m;
+  StepContext  ctx;
+  Image        im;
+  SaddleSearch ss;
+  Run          run;
+  Vec          prev;
+  PetscReal    motion;
+  PetscInt     k;
+} Stage;
+
+static const char *StageLogHeader = "iteration,E,residual,motion,rho,eig_residual,krylov,wall_s\n";
+
+static PetscErrorCode StageAdvance(void *ctx, Run *run, RunStep *stp)
+{
+  Stage    *sg = (Stage *)ctx;
+  PetscReal d, n;
+
+  PetscFunctionBeginUser;
+  (void)run;
+  PetscCall(VecCopy(sg->im.phi, sg->prev));
+  PetscCall(SaddleSearchStep(&sg->ctx, &sg->im, &sg->ss));
+  PetscCall(VecAYPX(sg->prev, -1, sg->im.phi));
+  PetscCall(ModelInner(&sg->m.em, sg->prev, sg->prev, &d));
+  PetscCall(ModelInner(&sg->m.em, sg->im.phi, sg->im.phi, &n));
+  sg->motion = PetscSqrtReal(d / n);
+  stp->E = sg->im.e.E, stp->residual = sg->im.resnorm, stp->motion = sg->motion, stp->its = sg->im.solves, stp->miss = 0;
+  stp->constraints_met = ConstraintsMet(&sg->im.con, &sg->im.e, run->o.ctol);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode StageLog(void *ctx, Run *run, const RunStep *stp)
+{
+  Stage *sg = (Stage *)ctx;
+  char   row[512];
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscSNPrintf(row, sizeof row, "%d,%.17g,%.6e,%.6e,%.6e,%.3e,%d,%.3f\n", (int)run->rs.step, (double)stp->E, (double)stp->residual, (double)stp->motion, (double)sg->ss.rho, (double)sg->ss.residual, (int)stp->its, RunWall(run)));
+  PetscCall(OutputLogRow(&run->out, row));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode StageAttrs(Stage *sg, StateAttrs *t)
+{
+  Constraints *c = &sg->im.con;
+
+  PetscFunctionBeginUser;
+  t->n = 0;
+  RunStateAttrs(&sg->run, t);
+  StateAttrsReal(t, "gamma", &c->gamma);
+  StateAttrsReal(t, "dp", &c->dp);
+  StateAttrsBool(t, "started", &c->started);
+  StateAttrsReal(t, "rho", &sg->ss.rho);
+  PetscCall(StepImageAttrs(&sg->ctx, &sg->im, t));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* phi (with the stage's state) and its unstable mode: saddle.h5 (also a checkpoint's layout). */
+static PetscErrorCode StageWrite(Stage *sg, const char *stem, PetscBool xdmf)
+{
+  StateAttrs t;
+  FieldData  f[2];
+
+  PetscFunctionBeginUser;
+  PetscCall(StageAttrs(sg, &t));
+  f[0] = (FieldData){sg->im.phi, "phi", &t};
+  f[1] = (FieldData){sg->ss.tau, "mode", NULL};
+  PetscCall(OutputWriteFields(&sg->run.out, &sg->s, &sg->m.g, stem, 2, f, xdmf, 0));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode StageCheckpoint(void *ctx, Run *run)
+{
+  PetscFunctionBeginUser;
+  (void)run;
+  PetscCall(StageWrite((Stage *)ctx, "checkpoint", PETSC_FALSE));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode StageSnapshot(void *ctx, Run *run, const char *stem)
+{
+  PetscFunctionBeginUser;
+  (void)run;
+  PetscCall(StageWrite((Stage *)ctx, stem, PETSC_TRUE));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode StageProgress(void *ctx, Run *run, char *buf, size_t len)
+{
+  Stage *sg = (Stage *)ctx;
+
+  PetscFunctionBeginUser;
+  (void)run;
+  PetscCall(PetscSNPrintf(buf, len, "stage %d (R* %g): E %.10f  residual %.3e  rho %.3e", (int)sg->k, (double)sg->s.shapes[0].radius[0], (double)sg->im.e.E, (double)sg->im.resnorm, (double)sg->ss.rho));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* Its start: the stage below's saddle and mode (on their scene's grid, from its saddle.h5) scaled
+ * onto this one's; its targets: the drawn scene's A and V (those of the string's first image). */
+static PetscErrorCode StageStart(Stage *sg, const Scene *below, const char *src)
+{
+  MPI_Comm  comm = sg->st->comm;
+  Model     mb;
+  Vec       phi, mode;
+  PetscReal s = sg->s.shapes[0].radius[0] / below->shapes[0].radius[0];
+
+  PetscFunctionBeginUser;
+  PetscCall(FieldCheck(comm, below, "-ladder", src, "mode"));
+  PetscCall(ModelCreate(comm, below, &mb));
+  PetscCall(DMCreateGlobalVector(mb.g.da, &phi));
+  PetscCall(VecDuplicate(phi, &mode));
+  PetscCall(FieldRead(&mb.g, src, "phi", phi));
+  PetscCall(FieldRead(&mb.g, src, "mode", mode));
+  PetscCall(ShapesFillField(&sg->s, &sg->m.g, sg->im.phi));
+  PetscCall(StepEvaluate(&sg->ctx, &sg->im));
+  sg->im.con.A0 = sg->im.e.A, sg->im.con.V0 = sg->im.e.V;
+  PetscCall(FieldMapScaled(&mb.g, phi, s, &sg->m.g, PETSC_TRUE, sg->im.phi));
+  PetscCall(FieldMapScaled(&mb.g, mode, s, &sg->m.g, PETSC_FALSE, sg->ss.tau));
+  PetscCall(VecDestroy(&phi));
+  PetscCall(VecDestroy(&mode));
+  PetscCall(ModelDestroy(&mb));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode StageSummary(Stage *sg, const char *status)
+{
+  char text[2048], b[6][32];
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscSNPrintf(text, sizeof text,
+                          "{\"status\": \"%s\", \"stage\": %d, \"R\": %.17g, \"cells\": [%d, %d], \"domain\": [%.17g, %.17g], \"iterations\": %d, \"E\": %s, \"residual\": %s, \"motion\": %s,\n"
+                          " \"rho\": %s, \"eig_residual\": %s, \"eig_its\": %d, \"eig_s\": %.3f, \"krylov\": %d, \"A0\": %.17g, \"V0\": %.17g, \"wall_s\": %.3f}\n",
+                          status, (int)sg->k, (double)sg->s.shapes[0].radius[0], (int)sg->s.cells[0], (int)sg->s.cells[1], (double)sg->s.domain[0], (double)sg->s.domain[1], (int)sg->run.rs.step, JsonNumber(b[0], 32, sg->im.e.E), JsonNumber(b[1], 32, sg->im.resnorm),
+                          JsonNumber(b[2], 32, sg->motion), JsonNumber(b[3], 32, sg->ss.rho), JsonNumber(b[4], 32, sg->ss.residual), (int)sg->ss.eig_its, sg->ss.eig_s, (int)sg->run.rs.its_total, (double)sg->im.con.A0, (double)sg->im.con.V0, RunWall(&sg->run)));
+  PetscCall(OutputWriteText(&sg->run.out, "summary.json", text));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* One stage in dir from the saddle.h5 of the stage below (scene below): new, restarted from its
+ * checkpoint, or done already. */
+static PetscErrorCode RunStage(Str *st, PetscInt k, const Scene *sk, const Scene *below, const char *src, const char *dir)
+{
+  MPI_Comm    comm = st->comm;
+  Stage       sg;
+  StepOptions so;
+  RunOptions  ro = st->run.o;
+  PetscBool   done, restart;
+  char        ck[PETSC_MAX_PATH_LEN];
+  const char *status = "steps";
+  RunProblem  p = {"string", &sg, StageAdvance, StageLog, StageSnapshot, StageCheckpoint, StageProgress, PETSC_TRUE};
+
+  PetscFunctionBeginUser;
+  PetscCall(StageDone(comm, dir, &done));
+  if (done) PetscFunctionReturn(PETSC_SUCCESS);
+  PetscCall(PetscSNPrintf(ck, sizeof ck, "%s/checkpoint.h5", dir));
+  restart = Exists(ck);
+  PetscCall(PetscMemzero(&sg, sizeof sg));
+  sg.st = st, sg.s = *sk, sg.k = k;
+  PetscCall(GridCheckLayout(comm, sk->dim, sk->cells, sk->layout));
+  PetscCall(ModelCreate(comm, &sg.s, &sg.m));
+  PetscCall(SaddleContextOptions(&st->so, st->tp.saddle_dt, &so));
+  PetscCall(StepContextCreate(&sg.m.em, &so, "string", &sg.ctx));
+  PetscCall(ImageCreate(sg.ctx.R, 0, &sg.im));
+  PetscCall(VecDuplicate(sg.im.phi, &sg.prev));
+  PetscCall(SaddleSearchCreate(sg.im.phi, &sg.ss));
+  sg.im.con.area = st->co.area, sg.im.con.volume = st->co.volume, sg.im.con.method = CONSTRAINT_PROJECTION;
+  ro.steps = st->tp.saddle_its, ro.has_t_end = PETSC_FALSE, ro.rtol = STAGE_RTOL, ro.tol = STAGE_MOTION, ro.every = 0, ro.ckpt_every = 1, ro.restart = restart;
+  PetscCall(PetscStrncpy(ro.dir, dir, sizeof ro.dir));
+  RunInit(&sg.run, comm, &ro, 1, PETSC_FALSE);
+  PetscCall(StageStart(&sg, below, src)); /* the targets, and the start when it is new */
+  if (restart) {
+    StateAttrs t;
+    PetscCall(StageAttrs(&sg, &t));
+    PetscCall(FieldRead(&sg.m.g, ck, "phi", sg.im.phi));
+    PetscCall(FieldRead(&sg.m.g, ck, "mode", sg.ss.tau));
+    PetscCall(FieldReadState(&sg.m.g, "-restart", ck, "phi", &t));
+    RunResume(&sg.run);
+  }
+  PetscCall(OutputOpen(comm, dir, (PetscBool)(restart || Exists(dir)), &sg.run.out));
+  PetscCall(OutputLogOpen(&sg.run.out, "log.csv", StageLogHeader, restart, sg.run.rs.step));
+  PetscCall(PetscFPrintf(comm, stderr, "string: ladder: stage %d, the saddle at R* %g (%d x %d cells) from %s%s\n", (int)k, (double)sk->shapes[0].radius[0], (int)sk->cells[0], (int)sk->cells[1], src, restart ? " (restarted)" : ""));
+  sg.run.rs.t0 = MPI_Wtime();
+  PetscErrorCode ierr = RunLoop(&sg.run, &p, &status);
+  if (!ierr) {
+    sg.run.rs.wall = RunWall(&sg.run);
+    PetscCall(StageWrite(&sg, "checkpoint", PETSC_FALSE));
+    PetscCall(StageWrite(&sg, "saddle", PETSC_TRUE));
+    PetscCall(StageSummary(&sg, status));
+    PetscCall(PetscFPrintf(comm, stderr, "string: ladder: stage %d %s after %d iterations: E %.10f, residual %.2e, rho %.3e, %.1f s\n", (int)k, status, (int)sg.run.rs.step, (double)sg.im.e.E, (double)sg.im.resnorm, (double)sg.ss.rho, RunWall(&sg.run)));
+    st->path_s += RunWall(&sg.run);
+  }
+  PetscCall(OutputClose(&sg.run.out));
+  PetscCall(RunDestroy(&sg.run));
+  PetscCall(SaddleSearchDestroy(&sg.ss));
+  PetscCall(VecDestroy(&sg.prev));
+  PetscCall(ImageDestroy(&sg.im));
+  PetscCall(StepContextDestroy(&sg.ctx));
+  PetscCall(ModelDestroy(&sg.m));
+  PetscCall(ierr);
+  PetscCheck(!strcmp(status, "converged"), comm, PETSC_ERR_NOT_CONVERGED, "string: ladder: stage %d (R* %g) did not converge in -saddle_its %d iterations; its state is in %s/checkpoint.h5", (int)k, (double)sk->shapes[0].radius[0], (int)st->tp.saddle_its, dir);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* The ladder: the first rung's string, then a stage per radius and the scene's own, into the
+ * scene's saddle.h5 (its path in saddle). */
+static PetscErrorCode Ladder(Str *st, char saddle[PETSC_MAX_PATH_LEN])
+{
+  Scene     below, sk;
+  PetscInt  k = 0;
+  char      dir[PETSC_MAX_PATH_LEN];
+  PetscReal R = st->s.shapes[0].radius[0];
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscSNPrintf(dir, sizeof dir, "%s/stage_00", st->run.o.dir));
+  PetscCall(StartString(st, dir, &below));
+  PetscCall(PetscSNPrintf(saddle, PETSC_MAX_PATH_LEN, "%s/saddle.h5", dir));
+  /* the rungs, the scene's radius in the ladder's box, the scene itself */
+  PetscReal radii[LADDER_MAX + 2];
+  PetscInt  n = 0;
+  for (PetscInt i = 0; i < st->tp.nladder; i++) radii[n++] = st->tp.ladder[i];
+  radii[n++] = R;
+  for (PetscInt i = 0; i <= n; i++) {
+    PetscBool own = (PetscBool)(i == n);
+    if (own) sk = st->s;
+    else StageScene(&st->s, radii[i], &st->tp, &sk);
+    if (SameGrid(&sk, &below) || (own && SameGrid(&sk, &below))) continue;
+    if (!own && i == n - 1 && !st->tp.nbox) continue; /* the scene's radius in its own box: the last stage */
+    PetscCall(PetscSNPrintf(dir, sizeof dir, "%s/stage_%02d", st->run.o.dir, (int)++k));
+    PetscCall(RunStage(st, k, &sk, &below, saddle, dir));
+    PetscCall(PetscSNPrintf(saddle, PETSC_MAX_PATH_LEN, "%s/saddle.h5", dir));
+    below = sk;
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* The branch's points as image_000, ... of DIR/branch_B.h5 (group's owner writes; every group
+ * then reads both), with branch_B.csv of what each cost. */
+static PetscErrorCode WriteBranch(Str *st, PetscInt b, const TraceBranch *br)
+{
+  FieldData *f;
+  char     (*names)[16], path[PETSC_MAX_PATH_LEN], csvname[32];
+  size_t     len = 256 + 200 * (size_t)br->n, k;
+  char      *text;
+  Output     out;
+  StateAttrs t = {0};
+  PetscInt   n = br->n;
+
+  PetscFunctionBeginUser;
+  StateAttrsInt(&t, "points", &n);
+  PetscCall(PetscMalloc2(br->n, &f, br->n, &names));
+  for (PetscInt i = 0; i < br->n; i++) {
+    PetscCall(PetscSNPrintf(names[i], sizeof names[i], "image_%03d", (int)i));
+    f[i] = (FieldData){br->x[i], names[i], i ? NULL : &t};
+  }
+  PetscCall(PetscSNPrintf(path, sizeof path, "%s/branch_%d.h5", st->run.o.dir, (int)b));
+  PetscCall(FieldWrite(&st->s, &st->m.g, path, br->n, f));
+  PetscCall(PetscFree2(f, names));
+  PetscCall(PetscMalloc1(len, &text));
+  k = (size_t)snprintf(text, len, "point,end,E,grad,mu,step,turn,chord,newton_its,krylov_its,tries,wall_s\n");
+  for (PetscInt i = 0; i < br->n && k < len; i++) {
+    const TracePoint *p = &br->pt[i];
+    k += (size_t)snprintf(text + k, len - k, "%d,%d,%.15g,%.6e,%.6e,%.6g,%.5f,%.6g,%d,%d,%d,%.3f\n", (int)(i + 1), (int)p->end, (double)p->E, (double)p->g, (double)p->mu, (double)p->step, (double)p->turn, (double)p->chord, (int)p->its, (int)p->kits, (int)p->tries, p->wall);
+  }
+  PetscCall(PetscSNPrintf(csvname, sizeof csvname, "branch_%d.csv", (int)b));
+  out = st->run.out, out.comm = st->gcomm;
+  PetscCallMPI(MPI_Comm_rank(st->gcomm, &out.rank));
+  PetscCall(OutputWriteText(&out, csvname, text));
+  PetscCall(PetscFree(text));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* The saddle's and its mode's files, the scene's grid, on this group. */
+static PetscErrorCode ReadSaddle(Str *st, const char *path, Vec saddle, Vec mode)
+{
+  PetscFunctionBeginUser;
+  PetscCall(FieldCheck(st->gcomm, &st->s, "-path trace", path, "mode"));
+  PetscCall(FieldRead(&st->m.g, path, "phi", saddle));
+  PetscCall(FieldRead(&st->m.g, path, "mode", mode));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* A branch's points from its file: the n of them into new vectors. */
+static PetscErrorCode ReadBranch(Str *st, PetscInt b, PetscInt *n, Vec **x)
+{
+  char       path[PETSC_MAX_PATH_LEN], name[16];
+  StateAttrs t = {0};
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscSNPrintf(path, sizeof path, "%s/branch_%d.h5", st->run.o.dir, (int)b));
+  StateAttrsInt(&t, "points", n);
+  PetscCall(FieldCheck(st->comm, &st->s, "-restart", path, "image_000"));
+  PetscCall(FieldReadState(&st->m.g, "-restart", path, "image_000", &t));
+  PetscCall(PetscMalloc1(*n, x));
+  for (PetscInt i = 0; i < *n; i++) {
+    PetscCall(PetscSNPrintf(name, sizeof name, "image_%03d", (int)i));
+    PetscCall(VecDuplicate(st->phi[0], &(*x)[i]));
+    PetscCall(FieldRead(&st->m.g, path, name, (*x)[i]));
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* -trace_ell's default, the largest step, from the vesicle's size: 0.8 of the radius of a sphere
+ * of half the area (8 at R* = 10, where exp-trace's adaptive traces needed no larger). */
+static PetscReal AutoEll(const Constraints *c)
+{
+  return 0.8 * PetscSqrtReal(c->A0 / (8 * PETSC_PI));
+}
+
+/* Trace both branches (one per group, or both on one group), each into its file, unless it is
+ * there from an earlier run. */
+static PetscErrorCode TraceBranches(Str *st, Vec saddle, Vec mode)
+{
+  StepOptions po = st->so, eo = st->so;
+  StepContext points, ends;
+  Image       im;
+  TraceOptions to = st->tp.to;
+
+  PetscFunctionBeginUser;
+  PetscCall(StepMethodFind(st->comm, "newton", &po.method));
+  eo.method = po.method;
+  po.dt = TRACE_POINT_DT, po.newton.dt_max = PetscMax(po.newton.dt_max, TRACE_POINT_DT);
+  PetscCall(StepContextCreate(&st->m.em, &po, "string", &points));
+  PetscCall(StepContextCreate(&st->m.em, &eo, "string", &ends));
+  PetscCall(ImageCreate(st->ctx.R, 0, &im));
+  if (st->tp.ell_auto) to.ell = AutoEll(&st->im[0].con), to.ell_first = to.ell / 4, to.ell_min = to.ell / 64;
+  for (PetscInt b = 0; b < 2; b++) {
+    char        path[PETSC_MAX_PATH_LEN];
+    TraceBranch br;
+    double      t0 = MPI_Wtime();
+    if (StringOwner(2, st->ngroups, b) != st->group) continue;
+    PetscCall(PetscSNPrintf(path, sizeof path, "%s/branch_%d.h5", st->run.o.dir, (int)b));
+    if (Exists(path)) continue;
+    im.con = st->im[0].con;
+    PetscCall(TraceDown(&points, &ends, &im, saddle, mode, b ? 1.0 : -1.0, &to, &br));
+    PetscInt its = 0;
+    for (PetscInt i = 0; i < br.n; i++) its += br.pt[i].its;
+    PetscCall(PetscFPrintf(st->gcomm, stderr, "string: trace: branch %d: %d points, %.2f Newton iterations a point, E %.10f at its minimum, %.1f s; it stopped at %s\n", (int)b, (int)br.n - 1, (double)its / (double)PetscMax(1, br.n), (double)br.pt[br.n - 1].E, MPI_Wtime() - t0, br.why));
+    PetscCall(WriteBranch(st, b, &br));
+    PetscCall(TraceBranchDestroy(&br));
+  }
+  PetscCall(ImageDestroy(&im));
+  PetscCall(StepContextDestroy(&points));
+  PetscCall(StepContextDestroy(&ends));
+  PetscCallMPI(MPI_Barrier(st->comm));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* The path from the start's minimum through the saddle to the end's, re-sampled into the
+ * string's n images with the saddle one of them: each side at equal arc length by the cubic, the
+ * images split between the sides by their lengths. The start is the branch whose minimum has
+ * more components (the separated pair of a fusion). */
+static PetscErrorCode Join(Str *st, Vec saddle, PetscInt *isaddle)
+{
+  PetscInt  nb[2], comps[2], n = st->n;
+  Vec      *x[2], *side;
+  PetscReal L[2], *s;
+
+  PetscFunctionBeginUser;
+  for (PetscInt b = 0; b < 2; b++) {
+    PetscCall(ReadBranch(st, b, &nb[b], &x[b]));
+    PetscCall(TopologyComponents(&st->s, &st->m.g, x[b][nb[b] - 1], &comps[b]));
+  }
+  PetscInt lo = comps[1] > comps[0] ? 1 : 0, hi = 1 - lo, m = PetscMax(nb[0], nb[1]) + 1;
+  PetscCall(PetscMalloc2(m, &side, m, &s));
+  for (PetscInt b = 0; b < 2; b++) {
+    side[0] = saddle;
+    for (PetscInt i = 0; i < nb[b]; i++) side[i + 1] = x[b][i];
+    PetscCall(PathArcLength(&st->pm, nb[b] + 1, side, st->sm.tau, s));
+    L[b] = s[nb[b]];
+  }
+  PetscInt ns = (PetscInt)round((PetscReal)(n - 1) * L[lo] / (L[lo] + L[hi]));
+  ns = PetscMin(PetscMax(ns, 1), n - 2);
+  /* the start's side from its minimum to the saddle: images 0 .. ns */
+  for (PetscInt i = 0; i < nb[lo]; i++) side[i] = x[lo][nb[lo] - 1 - i];
+  side[nb[lo]] = saddle;
+  PetscCall(PathResample(&st->pm, PATH_CUBIC, nb[lo] + 1, side, ns + 1, st->phi, s));
+  side[0] = saddle;
+  for (PetscInt i = 0; i < nb[hi]; i++) side[i + 1] = x[hi][i];
+  PetscCall(PathResample(&st->pm, PATH_CUBIC, nb[hi] + 1, side, n - ns, st->phi + ns, s));
+  *isaddle = ns;
+  PetscCall(PetscFree2(side, s));
+  for (PetscInt b = 0; b < 2; b++) {
+    for (PetscInt i = 0; i < nb[b]; i++) PetscCall(VecDestroy(&x[b][i]));
+    PetscCall(PetscFree(x[b]));
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode NoStep(void *ctx, PetscInt i, StringMode mode, Vec tau, PetscReal *E, PetscReal *res)
+{
+  (void)ctx, (void)i, (void)mode, (void)tau, (void)E, (void)res;
+  return PETSC_ERR_PLIB; /* a traced path is not iterated */
+}
+
+PetscErrorCode StringTrace(Str *st)
+{
+  char      saddle_file[PETSC_MAX_PATH_LEN];
+  Vec       saddle, mode;
+  PetscInt  isaddle = 0;
+  PetscReal mult[2], g;
+  double    t0 = MPI_Wtime();
+
+  PetscFunctionBeginUser;
+  PetscCall(Ladder(st, saddle_file));
+  PetscCall(VecDuplicate(st->phi[0], &saddle));
+  PetscCall(VecDuplicate(st->phi[0], &mode));
+  PetscCall(ReadSaddle(st, saddle_file, saddle, mode));
+  /* the multipliers of the saddle: where the branches start from */
+  PetscCall(VecCopy(saddle, st->im[0].phi));
+  PetscCall(StepConstrainedGradient(&st->ctx, &st->im[0], NULL, NULL, mult, &g));
+  for (PetscInt i = 0; i < st->n; i++) st->im[i].con.gamma = mult[0], st->im[i].con.dp = mult[1], st->im[i].con.started = PETSC_TRUE;
+  PetscCall(PetscFPrintf(st->comm, stderr, "string: trace: from the saddle in %s (E %.10f, constrained gradient %.2e)\n", saddle_file, (double)st->im[0].e.E, (double)g));
+  PetscCall(TraceBranches(st, saddle, mode));
+  PetscCall(StringMethodCreate(st->n, st->phi, &st->pm, PATH_CUBIC, PETSC_TRUE, 1, NoStep, st, st->cross, st->group, st->ngroups, &st->sm));
+  PetscCall(Join(st, saddle, &isaddle));
+  PetscCall(PathArcLength(&st->pm, st->n, st->phi, st->sm.tau, st->sm.s));
+  st->sm.length = st->sm.s[st->n - 1], st->sm.climber = isaddle;
+  /* each image's multipliers: its own least-squares ones (a traced path has no step's) */
+  for (PetscInt i = 0; i < st->n; i++) {
+    PetscCall(StepConstrainedGradient(&st->ctx, &st->im[i], NULL, NULL, mult, &g));
+    st->im[i].con.gamma = mult[0], st->im[i].con.dp = mult[1];
+  }
+  st->path_s += MPI_Wtime() - t0;
+  PetscCall(VecDestroy(&saddle));
+  PetscCall(VecDestroy(&mode));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}

@@ -1,0 +1,251 @@
+/* A path traced down from its saddle: Gonzalez-Schlegel steps on hyperspheres, their length
+ * adapted to the turn of the downhill direction, each point by Newton in the SPHERE role. */
+#include "path/trace.h"
+#include "base/options.h"
+
+#define USER_CHECK(cond, ...) PetscCheck(cond, comm, PETSC_ERR_USER_INPUT, __VA_ARGS__)
+/* a point is the sphere's far stationary point when its chord is at least this much of the step
+ * (the near one, the old point's side, has a chord near 0) */
+#define TRACE_CHORD_MIN 0.7
+/* the blend of the profile predictor: u = atanh(phi) where the three points' |phi| are at most
+ * PRED_IN, phi beyond PRED_OUT (the profile update's blend, newton.c) */
+#define PRED_IN  0.999
+#define PRED_OUT 0.9999
+/* below this residual a point is converged whatever its gradient (round-off) */
+#define TRACE_ATOL 1e-13
+
+PetscErrorCode TraceOptionsFromOptions(MPI_Comm comm, TraceOptions *o)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscMemzero(o, sizeof *o));
+  PetscBool set;
+  PetscCall(OptGetReal(comm, "-trace_ell", &o->ell, &set));
+  USER_CHECK(!set || o->ell > 0, "-trace_ell: expected a largest arc step > 0, got %g", (double)o->ell);
+  PetscCall(OptGetReal(comm, "-trace_theta", &o->theta, NULL));
+  USER_CHECK(o->theta > 0 && o->theta < 1, "-trace_theta: expected a turn per step in (0, 1) radians, got %g", (double)o->theta);
+  PetscCall(OptGetReal(comm, "-trace_rtol", &o->rtol, NULL));
+  USER_CHECK(o->rtol > 0 && o->rtol < 1, "-trace_rtol: expected a fraction of the gradient in (0, 1), got %g", (double)o->rtol);
+  PetscCall(OptGetInt(comm, "-trace_its", &o->its, NULL));
+  USER_CHECK(o->its >= 1, "-trace_its: expected at least 1 Newton iteration a point, got %d", (int)o->its);
+  PetscCall(OptGetInt(comm, "-trace_points", &o->points, NULL));
+  USER_CHECK(o->points >= 1, "-trace_points: expected at least 1 point a branch, got %d", (int)o->points);
+  o->ell_first = o->ell / 4, o->ell_min = o->ell / 64, o->theta_max = 0.5, o->end_rtol = 1e-9;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode TraceBranchDestroy(TraceBranch *br)
+{
+  PetscFunctionBeginUser;
+  for (PetscInt i = 0; i < br->n; i++) PetscCall(VecDestroy(&br->x[i]));
+  PetscCall(PetscFree2(br->x, br->pt));
+  br->n = br->cap = 0;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode Norm(EnergyModel *em, Vec a, PetscReal *n)
+{
+  PetscFunctionBeginUser;
+  PetscCall(ModelInner(em, a, a, n));
+  *n = PetscSqrtReal(*n);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* The quadratic through three points (arc parameters s0 < s1 < s2) at s, cell by cell in u =
+ * atanh(phi) inside the interface, where a displacement of the interface is linear, and in phi in
+ * the bulk: a quadratic in phi of three shifted tanh profiles is no tanh profile, and its residual
+ * is the stiff profile modes' (at R* = 20 it cost the secant start two Newton iterations more). */
+static PetscErrorCode ProfileExtrapolate(Vec x0, Vec x1, Vec x2, PetscReal s0, PetscReal s1, PetscReal s2, PetscReal s, Vec out)
+{
+  const PetscScalar *a, *b, *c;
+  PetscScalar       *o;
+  PetscInt           n;
+  PetscReal l0 = (s - s1) * (s - s2) / ((s0 - s1) * (s0 - s2)), l1 = (s - s0) * (s - s2) / ((s1 - s0) * (s1 - s2)), l2 = (s - s0) * (s - s1) / ((s2 - s0) * (s2 - s1));
+
+  PetscFunctionBeginUser;
+  PetscCall(VecGetLocalSize(out, &n));
+  PetscCall(VecGetArrayRead(x0, &a));
+  PetscCall(VecGetArrayRead(x1, &b));
+  PetscCall(VecGetArrayRead(x2, &c));
+  PetscCall(VecGetArray(out, &o));
+  for (PetscInt i = 0; i < n; i++) {
+    PetscReal m = PetscMax(PetscAbsReal(a[i]), PetscMax(PetscAbsReal(b[i]), PetscAbsReal(c[i])));
+    PetscReal lin = l0 * a[i] + l1 * b[i] + l2 * c[i], t = (PRED_OUT - m) / (PRED_OUT - PRED_IN);
+    PetscReal w = t <= 0 ? 0 : t >= 1 ? 1 : t * t * (3 - 2 * t);
+    o[i]        = lin;
+    if (w > 0) o[i] = w * PetscTanhReal(l0 * PetscAtanhReal(a[i]) + l1 * PetscAtanhReal(b[i]) + l2 * PetscAtanhReal(c[i])) + (1 - w) * lin;
+  }
+  PetscCall(VecRestoreArray(out, &o));
+  PetscCall(VecRestoreArrayRead(x2, &c));
+  PetscCall(VecRestoreArrayRead(x1, &b));
+  PetscCall(VecRestoreArrayRead(x0, &a));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* Newton iterations of im in the role asked until its residual is at most tol and its
+ * constraints are met (the sphere's relative to its radius), at most maxits; *ok false when they
+ * did not get there or an iteration failed (its retries ran out): the caller tries a shorter step.
+ * Each attempt starts the method afresh: its pseudo-time step is the context's first. */
+static PetscErrorCode SolvePoint(StepContext *ctx, Image *im, const StepAsk *ask, PetscReal tol, PetscInt maxits, PetscBool *ok, PetscInt *its, PetscInt *kits)
+{
+  PetscReal ctol = ConstraintsProjectTolerance(ctx->em->grid->N[0] * ctx->em->grid->N[1] * ctx->em->grid->N[2]) * 100, cons[3];
+
+  PetscFunctionBeginUser;
+  *its = *kits = 0, *ok = PETSC_FALSE;
+  PetscCall(ImageResetState(im));
+  for (;;) {
+    PetscErrorCode ierr;
+    PetscCall(StepMeasureAsk(ctx, im, ask, cons));
+    PetscReal scale = ask->role == STEP_SPHERE ? ask->radius : 1;
+    if (im->resnorm <= tol && PetscAbsReal(cons[0]) <= ctol && PetscAbsReal(cons[1]) <= ctol && PetscAbsReal(cons[2]) <= ctol * scale) {
+      *ok = PETSC_TRUE;
+      break;
+    }
+    if (*its >= maxits || PetscIsInfOrNanReal(im->resnorm)) break;
+    PetscCall(PetscPushErrorHandler(PetscReturnErrorHandler, NULL));
+    ierr = StepTake(ctx, im, ask);
+    PetscCall(PetscPopErrorHandler());
+    (*its)++, *kits += im->solves;
+    if (ierr == PETSC_ERR_NOT_CONVERGED) break; /* the state is as it was */
+    PetscCall(ierr);
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* The constrained gradient of im's field into g, its norm gn. */
+static PetscErrorCode Gradient(StepContext *ctx, Image *im, Vec g, PetscReal *gn)
+{
+  PetscReal mult[2];
+
+  PetscFunctionBeginUser;
+  PetscCall(StepConstrainedGradient(ctx, im, NULL, g, mult, gn));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode AddPoint(TraceBranch *br, Vec phi, const TracePoint *p)
+{
+  PetscFunctionBeginUser;
+  PetscCheck(br->n < br->cap, PETSC_COMM_SELF, PETSC_ERR_PLIB, "trace: more points than room");
+  PetscCall(VecDuplicate(phi, &br->x[br->n]));
+  PetscCall(VecCopy(phi, br->x[br->n]));
+  br->pt[br->n++] = *p;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* The scratch of a branch: the pivot, the downhill direction, the gradient, a difference. */
+typedef struct {
+  Vec pivot, t, g, d;
+} Scratch;
+
+/* The start of the next point: x + step t, or the profile's quadratic through the last three
+ * points, put on the sphere. */
+static PetscErrorCode Predict(EnergyModel *em, Vec xprev2, Vec xprev, Vec xcur, PetscReal dprev, PetscReal dcur, PetscReal step, PetscReal radius, Scratch *sc, Vec out)
+{
+  PetscReal d;
+
+  PetscFunctionBeginUser;
+  PetscCall(VecWAXPY(out, step, sc->t, xcur));
+  if (!xprev2) PetscFunctionReturn(PETSC_SUCCESS);
+  PetscCall(ProfileExtrapolate(xprev2, xprev, xcur, -dprev - dcur, -dcur, 0, step, out));
+  PetscCall(VecAXPY(out, -1.0, sc->pivot));
+  PetscCall(Norm(em, out, &d));
+  PetscCall(VecAYPX(out, radius / d, sc->pivot));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* The branch's minimum: a free Newton from its last point, to a residual end_rtol of the
+ * saddle's gradient scale, joined on. */
+static PetscErrorCode JoinMinimum(StepContext *ends, Image *im, Vec xcur, PetscReal gscale, const TraceOptions *o, Vec work, TraceBranch *br)
+{
+  MPI_Comm   comm = ends->em->grid->comm;
+  double     t0   = MPI_Wtime();
+  TracePoint p    = {.end = PETSC_TRUE};
+  PetscBool  ok;
+
+  PetscFunctionBeginUser;
+  PetscCall(VecCopy(xcur, im->phi));
+  PetscCall(SolvePoint(ends, im, &(StepAsk){.role = STEP_FREE}, o->end_rtol * gscale, 200, &ok, &p.its, &p.kits));
+  PetscCheck(ok, comm, PETSC_ERR_NOT_CONVERGED, "trace: the branch's minimum did not converge (residual %.3e after %d Newton iterations)", (double)im->resnorm, (int)p.its);
+  PetscCall(VecWAXPY(work, -1.0, xcur, im->phi));
+  PetscCall(Norm(ends->em, work, &p.chord));
+  p.E = im->e.E, p.g = im->resnorm, p.wall = MPI_Wtime() - t0;
+  PetscCall(AddPoint(br, im->phi, &p));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode TraceDown(StepContext *points, StepContext *ends, Image *im, Vec saddle, Vec mode, PetscReal sign, const TraceOptions *o, TraceBranch *br)
+{
+  EnergyModel *em = points->em;
+  MPI_Comm     comm = em->grid->comm;
+  Scratch      sc;
+  PetscReal    gmax = 0, gcur = 0, gamma0 = im->con.gamma, dp0 = im->con.dp, ellk = o->ell_first, dcur = 0, dprev = 0, nm;
+  Vec          xcur = saddle, xprev = NULL, xprev2 = NULL;
+  PetscInt     k = 0, tries = 0, fits = 0, fkits = 0;
+  double       fwall = 0;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMemzero(br, sizeof *br));
+  br->cap = o->points + 1;
+  PetscCall(PetscCalloc2(br->cap, &br->x, br->cap, &br->pt));
+  Vec *v[] = {&sc.pivot, &sc.t, &sc.g, &sc.d};
+  for (size_t i = 0; i < sizeof v / sizeof v[0]; i++) PetscCall(VecDuplicate(saddle, v[i]));
+  PetscCall(Norm(em, mode, &nm));
+  PetscCall(PetscSNPrintf(br->why, sizeof br->why, "-trace_points %d reached", (int)o->points));
+  while (k < o->points) {
+    double    t0 = MPI_Wtime();
+    PetscReal step = ellk, radius = step / 2, gn, cth, th, chord;
+    PetscInt  its, kits;
+    PetscBool ok;
+    PetscReal gamma = im->con.gamma, dp = im->con.dp; /* a retry starts from the old point's */
+    /* the downhill direction: off the saddle its unstable mode, then the gradient's */
+    if (k == 0) PetscCall(VecAXPBY(sc.t, sign / nm, 0, mode));
+    /* the pivot x_k + (step/2) t, the start on the sphere's far side: x_k + step t */
+    PetscCall(VecWAXPY(sc.pivot, radius, sc.t, xcur));
+    PetscCall(Predict(em, xprev2, xprev, xcur, dprev, dcur, step, radius, &sc, im->phi));
+    /* converged at rtol of the gradient being left; off the saddle, whose gradient is round-off,
+     * of the start's */
+    if (k == 0) PetscCall(Gradient(points, im, sc.g, &gcur));
+    PetscReal tol = PetscMax(o->rtol * gcur, TRACE_ATOL);
+    PetscCall(SolvePoint(points, im, &(StepAsk){.role = STEP_SPHERE, .pivot = sc.pivot, .radius = radius}, tol, o->its, &ok, &its, &kits));
+    PetscReal mu = im->mu;
+    PetscCall(Gradient(points, im, sc.g, &gn));
+    PetscCall(VecWAXPY(sc.d, -1.0, xcur, im->phi));
+    PetscCall(Norm(em, sc.d, &chord));
+    PetscCall(ModelInner(em, sc.t, sc.g, &cth)); /* the turn of the downhill direction over the step */
+    cth = -cth / gn, th = PetscAcosReal(PetscMax(-1, PetscMin(1, cth)));
+    fits += its, fkits += kits, fwall += MPI_Wtime() - t0, tries++;
+    /* found: converged on the sphere's far side. The minimum within the step: the multiplier <= 0
+     * (the gradient points back at the pivot) at a small gradient; at a large one it is another
+     * stationary point on the sphere, and the step is too long. */
+    PetscBool found  = (PetscBool)(ok && chord >= TRACE_CHORD_MIN * step);
+    PetscBool inside = (PetscBool)(found && !(mu > 0) && k > 0 && gn < 0.5 * gmax && gn < 4 * gcur);
+    PetscBool good   = (PetscBool)(found && (inside || (mu > 0 && th <= o->theta_max)));
+    PetscCall(PetscInfo(NULL, "trace: point %d: step %.4g E %.10f |g| %.3e mu %+.3e chord %.4f turn %.3f; %d Newton, %d Krylov%s\n", (int)(k + 1), (double)step, (double)im->e.E, (double)gn, (double)mu, (double)chord, (double)th, (int)its, (int)kits, good ? "" : " (retried at half the step)"));
+    if (!good || inside) {
+      PetscCall(VecCopy(xcur, im->phi));
+      im->con.gamma = gamma, im->con.dp = dp;
+      if (inside) {
+        PetscCall(PetscSNPrintf(br->why, sizeof br->why, "the minimum within the step after %d points (the sphere's multiplier %.2e <= 0)", (int)k, (double)mu));
+        break;
+      }
+      if (ellk / 2 < o->ell_min) {
+        PetscCall(PetscSNPrintf(br->why, sizeof br->why, "point %d not found down to a step of %.3g", (int)(k + 1), (double)ellk));
+        break;
+      }
+      ellk /= 2;
+      continue;
+    }
+    TracePoint p = {PETSC_FALSE, im->e.E, gn, mu, step, th, chord, fits, fkits, tries, fwall};
+    fits = fkits = tries = 0, fwall = 0;
+    PetscCall(AddPoint(br, im->phi, &p));
+    k++;
+    xprev2 = xprev, xprev = xcur, xcur = br->x[br->n - 1], gcur = gn, gmax = PetscMax(gmax, gn);
+    dprev = dcur, dcur = chord;
+    PetscCall(VecAXPBY(sc.t, -1 / gn, 0, sc.g));
+    ellk = PetscMin(o->ell, ellk * PetscMin(2, PetscMax(0.5, o->theta / PetscMax(th, 1e-12))));
+  }
+  im->con.gamma = k ? im->con.gamma : gamma0, im->con.dp = k ? im->con.dp : dp0;
+  PetscCheck(k > 0, comm, PETSC_ERR_NOT_CONVERGED, "trace: no point found off the saddle (%s); a shorter -trace_ell?", br->why);
+  PetscCall(JoinMinimum(ends, im, xcur, gmax, o, sc.d, br));
+  for (size_t i = 0; i < sizeof v / sizeof v[0]; i++) PetscCall(VecDestroy(v[i]));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
