@@ -62,6 +62,7 @@ typedef struct {
   IndexResult       ix;       /* group 0's; index and eigenvalues on every rank */
   PetscBool         done; /* a restart of a run converged already: nothing to do */
   TracePathOptions  tp;
+  Vec               mode;     /* -path trace: the saddle's unstable mode (the index's start) */
   double            path_s;   /* -path trace: the saddle's continuation and the tracing */
   char              given[16384];
 } Str;

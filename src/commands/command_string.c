@@ -486,7 +486,9 @@ static PetscErrorCode SaddleIndex(Str *st)
 
   PetscFunctionBeginUser;
   if (!st->index_k || c < 0) PetscFunctionReturn(PETSC_SUCCESS);
-  if (st->group == 0) ierr = HessianIndex(&st->ctx, &st->im[c], st->index_k, &st->ix);
+  /* a traced path's saddle: Davidson started from its search's unstable mode */
+  const IndexSolveOptions o = {st->mode, INDEX_MARGIN, 1e-8, 2000, NULL, PETSC_FALSE};
+  if (st->group == 0) ierr = st->mode ? HessianIndexSolve(&st->ctx, &st->im[c], st->index_k, &o, &st->ix) : HessianIndex(&st->ctx, &st->im[c], st->index_k, &st->ix);
   PetscCall(Agree(st, ierr));
   buf[0] = (PetscReal)st->ix.index, buf[1] = (PetscReal)st->ix.nconv;
   for (PetscInt k = 0; k < INDEX_MAX_PAIRS; k++) buf[2 + k] = st->ix.lambda[k];
@@ -826,6 +828,7 @@ static PetscErrorCode CleanUp(Str *st)
   for (PetscInt i = 0; st->im && i < st->n; i++) PetscCall(ImageDestroy(&st->im[i]));
   PetscCall(PetscFree3(st->im, st->phi, st->fig));
   PetscCall(PathAnalysisDestroy(&st->pa));
+  PetscCall(VecDestroy(&st->mode));
   PetscCall(IndexResultDestroy(&st->ix));
   PetscCall(StepContextDestroy(&st->ctx));
   PetscCall(ModelDestroy(&st->m));

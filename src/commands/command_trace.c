@@ -583,6 +583,6 @@ PetscErrorCode StringTrace(Str *st)
   }
   st->path_s += MPI_Wtime() - t0;
   PetscCall(VecDestroy(&saddle));
-  PetscCall(VecDestroy(&mode));
+  st->mode = mode;
   PetscFunctionReturn(PETSC_SUCCESS);
 }

@@ -1,0 +1,165 @@
+#!/usr/bin/python3
+"""End-to-end checks of `vesicle string -path trace`: the saddle by continuation in R* and the
+path traced down from it.
+
+usage: check_trace.py VESICLE demo|ladder|bad-input [--mpiexec "CMD -n"]
+  demo:    the demo's scene traced from its own string's saddle (the ladder's first rung is the
+           scene itself): the same saddle and barriers as the string, the string's images on the
+           traced path where the string is accurate, the branches' Newton iterations per point;
+  ladder:  one stage up the ladder, R* 10 -> 14: the saddle and barriers of the string at R* 14
+           (reference values below, measured once: that string takes minutes);
+  bad-input: each mistake one line naming the key, exit 2, no folder.
+Each check prints one line (ok/FAIL); the run ends with 'N passed, N failed'.
+"""
+import argparse
+import csv
+import json
+import os
+import shlex
+import shutil
+import subprocess
+import sys
+import tempfile
+
+import h5py
+import numpy as np
+
+from checks import Checks
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+INPUT = os.path.join(os.path.dirname(HERE), "input")
+DEMO = os.path.join(INPUT, "fusion_demo.opts")
+TRACE = ["-options_file", DEMO, "-path", "trace", "-ladder_start", DEMO, "-progress", "0"]
+# the demo's scene at R* = 14 on the same cell size (h = 2/3, eps = 1.5 h)
+R14 = ["-domain", "20,42", "-cells", "30,63", "-shape0_center", "0,15", "-shape0_radius", "14", "-images", "14"]
+# `vesicle string -options_file input/fusion_demo.opts -domain 20,42 -cells 30,63 -shape0_center
+# 0,15 -shape0_radius 14 -images 14 -string_dt_max 2000` (exp-saddle, 2026-12-21: 224 iterations,
+# converged to -tol 1e-7; its saddle's residual 2e-13, index 1)
+STRING14 = {"E_saddle": 1.1771291878168721, "E_start": 0.9437647208435918, "E_end": 1.1064764438405794,
+            "barrier_forward": 0.2333644669732804, "barrier_backward": 0.07065274397629273}
+
+
+def run(vesicle, mpi, args, ranks=None):
+    cmd = (mpi + [str(ranks)] if ranks and mpi else []) + [vesicle, "string"] + args
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    return p.returncode, p.stderr
+
+
+def summary(out):
+    return json.load(open(os.path.join(out, "summary.json")))
+
+
+def images(path, prefix="image_"):
+    with h5py.File(path, "r") as f:
+        names = sorted(k for k in f if k.startswith(prefix))
+        attrs = dict(f[names[0]].attrs)
+        return [f[k][...] for k in names], attrs
+
+
+def weights(attrs):
+    """The model's volume weight of an r-z cell (2 pi r dr dz, times 2 for the plane z = 0)."""
+    nr, nz = int(attrs["cells0"]), int(attrs["cells1"])
+    hr, hz = float(attrs["domain0"]) / nr, float(attrs["domain1"]) / nz
+    r = (np.arange(nr) + 0.5) * hr
+    return np.tile(2 * np.pi * r * hr * hz * 2, (nz, 1))
+
+
+def distance_to_polyline(y, P, w):
+    """The L2 (weight w) distance of y to the polyline through the points P."""
+    best = np.inf
+    for a, b in zip(P[:-1], P[1:]):
+        d, e = b - a, y - a
+        dd, ed = np.sum(w * d * d), np.sum(w * e * d)
+        t = min(max(ed / dd, 0.0), 1.0) if dd > 0 else 0.0
+        best = min(best, np.sum(w * (e - t * d) ** 2))
+    return np.sqrt(max(best, 0.0))
+
+
+def demo(vesicle, mpi, top, check):
+    """The demo's scene: its string is the ladder's first rung, its saddle the traced one's."""
+    out = os.path.join(top, "demo")
+    rc, err = run(vesicle, mpi, TRACE + ["-out", out], ranks=2)
+    check(rc == 0, "string -path trace on the demo's scene, 2 ranks (a branch each): exit %d %s" % (rc, err.strip().splitlines()[-1][:120] if rc else ""))
+    if rc:
+        return
+    s, ref = summary(out), summary(os.path.join(out, "stage_00"))
+    for k, tol in (("E_saddle", 1e-8), ("E_start", 1e-8), ("E_end", 1e-8), ("barrier_forward", 1e-6), ("barrier_backward", 1e-6)):
+        check(abs(s[k] - ref[k]) <= tol, "%s %.10f against the string's %.10f (need within %.0e)" % (k, s[k], ref[k], tol))
+    check(s["components_start"] == 2 and s["components_end"] == 1 and s["saddle_index"] == 1,
+          "the traced path runs from 2 components to 1 through a saddle of index %s" % s["saddle_index"])
+    # the string's images against the traced path: where the string is accurate (away from the
+    # neck's pinch, whose curvature its 12 images do not resolve: exp-trace measured the string's
+    # own error there, 1.56e-2 at 12 images, 3.7e-3 at 24), within 1e-3 of the path's length
+    strs, attrs = images(os.path.join(out, "stage_00", "string.h5"))
+    w = weights(attrs)
+    br = [images(os.path.join(out, "branch_%d.h5" % b))[0] for b in (0, 1)]
+    sad = images(os.path.join(out, "saddle.h5"), "phi")[0][0]
+    # the start's branch is the one nearer the string's first image
+    d0 = [np.sqrt(np.sum(w * (b[-1] - strs[0]) ** 2)) for b in br]
+    lo = 0 if d0[0] < d0[1] else 1
+    P = br[lo][::-1] + [sad] + br[1 - lo]
+    L = sum(np.sqrt(np.sum(w * (b - a) ** 2)) for a, b in zip(P[:-1], P[1:]))
+    ialpha = [r["alpha"] for r in csv.DictReader(open(os.path.join(out, "stage_00", "mep.csv")))]
+    dist = [distance_to_polyline(y, P, w) / L for y in strs]
+    a_s = ref["saddle_alpha"]
+    fission = [d for d, a in zip(dist, map(float, ialpha)) if a > a_s]
+    check(max(fission) <= 1e-3, "the string's images on the fission side within %.2e of the traced path (need <= 1e-3; all images: %s)"
+          % (max(fission), ", ".join("%.1e" % d for d in dist)))
+    rows = [r for b in (0, 1) for r in csv.DictReader(open(os.path.join(out, "branch_%d.csv" % b))) if r["end"] == "0"]
+    per = np.mean([int(r["newton_its"]) for r in rows])
+    check(per <= 4, "%d traced points, %.2f Newton iterations a point (need <= 4: each starts near its answer)" % (len(rows), per))
+
+
+def ladder(vesicle, mpi, top, check):
+    """One stage of the saddle's continuation, R* 10 -> 14, then the path traced at R* 14."""
+    out = os.path.join(top, "ladder")
+    rc, err = run(vesicle, mpi, TRACE + R14 + ["-out", out])
+    check(rc == 0, "string -path trace at R* 14 from the demo's string: exit %d %s" % (rc, err.strip().splitlines()[-1][:120] if rc else ""))
+    if rc:
+        return
+    st, s = summary(os.path.join(out, "stage_01")), summary(out)
+    check(st["status"] == "converged" and st["iterations"] <= 15, "the stage 10 -> 14: %s in %d iterations (need <= 15), residual %.1e"
+          % (st["status"], st["iterations"], st["residual"]))
+    for k, tol in (("E_saddle", 1e-8), ("E_start", 1e-8), ("E_end", 1e-8), ("barrier_forward", 1e-6), ("barrier_backward", 1e-6)):
+        check(abs(s[k] - STRING14[k]) <= tol, "%s %.10f against the string at R* 14, %.10f (need within %.0e)" % (k, s[k], STRING14[k], tol))
+    check(s["saddle_index"] == 1, "the continued saddle's index %s (need 1)" % s["saddle_index"])
+
+
+def bad_input(vesicle, mpi, top, check):
+    """Each mistake: one line naming the key, exit 2, and no output folder."""
+    cases = [
+        ("no first rung", ["-options_file", DEMO, "-path", "trace"], "-ladder_start: expected the scene file"),
+        ("a missing start", ["-options_file", DEMO, "-path", "trace", "-ladder_start", "/no/such.opts"], "-ladder_start: cannot read"),
+        ("a rung above the scene", TRACE + ["-ladder", "12"], "-ladder: expected radii below the scene's"),
+        ("rungs out of order", TRACE + R14 + ["-ladder", "13,12"], "-ladder: expected increasing radii"),
+        ("a box of one number", TRACE + ["-ladder_box", "1.4"], "-ladder_box: expected 2 multiples"),
+        ("a turn too large", TRACE + ["-trace_theta", "2"], "-trace_theta: expected a turn per step in (0, 1)"),
+        ("penalties", TRACE + ["-constraint_method", "augmented"], "-constraint_method: -step newton solves for the exact multipliers"),
+        ("a step of no length", TRACE + ["-trace_ell", "0"], "-trace_ell: expected a largest arc step > 0"),
+    ]
+    for name, args, want in cases:
+        out = os.path.join(top, "bad")
+        rc, err = run(vesicle, mpi, args + ["-out", out])
+        lines = [l for l in err.splitlines() if l.strip()]
+        check(rc == 2 and len(lines) == 1 and want in lines[0] and not os.path.exists(out),
+              "%s: exit %d, %d line(s), '%s'" % (name, rc, len(lines), lines[0][:110] if lines else ""))
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("vesicle")
+    ap.add_argument("what", choices=["demo", "ladder", "bad-input"])
+    ap.add_argument("--mpiexec", default="")
+    a = ap.parse_args()
+    mpi = shlex.split(a.mpiexec)
+    top = tempfile.mkdtemp(prefix="vesicle-trace-")
+    check = Checks()
+    try:
+        {"demo": demo, "ladder": ladder, "bad-input": bad_input}[a.what](a.vesicle, mpi, top, check)
+    finally:
+        shutil.rmtree(top, ignore_errors=True)
+    check.finish()
+
+
+if __name__ == "__main__":
+    sys.exit(main())
