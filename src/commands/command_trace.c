@@ -14,6 +14,7 @@
 #include "path/saddle.h"
 #include <math.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 
 const char *const StringPathNames[] = {"string", "trace", NULL};
@@ -283,16 +284,30 @@ static PetscErrorCode StageStart(Stage *sg, const Scene *below, const char *src)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-static PetscErrorCode StageSummary(Stage *sg, const char *status)
+/* The largest resident memory of any rank so far, MB. */
+static PetscErrorCode PeakMemory(MPI_Comm comm, double *mb)
 {
-  char text[2048], b[6][32];
+  struct rusage ru;
 
   PetscFunctionBeginUser;
+  getrusage(RUSAGE_SELF, &ru);
+  *mb = (double)ru.ru_maxrss / 1024;
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, mb, 1, MPI_DOUBLE, MPI_MAX, comm));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode StageSummary(Stage *sg, const char *status)
+{
+  char   text[2048], b[6][32];
+  double mb;
+
+  PetscFunctionBeginUser;
+  PetscCall(PeakMemory(sg->st->comm, &mb));
   PetscCall(PetscSNPrintf(text, sizeof text,
                           "{\"status\": \"%s\", \"stage\": %d, \"R\": %.17g, \"cells\": [%d, %d], \"domain\": [%.17g, %.17g], \"iterations\": %d, \"E\": %s, \"residual\": %s, \"motion\": %s,\n"
-                          " \"rho\": %s, \"eig_residual\": %s, \"eig_its\": %d, \"eig_s\": %.3f, \"krylov\": %d, \"A0\": %.17g, \"V0\": %.17g, \"wall_s\": %.3f}\n",
+                          " \"rho\": %s, \"eig_residual\": %s, \"eig_its\": %d, \"eig_s\": %.3f, \"krylov\": %d, \"A0\": %.17g, \"V0\": %.17g, \"wall_s\": %.3f, \"peak_rss_mb\": %.1f}\n",
                           status, (int)sg->k, (double)sg->s.shapes[0].radius[0], (int)sg->s.cells[0], (int)sg->s.cells[1], (double)sg->s.domain[0], (double)sg->s.domain[1], (int)sg->run.rs.step, JsonNumber(b[0], 32, sg->im.e.E), JsonNumber(b[1], 32, sg->im.resnorm),
-                          JsonNumber(b[2], 32, sg->motion), JsonNumber(b[3], 32, sg->ss.rho), JsonNumber(b[4], 32, sg->ss.residual), (int)sg->ss.eig_its, sg->ss.eig_s, (int)sg->run.rs.its_total, (double)sg->im.con.A0, (double)sg->im.con.V0, RunWall(&sg->run)));
+                          JsonNumber(b[2], 32, sg->motion), JsonNumber(b[3], 32, sg->ss.rho), JsonNumber(b[4], 32, sg->ss.residual), (int)sg->ss.eig_its, sg->ss.eig_s, (int)sg->run.rs.its_total, (double)sg->im.con.A0, (double)sg->im.con.V0, RunWall(&sg->run), mb));
   PetscCall(OutputWriteText(&sg->run.out, "summary.json", text));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
