@@ -138,6 +138,10 @@ def steady(runs, check):
           % (s1["residual"], r["residual"], s1["force_l2"], s1["force_l2"] / s0["force_l2"], s0["force_l2"]))
 
 
+# the phase-field neck energy of neck()'s capsule over its sharp value, less 1 (measured 2026-12-21)
+NECK_OFFSET = 0.14707
+
+
 def neck(runs, check):
     """The neck of a modulated capsule, radius R (1 + a cos(2 pi z / w)) with the waist on the plane:
     its contour is exactly that surface, so the waist radius R (1 - a), the inflection z = w/4 where
@@ -154,9 +158,15 @@ def neck(runs, check):
     check(abs(s["neck_Z"] - w / 4) < 0.05, "its boundary, where the Gaussian density changes sign, at Z = %.4f: the inflection w/4 = %.4f (need within 0.05)" % (s["neck_Z"], w / 4))
     check(abs(s["E_G_neck_sharp"] / exact - 1) < 1e-3, "the sharp neck energy from the contour %.6f, exact %.6f (need within 1e-3; measured 2.5e-4)" % (s["E_G_neck_sharp"], exact))
     # the phase field's own neck energy needs the tanh profile normal to the surface; this one is
-    # tanh of the radial distance (steeper where the surface tilts): only the order is checked here,
-    # the relaxed dumbbell of the reduced string compares the two (tests/check_string.py)
-    check(0.5 * exact < s["E_G_neck"] < 1.5 * exact, "its phase-field neck energy %.6f is of the sharp one's order (%.6f)" % (s["E_G_neck"], exact))
+    # tanh of the radial distance (steeper where the surface tilts), which puts it a fixed 14.7 %
+    # above the sharp value: measured 2026-12-21, +14.707 % here (0.28231483 against 0.24611745),
+    # +14.877 % at h = eps/4 (88 x 272 cells), +14.685 % at R = 24 (the whole scene scaled by 2):
+    # an offset of the profile, not a discretization error, which moves by 0.17 points over h and
+    # R; the bound is 3 times that about the measured offset (the relaxed dumbbell of the reduced
+    # string compares the two at a relaxed profile: tests/check_string.py)
+    rel = s["E_G_neck"] / exact - 1
+    check(abs(rel - NECK_OFFSET) < 0.005, "its phase-field neck energy %.6f against the sharp %.6f: %+.3f %% (need %+.1f +- 0.5 %%, the tanh-of-radius "
+          "profile's measured offset)" % (s["E_G_neck"], exact, 100 * rel, 100 * NECK_OFFSET))
     sphere, _ = runs.forces(RZ + ["-shape0_center", "0,0", "-shape0_radius", "8"])
     pair, _ = runs.forces(RZ + ["-shape0_center", "0,9", "-shape0_radius", "7"])
     check(not sphere["neck"] and not pair["neck"], "a sphere has no neck (%s), nor two separate spheres (%s)" % (sphere["neck"], pair["neck"]))
