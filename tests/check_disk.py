@@ -19,7 +19,7 @@ import sys
 import tempfile
 import time
 
-from checks import Checks, with_earlier_defaults
+from checks import EARLIER_DEFAULTS, Checks
 
 SPHERE = ["-domain", "24,24", "-symmetry", "z", "-shape0_type", "sphere", "-shape0_center", "0,0",
           "-shape0_radius", "10", "-progress", "0", "-solver", "pfmg"]
@@ -94,8 +94,12 @@ def final_E(folder):
 
 def command(vesicle, mpi, ranks, args):
     """A relax run from the earlier defaults (tests/checks.py), so that the disk fills where the
-    sizes above say: the stabilized step does not reach a steady state in these runs."""
-    return (mpi + [str(ranks)] if ranks > 1 else []) + [vesicle, "relax"] + with_earlier_defaults(args)
+    sizes above say: the stabilized step does not reach a steady state in these runs, while the
+    user's linearized step at dt 80 converges on the log's 16 x 16 sphere after 197 steps with 41
+    of its 64 kB written (measured 2026-12-21). The configuration is kept for that (what is tested is the full disk, not the step);
+    a restart reads its own run.opts."""
+    new = "-out" in args and "-restart" not in args
+    return (mpi + [str(ranks)] if ranks > 1 else []) + [vesicle, "relax"] + (EARLIER_DEFAULTS + args if new else args)
 
 
 def one(vesicle, mpi, ranks, what, top, check):

@@ -50,7 +50,7 @@ def write_field(template, phi, path):
 def minimum(runs, check):
     """The relaxed capsule of check_newton.py is a minimum: index 0, its lowest eigenvalue positive,
     the eigenvector's Rayleigh quotient (recomputed) its eigenvalue, the modes readable and unit."""
-    s, out = runs.relax(capsule(10) + NEWTON + ["-rtol", "1e-10", "-index", "3"], earlier=False)
+    s, out = runs.relax(capsule(10) + NEWTON + ["-rtol", "1e-10", "-index", "3"])
     lam, rq = s["eigenvalues"], s["rayleigh_quotients"]
     # measured 2026-12-17 (the box 8 eps beyond the relaxed tip): 1.475e-4, 9.282e-4, 2.343e-3; RQ
     # within 4e-9; residuals 1e-8 (2.447e-3 in the box 1 eps shorter)
@@ -74,7 +74,7 @@ def minimum(runs, check):
     # An eigensolver cut short keeps the relax's result: SLEPc 3.18's Davidson stops at -eps_max_it
     # 50 with an error of its own, which the run takes as "not converged" (measured 2026-12-17:
     # summary written, index null, no modes.h5; before, a PETSc trace, then a crash, no summary).
-    s, out = runs.relax(capsule(10) + NEWTON + ["-rtol", "1e-10", "-index", "3", "-eps_max_it", "50"], earlier=False)
+    s, out = runs.relax(capsule(10) + NEWTON + ["-rtol", "1e-10", "-index", "3", "-eps_max_it", "50"])
     check(s["status"] == "converged" and s["index_complete"] is False and (s["index"] is None) == (len(s["eigenvalues"]) == 0)
           and os.path.exists(os.path.join(out, "modes.h5")) == (len(s["eigenvalues"]) > 0),
           "index, the eigensolver cut at 50 iterations: relax %s, summary written, index %s, index_complete %s, %d eigenvalues, modes.h5 %s "
@@ -97,7 +97,7 @@ def eigenpair(runs, check):
     forces: the residual with least-squares multipliers, not the eigensolver's operator): its
     central difference along the mode is H v projected on the tangent space (the gradient stays
     orthogonal to dA/dphi and dV/dphi), so it must give back lambda v, and <v, H v> = lambda."""
-    s, out = runs.relax(SPHERE + NEWTON + ["-rtol", "1e-10", "-index", "2"], earlier=False)
+    s, out = runs.relax(SPHERE + NEWTON + ["-rtol", "1e-10", "-index", "2"])
     final = os.path.join(out, "final.h5")
     with h5py.File(final) as f, h5py.File(os.path.join(out, "modes.h5")) as m:
         phi, w = f["phi"][...], weights(f)
@@ -143,7 +143,7 @@ def saddle(runs, check):
     plus or minus a small multiple of its unstable mode, it returns to it (a saddle is Newton's
     fixed point as much as a minimum is), each again of index 1; and on 2 ranks (ranks)."""
     climbing = saddle_file(runs)
-    s, out = runs.relax(FUSION_GRID + PURE + ["-init", climbing, "-rtol", "1e-10", "-index", "3"], earlier=False)
+    s, out = runs.relax(FUSION_GRID + PURE + ["-init", climbing, "-rtol", "1e-10", "-index", "3"])
     ranks(runs, check, climbing, s)
     lam = s["eigenvalues"]
     # measured 2026-12-16: E 1.1143458179, eigenvalues -1.598e-4, 1.943e-4, 8.287e-4
@@ -161,7 +161,7 @@ def saddle(runs, check):
     for sign in (1, -1):
         p = os.path.join(runs.top, "side_%d.h5" % (sign > 0))
         write_field(final, phi + sign * a * v, p)
-        t, tout = runs.relax(FUSION_GRID + PURE + targets + ["-init", p, "-rtol", "1e-10", "-index", "1"], earlier=False)
+        t, tout = runs.relax(FUSION_GRID + PURE + targets + ["-init", p, "-rtol", "1e-10", "-index", "1"])
         with h5py.File(os.path.join(tout, "final.h5")) as f:
             dist = math.sqrt(float((weights(f) * (f["phi"][...] - phi) ** 2).sum()))
         check(t["status"] == "converged" and t["index"] == 1 and abs(t["E"] / s["E"] - 1) < 1e-10 and dist < 1e-6,
@@ -173,7 +173,7 @@ def saddle(runs, check):
 def ranks(runs, check, climbing, one):
     """The saddle's index and eigenvalues on 2 ranks (PCG-PFMG in the preconditioner, the fields
     split) are those on one, to the eigensolver's tolerance."""
-    two, _ = runs.relax(FUSION_GRID + PURE + ["-init", climbing, "-rtol", "1e-10", "-index", "3"], ranks=2, earlier=False)
+    two, _ = runs.relax(FUSION_GRID + PURE + ["-init", climbing, "-rtol", "1e-10", "-index", "3"], ranks=2)
     gap = max(abs(a / b - 1) for a, b in zip(one["eigenvalues"], two["eigenvalues"]))
     # measured 2026-12-16: 1e-9 (the Davidson residual 1e-8 against eigenvalues 1e-4)
     check(one["index"] == two["index"] == 1 and gap < 1e-6 and two["solver"] == "pfmg",
@@ -186,13 +186,13 @@ def bad_input(runs, check):
     base = SPHERE + NEWTON + ["-steps", "2"]
     for what, k in (("negative", "-2"), ("above the cap", "33"), ("not a number", "two")):
         out = runs.folder()
-        rc, _, err = runs.raw(base + ["-index", k, "-out", out], earlier=False)
+        rc, _, err = runs.raw(base + ["-index", k, "-out", out])
         got = own_lines(err)
         check(rc == 2 and len(got) == 1 and got[0].startswith("vesicle: error: -index:") and not os.path.exists(out),
               "index bad input, %s (-index %s): exit %d, %s" % (what, k, rc, got[0] if got else "(no message)"))
     tiny = ["-domain", "4,4", "-cells", "4,4", "-symmetry", "z", "-shape0_type", "sphere", "-shape0_center", "0,0", "-shape0_radius", "2"]
     out = runs.folder()
-    rc, _, err = runs.raw(tiny + NEWTON + ["-steps", "1", "-index", "12", "-out", out], earlier=False)
+    rc, _, err = runs.raw(tiny + NEWTON + ["-steps", "1", "-index", "12", "-out", out])
     got = own_lines(err)
     check(rc == 2 and len(got) == 1 and "-index:" in got[0] and "1 to 9" in got[0] and not os.path.exists(out),
           "index bad input, more pairs than the tangent space (16 cells, 2 constraints, 5 spare): exit %d, %s" % (rc, got[0] if got else "(no message)"))

@@ -35,14 +35,14 @@ def steady(runs, check):
     """Newton lands on the steady states the gradient-flow steps relaxed to (tests/check_relax.py
     DEFAULT_SCENES, measured to a residual 1e-12 of the first; the pair measured here)."""
     for name, args, Einf in DEFAULT_SCENES:
-        s, _ = runs.relax(args + NEWTON + ["-rtol", "1e-10"], earlier=False)
+        s, _ = runs.relax(args + NEWTON + ["-rtol", "1e-10"])
         err = s["E"] / Einf - 1
         # measured 2026-12-16: sphere 5 iterations, E 2.3e-14 from the reference; capsule 11, 3.3e-12
         check(s["status"] == "converged" and abs(err) < 1e-10 and s["steps"] <= 20 and abs(s["dA_rel"]) < 1e-12 and abs(s["dV_rel"]) < 1e-12,
               "newton, %s: %s after %d iterations (%.2f s), E = %.13f, %.1e from the gradient flow's steady state (need converged, within 1e-10, "
               "at most 20 iterations), dA/A0 %.1e, dV/V0 %.1e (need < 1e-12)"
               % (name, s["status"], s["steps"], s["wall_s"], s["E"], err, s["dA_rel"], s["dV_rel"]))
-    s, _ = runs.relax(["-options_file", os.path.join(INPUT, "two_spheres_rz.opts")] + NEWTON + ["-rtol", "1e-10"], earlier=False)
+    s, _ = runs.relax(["-options_file", os.path.join(INPUT, "two_spheres_rz.opts")] + NEWTON + ["-rtol", "1e-10"])
     errs = [abs(s[k] / ref - 1) for k, ref in zip(("E", "E_B", "E_G"), PAIR_STEADY)]
     check(s["status"] == "converged" and s["components"] == 2 and errs[0] < 1e-10 and max(errs) < 2e-9 and s["steps"] <= 60,
           "newton, the validation pair (two spheres, r-z, k_G = -k): %s after %d iterations (%.2f s; the linearized step: 7035 steps, 318 s), "
@@ -59,8 +59,8 @@ def jacobian(runs, check):
     model_hessian) lands where the finite-difference product does, in as many iterations, in
     r-z and in 3D with k_G and m (measured 2026-12-16: 11 = 11 and 6 = 6 iterations)."""
     for name, args in (("r-z capsule", DEFAULT_SCENES[1][1]), ("3D octant sphere, k_G = -1, m = -0.05", OCTANT)):
-        fd, _ = runs.relax(args + NEWTON + ["-rtol", "1e-10"], earlier=False)
-        an, _ = runs.relax(args + NEWTON + ["-rtol", "1e-10", "-newton_jacobian", "analytic"], earlier=False)
+        fd, _ = runs.relax(args + NEWTON + ["-rtol", "1e-10"])
+        an, _ = runs.relax(args + NEWTON + ["-rtol", "1e-10", "-newton_jacobian", "analytic"])
         gap = max(abs(an[k] / fd[k] - 1) for k in ("E", "E_B", "A", "V"))
         check(fd["status"] == an["status"] == "converged" and gap < 1e-10 and abs(an["steps"] - fd["steps"]) <= 2,
               "newton, %s: analytic Jacobian %d iterations, finite difference %d (need within 2), steady states within %.1e (need < 1e-10)"
@@ -80,35 +80,35 @@ def scaling(runs, check):
     counts, plain = {}, {}
     # measured 2026-12-17: 7 and 11 iterations (the linear update: 11 and 28)
     for R, bound in ((10, 15), (20, 25)):
-        s, out = runs.relax(capsule(R) + NEWTON + ["-rtol", "1e-8"], earlier=False)
+        s, out = runs.relax(capsule(R) + NEWTON + ["-rtol", "1e-8"])
         counts[R], plain[R] = s["steps"], (s, out)
         check(s["status"] == "converged" and s["steps"] <= bound and abs(s["dA_rel"]) < 1e-10 and abs(s["dV_rel"]) < 1e-10,
               "newton, capsule R = %d (%d cells): %s after %d iterations, %.1f s, %.0f Krylov iterations each (need converged, at most %d)"
               % (R, s["cells"][0] * s["cells"][1], s["status"], s["steps"], s["wall_s"], s["solver_its_per_step"], bound))
     print("info newton: iterations grow %.1f-fold from R = 10 to R = 20" % (counts[20] / counts[10]))
     ref = plain[20][0]
-    s, _ = runs.relax(capsule(20) + NEWTON + ["-rtol", "1e-8", "-newton_update", "linear", "-newton_merit", "residual"], earlier=False)
+    s, _ = runs.relax(capsule(20) + NEWTON + ["-rtol", "1e-8", "-newton_update", "linear", "-newton_merit", "residual"])
     gap = abs(s["E"] / ref["E"] - 1)
     check(s["status"] == "converged" and gap < 1e-10 and ref["steps"] <= 0.6 * s["steps"],
           "newton, capsule R = 20, the profile update: %d iterations, the linear one %d (%s; need at most 0.6 as many), E %.1e apart (need < 1e-10)"
           % (ref["steps"], s["steps"], s["status"], gap))
     # measured 2026-12-17: 14 iterations of 139 Krylov iterations each (130 without); in the box
     # 2 eps shorter (28 x 46) 16 of 85: the coarse grid's placement decides (README, Newton)
-    s, _ = runs.relax(capsule(20) + NEWTON + ["-rtol", "1e-8", "-newton_deflate", "4"], earlier=False)
+    s, _ = runs.relax(capsule(20) + NEWTON + ["-rtol", "1e-8", "-newton_deflate", "4"])
     gap = abs(s["E"] / ref["E"] - 1)
     check(s["status"] == "converged" and gap < 1e-10 and s["steps"] <= 40,
           "newton -newton_deflate 4, capsule R = 20: %s after %d iterations of %.0f Krylov iterations each (without: %d of %.0f; need converged, "
           "at most 40 iterations), E %.1e from the undeflated run's (need < 1e-10)"
           % (s["status"], s["steps"], s["solver_its_per_step"], ref["steps"], ref["solver_its_per_step"], gap))
     scene = scaled_up(runs, plain[10][1], capsule(20), ref)
-    half, _ = runs.relax(scene + NEWTON + ["-rtol", "1e-8"], earlier=False)
+    half, _ = runs.relax(scene + NEWTON + ["-rtol", "1e-8"])
     gap = abs(half["E"] / ref["E"] - 1)
     check(half["status"] == "converged" and gap < 1e-10 and half["steps"] < ref["steps"],
           "newton, capsule R = 20 from the solved R = 10 one scaled up: %s after %d iterations (from the capsule: %d; need converged, fewer), "
           "E %.1e from the capsule start's (need < 1e-10)" % (half["status"], half["steps"], ref["steps"], gap))
     # measured 2026-12-17: R = 20 and R = 40 from R/2 in 6 iterations each (and R = 80, README)
-    t, _ = runs.relax(capsule(40) + NEWTON + ["-steps", "0"], earlier=False)
-    s, _ = runs.relax(scaled_up(runs, plain[20][1], capsule(40), t) + NEWTON + ["-rtol", "1e-8"], earlier=False)
+    t, _ = runs.relax(capsule(40) + NEWTON + ["-steps", "0"])
+    s, _ = runs.relax(scaled_up(runs, plain[20][1], capsule(40), t) + NEWTON + ["-rtol", "1e-8"])
     check(s["status"] == "converged" and s["steps"] <= half["steps"] + 2,
           "newton, capsule R = 40 from the solved R = 20 one scaled up: %s after %d iterations (R = 20 from R = 10: %d; need converged, "
           "at most 2 more)" % (s["status"], s["steps"], half["steps"]))
@@ -129,16 +129,16 @@ def factored(runs, check):
     steady state with a fraction of the Krylov iterations (its K solves see the interface's shape
     modes the pair charges 4c); and started from a shift below K's lowest eigenvalue, CG finds K
     indefinite, the shift is raised, and the run lands on the same state."""
-    ref, _ = runs.relax(capsule(20) + NEWTON + ["-rtol", "1e-8"], earlier=False)
+    ref, _ = runs.relax(capsule(20) + NEWTON + ["-rtol", "1e-8"])
     # measured 2026-12-17: 11 iterations of 23 Krylov iterations each; the pair 11 of 130
-    s, _ = runs.relax(capsule(20) + NEWTON + ["-rtol", "1e-8", "-newton_pc", "helmholtz"], earlier=False)
+    s, _ = runs.relax(capsule(20) + NEWTON + ["-rtol", "1e-8", "-newton_pc", "helmholtz"])
     gap = abs(s["E"] / ref["E"] - 1)
     check(ref["status"] == s["status"] == "converged" and gap < 1e-10 and ref["solver_its_per_step"] <= 0.3 * s["solver_its_per_step"],
           "newton -newton_pc factored, capsule R = 20: %d iterations of %.0f Krylov iterations each, the Helmholtz pair %d of %.0f "
           "(need converged, at most 0.3 as many Krylov iterations), E %.1e apart (need < 1e-10)"
           % (ref["steps"], ref["solver_its_per_step"], s["steps"], s["solver_its_per_step"], gap))
     out = runs.folder()
-    rc, log, err = runs.raw(capsule(20) + NEWTON + ["-rtol", "1e-8", "-newton_factored_shift", "0.001", "-info", ":ksp", "-out", out], earlier=False)
+    rc, log, err = runs.raw(capsule(20) + NEWTON + ["-rtol", "1e-8", "-newton_factored_shift", "0.001", "-info", ":ksp", "-out", out])
     raised = (log + err).count("sigma raised")
     s = runs_summary(out)
     gap = abs(s["E"] / ref["E"] - 1)
@@ -153,13 +153,13 @@ def stop(runs, check):
     run exactly; and bad input is one line naming the key."""
     name, args, Einf = DEFAULT_SCENES[1]
     out = runs.folder()
-    rc, _, err = runs.raw(args + NEWTON + ["-ksp_max_it", "1", "-snes_max_linear_solve_fail", "1", "-out", out], earlier=False)
+    rc, _, err = runs.raw(args + NEWTON + ["-ksp_max_it", "1", "-snes_max_linear_solve_fail", "1", "-out", out])
     lines = [l for l in own_lines(err) if l.startswith("vesicle: error")]
     s = runs_summary(out)
     check(rc != 0 and len(lines) == 1 and "DIVERGED_LINEAR_SOLVE" in lines[0] and s["status"] == "diverged" and os.path.exists(os.path.join(out, "checkpoint.h5")),
           "newton, every linear solve cut at one iteration and refused: exit %d, status %s, checkpoint %s, the error: %s"
           % (rc, s["status"], "kept" if os.path.exists(os.path.join(out, "checkpoint.h5")) else "missing", lines[0] if lines else "(none)"))
-    rc, _, err = runs.raw(["-restart", out, "-ksp_max_it", "300", "-rtol", "1e-10"], earlier=False)
+    rc, _, err = runs.raw(["-restart", out, "-ksp_max_it", "300", "-rtol", "1e-10"])
     s = runs_summary(out)
     check(rc == 0 and s["status"] == "converged" and abs(s["E"] / Einf - 1) < 1e-10,
           "newton, restarted from that checkpoint: %s after %d iterations, E %.1e from the steady state (need converged, within 1e-10)"
@@ -168,9 +168,9 @@ def stop(runs, check):
     # differs from run to run, and Newton's early iterations amplify it (measured 1.6e-5 after 6
     # in the sanitizer build; 0 with PFMG and in the release build)
     pfmg = NEWTON + ["-solver", "pfmg"]
-    whole, _ = runs.relax(args + pfmg + ["-steps", "6"], earlier=False)
-    part, pout = runs.relax(args + pfmg + ["-steps", "3"], earlier=False)
-    rc, _, err = runs.raw(["-restart", pout, "-steps", "6"], earlier=False)
+    whole, _ = runs.relax(args + pfmg + ["-steps", "6"])
+    part, pout = runs.relax(args + pfmg + ["-steps", "3"])
+    rc, _, err = runs.raw(["-restart", pout, "-steps", "6"])
     part = runs_summary(pout)
     gap = max(abs(part[k] / whole[k] - 1) for k in ("E", "A", "V", "residual"))
     check(rc == 0 and part["steps"] == 6 and gap < 1e-12,
@@ -186,7 +186,7 @@ def stop(runs, check):
     ]
     for what, a, want in cases:
         out = runs.folder()
-        rc, _, err = runs.raw(a + ["-out", out], earlier=False)
+        rc, _, err = runs.raw(a + ["-out", out])
         got = own_lines(err)
         check(rc == 2 and len(got) == 1 and want in got[0] and not os.path.exists(out),
               "newton bad input, %s: exit %d, %s" % (what, rc, got[0] if got else "(no message)"))
@@ -203,7 +203,7 @@ def ranks(runs, check):
     and without -newton_deflate (its coarse modes are chosen from norms summed over the ranks)."""
     name, args, Einf = DEFAULT_SCENES[1]
     for extra in ([], ["-newton_deflate", "4"]):
-        s, _ = runs.relax(args + NEWTON + ["-rtol", "1e-10"] + extra, ranks=2, earlier=False)
+        s, _ = runs.relax(args + NEWTON + ["-rtol", "1e-10"] + extra, ranks=2)
         err = s["E"] / Einf - 1
         check(s["status"] == "converged" and s["solver"] == "pfmg" and abs(err) < 1e-10 and abs(s["dA_rel"]) < 1e-12 and abs(s["dV_rel"]) < 1e-12,
               "newton%s, %s on 2 ranks (%s): %s after %d iterations, E %.1e from the steady state (need converged, within 1e-10), dA/A0 %.1e, dV/V0 %.1e"

@@ -15,7 +15,7 @@ import subprocess
 import sys
 import tempfile
 
-from checks import Checks, with_earlier_defaults
+from checks import EARLIER_DEFAULTS, Checks
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 INPUT = os.path.join(os.path.dirname(HERE), "input")
@@ -44,14 +44,15 @@ class Runs:
         self.n += 1
         return os.path.join(self.top, "run%d" % self.n)
 
-    def raw(self, args, ranks=None, earlier=True):
-        cmd = (self.mpi + [str(ranks)] if ranks else []) + [self.vesicle, "relax"] + (with_earlier_defaults(args) if earlier else args)
+    def raw(self, args, ranks=None):
+        """vesicle relax ARGS as given: the user's defaults for every key ARGS leaves out."""
+        cmd = (self.mpi + [str(ranks)] if ranks else []) + [self.vesicle, "relax"] + args
         p = subprocess.run(cmd, capture_output=True, text=True)
         return p.returncode, p.stdout, p.stderr
 
-    def relax(self, args, out=None, ranks=None, earlier=True):
+    def relax(self, args, out=None, ranks=None):
         out = out or self.folder()
-        rc, _, err = self.raw(args + ["-out", out], ranks, earlier)
+        rc, _, err = self.raw(args + ["-out", out], ranks)
         if rc != 0:
             raise RuntimeError("vesicle relax failed (%d): %s" % (rc, err.strip()[-500:]))
         return summary(out), out
@@ -69,20 +70,28 @@ def log(out):
 
 
 def physics(runs, check):
-    """Each term's sign and scale on a sphere, and the constraints at steady state."""
+    """Each term's sign and scale on a sphere, and the constraints at steady state, by the user's
+    relax (the linearized step with projection at dt 80)."""
     s0, _ = runs.relax(SPHERE + ["-m", "0", "-constrain", "none", "-steps", "0"])
     r0 = (3 * s0["V"] / (4 * math.pi)) ** (1 / 3)
-    # measured 2026-12-16: -2.7e-6 with k_G = 0 (converged: the tanh profile settling at finite
-    # eps), 4.3e-4 with k_G = -1 (not converged after 2000 steps: the phase-field Gaussian term's
-    # finite-eps force swells the sphere); each bound about 10x, resp. 2.3x, its measured figure
-    for kG, need_steady, bound in (("0", True, 3e-5), ("-1", False, 1e-3)):
-        s, _ = runs.relax(SPHERE + ["-m", "0", "-kG", kG, "-constrain", "none", "-steps", "2000"])
+    # A free sphere with m = 0 is stationary in the sharp limit only: at finite eps its volume
+    # radius drifts slowly, at a constant rate (measured 2026-12-21 with the defaults: -4.7e-9 R
+    # per unit time with k_G = 0, t = 4e4 to 1.6e5; +3.5e-7 with k_G = -1, the phase-field Gaussian
+    # term's force swelling it), which the defaults' steady test rightly does not call converged
+    # (2000 steps of dt 80: -7.6e-4 and +5.6e-2). So the check runs the time the earlier one did
+    # (t = 2000, 25 steps of dt 80) and bounds the change there: measured 1.13e-5 with k_G = 0
+    # (1.97e-5 at most on the way: the first steps settle the tanh profile) and 1.81e-3 with
+    # k_G = -1 (it swells: need > 0); the bounds are about 5 and 2.8 times those
+    for kG, lo, bound in (("0", -1e-4, 1e-4), ("-1", 0.0, 5e-3)):
+        s, _ = runs.relax(SPHERE + ["-m", "0", "-kG", kG, "-constrain", "none", "-t_end", "2000"])
         r1 = (3 * s["V"] / (4 * math.pi)) ** (1 / 3)
-        check((s["status"] == "converged" or not need_steady) and abs(r1 / r0 - 1) < bound,
-              "m = 0, k_G = %s: a free sphere is stationary: volume radius %.6f -> %.6f (%.1e, need < %.0e), %s after %d steps%s"
-              % (kG, r0, r1, r1 / r0 - 1, bound, s["status"], s["steps"], " (need converged)" if need_steady else ""))
+        check(lo < r1 / r0 - 1 < bound,
+              "m = 0, k_G = %s: a free sphere keeps its radius over t = %g (%d steps of dt %g): volume radius %.6f -> %.6f (%+.2e, need in (%g, %g))"
+              % (kG, s["t"], s["steps"], s["dt"], r0, r1, r1 / r0 - 1, lo, bound))
     # The balance is the bending force: with k_G = -k the phase-field Gaussian term adds a force
-    # at finite eps (R = 20, m = -0.025: dp = -1.227e-5 against -1.480e-5 with k_G = 0).
+    # at finite eps (R = 20, m = -0.025: dp = -1.227e-5 against -1.480e-5 with k_G = 0). Measured
+    # 2026-12-21 with the defaults: -2.19 %, -0.58 % (mR = +0.5, R = 10, 20), -1.70 %, -0.39 %
+    # (mR = -0.5; -1.84 %, -0.82 % by the earlier defaults' looser steady test)
     for m0 in (0.5, -0.5):
         devs = []
         for R in (10, 20):
@@ -98,7 +107,8 @@ def physics(runs, check):
               % (m0, 100 * devs[0], 100 * devs[1]))
     s, _ = runs.relax(SPHERE + ["-m", "-0.05", "-kG", "0", "-constrain", "area,volume", "-steps", "5000"])
     # 1e-8: -ctol's default, which the steady-state test requires of each constraint (measured
-    # -4.7e-9 and -7.8e-9)
+    # 2026-12-21 with the defaults' projection 6.0e-15 and 2.0e-15; the augmented Lagrangian's,
+    # before: -4.7e-9 and -7.8e-9)
     check(s["status"] == "converged" and abs(s["dA_rel"]) <= 1e-8 and abs(s["dV_rel"]) <= 1e-8,
           "area and volume constrained: dA/A0 = %.1e, dV/V0 = %.1e at steady state (need <= 1e-8, -ctol)" % (s["dA_rel"], s["dV_rel"]))
     s, out = runs.relax(SPHERE + ["-m", "-0.05", "-kG", "-1", "-constrain", "area,volume", "-constraint_method", "projection", "-steps", "200"])
@@ -107,33 +117,42 @@ def physics(runs, check):
 
 
 def steady(runs, check):
-    """The steady state does not depend on dt, on the splitting, on the constraint method or on the
-    solver tolerance. Every run goes to a residual 1e-8 of its first value: a slow mode (along which
-    E_h even rises a little, the R_h / grad E_h gap) takes the state 5e-8 further in E after the
-    default test (-rtol 1e-3) is met, which the plain step at dt 0.8 needs 1.1e5 steps to cross
-    (measured 2026-12-16). Anderson mixing reaches the same fixed point in ~1000."""
-    base = SPHERE + ["-m", "-0.05", "-kG", "0", "-constrain", "area,volume", "-steps", "300000", "-tol", "1e-14", "-rtol", "1e-8"]
-    acc = ["-anderson", "5", "-constraint_method", "projection"]
-    ref, _ = runs.relax(base + ["-dt", "1.6"] + acc)
-    for extra in (["-dt", "0.8"], ["-dt", "0.4"] + acc, ["-dt", "1.6", "-solver_tol", "1e-11"] + acc, ["-dt", "1.6", "-solver", "smg"] + acc,
-                  ["-dt", "4", "-step", "linearized"], ["-dt", "20", "-step", "linearized", "-constraint_method", "projection"],
+    """The steady state does not depend on dt, on the step, on the constraint method or on the
+    solver tolerance: the configurations are what this check varies, so each run names its own
+    (the stabilized step and the augmented Lagrangian among them, which users no longer get
+    unasked), and the user's defaults (the linearized step with projection at dt 80) are one of
+    them. Every run goes to a residual 1e-8 of its first value and stops on that alone (-etol 0):
+    a slow mode (along which E_h even rises a little, the R_h / grad E_h gap) takes the state 5e-8
+    further in E after the earlier default test (-rtol 1e-3) is met, which the plain stabilized
+    step at dt 0.8 needs 1.1e5 steps to cross (measured 2026-12-16). Anderson mixing reaches the
+    same fixed point in ~1000."""
+    base = SPHERE + ["-m", "-0.05", "-kG", "0", "-constrain", "area,volume", "-steps", "300000", "-tol", "1e-14", "-rtol", "1e-8", "-etol", "0"]
+    stab, acc = ["-step", "stabilized"], ["-anderson", "5", "-constraint_method", "projection"]
+    aug = ["-constraint_method", "augmented"]
+    ref, _ = runs.relax(base + stab + ["-dt", "1.6"] + acc)
+    for extra in ([], stab + aug + ["-dt", "0.8"], stab + ["-dt", "0.4"] + acc, stab + ["-dt", "1.6", "-solver_tol", "1e-11"] + acc,
+                  stab + ["-dt", "1.6", "-solver", "smg"] + acc, ["-dt", "4", "-step", "linearized"] + aug,
+                  ["-dt", "20", "-step", "linearized", "-constraint_method", "projection"],
                   ["-dt", "20", "-step", "linearized", "-constraint_method", "projection", "-ksp_step_rtol", "1e-10"]):
         s, _ = runs.relax(base + extra)
         d = max(abs(s[k] / ref[k] - 1) for k in ("E", "E_B", "A", "V"))
         # measured 2026-12-16: 3.1e-12 to 9.5e-12 (earlier 2.2e-12 to 1.5e-11): each run stops at
         # a residual 1e-8 of its first value, a little short of the fixed point along the slow
-        # mode; 1e-10 is about 10x the largest
+        # mode; 1e-10 is about 10x the largest (the defaults' run: tests/README.md, relax_steady)
         check(d < 1e-10 and s["status"] == ref["status"] == "converged" and all(math.isfinite(s[k]) for k in ("E", "A", "V")),
-              "steady state with %s = with -dt 1.6 -anderson 5 (projection, -solver_tol 1e-4): max rel. difference of E, E_B, A, V %.1e (need < 1e-10); %d and %d steps"
-              % (" ".join(extra), d, s["steps"], ref["steps"]))
+              "steady state with %s = with -step stabilized -dt 1.6 -anderson 5 (projection, -solver_tol 1e-4): max rel. difference of E, E_B, A, V %.1e (need < 1e-10); %d and %d steps"
+              % (" ".join(extra) or "the defaults (%s, %s, dt %g)" % (s["step"], s["constraint_method"], s["dt"]), d, s["steps"], ref["steps"]))
 
 
 def anderson(runs, check):
     """Anderson mixing finds the step's own fixed point R_h = 0, whatever its depth and dt, and gets
     there while the plain step is still crawling along a slow mode (measured 2026-12-16: depth 5 and 8
     take 773 and 208 steps to a residual 1e-8 of its first value; the plain step is at 1.7e-5 after
-    20000 steps, its E still 3.5e-8 off after 4000)."""
-    base = SPHERE + ["-m", "-0.05", "-kG", "0", "-constrain", "area,volume", "-constraint_method", "projection",
+    20000 steps, its E still 3.5e-8 off after 4000). The configuration is what is tested: mixing
+    of the stabilized step at the small dt where its slow mode makes it crawl (the user's
+    linearized step at dt 80 has no such crawl: relax_defaults), so it is named here, and every
+    run stops on the residual alone (-etol 0)."""
+    base = SPHERE + ["-step", "stabilized", "-etol", "0", "-m", "-0.05", "-kG", "0", "-constrain", "area,volume", "-constraint_method", "projection",
                      "-steps", "3000", "-tol", "1e-14", "-rtol", "1e-8", "-solver_tol", "1e-11"]
     ref, _ = runs.relax(base + ["-dt", "1.6", "-anderson", "5"])
     check(ref["status"] == "converged" and ref["steps"] < 1500, "anderson: -anderson 5 -dt 1.6 reaches residual 1e-8 x the first in %d steps (need converged within 1500)" % ref["steps"])
@@ -172,9 +191,9 @@ def restart(runs, check):
     # estimate reads, all in the checkpoint) ends a restarted run where the uninterrupted one
     # converges: with the defaults, whose test reads the histories
     sph = SPHERE + ["-m", "-0.05", "-kG", "0"]
-    whole, _ = runs.relax(sph, earlier=False)
+    whole, _ = runs.relax(sph)
     half_dir = runs.folder()
-    runs.relax(sph + ["-steps", str(whole["steps"] // 2)], out=half_dir, earlier=False)
+    runs.relax(sph + ["-steps", str(whole["steps"] // 2)], out=half_dir)
     rc2, _, _ = runs.raw(["-restart", half_dir, "-steps", "100000"])
     h = summary(half_dir)
     check(rc2 == 0 and whole["status"] == h["status"] == "converged" and h["steps"] == whole["steps"] and abs(h["E"] / whole["E"] - 1) < 1e-13,
@@ -189,7 +208,10 @@ def restart(runs, check):
 
 
 def multigrid(runs, check):
-    """PCG iterations per Helmholtz solve do not grow with the grid."""
+    """PCG iterations per Helmholtz solve do not grow with the grid. The configuration is what is
+    tested: the stabilized step makes exactly two Helmholtz solves a step, so that the summary's
+    iterations per step are twice those per solve (the linearized step's FGMRES makes as many as
+    it iterates); so its steps are named here."""
     for geom, sizes in (("r-z", (40, 80, 160)), ("3D", (24, 48, 96))):
         its = []
         for n in sizes:
@@ -198,7 +220,7 @@ def multigrid(runs, check):
             else:
                 args = ["-geometry", "cartesian", "-domain", "20,20,20", "-cells", "%d,%d,%d" % (n, n, n), "-symmetry", "x,y,z",
                         "-shape0_type", "sphere", "-shape0_center", "0,0,0"]
-            s, _ = runs.relax(args + ["-shape0_radius", "10", "-steps", "5", "-every", "0", "-progress", "0", "-solver", "pfmg"])
+            s, _ = runs.relax(EARLIER_DEFAULTS + args + ["-shape0_radius", "10", "-steps", "5", "-every", "0", "-progress", "0", "-solver", "pfmg"])
             its.append(s["solver_its_per_step"] / 2)
         check(max(its) <= 1.5 * min(its), "multigrid %s: PCG-PFMG iterations per solve %s on %s cells per direction (need max <= 1.5 min)"
               % (geom, " ".join("%.1f" % i for i in its), ", ".join(map(str, sizes))))
@@ -220,9 +242,14 @@ def validation(runs, check):
     """The paper's Appendix B scenes at CI size: topology kept or changed as the paper says, and
     the energies tests/README.md quotes for these runs (to their last digit: the converged runs
     stop within ~10 steps of the same place, which moves E_B by ~2e-6, and the fixed-length runs
-    repeat to round-off, so half a unit of the quoted 4th decimal is the bound that matters)."""
+    repeat to round-off, so half a unit of the quoted 4th decimal is the bound that matters).
+    Each scene runs as a user runs it, its scene file's own step and the user's defaults for the
+    rest (a scene file is read where -options_file stands, so later options override it), except
+    the 3D pair at eps = 2h, whose monotone energy is the stabilized step's property (named), and
+    the dumbbell's merge, which names the user's step to override the stabilized step of
+    close_spheres_kG0.opts."""
     # the scene as a user runs it: its own step, and the defaults' steady test
-    s, out = runs.relax(["-options_file", os.path.join(INPUT, "two_spheres_rz.opts"), "-every", "0", "-progress", "0"], earlier=False)
+    s, out = runs.relax(["-options_file", os.path.join(INPUT, "two_spheres_rz.opts"), "-every", "0", "-progress", "0"])
     dB, dG = s["E_B"] / PAPER_PAIR[0] - 1, s["E_G"] / PAPER_PAIR[1] - 1
     check(s["status"] == "converged" and s["components"] == 2 and abs(s["euler"] - 4) < 0.3 and s["energy_increases"] == 0
           and max(abs(dB), abs(dG)) < 0.005,
@@ -233,12 +260,16 @@ def validation(runs, check):
     # measured 2026-12-16 to a residual 5e-10 of the first (dt 40 and 80 agreeing to 1e-11):
     # 1.9407902, -1.0228999; the binding steady test stops within 3e-9 of it
     quoted(check, "two spheres, r-z: this code's quoted steady state", s, (("E_B", "1.9408"), ("E_G", "-1.0229")))
-    s, out = runs.relax(["-options_file", os.path.join(INPUT, "two_spheres_3d.opts"), "-step", "stabilized", "-constraint_method", "augmented", "-dt", "0.8", "-steps", "600", "-every", "0", "-progress", "0"])
+    # the scene's own step (linearized, dt 40), 600 of its 2322 steps to convergence (t = 24000;
+    # until 2026-12-21 600 stabilized steps of dt 0.8, t = 480: E_B 2.0161309, E_G -1.0590567)
+    s, out = runs.relax(["-options_file", os.path.join(INPUT, "two_spheres_3d.opts"), "-steps", "600", "-every", "0", "-progress", "0"])
     check(s["components"] == 2 and abs(s["euler"] - 4) < 0.3,
-          "two spheres, 3D, eps = h, k_G = -k: stay two: components %d, euler %.3f, E_B %.4f, E_G %.4f, %s after %d steps"
-          % (s["components"], s["euler"], s["E_B"], s["E_G"], s["status"], s["steps"]))
-    # a fixed 600 steps (measured 2026-12-16: 2.0161309, -1.0590567), so quoted to 5 decimals
-    quoted(check, "two spheres, 3D, eps = h, after 600 steps", s, (("E_B", "2.01613"), ("E_G", "-1.05906")))
+          "two spheres, 3D, eps = h, k_G = -k: stay two: components %d, euler %.3f, E_B %.4f, E_G %.4f, %s after %d steps of dt %g"
+          % (s["components"], s["euler"], s["E_B"], s["E_G"], s["status"], s["steps"], s["dt"]))
+    # a fixed 600 steps, measured 2026-12-21: 1.9308787, -1.0205200 (euler 4.0821, 4 energy
+    # increases: eps = h); quoted to 4 decimals, as the linearized step's FGMRES (to 1e-3) may take
+    # another iteration count on another build
+    quoted(check, "two spheres, 3D, eps = h, after 600 steps", s, (("E_B", "1.9309"), ("E_G", "-1.0205")))
     s, out = runs.relax(["-options_file", os.path.join(INPUT, "close_spheres_kG0.opts"), "-steps", "12000", "-every", "0", "-progress", "0"])
     check(s["components"] == 1 and abs(s["euler"] - 2) < 0.3 and s["energy_increases"] == 0,
           "close spheres, k_G = 0: merge within 12000 steps: components %d, euler %.3f (need 1, 2 +- 0.3), E_B %.4f, energy increases %d"
@@ -249,24 +280,32 @@ def validation(runs, check):
     # the dumbbell test at CI size (R = 10, v = 0.737): the pair merged with k_G = 0 and relaxed to its
     # steady state, then relaxed with k_G = -k, stays one vesicle (a thin, just-merged neck does not:
     # measured, it divides again)
-    lin = ["-step", "linearized", "-constraint_method", "projection", "-dt", "40", "-every", "0", "-progress", "0"]
-    merged, mout = runs.relax(["-options_file", os.path.join(INPUT, "close_spheres_kG0.opts"), "-steps", "20000"] + lin)
+    # the merge by the user's step (the scene file names the stabilized step, so the defaults are
+    # named here to override it), then the user's defaults alone
+    quiet = ["-every", "0", "-progress", "0"]
+    lin = ["-step", "linearized", "-constraint_method", "projection", "-dt", "80"]
+    merged, mout = runs.relax(["-options_file", os.path.join(INPUT, "close_spheres_kG0.opts"), "-steps", "20000"] + lin + quiet)
     s, _ = runs.relax(["-geometry", "axisymmetric", "-domain", "30,30", "-cells", "60,60", "-symmetry", "z", "-init", os.path.join(mout, "final.h5"),
-                       "-kG", "-1", "-steps", "5000"] + lin)
+                       "-kG", "-1", "-steps", "8000"] + quiet)
     check(merged["status"] == s["status"] == "converged" and merged["components"] == s["components"] == 1 and abs(s["euler"] - 2) < 0.3,
           "dumbbell (R = 10): merged with k_G = 0 (%s, %d steps, E_B %.4f), then with k_G = -k %s after %d steps: components %d, euler %.3f "
           "(need converged, 1, 2 +- 0.3), E_B %.4f, E_G %.4f" % (merged["status"], merged["steps"], merged["E_B"], s["status"], s["steps"],
                                                                s["components"], s["euler"], s["E_B"], s["E_G"]))
-    # measured 2026-12-16: merged E_B 1.6095923 (3292 steps); then E_B 1.6335093, E_G -0.5495398 (1632 steps)
+    # measured 2026-12-21 with the defaults (dt 80, the binding steady test): merged E_B 1.6095785
+    # (3844 steps); then E_B 1.6336005, E_G -0.5496604 (4296 steps). Until then, at dt 40 with the
+    # earlier -rtol 1e-3 and no -etol: 1.6095923 (3292 steps), then 1.6335093, -0.5495398 (1632
+    # steps), which the binding test runs on from
     quoted(check, "dumbbell (R = 10), merged with k_G = 0", merged, (("E_B", "1.6096"),))
-    quoted(check, "dumbbell (R = 10), then k_G = -k", s, (("E_B", "1.6335"), ("E_G", "-0.5495")))
+    quoted(check, "dumbbell (R = 10), then k_G = -k", s, (("E_B", "1.6336"), ("E_G", "-0.5497")))
     s, out = runs.relax(["-options_file", os.path.join(INPUT, "torus.opts"), "-steps", "1000", "-every", "0", "-progress", "0"])
     check(s["components"] == 1 and abs(s["euler"]) < 0.3 and s["energy_increases"] == 0,
           "torus: stays a torus: components %d, euler %.3f (need 1, 0 +- 0.3), E_B %.4f (paper 1.831), E_G %.4f, energy increases %d"
           % (s["components"], s["euler"], s["E_B"], s["E_G"], s["energy_increases"]))
     # measured 2026-12-16: E_B 1.8305256, euler 0.1501936 after the fixed 1000 steps
     quoted(check, "torus, after 1000 steps", s, (("E_B", "1.8305"), ("euler", "0.15")))
-    # where the gap between R_h and grad E_h is small (eps = 2h), the 3D energy is monotone too
+    # where the gap between R_h and grad E_h is small (eps = 2h), the 3D energy is monotone too:
+    # E_aug falling at every step is the stabilized step's property (energy stability at any
+    # dt below its limit), so this run names that configuration, as when it was measured
     s, out = runs.relax(["-options_file", os.path.join(INPUT, "two_spheres_3d.opts"), "-step", "stabilized", "-constraint_method", "augmented", "-dt", "0.8", "-cells", "40,40,66", "-steps", "300", "-every", "0", "-progress", "0"])
     check(s["components"] == 2 and s["energy_increases"] == 0,
           "two spheres, 3D, eps = 2h: components %d, energy increases %d in 300 steps (need 2, 0), E_B %.4f, E_G %.4f"
@@ -290,7 +329,7 @@ def defaults(runs, check):
     """A new user's run, no step options: the defaults get to the steady state, and 'converged'
     is not said far from it (the local test alone stopped these 2.5e-6 to 1.5e-8 short)."""
     for name, args, Einf in DEFAULT_SCENES:
-        s, _ = runs.relax(args + ["-every", "0", "-progress", "0"], earlier=False)
+        s, _ = runs.relax(args + ["-every", "0", "-progress", "0"])
         err = s["E"] / Einf - 1
         check(s["status"] == "converged" and abs(err) < 1e-7 and abs(s["dA_rel"]) < 1e-12 and abs(s["dV_rel"]) < 1e-12,
               "defaults, %s: %s after %d %s steps of dt %g (%.1f s), E = %.10f, %.1e from the steady state (need converged, within 1e-7: the "
@@ -417,13 +456,17 @@ def trajectory_gap(out_a, out_b):
 def fft(runs, check):
     """-solver fft (the direct solve) against PCG-PFMG: every step agrees to the PCG tolerance's
     reach, the steady state to round-off, since the correction form makes it solver-independent
-    (measured: trajectories 1e-12, steady states 2e-15 (r-z) and 1e-14 (3D))."""
+    (measured: trajectories 1e-12, steady states 2e-15 (r-z) and 1e-14 (3D)). The step-by-step
+    comparison is of the stabilized step, whose only inexact part is the Helmholtz solve (the
+    linearized step's FGMRES to 1e-3 would set the gap instead): that configuration, the earlier
+    defaults, is what it tests, so it is named; then the user's defaults (the linearized step at
+    dt 80, the FFT pair preconditioning it) land on the same steady state."""
     octant = ["-geometry", "cartesian", "-domain", "10,10,10", "-cells", "20,20,20", "-symmetry", "x,y,z", "-shape0_type", "sphere",
               "-shape0_center", "0,0,0", "-shape0_radius", "6.5", "-every", "0", "-progress", "0"]
     flow = ["-m", "-0.05", "-kG", "0", "-constrain", "area,volume", "-steps", "20000", "-tol", "1e-13"]
     refs = {}
     for name, scene in (("r-z sphere", SPHERE), ("3D octant sphere", octant)):
-        base = scene + flow + ["-dt", "0.8"]
+        base = EARLIER_DEFAULTS + scene + flow + ["-dt", "0.8"]
         refs[name], ref_out = runs.relax(base + ["-solver", "pfmg"])
         ref = refs[name]
         s, out = runs.relax(base + ["-solver", "fft"])
@@ -435,14 +478,18 @@ def fft(runs, check):
         check(s["status"] == ref["status"] == "converged" and d < 5e-12 and gap < 1e-7,
               "fft %s: steady state = pfmg's to %.1e (need < 5e-12), %d and %d steps; every step's E, E_aug, A, V to %.1e (need < 1e-7)"
               % (name, d, s["steps"], ref["steps"], gap))
-    # the linearized step multiplies by the assembled operator and preconditions with the FFT pair;
-    # its steady state differs from dt 0.8's only by the stopping test, as in `steady`
-    ref = refs["r-z sphere"]
-    s, _ = runs.relax(SPHERE + flow + ["-dt", "4", "-step", "linearized", "-solver", "fft"])
-    d = max(abs(s[k] / ref[k] - 1) for k in ("E", "E_B", "A", "V"))
-    # measured 1.1e-10: where the -tol 1e-13 test stops two different paths along the slow mode; 1e-9 ~ 10x
-    check(s["status"] == "converged" and d < 1e-9, "fft r-z sphere, -step linearized -dt 4: steady state = pfmg's at dt 0.8 to %.1e (need < 1e-9), %d steps"
-          % (d, s["steps"]))
+    # the user's linearized step multiplies by the assembled operator and preconditions with the
+    # FFT pair (fft) or PCG-PFMG to -solver_tol (pfmg): the same steady state, from its own run
+    # with each (measured 2026-12-21: 520 steps each, 1.2e-14 apart; E moves 8e-12 relative a
+    # step there, so 1e-10 allows stops ~12 steps apart). Against the stabilized step's steady
+    # state above it would be 4.8e-8: the earlier -rtol 1e-3 leaves that one short along the slow
+    # mode (relax_steady)
+    a, _ = runs.relax(SPHERE + flow + ["-solver", "fft"])
+    b, _ = runs.relax(SPHERE + flow + ["-solver", "pfmg"])
+    d = max(abs(a[k] / b[k] - 1) for k in ("E", "E_B", "A", "V"))
+    check(a["status"] == b["status"] == "converged" and d < 1e-10,
+          "fft r-z sphere, the defaults (%s, %s, dt %g): steady state = pfmg's to %.1e (need < 1e-10), %d and %d steps"
+          % (a["step"], a["constraint_method"], a["dt"], d, a["steps"], b["steps"]))
 
 
 def main():

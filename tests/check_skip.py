@@ -16,7 +16,7 @@ import shutil
 import subprocess
 import tempfile
 
-from checks import Checks, with_earlier_defaults
+from checks import EARLIER_DEFAULTS, Checks
 
 KEYS = ("E_B", "E_G", "A", "V")
 SPHERE = ["-shape0_type", "sphere", "-shape0_radius", "10", "-m", "0.05"]
@@ -24,12 +24,14 @@ SPHERE = ["-shape0_type", "sphere", "-shape0_radius", "10", "-m", "0.05"]
 OCTANT = ["-geometry", "cartesian", "-domain", "16,16,16", "-cells", "32,32,32", "-symmetry", "x,y,z",
           "-shape0_center", "0,0,0"]
 WHOLE = ["-geometry", "cartesian", "-domain", "32,32,32", "-cells", "64,64,64", "-shape0_center", "16,16,16"]
-RELAX = ["-steps", "10", "-every", "0", "-progress", "0", "-solver_tol", "1e-12", "-dt", "0.8"]
+# the user's relax (the linearized step with projection at dt 80), 10 steps; mirror() names the
+# stabilized step for its round-off comparison
+RELAX = ["-steps", "10", "-every", "0", "-progress", "0", "-solver_tol", "1e-12"]
 
 
 def run(vesicle, command, args, out=None):
     args = args + (["-out", out] if out else ["-json"])
-    cmd = [vesicle, command] + (with_earlier_defaults(args) if command == "relax" else args)
+    cmd = [vesicle, command] + args
     p = subprocess.run(cmd, capture_output=True, text=True)
     if p.returncode != 0:
         raise RuntimeError("`%s` failed: %s" % (" ".join(cmd), p.stderr.strip()))
@@ -48,8 +50,12 @@ def mirror(vesicle, check, top):
     check(rel(o, w) < 1e-12, "symmetry: octant (32^3, -symmetry x,y,z) = whole box (64^3): max rel. difference "
           "of E_B, E_G, A, V %.1e (need < 1e-12); one evaluation %.3f s against %.3f s (%.1fx)"
           % (rel(o, w), o["wall_s"], w["wall_s"], w["wall_s"] / max(o["wall_s"], 1e-9)))
-    o = run(vesicle, "relax", SPHERE + OCTANT + RELAX, os.path.join(top, "octant"))
-    w = run(vesicle, "relax", SPHERE + WHOLE + RELAX, os.path.join(top, "whole"))
+    # the stabilized step (the earlier defaults, named): a comparison to round-off needs a step
+    # whose solve is exact, the direct FFT solve on one rank; the user's linearized step iterates
+    # FGMRES to 1e-3, which leaves the two boxes 3.7e-9 apart after 10 steps (measured 2026-12-21)
+    stab = EARLIER_DEFAULTS + ["-dt", "0.8"]
+    o = run(vesicle, "relax", stab + SPHERE + OCTANT + RELAX, os.path.join(top, "octant"))
+    w = run(vesicle, "relax", stab + SPHERE + WHOLE + RELAX, os.path.join(top, "whole"))
     # measured 3.5e-13: the solve is the direct FFT one on one rank (-solver auto), so -solver_tol
     # plays no part; the gap is round-off of two grids' sums and transforms over 10 steps
     check(rel(o, w) < 5e-12, "symmetry: 10 relax steps on the octant = on the whole box: max rel. difference %.1e "
@@ -76,7 +82,9 @@ def zero_modulus(vesicle, check, top):
         evaluated with k_G = -1 (a flow along the whole gradient against one that ignores the
         Gaussian part). Measured 2026-12-16: E_G -0.50695 against -0.49406, E -0.25151 against
         -0.24495 (the k_G = 0 flow lowers E_B and lets |E_G| fall; the k_G = -1 flow trades 6.3e-3
-        of E_B for 1.3e-2 of E_G)."""
+        of E_B for 1.3e-2 of E_G), by the stabilized step at dt 0.8; 2026-12-21 by the user's
+        linearized step at dt 80: E_G -0.51585 against -0.48638 (-2.95e-2), E -0.25282 against
+        -0.23838 (-1.44e-2), E_B +1.50e-2, euler 1.945540."""
     args = SPHERE + OCTANT + RELAX + ["-constrain", "volume"]
     zero = run(vesicle, "relax", args + ["-kG", "0"], os.path.join(top, "kG0"))
     tiny = run(vesicle, "relax", args + ["-kG", "1e-300"], os.path.join(top, "kGtiny"))
@@ -99,8 +107,9 @@ def zero_modulus(vesicle, check, top):
     eg0, e0 = -zero["euler"] / 4, zero["E_B"] - zero["euler"] / 4
     dG, dE, dB = on["E_G"] - eg0, on["E"] - e0, on["E_B"] - zero["E_B"]
     # without mu_G both differences would be 0 to round-off, as in the first check; a sign error
-    # in mu_G would make them positive; -1e-3 is a sixth of the smaller measured (-6.6e-3) and
-    # leaves the step's details room to change
+    # in mu_G would make them positive; -1e-3 is a fourteenth of the smaller measured (-1.44e-2
+    # by the linearized step at dt 80; -6.6e-3 by the stabilized step at dt 0.8) and leaves the
+    # step's details room to change
     check(dG < -1e-3 and dE < -1e-3,
           "skip: k_G = -1 adds mu_G: after 10 steps E_G %.5f against %.5f for the k_G = 0 field (%+.2e), E %.5f against %.5f (%+.2e) "
           "(need both < -1e-3, a flow along the whole gradient ends lower), at the cost of E_B %+.2e"

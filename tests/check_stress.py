@@ -17,6 +17,13 @@ state the gap dominates and E_aug creeps up slowly at a constant rate per unit t
 shrinks about 300 times from h = 1/2 to 1/4, like the gap squared. Cases with k_G or m != 0 at
 h = 1/2 (and eps = h in 3D) therefore have a creep tolerance above their measured creep; the
 others must be monotone to round-off (CLIMB_ROUNDOFF).
+
+Which configuration: every new relax run here starts from the earlier defaults (tests/checks.py
+EARLIER_DEFAULTS: the stabilized step, the augmented Lagrangian, dt 1), its own options after
+them. That configuration is what these cases test: the stabilized step's energy stability, whose
+creep per step at dt 1 (and the stable limit near dt 6) the tolerances above were measured for,
+as tools/stress.py sweeps it. The user's linearized step at dt 80 is not stress-tested here
+(tests/README.md, "Which configuration a check runs").
 """
 import argparse
 import json
@@ -28,7 +35,7 @@ import subprocess
 import tempfile
 import time
 
-from checks import Checks, with_earlier_defaults
+from checks import EARLIER_DEFAULTS, Checks
 from check_relax import INPUT, SPHERE, log, summary
 
 TIMEOUT = 120          # s per run: every run here takes under 15 s; a hang is a failure
@@ -48,8 +55,8 @@ class Runs:
 
     def raw(self, cmd_args, ranks=None):
         """(exit code or None on timeout, stdout, stderr, seconds)."""
-        if cmd_args[0] == "relax":
-            cmd_args = ["relax"] + with_earlier_defaults(cmd_args[1:])
+        if cmd_args[0] == "relax" and "-out" in cmd_args and "-restart" not in cmd_args:
+            cmd_args = ["relax"] + EARLIER_DEFAULTS + cmd_args[1:]  # a restart reads its own run.opts
         cmd = (self.mpi + [str(ranks)] if ranks else []) + [self.vesicle] + cmd_args
         t0 = time.time()
         try:

@@ -19,13 +19,9 @@ class Checks:
         sys.exit(1 if self.failed else 0)
 
 
-# The relax defaults these tests were written and measured with, before the defaults became the
-# linearized step with exact constraints (dt 80, -rtol 1e-4, -etol 1e-8): every new run of the
-# relax checks starts from them, its own options after them (the later of two wins), so each test
-# keeps its meaning and the figures of tests/README.md; relax_defaults tests the defaults themselves.
+# The relax defaults before they became the linearized step with exact constraints (dt 80, -rtol
+# 1e-4, -etol 1e-8): the stabilized step, the augmented Lagrangian, dt 1, -rtol 1e-3, no -etol, 1000
+# steps. No run starts from them unasked: a check runs what a user gets (`vesicle relax --help`),
+# and one that tests this configuration names it, `EARLIER_DEFAULTS + args`, and says why in its
+# docstring (tests/README.md, "Which configuration a check runs").
 EARLIER_DEFAULTS = ["-step", "stabilized", "-constraint_method", "augmented", "-dt", "1", "-rtol", "1e-3", "-etol", "0", "-steps", "1000"]
-
-
-def with_earlier_defaults(args):
-    """args of a new relax run (one with -out, not a -restart, which reads its own run.opts)."""
-    return EARLIER_DEFAULTS + args if "-out" in args and "-restart" not in args else args
