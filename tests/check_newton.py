@@ -69,8 +69,8 @@ def jacobian(runs, check):
 
 def scaling(runs, check):
     """Newton iterations to a residual 1e-8 of the first on the capsule at R = 10 and 20. From the
-    capsule the count still grows with R (README, Newton): the bound is the measured count's
-    regression bound, and the line says how much the count grows; from the solved R/2 capsule
+    capsule the count still grows with R (README, Newton): each count has the measured count's
+    regression bound, and the growth from R = 10 to 20 is bounded too; from the solved R/2 capsule
     scaled up it does not (R = 40 from R = 20 in at most 2 more than R = 20 from R = 10). The
     profile update against the linear one (-newton_update linear -newton_merit residual, the
     defaults before): the same steady state in fewer iterations. Then -newton_deflate 4 (the shape
@@ -85,7 +85,12 @@ def scaling(runs, check):
         check(s["status"] == "converged" and s["steps"] <= bound and abs(s["dA_rel"]) < 1e-10 and abs(s["dV_rel"]) < 1e-10,
               "newton, capsule R = %d (%d cells): %s after %d iterations, %.1f s, %.0f Krylov iterations each (need converged, at most %d)"
               % (R, s["cells"][0] * s["cells"][1], s["status"], s["steps"], s["wall_s"], s["solver_its_per_step"], bound))
-    print("info newton: iterations grow %.1f-fold from R = 10 to R = 20" % (counts[20] / counts[10]))
+    # the growth from the capsule, measured 2026-12-17 and 2026-12-21: 7 -> 11 iterations, 1.57-fold;
+    # the margin: 2 is the ratio that one iteration more at R = 20 and one fewer at R = 10 would
+    # give (12 / 6), the smallest step a count can take being one iteration
+    growth = counts[20] / counts[10]
+    check(growth <= 2.0, "newton: iterations grow %.2f-fold from R = 10 to R = 20 (%d -> %d; need at most 2-fold, measured 1.57)"
+          % (growth, counts[10], counts[20]))
     ref = plain[20][0]
     s, _ = runs.relax(capsule(20) + NEWTON + ["-rtol", "1e-8", "-newton_update", "linear", "-newton_merit", "residual"])
     gap = abs(s["E"] / ref["E"] - 1)
