@@ -67,6 +67,17 @@ def mep(out):
     return table(out, "mep.csv")
 
 
+# fusion()'s barriers, E_saddle - E_start and E_saddle - E_end, measured 2026-12-21 (1128
+# iterations): the same to the last bit on 1 and 2 ranks (tests/README.md, string_fusion; a
+# restart at iteration 500 could not be measured: `string -restart` rebuilds the ends, a program
+# bug of b63328d that string_restart catches). The bound is not that variation (0) but what
+# another build's round-off could move: the stop one iteration earlier or later moves E_saddle by
+# 6.5e-9 there (the string still creeps towards its fixed point, 1.0e-6 below); 5e-8 is about 8
+# such iterations.
+FUSION_BARRIERS = (0.19730775165088676, 0.02142467597721409)
+FUSION_BARRIER_TOL = 5e-8
+
+
 def fusion(runs, check):
     """The reduced fusion string, converged with a climbing image: the topology, the Gaussian
     energy's change across it, the saddle there, the barriers, the constraints, and that the
@@ -88,8 +99,10 @@ def fusion(runs, check):
           "the highest image (%d, climbing) lies in the change: E_G there %.4f, %.2f of the way (need 0.1 to 0.9)" % (k, m[k]["E_G"], frac))
     check(s["climbing"] and s["E_saddle"] >= max(r["E"] for r in m) - 1e-12 and s["saddle_residual"] < 1e-5,
           "climbing image %d: E %.8f is the path's largest, its whole residual %.2e (need < 1e-5; measured 1.7e-6)" % (k, s["E_saddle"], s["saddle_residual"]))
-    check(s["barrier_forward"] > s["barrier_backward"] > 0,
-          "fusion barrier %.6f exceeds fission barrier %.6f > 0" % (s["barrier_forward"], s["barrier_backward"]))
+    fwd, bwd = s["barrier_forward"] - FUSION_BARRIERS[0], s["barrier_backward"] - FUSION_BARRIERS[1]
+    check(max(abs(fwd), abs(bwd)) < FUSION_BARRIER_TOL and s["barrier_forward"] > s["barrier_backward"] > 0,
+          "barriers: fusion %.10f (measured %.10f: %+.1e), fission %.10f (measured %.10f: %+.1e) (need within %.0e; the fusion one the larger, > 0)"
+          % (s["barrier_forward"], FUSION_BARRIERS[0], fwd, s["barrier_backward"], FUSION_BARRIERS[1], bwd, FUSION_BARRIER_TOL))
     check(s["dA_rel"] < 1e-6 and s["dV_rel"] < 1e-6, "every image keeps A and V: largest |A/A0 - 1| %.1e, |V/V0 - 1| %.1e (need < 1e-6)" % (s["dA_rel"], s["dV_rel"]))
     # the check of the result, recomputed from the final images with its own multipliers: the
     # constrained gradient normal to the path, against the gradient along it (the path runs down
