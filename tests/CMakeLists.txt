@@ -1,4 +1,6 @@
-# Tests: `ctest` from the build folder; labels unit, convergence, mpi, regression.
+# Tests: `ctest` from the build folder; labels unit, program, convergence, mpi, regression (tests/README.md,
+# "Labels"): unit runs no whole program on a physics scene; program is a whole-program check of a small
+# scene, which the sanitizer pass (tools/test.sh --sanitize) runs with unit.
 set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Debian python3 (the tests use its standard library only)")
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 set(MPIRUN ${MPIEXEC_EXECUTABLE} --allow-run-as-root --oversubscribe ${MPIEXEC_NUMPROC_FLAG})
@@ -21,7 +23,7 @@ set_tests_properties(energy_reference PROPERTIES LABELS regression)
 add_test(NAME energy_gauss_bonnet COMMAND ${CHECK} gauss-bonnet)
 set_tests_properties(energy_gauss_bonnet PROPERTIES LABELS convergence)
 add_test(NAME energy_bad_input COMMAND ${CHECK} bad-input)
-set_tests_properties(energy_bad_input PROPERTIES LABELS unit)
+set_tests_properties(energy_bad_input PROPERTIES LABELS program)
 add_test(NAME energy_ranks COMMAND ${CHECK} ranks --mpiexec "${MPIEXEC_EXECUTABLE} --allow-run-as-root --oversubscribe ${MPIEXEC_NUMPROC_FLAG}")
 set_tests_properties(energy_ranks PROPERTIES LABELS mpi)
 
@@ -41,7 +43,7 @@ add_test(NAME model_hessian_ranks COMMAND ${MPIRUN} 2 $<TARGET_FILE:test_model> 
 set_tests_properties(model_hessian_ranks PROPERTIES LABELS mpi)
 
 set(RELAX ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_relax.py $<TARGET_FILE:vesicle>)
-foreach(t defaults:regression physics:regression steady:regression anderson:regression restart:unit multigrid:convergence validation:regression bad-input:unit torus:regression)
+foreach(t defaults:regression physics:regression steady:regression anderson:regression restart:program multigrid:convergence validation:regression bad-input:program torus:regression)
   string(REPLACE ":" ";" pair ${t})
   list(GET pair 0 what)
   list(GET pair 1 label)
@@ -85,7 +87,7 @@ target_link_libraries(test_string_method PRIVATE vesicle_core)
 add_test(NAME string_mueller_brown COMMAND test_string_method)
 set_tests_properties(string_mueller_brown PROPERTIES LABELS unit)
 set(STRING ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_string.py $<TARGET_FILE:vesicle>)
-foreach(t fusion:regression newton:regression ranks:mpi restart:unit bad-input:unit)
+foreach(t fusion:regression newton:regression ranks:mpi restart:program bad-input:program)
   string(REPLACE ":" ";" pair ${t})
   list(GET pair 0 what)
   list(GET pair 1 label)
@@ -101,7 +103,7 @@ foreach(t virtual-work:convergence steady:regression neck:regression bad-input:u
   set_tests_properties(forces_${what} PROPERTIES LABELS ${label})
 endforeach()
 set(NEWTON ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_newton.py $<TARGET_FILE:vesicle>)
-foreach(t steady:regression jacobian:convergence scaling:convergence factored:convergence stop:unit)
+foreach(t steady:regression jacobian:convergence scaling:convergence factored:convergence stop:program)
   string(REPLACE ":" ";" pair ${t})
   list(GET pair 0 what)
   list(GET pair 1 label)

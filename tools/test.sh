@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs what is missing, builds, and runs the whole test suite (ctest: unit, convergence, mpi,
-# regression). With --sanitize: an AddressSanitizer + UBSan build running the unit tests.
+# regression, program). With --sanitize: an AddressSanitizer + UBSan build running the unit tests and the
+# whole-program checks of small scenes (labels unit and program; tests/README.md, Labels).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/setup.sh
@@ -10,7 +11,7 @@ if [ "${1:-}" = "--sanitize" ]; then
   # suppressions see which library an allocation came from
   export ASAN_OPTIONS=detect_leaks=1:fast_unwind_on_malloc=0 LSAN_OPTIONS="suppressions=$PWD/tests/lsan.supp:print_suppressions=0"
   export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-  cd build-asan && ctest -j "$(nproc)" -L unit --output-on-failure
+  cd build-asan && ctest -j "$(nproc)" -L '^(unit|program)$' --output-on-failure
 else
   bash tools/build.sh >/dev/null
   cd build && ctest -j "$(nproc)" --output-on-failure
