@@ -431,18 +431,22 @@ def bad_input(runs, check):
 
 
 def ranks(runs, check):
-    """Two ranks give the one-rank result: the same solver to round-off; the default solver (fft on
-    one rank, pfmg on two) along the path to the PCG tolerance."""
+    """Two ranks give the one-rank result, by the user's relax (the linearized step at dt 80): the
+    same solver to round-off; the default solver (fft on one rank, pfmg on two) along the path to
+    the PCG tolerance."""
     args = SPHERE + ["-m", "0.05", "-constrain", "area,volume", "-steps", "40"]
     one, _ = runs.relax(args + ["-solver", "pfmg"])
     for d in "xy":
         two, _ = runs.relax(args + ["-solver", "pfmg", "-da_processors_" + d, "2"], ranks=2)
         diff = max(abs(two[k] / one[k] - 1) for k in ("E", "E_B", "E_G", "A", "V"))
-        # measured 6.2e-15 and 8.3e-15: the same PCG iterations, sums in another order; 1e-13 ~ 10x
+        # measured 2026-12-21 with the defaults 3.8e-15 and 3.3e-15 (the stabilized step before:
+        # 6.2e-15, 8.3e-15): the same iterations, sums in another order; 1e-13 ~ 10x
         check(diff < 1e-13, "ranks: 40 steps (pfmg) on 2 ranks split along %s = 1 rank: max rel. difference %.1e (need < 1e-13)" % (d, diff))
     auto1, _ = runs.relax(args)
     auto2, _ = runs.relax(args + ["-da_processors_y", "2"], ranks=2)
     diff = max(abs(auto2[k] / auto1[k] - 1) for k in ("E", "E_B", "E_G", "A", "V"))
+    # measured 2026-12-21 with the defaults 4.1e-11 (the stabilized step before: 1.9e-8, the PCG
+    # tolerance along the path)
     check(auto1["solver"] == "fft" and auto2["solver"] == "pfmg" and diff < 1e-7,
           "ranks: default solver %s on 1 rank, %s on 2; after 40 steps max rel. difference %.1e (need < 1e-7: PCG to 1e-4)" % (auto1["solver"], auto2["solver"], diff))
 
