@@ -136,6 +136,11 @@ def steady(runs, check):
     check(s1["residual"] <= r["residual"] * (1 + 1e-6) and s1["force_l2"] < 1e-6 * s0["force_l2"],
           "relaxed sphere: ||dEbar/dphi|| %.2e (relax's %.2e: the least-squares multipliers can only lower it), ||f|| %.2e = %.1e of the unrelaxed profile's %.2e (need < 1e-6)"
           % (s1["residual"], r["residual"], s1["force_l2"], s1["force_l2"] / s0["force_l2"], s0["force_l2"]))
+    # -run reads the run folder's keys (run.opts) and its final field: the same forces as given by hand
+    s2, _ = runs.forces(["-run", out])
+    same = [k for k in ("residual", "force_l2") if s2[k] == s1[k]]
+    check(same == ["residual", "force_l2"], "forces -run of the relaxed run = forces -init of its final.h5 with its keys: residual %.6e / %.6e, ||f|| %.6e / %.6e (need equal)"
+          % (s2["residual"], s1["residual"], s2["force_l2"], s1["force_l2"]))
 
 
 # the phase-field neck energy of neck()'s capsule over its sharp value, less 1 (measured 2026-12-21)

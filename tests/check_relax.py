@@ -199,6 +199,14 @@ def restart(runs, check):
     check(rc2 == 0 and whole["status"] == h["status"] == "converged" and h["steps"] == whole["steps"] and abs(h["E"] / whole["E"] - 1) < 1e-13,
           "restart of a converging run at step %d: %s at step %d, the uninterrupted run %s at step %d (need the same step), E rel. diff %.1e"
           % (whole["steps"] // 2, h["status"], h["steps"], whole["status"], whole["steps"], abs(h["E"] / whole["E"] - 1)))
+    # a converged run restarted under the same tolerances has nothing to do: it says so and
+    # rewrites nothing (the same bytes in every file)
+    before = {f: open(os.path.join(half_dir, f), "rb").read() for f in sorted(os.listdir(half_dir))}
+    rc3, _, err3 = runs.raw(["-restart", half_dir, "-steps", "100000"])
+    after = {f: open(os.path.join(half_dir, f), "rb").read() for f in sorted(os.listdir(half_dir))}
+    check(rc3 == 0 and "nothing to do" in err3 and before == after,
+          "restart of a converged run: exit %d, says 'nothing to do': %s, its %d files unchanged: %s"
+          % (rc3, "nothing to do" in err3, len(before), before == after))
     rc, _, err = runs.raw(["-restart", part_dir, "-steps", "80", "-dt", "0.8"])
     check(rc == 0 and summary(part_dir)["steps"] == 80, "a restart continues further with -steps 80 (%s)" % err.strip().splitlines()[-1][:100])
     files = sorted(os.listdir(part_dir))
@@ -423,6 +431,10 @@ def bad_input(runs, check):
           % (err.strip().splitlines()[-1][:90] if err.strip() else ""))
     rc, o, err = runs.raw(["-restart", os.path.join(runs.top, "nothing")])
     check(rc != 0 and "not a vesicle run folder" in err, "-restart of a folder that is no run is refused: %s" % err.strip())
+    rc, o, err = runs.raw(["-restart", exists, "-restart", os.path.join(runs.top, "nothing")])
+    lines = own_lines(err)
+    check(rc != 0 and len(lines) == 1 and "-restart: given twice" in lines[0] and os.listdir(exists) == [],
+          "bad input: -restart given twice exit %d: %s" % (rc, lines[0] if len(lines) == 1 else repr(err[:300])))
     out = runs.folder()
     rc, o, err = runs.raw(base + ["-solver", "fft", "-out", out], ranks=2)
     lines = own_lines(err)

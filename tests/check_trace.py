@@ -6,6 +6,7 @@ usage: check_trace.py VESICLE demo|ladder|bad-input [--mpiexec "CMD -n"]
   demo:    the demo's scene traced from its own string's saddle (the ladder's first rung is the
            scene itself): the same saddle and barriers as the string, the string's images on the
            traced path where the string is accurate, the branches' Newton iterations per point;
+           a restart of the finished run the same path;
   ladder:  one stage up the ladder, R* 10 -> 14: the saddle and barriers of the string at R* 14
            (reference values below, measured once: that string takes minutes);
   bad-input: each mistake one line naming the key, exit 2, no folder.
@@ -108,6 +109,13 @@ def demo(vesicle, mpi, top, check):
     rows = [r for b in (0, 1) for r in csv.DictReader(open(os.path.join(out, "branch_%d.csv" % b))) if r["end"] == "0"]
     per = np.mean([int(r["newton_its"]) for r in rows])
     check(per <= 4, "%d traced points, %.2f Newton iterations a point (need <= 4: each starts near its answer)" % (len(rows), per))
+    # a restart of the finished run reads every stage's and branch's files back, the first rung's
+    # scene from its run.opts (which must hold the scene's keys), and finds the same path
+    rc, err = run(vesicle, mpi, ["-restart", out], ranks=2)
+    s2 = summary(out) if rc == 0 else {}
+    same = [k for k in ("E_saddle", "barrier_forward", "barrier_backward") if s2.get(k) == s[k]]
+    check(rc == 0 and len(same) == 3, "string -restart of the finished traced run: exit %d %s, the same saddle and barriers: %s"
+          % (rc, err.strip().splitlines()[-1][:120] if rc else "", ", ".join(same) or "none"))
 
 
 def ladder(vesicle, mpi, top, check):

@@ -112,11 +112,13 @@ static PetscErrorCode StartString(Str *st, const char *dir, Scene *s0)
   PetscCall(PetscOptionsInsertFile(comm, db, restart || done ? ropts : st->tp.start, PETSC_TRUE));
   PetscCall(PetscOptionsSetValue(db, restart ? "-restart" : "-out", dir));
   PetscCall(PetscOptionsPush(db));
-  PetscErrorCode ierr = SceneFromOptions(comm, s0);
-  if (!ierr && !done) {
-    PetscCall(PetscFPrintf(comm, stderr, "string: ladder: the first rung's string (%s, R* %g) in %s\n", st->tp.start, (double)s0->shapes[0].radius[0], dir));
+  /* the string first: its run.opts records the options not yet read, so the scene is read after */
+  PetscErrorCode ierr = PETSC_SUCCESS;
+  if (!done) {
+    PetscCall(PetscFPrintf(comm, stderr, "string: ladder: the first rung's string (%s) in %s\n", restart ? ropts : st->tp.start, dir));
     ierr = CommandString(comm);
   }
+  if (!ierr) ierr = SceneFromOptions(comm, s0);
   PetscCall(PetscOptionsPop());
   PetscCall(PetscOptionsDestroy(&db));
   PetscCall(ierr);
