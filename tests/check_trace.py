@@ -6,7 +6,7 @@ usage: check_trace.py VESICLE demo|ladder|bad-input [--mpiexec "CMD -n"]
   demo:    the demo's scene traced from its own string's saddle (the ladder's first rung is the
            scene itself): the same saddle and barriers as the string, the string's images on the
            traced path where the string is accurate, the branches' Newton iterations per point;
-           a restart of the finished run the same path;
+           a restart of the finished run the same path; the separated pair's energy (-init_apart);
   ladder:  one stage up the ladder, R* 10 -> 14: the saddle and barriers of the string at R* 14
            (reference values below, measured once: that string takes minutes);
   bad-input: each mistake one line naming the key, exit 2, no folder.
@@ -79,10 +79,17 @@ def distance_to_polyline(y, P, w):
 def demo(vesicle, mpi, top, check):
     """The demo's scene: its string is the ladder's first rung, its saddle the traced one's."""
     out = os.path.join(top, "demo")
-    rc, err = run(vesicle, mpi, TRACE + ["-out", out], ranks=2)
+    rc, err = run(vesicle, mpi, TRACE + ["-init_apart", "10", "-out", out], ranks=2)
     check(rc == 0, "string -path trace on the demo's scene, 2 ranks (a branch each): exit %d %s" % (rc, err.strip().splitlines()[-1][:120] if rc else ""))
     if rc:
         return
+    # the separated pair is the scene's spheres drawn 10 eps apart (the centre 5 eps up, its
+    # mirror image 5 down): vesicle energy of that scene, 1 rank against the trace's 2
+    p = subprocess.run([vesicle, "energy", "-options_file", DEMO, "-shape0_center", "0,16", "-json"], capture_output=True, text=True)
+    e, s = json.loads(p.stdout)["E"], summary(out)
+    check(abs(s["E_separated"] / e - 1) <= 1e-12 and s["barrier_forward_separated"] == s["E_saddle"] - s["E_separated"],
+          "E_separated %.13f against vesicle energy of the pair drawn apart, %.13f (need within 1e-12); barrier_forward_separated %.6f = E_saddle - E_separated"
+          % (s["E_separated"], e, s["barrier_forward_separated"]))
     s, ref = summary(out), summary(os.path.join(out, "stage_00"))
     for k, tol in (("E_saddle", 1e-8), ("E_start", 1e-8), ("E_end", 1e-8), ("barrier_forward", 1e-6), ("barrier_backward", 1e-6)):
         check(abs(s[k] - ref[k]) <= tol, "%s %.10f against the string's %.10f (need within %.0e)" % (k, s[k], ref[k], tol))

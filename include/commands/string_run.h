@@ -64,6 +64,7 @@ typedef struct {
   TracePathOptions  tp;
   Vec               mode;     /* -path trace: the saddle's unstable mode (the index's start) */
   double            path_s;   /* -path trace: the saddle's continuation and the tracing */
+  PetscReal         E_separated; /* -path trace with -init_apart: the pair drawn apart, relaxed (NaN: none) */
   char              given[16384];
 } Str;
 

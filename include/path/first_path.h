@@ -41,6 +41,9 @@ typedef struct {
  * accepted by FieldCheck on the scene's grid, before anything is built. */
 PetscErrorCode StringOptionsFromOptions(MPI_Comm comm, const Scene *s, StringOptions *o);
 PetscErrorCode StringOptionsDestroy(StringOptions *o);
+/* The scene's pair drawn apart by distance (eps) into v: two shapes along the line between their
+ * centres, one shape away from the symmetry plane its centre is off. */
+PetscErrorCode StringApartState(const Scene *s, PetscReal distance, Grid *g, Vec v);
 /* States of a run kept for a path: every stride-th (the first at step 0), the stride doubling
  * whenever cap are held, and the last; or any list of states (n of them, room for cap). */
 typedef struct {

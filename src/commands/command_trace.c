@@ -564,6 +564,31 @@ static PetscErrorCode Join(Str *st, Vec saddle, PetscInt *isaddle)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+/* The paper measures the fusion barrier from the separated spheres (its images 1 to 11, E = 1):
+ * with -init_apart, the energy of the scene's pair drawn apart by its first distance, as drawn.
+ * Not relaxed: apart, the pair has no stationary state (from 10 eps apart at R* = 10, Newton
+ * joins the two into the adhered minimum). */
+static PetscErrorCode Separated(Str *st)
+{
+  StepContext ctx;
+  Image       im;
+  PetscReal   cons[3];
+
+  PetscFunctionBeginUser;
+  st->E_separated = (PetscReal)NAN;
+  if (!st->str.napart) PetscFunctionReturn(PETSC_SUCCESS);
+  PetscCall(StepContextCreate(&st->m.em, &st->so, "string", &ctx));
+  PetscCall(ImageCreate(st->ctx.R, 0, &im));
+  im.con = st->im[0].con;
+  PetscCall(StringApartState(&st->s, st->str.apart[0], &st->m.g, im.phi));
+  PetscCall(StepMeasureAsk(&ctx, &im, &(StepAsk){.role = STEP_FREE}, cons));
+  st->E_separated = im.e.E;
+  PetscCall(PetscFPrintf(st->comm, stderr, "string: trace: the pair drawn %g eps apart, as drawn: E %.10f, A and V off the path's by %.1e and %.1e\n", (double)st->str.apart[0], (double)im.e.E, (double)(im.e.A / im.con.A0 - 1), (double)(im.e.V / im.con.V0 - 1)));
+  PetscCall(ImageDestroy(&im));
+  PetscCall(StepContextDestroy(&ctx));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 static PetscErrorCode NoStep(void *ctx, PetscInt i, StringMode mode, Vec tau, PetscReal *E, PetscReal *res)
 {
   (void)ctx, (void)i, (void)mode, (void)tau, (void)E, (void)res;
@@ -598,6 +623,7 @@ PetscErrorCode StringTrace(Str *st)
     PetscCall(StepConstrainedGradient(&st->ctx, &st->im[i], NULL, NULL, mult, &g));
     st->im[i].con.gamma = mult[0], st->im[i].con.dp = mult[1];
   }
+  PetscCall(Separated(st));
   st->path_s += MPI_Wtime() - t0;
   PetscCall(VecDestroy(&saddle));
   st->mode = mode;

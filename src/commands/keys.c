@@ -95,7 +95,7 @@ const KeyInfo VesicleKeys[] = {
   {"climb", NULL, NULL, "false", {{0}}, NULL, "", S, "the highest image climbs to the saddle", NULL},
   {"climb_rtol", "REAL", NULL, "1e-2", {{0}}, NULL, "", S, "climbing starts at this fraction of the first residual", NULL},
   {"init_path", "FILE,...|DIR", NULL, NULL, {{0}}, "built in", "", S, "the first path: field files, or a relax folder", NULL},
-  {"init_apart", "d1,d2,...", NULL, NULL, {{0}}, "none", "eps", S, "the path starts with the pair drawn apart by these", NULL},
+  {"init_apart", "d1,d2,...", NULL, NULL, {{0}}, "none", "eps", S, "the pair drawn apart by these starts the path (trace: its E)", NULL},
   {"init_merge_steps", "N", NULL, "20000", {{0}}, NULL, "", S, "built-in path: largest number of merge steps", NULL},
   {"init_merge_rtol", "REAL", NULL, "1e-2", {{0}}, NULL, "", S, "built-in path: the merge's residual fraction to stop at", NULL},
   /* -path trace */

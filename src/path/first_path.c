@@ -214,20 +214,26 @@ static PetscErrorCode DropRepeats(const Metric *pm, PetscInt *k, Vec *v)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+PetscErrorCode StringApartState(const Scene *s, PetscReal distance, Grid *g, Vec v)
+{
+  Scene t = *s;
+
+  PetscFunctionBeginUser;
+  for (PetscInt k = 0; k < s->nshapes; k++) {
+    PetscReal dir[3];
+    ApartDirection(s, k, dir);
+    /* two shapes share the distance; one shape moves half of it, its mirror image the rest */
+    for (PetscInt d = 0; d < 3; d++) t.shapes[k].center[d] += 0.5 * distance * dir[d];
+  }
+  PetscCall(ShapesFillField(&t, g, v));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 /* The pair of the scene drawn apart by each -init_apart distance into v[0 .. napart). */
 static PetscErrorCode ApartStates(const Scene *s, const StringOptions *o, Grid *g, Vec *v)
 {
   PetscFunctionBeginUser;
-  for (PetscInt i = 0; i < o->napart; i++) {
-    Scene t = *s;
-    for (PetscInt k = 0; k < s->nshapes; k++) {
-      PetscReal dir[3];
-      ApartDirection(s, k, dir);
-      /* two shapes share the distance; one shape moves half of it, its mirror image the rest */
-      for (PetscInt d = 0; d < 3; d++) t.shapes[k].center[d] += 0.5 * o->apart[i] * dir[d];
-    }
-    PetscCall(ShapesFillField(&t, g, v[i]));
-  }
+  for (PetscInt i = 0; i < o->napart; i++) PetscCall(StringApartState(s, o->apart[i], g, v[i]));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
