@@ -10,6 +10,14 @@
 #pragma once
 #include "step/step.h"
 
+/* One point of a branch and what finding it cost (every attempt at it). */
+typedef struct {
+  PetscBool end; /* the branch's minimum (a free Newton from the last point) */
+  PetscReal E, g, mu, step, turn, chord;
+  PetscInt  its, kits, tries;
+  double    wall;
+} TracePoint;
+
 typedef struct {
   PetscReal ell;       /* the largest arc step (0: not given; the caller's choice) */
   PetscReal ell_first; /* the first step from the saddle */
@@ -20,15 +28,10 @@ typedef struct {
   PetscInt  its;       /* Newton iterations of one attempt at most */
   PetscInt  points;    /* points of one branch at most */
   PetscReal end_rtol;  /* the minimum's residual, relative to the saddle's gradient scale */
+  /* called after each point found (the caller's progress lines); NULL: none */
+  PetscErrorCode (*monitor)(void *ctx, PetscInt point, const TracePoint *p);
+  void *monitor_ctx;
 } TraceOptions;
-
-/* One point of a branch and what finding it cost (every attempt at it). */
-typedef struct {
-  PetscBool end; /* the branch's minimum (a free Newton from the last point) */
-  PetscReal E, g, mu, step, turn, chord;
-  PetscInt  its, kits, tries;
-  double    wall;
-} TracePoint;
 
 typedef struct {
   PetscInt    n, cap;

@@ -484,6 +484,29 @@ static PetscReal AutoEll(const Constraints *c)
   return 0.8 * PetscSqrtReal(c->A0 / (8 * PETSC_PI));
 }
 
+/* A branch's progress line every -progress seconds: how far down it is (its gradient falls
+ * towards the minimum's), and at what cost. */
+typedef struct {
+  MPI_Comm  comm;
+  PetscInt  branch;
+  PetscReal every;
+  double    start, last;
+  PetscInt  its;
+} BranchProgress;
+
+static PetscErrorCode BranchMonitor(void *ctx, PetscInt point, const TracePoint *p)
+{
+  BranchProgress *bp  = ctx;
+  double          now = MPI_Wtime();
+
+  PetscFunctionBeginUser;
+  bp->its += p->its;
+  if (bp->every <= 0 || now - bp->last < bp->every) PetscFunctionReturn(PETSC_SUCCESS);
+  bp->last = now;
+  PetscCall(PetscFPrintf(bp->comm, stderr, "string: trace: branch %d: point %d, E %.10f, constrained gradient %.3e, step %.3g, %.2f Newton iterations a point, %.0f s\n", (int)bp->branch, (int)point, (double)p->E, (double)p->g, (double)p->step, (double)bp->its / (double)point, now - bp->start));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 /* Trace both branches (one per group, or both on one group), each into its file, unless it is
  * there from an earlier run. */
 static PetscErrorCode TraceBranches(Str *st, Vec saddle, Vec mode)
@@ -509,6 +532,8 @@ static PetscErrorCode TraceBranches(Str *st, Vec saddle, Vec mode)
     PetscCall(PetscSNPrintf(path, sizeof path, "%s/branch_%d.h5", st->run.o.dir, (int)b));
     if (Exists(path)) continue;
     im.con = st->im[0].con;
+    BranchProgress bp = {st->gcomm, b, st->run.o.progress, t0, t0, 0};
+    to.monitor = BranchMonitor, to.monitor_ctx = &bp;
     PetscCall(TraceDown(&points, &ends, &im, saddle, mode, b ? 1.0 : -1.0, &to, &br));
     PetscInt its = 0;
     for (PetscInt i = 0; i < br.n; i++) its += br.pt[i].its;

@@ -234,6 +234,7 @@ PetscErrorCode TraceDown(StepContext *points, StepContext *ends, Image *im, Vec 
     fits = fkits = tries = 0, fwall = 0;
     PetscCall(AddPoint(br, im->phi, &p));
     k++;
+    if (o->monitor) PetscCall(o->monitor(o->monitor_ctx, k, &p));
     xprev2 = xprev, xprev = xcur, xcur = br->x[br->n - 1], gcur = gn, gmax = PetscMax(gmax, gn);
     dprev = dcur, dcur = chord;
     PetscCall(VecAXPBY(sc.t, -1 / gn, 0, sc.g));
