@@ -447,8 +447,12 @@ static PetscErrorCode WriteSummary(Str *st, const char *status)
            JsonNumber(b[19], 32, pa->neck ? pa->pc.fp_mean_pN : none), st->index_k && sm->climber >= 0 && st->ix.nconv ? JsonNumber(b[20], 32, (PetscReal)st->ix.index) : "null", lam, StringPathNames[st->tp.kind], st->path_s, JsonNumber(b[22], 32, Esep), JsonNumber(b[23], 32, Es - Esep));
   PetscCall(OutputWriteText(&st->run.out, "summary.json", text));
   snprintf(kappa, sizeof kappa, "%g", (double)st->str.units.kappa_kT); /* PetscFPrintf writes %g of 20 as "20." */
-  PetscCall(PetscFPrintf(st->comm, stderr, "string: %s after %d iterations: E_start %.8f, E_end %.8f, saddle %.8f at alpha %.4f (image %d%s); barriers %.6f forward, %.6f backward (%.1f and %.1f k_BT at k = %s k_BT); %.1f s (and %.1f s for %s); see %s\n", status, (int)st->run.rs.step, (double)E0, (double)E1, (double)Es, (double)as, (int)img,
+  char what[64]; /* a traced path has no iterations of its own: its stages and points do */
+  if (st->tp.kind == STRING_PATH_TRACE) PetscCall(PetscSNPrintf(what, sizeof what, "the traced path (%s)", status));
+  else PetscCall(PetscSNPrintf(what, sizeof what, "%s after %d iterations", status, (int)st->run.rs.step));
+  PetscCall(PetscFPrintf(st->comm, stderr, "string: %s: E_start %.8f, E_end %.8f, saddle %.8f at alpha %.4f (image %d%s); barriers %.6f forward, %.6f backward (%.1f and %.1f k_BT at k = %s k_BT); %.1f s (and %.1f s for %s); see %s\n", what, (double)E0, (double)E1, (double)Es, (double)as, (int)img,
                          sm->climber >= 0 ? (st->tp.kind == STRING_PATH_TRACE ? ", the traced path's saddle" : ", climbing") : ", spline", (double)(Es - E0), (double)(Es - E1), (double)((Es - E0) * kT), (double)((Es - E1) * kT), kappa, RunWall(&st->run), st->tp.kind == STRING_PATH_TRACE ? st->path_s : st->setup_s, st->tp.kind == STRING_PATH_TRACE ? "the saddle's ladder and the tracing" : "the first path and the ends", st->run.o.dir));
+  if (st->tp.kind == STRING_PATH_TRACE && !PetscIsNanReal(Esep)) PetscCall(PetscFPrintf(st->comm, stderr, "string: from the pair drawn apart (E %.8f): the fusion barrier %.6f (%.1f k_BT)\n", (double)Esep, (double)(Es - Esep), (double)((Es - Esep) * kT)));
   if (pa->neck && pa->pc.n)
     PetscCall(PetscFPrintf(st->comm, stderr, "string: fission: the neck widens from r_0 = %.3f eps at the saddle to r_max = %.3f eps at the end, delta r = %.1f nm at eps = %.4g nm; f_p = barrier_backward / delta r = %.1f pN; the neck's Gaussian energy reaches %.4f (forces.csv, mep.csv)\n", (double)(pa->pc.r0_nm / eps),
                            (double)(pa->pc.rmax_nm / eps), (double)pa->pc.delta_r_nm, (double)eps, (double)pa->pc.fp_mean_pN, (double)pa->EGneck_max));
