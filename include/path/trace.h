@@ -51,8 +51,3 @@ PetscErrorCode TraceOptionsFromOptions(MPI_Comm comm, TraceOptions *o);
  * is scratch (its constraint targets are the path's); the branch's points are new vectors. */
 PetscErrorCode TraceDown(StepContext *points, StepContext *ends, Image *im, Vec saddle, Vec mode, PetscReal sign, const TraceOptions *o, TraceBranch *br);
 PetscErrorCode TraceBranchDestroy(TraceBranch *br);
-/* Newton iterations of im in the role asked until its residual is at most tol and its
- * constraints are met (the sphere's relative to its radius), at most maxits; *ok false when they
- * did not get there or an iteration failed (its retries ran out): the caller tries a shorter step.
- * Each attempt starts the method afresh: its pseudo-time step is the context's first. */
-PetscErrorCode TraceSolve(StepContext *ctx, Image *im, const StepAsk *ask, PetscReal tol, PetscInt maxits, PetscBool *ok, PetscInt *its, PetscInt *kits);

@@ -417,7 +417,7 @@ static PetscErrorCode WriteSummary(Str *st, const char *status)
   char                text[8192], b[24][32], kappa[32], cells[64], lam[1536] = "";
   const PathAnalysis *pa = &st->pa;
   PetscReal           none = (PetscReal)NAN, eps = st->str.units.eps_nm;
-  /* the separated pair: a string's first image with -init_apart, a traced path's own relaxation */
+  /* the separated pair: a string's first image with -init_apart, a traced path's drawn pair */
   PetscReal Esep = st->tp.kind == STRING_PATH_TRACE ? st->E_separated : (st->str.napart ? E0 : none);
 
   PetscFunctionBeginUser;

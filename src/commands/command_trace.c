@@ -595,22 +595,18 @@ static PetscErrorCode Join(Str *st, Vec saddle, PetscInt *isaddle)
  * joins the two into the adhered minimum). */
 static PetscErrorCode Separated(Str *st)
 {
-  StepContext ctx;
-  Image       im;
-  PetscReal   cons[3];
+  Vec      phi;
+  Energies e;
 
   PetscFunctionBeginUser;
   st->E_separated = (PetscReal)NAN;
   if (!st->str.napart) PetscFunctionReturn(PETSC_SUCCESS);
-  PetscCall(StepContextCreate(&st->m.em, &st->so, "string", &ctx));
-  PetscCall(ImageCreate(st->ctx.R, 0, &im));
-  im.con = st->im[0].con;
-  PetscCall(StringApartState(&st->s, st->str.apart[0], &st->m.g, im.phi));
-  PetscCall(StepMeasureAsk(&ctx, &im, &(StepAsk){.role = STEP_FREE}, cons));
-  st->E_separated = im.e.E;
-  PetscCall(PetscFPrintf(st->comm, stderr, "string: trace: the pair drawn %g eps apart, as drawn: E %.10f, A and V off the path's by %.1e and %.1e\n", (double)st->str.apart[0], (double)im.e.E, (double)(im.e.A / im.con.A0 - 1), (double)(im.e.V / im.con.V0 - 1)));
-  PetscCall(ImageDestroy(&im));
-  PetscCall(StepContextDestroy(&ctx));
+  PetscCall(VecDuplicate(st->phi[0], &phi));
+  PetscCall(StringApartState(&st->s, st->str.apart[0], &st->m.g, phi));
+  PetscCall(EnergyEvaluate(&st->m.em, phi, &e));
+  st->E_separated = e.E;
+  PetscCall(PetscFPrintf(st->comm, stderr, "string: trace: the pair drawn %g eps apart, as drawn: E %.10f, A and V off the path's by %.1e and %.1e\n", (double)st->str.apart[0], (double)e.E, (double)(e.A / st->im[0].con.A0 - 1), (double)(e.V / st->im[0].con.V0 - 1)));
+  PetscCall(VecDestroy(&phi));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

@@ -81,7 +81,11 @@ static PetscErrorCode ProfileExtrapolate(Vec x0, Vec x1, Vec x2, PetscReal s0, P
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode TraceSolve(StepContext *ctx, Image *im, const StepAsk *ask, PetscReal tol, PetscInt maxits, PetscBool *ok, PetscInt *its, PetscInt *kits)
+/* Newton iterations of im in the role asked until its residual is at most tol and its
+ * constraints are met (the sphere's relative to its radius), at most maxits; *ok false when they
+ * did not get there or an iteration failed (its retries ran out): the caller tries a shorter step.
+ * Each attempt starts the method afresh: its pseudo-time step is the context's first. */
+static PetscErrorCode SolvePoint(StepContext *ctx, Image *im, const StepAsk *ask, PetscReal tol, PetscInt maxits, PetscBool *ok, PetscInt *its, PetscInt *kits)
 {
   PetscReal ctol = ConstraintsProjectTolerance(ctx->em->grid->N[0] * ctx->em->grid->N[1] * ctx->em->grid->N[2]) * 100, cons[3];
 
@@ -159,7 +163,7 @@ static PetscErrorCode JoinMinimum(StepContext *ends, Image *im, Vec xcur, PetscR
 
   PetscFunctionBeginUser;
   PetscCall(VecCopy(xcur, im->phi));
-  PetscCall(TraceSolve(ends, im, &(StepAsk){.role = STEP_FREE}, o->end_rtol * gscale, 200, &ok, &p.its, &p.kits));
+  PetscCall(SolvePoint(ends, im, &(StepAsk){.role = STEP_FREE}, o->end_rtol * gscale, 200, &ok, &p.its, &p.kits));
   PetscCheck(ok, comm, PETSC_ERR_NOT_CONVERGED, "trace: the branch's minimum did not converge (residual %.3e after %d Newton iterations)", (double)im->resnorm, (int)p.its);
   PetscCall(VecWAXPY(work, -1.0, xcur, im->phi));
   PetscCall(Norm(ends->em, work, &p.chord));
@@ -201,7 +205,7 @@ PetscErrorCode TraceDown(StepContext *points, StepContext *ends, Image *im, Vec 
      * of the start's */
     if (k == 0) PetscCall(Gradient(points, im, sc.g, &gcur));
     PetscReal tol = PetscMax(o->rtol * gcur, TRACE_ATOL);
-    PetscCall(TraceSolve(points, im, &(StepAsk){.role = STEP_SPHERE, .pivot = sc.pivot, .radius = radius}, tol, o->its, &ok, &its, &kits));
+    PetscCall(SolvePoint(points, im, &(StepAsk){.role = STEP_SPHERE, .pivot = sc.pivot, .radius = radius}, tol, o->its, &ok, &its, &kits));
     PetscReal mu = im->mu;
     PetscCall(Gradient(points, im, sc.g, &gn));
     PetscCall(VecWAXPY(sc.d, -1.0, xcur, im->phi));
