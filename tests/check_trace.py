@@ -7,6 +7,7 @@ usage: check_trace.py VESICLE demo|ladder|bad-input [--mpiexec "CMD -n"]
            scene itself): the same saddle and barriers as the string, the string's images on the
            traced path where the string is accurate, the branches' Newton iterations per point;
            a restart of the finished run the same path; the separated pair's energy (-init_apart);
+           branches cut short to one minimum refused;
   ladder:  one stage up the ladder, R* 10 -> 14: the saddle and barriers of the string at R* 14
            (reference values below, measured once: that string takes minutes);
   bad-input: each mistake one line naming the key, exit 2, no folder.
@@ -116,6 +117,17 @@ def demo(vesicle, mpi, top, check):
     rows = [r for b in (0, 1) for r in csv.DictReader(open(os.path.join(out, "branch_%d.csv" % b))) if r["end"] == "0"]
     per = np.mean([int(r["newton_its"]) for r in rows])
     check(per <= 4, "%d traced points, %.2f Newton iterations a point (need <= 4: each starts near its answer)" % (len(rows), per))
+    # branches cut at 3 points each: both free Newtons fall to the dumbbell, and a path from a
+    # minimum to itself is refused, with no summary written (measured: both end at E 1.0929226332)
+    short = os.path.join(top, "short")
+    shutil.copytree(out, short)
+    for f in os.listdir(short):
+        if f.startswith("branch_") or f == "summary.json":
+            os.remove(os.path.join(short, f))
+    rc, err = run(vesicle, mpi, ["-restart", short, "-trace_points", "3"], ranks=2)
+    lines = [l for l in err.splitlines() if l.startswith("vesicle: error:")]
+    check(rc == 1 and len(lines) == 1 and "both branches end at the same minimum" in lines[0] and not os.path.exists(os.path.join(short, "summary.json")),
+          "branches cut short to one minimum: exit %d, %s, no summary.json: %s" % (rc, lines[0][:100] if lines else repr(err[-200:]), not os.path.exists(os.path.join(short, "summary.json"))))
     # a restart of the finished run reads every stage's and branch's files back, the first rung's
     # scene from its run.opts (which must hold the scene's keys), and finds the same path
     rc, err = run(vesicle, mpi, ["-restart", out], ranks=2)

@@ -859,7 +859,9 @@ PetscErrorCode CommandString(MPI_Comm comm)
     status = "converged";
   } else if (!ierr) ierr = RunLoop(&st->run, &p, &status);
   if (!ierr && !st->done) ierr = StringFinish(st, status);
-  else if (ierr == PETSC_ERR_NOT_CONVERGED && st->run.rs.t0 > 0) PetscCall(WriteSummary(st, "diverged")); /* the NaN stop; the checkpoint stays */
+  /* the NaN stop; the checkpoint stays (a traced path that fails has no path to sum up: its stages'
+   * and branches' files are what it kept) */
+  else if (ierr == PETSC_ERR_NOT_CONVERGED && st->run.rs.t0 > 0 && st->tp.kind != STRING_PATH_TRACE) PetscCall(WriteSummary(st, "diverged"));
   PetscCall(CleanUp(st));
   PetscCall(PetscFree(st));
   PetscFunctionReturn(ierr);

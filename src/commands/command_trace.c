@@ -507,14 +507,36 @@ static PetscErrorCode BranchMonitor(void *ctx, PetscInt point, const TracePoint 
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+/* Branch b traced down into its file, with its line of figures. */
+static PetscErrorCode TraceOneBranch(Str *st, PetscInt b, StepContext *points, StepContext *ends, Image *im, Vec saddle, Vec mode, TraceOptions to)
+{
+  TraceBranch br;
+  double      t0 = MPI_Wtime();
+  PetscInt    its = 0;
+
+  PetscFunctionBeginUser;
+  im->con = st->im[0].con;
+  BranchProgress bp = {st->gcomm, b, st->run.o.progress, t0, t0, 0};
+  to.monitor = BranchMonitor, to.monitor_ctx = &bp;
+  PetscCall(TraceDown(points, ends, im, saddle, mode, b ? 1.0 : -1.0, &to, &br));
+  for (PetscInt i = 0; i < br.n; i++) its += br.pt[i].its;
+  PetscCall(PetscFPrintf(st->gcomm, stderr, "string: trace: branch %d: %d points, %.2f Newton iterations a point, E %.10f at its minimum, %.1f s; it stopped at %s\n", (int)b, (int)br.n - 1, (double)its / (double)PetscMax(1, br.n), (double)br.pt[br.n - 1].E, MPI_Wtime() - t0, br.why));
+  PetscCall(WriteBranch(st, b, &br));
+  PetscCall(TraceBranchDestroy(&br));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 /* Trace both branches (one per group, or both on one group), each into its file, unless it is
- * there from an earlier run. */
+ * there from an earlier run. A branch that fails on one group stops the other group too, once
+ * that one has kept its own branch: no rank is left waiting on a rank that has gone. */
 static PetscErrorCode TraceBranches(Str *st, Vec saddle, Vec mode)
 {
-  StepOptions po = st->so, eo = st->so;
-  StepContext points, ends;
-  Image       im;
-  TraceOptions to = st->tp.to;
+  StepOptions    po = st->so, eo = st->so;
+  StepContext    points, ends;
+  Image          im;
+  TraceOptions   to = st->tp.to;
+  PetscErrorCode ierr = PETSC_SUCCESS;
+  PetscMPIInt    mine, worst;
 
   PetscFunctionBeginUser;
   PetscCall(StepMethodFind(st->comm, "newton", &po.method));
@@ -524,27 +546,19 @@ static PetscErrorCode TraceBranches(Str *st, Vec saddle, Vec mode)
   PetscCall(StepContextCreate(&st->m.em, &eo, "string", &ends));
   PetscCall(ImageCreate(st->ctx.R, 0, &im));
   if (st->tp.ell_auto) to.ell = AutoEll(&st->im[0].con), to.ell_first = to.ell / 4, to.ell_min = to.ell / 64;
-  for (PetscInt b = 0; b < 2; b++) {
-    char        path[PETSC_MAX_PATH_LEN];
-    TraceBranch br;
-    double      t0 = MPI_Wtime();
+  for (PetscInt b = 0; b < 2 && !ierr; b++) {
+    char path[PETSC_MAX_PATH_LEN];
     if (StringOwner(2, st->ngroups, b) != st->group) continue;
     PetscCall(PetscSNPrintf(path, sizeof path, "%s/branch_%d.h5", st->run.o.dir, (int)b));
-    if (Exists(path)) continue;
-    im.con = st->im[0].con;
-    BranchProgress bp = {st->gcomm, b, st->run.o.progress, t0, t0, 0};
-    to.monitor = BranchMonitor, to.monitor_ctx = &bp;
-    PetscCall(TraceDown(&points, &ends, &im, saddle, mode, b ? 1.0 : -1.0, &to, &br));
-    PetscInt its = 0;
-    for (PetscInt i = 0; i < br.n; i++) its += br.pt[i].its;
-    PetscCall(PetscFPrintf(st->gcomm, stderr, "string: trace: branch %d: %d points, %.2f Newton iterations a point, E %.10f at its minimum, %.1f s; it stopped at %s\n", (int)b, (int)br.n - 1, (double)its / (double)PetscMax(1, br.n), (double)br.pt[br.n - 1].E, MPI_Wtime() - t0, br.why));
-    PetscCall(WriteBranch(st, b, &br));
-    PetscCall(TraceBranchDestroy(&br));
+    if (!Exists(path)) ierr = TraceOneBranch(st, b, &points, &ends, &im, saddle, mode, to);
   }
+  mine = (PetscMPIInt)ierr;
+  PetscCallMPI(MPI_Allreduce(&mine, &worst, 1, MPI_INT, MPI_MAX, st->comm));
+  PetscCall(ierr); /* its message is out already */
+  PetscCheck(!worst, st->gcomm, worst, "trace: the other branch failed (its message above); this group's branch is kept for a restart");
   PetscCall(ImageDestroy(&im));
   PetscCall(StepContextDestroy(&points));
   PetscCall(StepContextDestroy(&ends));
-  PetscCallMPI(MPI_Barrier(st->comm));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -571,6 +585,15 @@ static PetscErrorCode Join(Str *st, Vec saddle, PetscInt *isaddle)
     PetscCall(PathArcLength(&st->pm, nb[b] + 1, side, st->sm.tau, s));
     L[b] = s[nb[b]];
   }
+  /* a branch stopped short of its minimum is joined by a free Newton, which may fall to the other
+   * branch's minimum instead: then there is no path through the saddle */
+  PetscReal d2;
+  Energies  e;
+  PetscCall(VecWAXPY(st->sm.tau, -1.0, x[0][nb[0] - 1], x[1][nb[1] - 1]));
+  PetscCall(st->pm.inner(st->pm.ctx, st->sm.tau, st->sm.tau, &d2));
+  PetscCall(EnergyEvaluate(&st->m.em, x[0][nb[0] - 1], &e));
+  PetscCheck(PetscSqrtReal(d2) > 1e-3 * (L[0] + L[1]), st->comm, PETSC_ERR_NOT_CONVERGED, "trace: both branches end at the same minimum (E %.10f; %d and %d points): one stopped short of its own and fell to the other's (its line above says why; delete its branch_B.h5 and restart with a larger -trace_points)",
+             (double)e.E, (int)nb[0] - 1, (int)nb[1] - 1);
   PetscInt ns = (PetscInt)round((PetscReal)(n - 1) * L[lo] / (L[lo] + L[hi]));
   ns = PetscMin(PetscMax(ns, 1), n - 2);
   /* the start's side from its minimum to the saddle: images 0 .. ns */
