@@ -23,7 +23,7 @@ typedef struct {
   PetscReal ell_first; /* the first step from the saddle */
   PetscReal theta;     /* the next step makes the downhill direction turn by about this (rad) */
   PetscReal theta_max; /* a step that turns it more is retried at half */
-  PetscReal ell_min;   /* a point not found down to this step ends the branch */
+  PetscInt  halvings;  /* a point not found in this many halvings of its step ends the branch */
   PetscReal rtol;      /* a point is converged when its residual is below this fraction of |g| */
   PetscInt  its;       /* Newton iterations of one attempt at most */
   PetscInt  points;    /* points of one branch at most */

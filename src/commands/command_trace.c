@@ -545,7 +545,7 @@ static PetscErrorCode TraceBranches(Str *st, Vec saddle, Vec mode)
   PetscCall(StepContextCreate(&st->m.em, &po, "string", &points));
   PetscCall(StepContextCreate(&st->m.em, &eo, "string", &ends));
   PetscCall(ImageCreate(st->ctx.R, 0, &im));
-  if (st->tp.ell_auto) to.ell = AutoEll(&st->im[0].con), to.ell_first = to.ell / 4, to.ell_min = to.ell / 64;
+  if (st->tp.ell_auto) to.ell = AutoEll(&st->im[0].con), to.ell_first = to.ell / 4;
   for (PetscInt b = 0; b < 2 && !ierr; b++) {
     char path[PETSC_MAX_PATH_LEN];
     if (StringOwner(2, st->ngroups, b) != st->group) continue;

@@ -29,7 +29,7 @@ PetscErrorCode TraceOptionsFromOptions(MPI_Comm comm, TraceOptions *o)
   USER_CHECK(o->its >= 1, "-trace_its: expected at least 1 Newton iteration a point, got %d", (int)o->its);
   PetscCall(OptGetInt(comm, "-trace_points", &o->points, NULL));
   USER_CHECK(o->points >= 1, "-trace_points: expected at least 1 point a branch, got %d", (int)o->points);
-  o->ell_first = o->ell / 4, o->ell_min = o->ell / 64, o->theta_max = 0.5, o->end_rtol = 1e-9;
+  o->ell_first = o->ell / 4, o->halvings = 8, o->theta_max = 0.5, o->end_rtol = 1e-9;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -227,8 +227,8 @@ PetscErrorCode TraceDown(StepContext *points, StepContext *ends, Image *im, Vec 
         PetscCall(PetscSNPrintf(br->why, sizeof br->why, "the minimum within the step after %d points (the sphere's multiplier %.2e <= 0)", (int)k, (double)mu));
         break;
       }
-      if (ellk / 2 < o->ell_min) {
-        PetscCall(PetscSNPrintf(br->why, sizeof br->why, "point %d not found down to a step of %.3g", (int)(k + 1), (double)ellk));
+      if (tries > o->halvings) {
+        PetscCall(PetscSNPrintf(br->why, sizeof br->why, "point %d not found in %d halvings of its step, down to %.3g", (int)(k + 1), (int)o->halvings, (double)ellk));
         break;
       }
       ellk /= 2;
