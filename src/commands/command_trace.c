@@ -594,6 +594,16 @@ static PetscErrorCode Join(Str *st, Vec saddle, PetscInt *isaddle)
   PetscCall(EnergyEvaluate(&st->m.em, x[0][nb[0] - 1], &e));
   PetscCheck(PetscSqrtReal(d2) > 1e-3 * (L[0] + L[1]), st->comm, PETSC_ERR_NOT_CONVERGED, "trace: both branches end at the same minimum (E %.10f; %d and %d points): one stopped short of its own and fell to the other's (its line above says why; delete its branch_B.h5 and restart with a larger -trace_points)",
              (double)e.E, (int)nb[0] - 1, (int)nb[1] - 1);
+  /* a branch whose points stopped far from its minimum was joined by a jump: re-sampled, the jump
+   * would make images that are blends of two interfaces */
+  PetscReal ell = st->tp.ell_auto ? AutoEll(&st->im[0].con) : st->tp.to.ell;
+  for (PetscInt b = 0; b < 2; b++) {
+    PetscReal dj;
+    PetscCheck(nb[b] >= 2, st->comm, PETSC_ERR_PLIB, "trace: branch %d has no traced point", (int)b);
+    PetscCall(PathArcLength(&st->pm, 2, x[b] + nb[b] - 2, st->sm.tau, s));
+    dj = s[1];
+    PetscCheck(dj <= ell, st->comm, PETSC_ERR_NOT_CONVERGED, "trace: branch %d's minimum is %.3g from its last traced point, beyond the largest step %.3g: its last stretch is not traced (its line above says why it stopped)", (int)b, (double)dj, (double)ell);
+  }
   PetscInt ns = (PetscInt)round((PetscReal)(n - 1) * L[lo] / (L[lo] + L[hi]));
   ns = PetscMin(PetscMax(ns, 1), n - 2);
   /* the start's side from its minimum to the saddle: images 0 .. ns */

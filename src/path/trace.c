@@ -13,6 +13,9 @@
 #define PRED_OUT 0.9999
 /* below this residual a point is converged whatever its gradient (round-off) */
 #define TRACE_ATOL 1e-13
+/* the minimum's residual is not asked below its round-off, which grows like the root of the cells
+ * (measured: tools/report/2026-12-21-paper-scene-traced.md) */
+#define TRACE_END_FLOOR 2e-14
 
 PetscErrorCode TraceOptionsFromOptions(MPI_Comm comm, TraceOptions *o)
 {
@@ -163,7 +166,9 @@ static PetscErrorCode JoinMinimum(StepContext *ends, Image *im, Vec xcur, PetscR
 
   PetscFunctionBeginUser;
   PetscCall(VecCopy(xcur, im->phi));
-  PetscCall(SolvePoint(ends, im, &(StepAsk){.role = STEP_FREE}, o->end_rtol * gscale, 200, &ok, &p.its, &p.kits));
+  const PetscInt *N = ends->em->grid->N;
+  PetscReal       tol = PetscMax(o->end_rtol * gscale, TRACE_END_FLOOR * PetscSqrtReal((PetscReal)N[0] * N[1] * N[2]));
+  PetscCall(SolvePoint(ends, im, &(StepAsk){.role = STEP_FREE}, tol, 200, &ok, &p.its, &p.kits));
   PetscCheck(ok, comm, PETSC_ERR_NOT_CONVERGED, "trace: the branch's minimum did not converge (residual %.3e after %d Newton iterations)", (double)im->resnorm, (int)p.its);
   PetscCall(VecWAXPY(work, -1.0, xcur, im->phi));
   PetscCall(Norm(ends->em, work, &p.chord));
