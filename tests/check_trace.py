@@ -7,7 +7,7 @@ usage: check_trace.py VESICLE demo|ladder|bad-input [--mpiexec "CMD -n"]
            scene itself): the same saddle and barriers as the string, the string's images on the
            traced path where the string is accurate, the branches' Newton iterations per point;
            a restart of the finished run the same path; the separated pair's energy (-init_apart);
-           branches cut short to one minimum refused;
+           branches cut short to one minimum refused, and a minimum beyond the largest step;
   ladder:  one stage up the ladder, R* 10 -> 14: the saddle and barriers of the string at R* 14
            (reference values below, measured once: that string takes minutes);
   bad-input: each mistake one line naming the key, exit 2, no folder.
@@ -128,6 +128,15 @@ def demo(vesicle, mpi, top, check):
     lines = [l for l in err.splitlines() if l.startswith("vesicle: error:")]
     check(rc == 1 and len(lines) == 1 and "both branches end at the same minimum" in lines[0] and not os.path.exists(os.path.join(short, "summary.json")),
           "branches cut short to one minimum: exit %d, %s, no summary.json: %s" % (rc, lines[0][:100] if lines else repr(err[-200:]), not os.path.exists(os.path.join(short, "summary.json"))))
+    # the same branches, kept, joined under a largest step of 1: branch 0's minimum lies 1.32 from
+    # its last point (its free Newton's jump), so its last stretch counts as untraced and is refused
+    far = os.path.join(top, "far")
+    shutil.copytree(out, far)
+    os.remove(os.path.join(far, "summary.json"))
+    rc, err = run(vesicle, mpi, ["-restart", far, "-trace_ell", "1"], ranks=2)
+    lines = [l for l in err.splitlines() if l.startswith("vesicle: error:")]
+    check(rc == 1 and len(lines) == 1 and "from its last traced point, beyond the largest step 1" in lines[0] and not os.path.exists(os.path.join(far, "summary.json")),
+          "a minimum beyond the largest step from its branch's last point: exit %d, %s" % (rc, lines[0][:130] if lines else repr(err[-200:])))
     # a restart of the finished run reads every stage's and branch's files back, the first rung's
     # scene from its run.opts (which must hold the scene's keys), and finds the same path
     rc, err = run(vesicle, mpi, ["-restart", out], ranks=2)
