@@ -31,12 +31,18 @@ def main(run):
     print("| branch | points | Newton / point (max) | Krylov / Newton | wall s | its minimum's E |")
     print("|---|---|---|---|---|---|")
     for b in (0, 1):
-        rows = list(csv.DictReader(open(os.path.join(run, "branch_%d.csv" % b))))
+        path = os.path.join(run, "branch_%d.csv" % b)
+        if not os.path.exists(path):
+            print("| %d | (not traced yet) | | | | |" % b)
+            continue
+        rows = list(csv.DictReader(open(path)))
         pts = [r for r in rows if r["end"] == "0"]
         its = [int(r["newton_its"]) for r in pts]
         kry = sum(int(r["krylov_its"]) for r in pts)
         print("| %d | %d | %.2f (%d) | %.0f | %.1f | %.10f |" % (b, len(pts), sum(its) / len(its), max(its), kry / max(1, sum(its)),
                                                             sum(float(r["wall_s"]) for r in rows), float(rows[-1]["E"])))
+    if not os.path.exists(os.path.join(run, "summary.json")):
+        return  # the path is not joined yet: no summary
     s = json.load(open(os.path.join(run, "summary.json")))
     print()
     keys = ["E_start", "E_end", "E_saddle", "barrier_forward", "barrier_backward", "barrier_forward_kT", "barrier_backward_kT",
