@@ -27,7 +27,7 @@ const KeyInfo VesicleKeys[] = {
   {"domain", "Lr,Lz|Lx,Ly,Lz", NULL, "40,40", {{"geometry=cartesian", "40,40,40"}}, NULL, "eps", CMD_ALL, "domain lengths: [0, L] per direction", NULL},
   {"cells", "nr,nz|nx,ny,nz", NULL, "80,80", {{"geometry=cartesian", "40,40,40"}}, NULL, "", CMD_ALL, "cell counts", NULL},
   {"fd", NULL, FDSchemeNames, "c4", {{0}}, NULL, "", CMD_ALL, "derivatives: compact 4th order, 2nd order, transforms", NULL},
-  {"skip_bulk", "REAL", NULL, "1e-12", {{0}}, NULL, "", CMD_ALL, "c4: no solve on lines flatter than this (0: off)", NULL},
+  {"skip_bulk", "REAL", NULL, "1e-14", {{0}}, NULL, "", CMD_ALL, "c4: no solve on lines flatter than this (0: off)", NULL},
   {"quadrature", NULL, QuadratureNames, "midpoint", {{0}}, NULL, "", CMD_ALL, "midpoint rule, or with the axis end correction", NULL},
   {"kG", "REAL", NULL, "-1", {{0}}, NULL, "k", CMD_ALL, "Gaussian modulus k_G / k", NULL},
   {"m", "REAL", NULL, "0", {{0}}, NULL, "1/eps", CMD_ALL, "spontaneous curvature m* = m eps", NULL},

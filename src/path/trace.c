@@ -11,11 +11,9 @@
  * PRED_IN, phi beyond PRED_OUT (the profile update's blend, newton.c) */
 #define PRED_IN  0.999
 #define PRED_OUT 0.9999
-/* below this residual a point is converged whatever its gradient (round-off) */
-#define TRACE_ATOL 1e-13
-/* the minimum's residual is not asked below its round-off, which grows like the root of the cells
- * (measured: tools/report/2026-12-21-paper-scene-traced.md) */
-#define TRACE_END_FLOOR 2e-14
+/* no residual, a point's or a minimum's, is asked below its round-off, which grows like the root
+ * of the cells (tools/report/2026-12-21-paper-scene-traced.md, 2026-12-21-residual-floor.md) */
+#define TRACE_FLOOR 2e-14
 
 PetscErrorCode TraceOptionsFromOptions(MPI_Comm comm, TraceOptions *o)
 {
@@ -82,6 +80,11 @@ static PetscErrorCode ProfileExtrapolate(Vec x0, Vec x1, Vec x2, PetscReal s0, P
   PetscCall(VecRestoreArrayRead(x1, &b));
   PetscCall(VecRestoreArrayRead(x0, &a));
   PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscReal RoundoffFloor(const Grid *g)
+{
+  return TRACE_FLOOR * PetscSqrtReal((PetscReal)g->N[0] * g->N[1] * g->N[2]);
 }
 
 /* Newton iterations of im in the role asked until its residual is at most tol and its
@@ -166,8 +169,7 @@ static PetscErrorCode JoinMinimum(StepContext *ends, Image *im, Vec xcur, PetscR
 
   PetscFunctionBeginUser;
   PetscCall(VecCopy(xcur, im->phi));
-  const PetscInt *N = ends->em->grid->N;
-  PetscReal       tol = PetscMax(o->end_rtol * gscale, TRACE_END_FLOOR * PetscSqrtReal((PetscReal)N[0] * N[1] * N[2]));
+  PetscReal tol = PetscMax(o->end_rtol * gscale, RoundoffFloor(ends->em->grid));
   PetscCall(SolvePoint(ends, im, &(StepAsk){.role = STEP_FREE}, tol, 200, &ok, &p.its, &p.kits));
   PetscCheck(ok, comm, PETSC_ERR_NOT_CONVERGED, "trace: the branch's minimum did not converge (residual %.3e after %d Newton iterations)", (double)im->resnorm, (int)p.its);
   PetscCall(VecWAXPY(work, -1.0, xcur, im->phi));
@@ -209,7 +211,7 @@ PetscErrorCode TraceDown(StepContext *points, StepContext *ends, Image *im, Vec 
     /* converged at rtol of the gradient being left; off the saddle, whose gradient is round-off,
      * of the start's */
     if (k == 0) PetscCall(Gradient(points, im, sc.g, &gcur));
-    PetscReal tol = PetscMax(o->rtol * gcur, TRACE_ATOL);
+    PetscReal tol = PetscMax(o->rtol * gcur, RoundoffFloor(em->grid));
     PetscCall(SolvePoint(points, im, &(StepAsk){.role = STEP_SPHERE, .pivot = sc.pivot, .radius = radius}, tol, o->its, &ok, &its, &kits));
     PetscReal mu = im->mu;
     PetscCall(Gradient(points, im, sc.g, &gn));
