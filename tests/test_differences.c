@@ -4,6 +4,7 @@
  * against no skip (derivatives, energies, relaxation steps) on one and on all ranks.
  * usage: test_differences orders|transform|ranks|skip */
 #include "model/differences.h"
+#include "model/noise.h"
 #include "step/step.h"
 #include "step/flow.h"
 #include "model/shapes.h"
@@ -504,12 +505,17 @@ typedef struct {
 } SkipScene;
 
 #define SKIP_STEPS 10
+/* the residual's round-off floor per root of the cells: src/path/trace.c's, which a traced point's
+ * tolerance stops at (tools/report/2026-12-21-residual-floor.md) */
+#define SKIP_FLOOR 2e-14
+#define SKIP_NOISE 3e-13
 
 typedef struct {
   Energies   e0, e1;              /* initial field; after the steps */
   PetscReal  res[SKIP_STEPS];     /* residual norm of every step */
   PetscReal *phi;                 /* the final field, whole grid on every rank */
   PetscReal  skipped;             /* fraction of line solves skipped */
+  PetscReal  dmu;                 /* |mu with the skip - mu without|_W, the field plus SKIP_NOISE */
 } SkipRun;
 
 static PetscErrorCode SkipSceneFill(const SkipScene *c, Scene *s)
@@ -542,6 +548,47 @@ static PetscErrorCode GatherField(Grid *g, Vec v, PetscReal **full)
       for (PetscInt i = 0; i < g->xm[0]; i++) (*full)[g->xs[0] + i + g->N[0] * (g->xs[1] + j + g->N[1] * (g->xs[2] + k))] = a[i + g->xm[0] * (j + g->xm[1] * k)];
   PetscCall(VecRestoreArrayRead(v, &a));
   PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, *full, (PetscMPIInt)n, MPIU_REAL, MPIU_SUM, g->comm));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* |mu(tau) - mu(0)|_W at phi: what the skip puts under the residual, which Newton cannot get below */
+static PetscErrorCode ResidualDifference(EnergyModel *em, Diff *D, Vec phi, PetscReal tau, PetscReal *dmu)
+{
+  Derivatives dv;
+  Energies    e;
+  Vec         mu;
+
+  PetscFunctionBeginUser;
+  PetscCall(DerivativesCreate(em, &dv));
+  PetscCall(VecDuplicate(phi, &mu));
+  PetscCall(DiffSetSkipBulk(D, 0));
+  PetscCall(DerivativesEvaluate(em, phi, &dv, &e));
+  PetscCall(VecCopy(dv.muE, mu));
+  PetscCall(DiffSetSkipBulk(D, tau));
+  PetscCall(DerivativesEvaluate(em, phi, &dv, &e));
+  PetscCall(VecAXPY(mu, -1, dv.muE));
+  PetscCall(ModelInner(em, mu, mu, dmu));
+  *dmu = PetscSqrtReal(*dmu);
+  PetscCall(VecDestroy(&mu));
+  PetscCall(DerivativesDestroy(&dv));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* The same at phi plus the noise a Newton solve leaves in the bulk (lines that vary by 1e-13 to
+ * 7e-13 in the saddles of tools/report/2026-12-21-residual-floor.md): a threshold above it skips
+ * those lines, and their error sums over the bulk. */
+static PetscErrorCode NoisyResidualDifference(const Scene *s, Grid *g, EnergyModel *em, Diff *D, Vec phi, PetscReal tau, PetscReal *dmu)
+{
+  Scene noisy = *s;
+  Vec   x;
+
+  PetscFunctionBeginUser;
+  noisy.noise = SKIP_NOISE, noisy.noise_seed = 7;
+  PetscCall(VecDuplicate(phi, &x));
+  PetscCall(VecCopy(phi, x));
+  PetscCall(NoiseAdd(&noisy, g, x));
+  PetscCall(ResidualDifference(em, D, x, tau, dmu));
+  PetscCall(VecDestroy(&x));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -581,6 +628,7 @@ static PetscErrorCode SkipRelax(const SkipScene *c, MPI_Comm comm, PetscReal tau
   PetscInt64 lines = 0, skipped = 0;
   for (PetscInt d = 0; d < g.dim; d++) lines += D.nlines[d], skipped += D.nskipped[d];
   out->skipped = lines ? (PetscReal)skipped / (PetscReal)lines : 0;
+  PetscCall(NoisyResidualDifference(&s, &g, &em, &D, im.phi, tau, &out->dmu));
   PetscCall(ImageDestroy(&im));
   PetscCall(StepContextDestroy(&ctx));
   PetscCall(EnergyModelDestroy(&em));
@@ -638,6 +686,8 @@ static PetscErrorCode TestSkipModel(void)
     PetscCall(SkipRelax(sc, PETSC_COMM_SELF, tau, &on));
     SkipCompare(&on, &off, n, d1);
     Check((PetscBool)(on.skipped > 0.4 && MaxOf(d1, 4) < 1e-10), "skip %s, tau %g: %.0f%% of line solves skipped (need > 40%%); on = off for E_B E_G A V before and after %d relaxation steps, every step's residual norm, phi: %.1e (need < 1e-10)", sc->name, (double)tau, (double)(100 * on.skipped), SKIP_STEPS, (double)MaxOf(d1, 4));
+    PetscReal floor = SKIP_FLOOR * PetscSqrtReal((PetscReal)n);
+    Check((PetscBool)(on.dmu <= floor), "skip %s, tau %g: the residual of the relaxed field plus a noise of %g, with the skip = without to %.1e (need <= the round-off floor %g sqrt(cells) = %.1e)", sc->name, (double)tau, (double)SKIP_NOISE, (double)on.dmu, (double)SKIP_FLOOR, (double)floor);
     for (PetscInt split = 0; split < sc->dim; split++) {
       SkipRun   paroff, paron;
       PetscReal dp[4], rk[4], rk0[4];
