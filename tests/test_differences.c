@@ -505,9 +505,9 @@ typedef struct {
 } SkipScene;
 
 #define SKIP_STEPS 10
-/* the residual's round-off floor per root of the cells: src/path/trace.c's, which a traced point's
- * tolerance stops at (tools/report/2026-12-21-residual-floor.md) */
-#define SKIP_FLOOR 2e-14
+/* the residual's round-off floor, times sqrt(the box's weighted volume) / h^4: src/path/trace.c's,
+ * which a traced point's tolerance stops at (tools/report/2026-12-21-residual-floor.md) */
+#define SKIP_FLOOR 5e-16
 #define SKIP_NOISE 3e-13
 
 typedef struct {
@@ -686,8 +686,10 @@ static PetscErrorCode TestSkipModel(void)
     PetscCall(SkipRelax(sc, PETSC_COMM_SELF, tau, &on));
     SkipCompare(&on, &off, n, d1);
     Check((PetscBool)(on.skipped > 0.4 && MaxOf(d1, 4) < 1e-10), "skip %s, tau %g: %.0f%% of line solves skipped (need > 40%%); on = off for E_B E_G A V before and after %d relaxation steps, every step's residual norm, phi: %.1e (need < 1e-10)", sc->name, (double)tau, (double)(100 * on.skipped), SKIP_STEPS, (double)MaxOf(d1, 4));
-    PetscReal floor = SKIP_FLOOR * PetscSqrtReal((PetscReal)n);
-    Check((PetscBool)(on.dmu <= floor), "skip %s, tau %g: the residual of the relaxed field plus a noise of %g, with the skip = without to %.1e (need <= the round-off floor %g sqrt(cells) = %.1e)", sc->name, (double)tau, (double)SKIP_NOISE, (double)on.dmu, (double)SKIP_FLOOR, (double)floor);
+    PetscReal vol = sc->dim == 2 ? PETSC_PI * sc->L[0] * sc->L[0] * sc->L[1] : sc->L[0] * sc->L[1] * sc->L[2];
+    for (int d = 0; d < sc->dim; d++) vol *= sc->sym[d] ? 2 : 1;
+    PetscReal floor = SKIP_FLOOR * PetscSqrtReal(vol) / PetscPowReal(sc->h, 4);
+    Check((PetscBool)(on.dmu <= floor), "skip %s, tau %g: the residual of the relaxed field plus a noise of %g, with the skip = without to %.1e (need <= the round-off floor %g sqrt(volume) / h^4 = %.1e)", sc->name, (double)tau, (double)SKIP_NOISE, (double)on.dmu, (double)SKIP_FLOOR, (double)floor);
     for (PetscInt split = 0; split < sc->dim; split++) {
       SkipRun   paroff, paron;
       PetscReal dp[4], rk[4], rk0[4];

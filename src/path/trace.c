@@ -11,9 +11,10 @@
  * PRED_IN, phi beyond PRED_OUT (the profile update's blend, newton.c) */
 #define PRED_IN  0.999
 #define PRED_OUT 0.9999
-/* no residual, a point's or a minimum's, is asked below its round-off, which grows like the root
- * of the cells (tools/report/2026-12-21-paper-scene-traced.md, 2026-12-21-residual-floor.md) */
-#define TRACE_FLOOR 2e-14
+/* no residual, a point's or a minimum's, is asked below its round-off: the residual's fourth
+ * derivatives carry about this much relative round-off in each cell, h^-4 times the field, summed
+ * over the box (measured, with a margin of 3: tools/report/2026-12-21-residual-floor.md) */
+#define TRACE_FLOOR 5e-16
 
 PetscErrorCode TraceOptionsFromOptions(MPI_Comm comm, TraceOptions *o)
 {
@@ -82,9 +83,14 @@ static PetscErrorCode ProfileExtrapolate(Vec x0, Vec x1, Vec x2, PetscReal s0, P
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-static PetscReal RoundoffFloor(const Grid *g)
+/* TRACE_FLOOR sqrt(the box's volume in ModelInner's weights) / h^4 */
+static PetscReal RoundoffFloor(const EnergyModel *em)
 {
-  return TRACE_FLOOR * PetscSqrtReal((PetscReal)g->N[0] * g->N[1] * g->N[2]);
+  const Grid *g   = em->grid;
+  PetscReal   vol = g->axisymmetric ? PETSC_PI * g->L[0] * g->L[0] * g->L[1] : g->L[0] * g->L[1] * (g->dim == 3 ? g->L[2] : 1), h = g->h[0];
+
+  for (PetscInt d = 1; d < g->dim; d++) h = PetscMin(h, g->h[d]);
+  return TRACE_FLOOR * PetscSqrtReal(vol * em->symfactor) / (h * h * h * h);
 }
 
 /* Newton iterations of im in the role asked until its residual is at most tol and its
@@ -169,7 +175,7 @@ static PetscErrorCode JoinMinimum(StepContext *ends, Image *im, Vec xcur, PetscR
 
   PetscFunctionBeginUser;
   PetscCall(VecCopy(xcur, im->phi));
-  PetscReal tol = PetscMax(o->end_rtol * gscale, RoundoffFloor(ends->em->grid));
+  PetscReal tol = PetscMax(o->end_rtol * gscale, RoundoffFloor(ends->em));
   PetscCall(SolvePoint(ends, im, &(StepAsk){.role = STEP_FREE}, tol, 200, &ok, &p.its, &p.kits));
   PetscCheck(ok, comm, PETSC_ERR_NOT_CONVERGED, "trace: the branch's minimum did not converge (residual %.3e after %d Newton iterations)", (double)im->resnorm, (int)p.its);
   PetscCall(VecWAXPY(work, -1.0, xcur, im->phi));
@@ -211,7 +217,7 @@ PetscErrorCode TraceDown(StepContext *points, StepContext *ends, Image *im, Vec 
     /* converged at rtol of the gradient being left; off the saddle, whose gradient is round-off,
      * of the start's */
     if (k == 0) PetscCall(Gradient(points, im, sc.g, &gcur));
-    PetscReal tol = PetscMax(o->rtol * gcur, RoundoffFloor(em->grid));
+    PetscReal tol = PetscMax(o->rtol * gcur, RoundoffFloor(em));
     PetscCall(SolvePoint(points, im, &(StepAsk){.role = STEP_SPHERE, .pivot = sc.pivot, .radius = radius}, tol, o->its, &ok, &its, &kits));
     PetscReal mu = im->mu;
     PetscCall(Gradient(points, im, sc.g, &gn));
