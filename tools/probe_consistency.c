@@ -12,8 +12,6 @@
 #include "commands/keys.h"
 #include "base/options.h"
 
-#define GAUSS_C (35 / (16 * PETSC_SQRT2) / (8 * PETSC_PI))
-
 typedef struct {
   Scene       s;
   Model       m;
@@ -147,7 +145,7 @@ static PetscErrorCode ExactGradientsRZ(Probe *p, Vec muBx, Vec muGx)
   PetscCall(VecRestoreArrayRead(em->mixed[0], &b01));
   const Term G[5] = {{{0, -1}, 1, {-1, 1, 1}}, {{1, -1}, 1, {1, -1, 1}}, {{0, -1}, 2, {1, 1, 1}}, {{1, -1}, 2, {1, 1, 1}}, {{0, 1}, 1, {-1, -1, 1}}};
   PetscCall(Transposed(p, 5, G, P, muGx));
-  PetscCall(VecScale(muGx, GAUSS_C));
+  PetscCall(VecScale(muGx, MODEL_GAUSS_C));
   /* E_B: Psi_B's densities W Psi (h00, h11) and W Psi / r (g0) */
   PetscScalar *u, *v;
   PetscCall(VecRestoreArrayRead(p->phi, &f));

@@ -154,8 +154,6 @@ static inline void PointTerms(const Arrays *a, PetscBool axi, PetscReal r_i, Pet
   }
 }
 
-/* E_G's coefficient with k_G / k = 1, in units of 8 pi k */
-#define GAUSS_C (35 / (16 * PETSC_SQRT2) / (8 * PETSC_PI))
 
 PetscErrorCode EnergyEvaluate(EnergyModel *em, Vec phi, Energies *e)
 {
@@ -185,7 +183,7 @@ PetscErrorCode EnergyEvaluate(EnergyModel *em, Vec phi, Energies *e)
   PetscCallMPI(MPI_Allreduce(loc, tot, 4, MPIU_REAL, MPIU_SUM, g->comm));
   const PetscReal unit = 8 * PETSC_PI; /* energies in 8 pi k, k = 1 */
   e->EB     = em->symfactor * cA * tot[0] / unit;
-  e->EGunit = em->symfactor * GAUSS_C * tot[1];
+  e->EGunit = em->symfactor * MODEL_GAUSS_C * tot[1];
   e->EG     = em->kG * e->EGunit;
   e->E      = e->EB + e->EG;
   e->A      = em->symfactor * cA * tot[2];
@@ -210,7 +208,7 @@ PetscErrorCode EnergyGaussianDensity(EnergyModel *em, Vec phi, Vec dens)
         PetscInt  n = i + g->xm[0] * (j + g->xm[1] * k);
         PetscReal lap, psiG, grad2;
         PointTerms(&a, g->axisymmetric, g->x[0][i], n, &lap, &psiG, &grad2);
-        d[n] = GAUSS_C * psiG;
+        d[n] = MODEL_GAUSS_C * psiG;
       }
   PetscCall(VecRestoreArray(dens, &d));
   PetscCall(ArraysRestore(em, phi, &a));
