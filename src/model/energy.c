@@ -154,7 +154,6 @@ static inline void PointTerms(const Arrays *a, PetscBool axi, PetscReal r_i, Pet
   }
 }
 
-
 PetscErrorCode EnergyEvaluate(EnergyModel *em, Vec phi, Energies *e)
 {
   Grid           *g = em->grid;
