@@ -9,7 +9,8 @@ usage: check_trace.py VESICLE demo|ladder|bad-input [--mpiexec "CMD -n"]
            a restart of the finished run the same path; the separated pair's energy (-init_apart);
            branches cut short to one minimum refused, and a minimum beyond the largest step;
   ladder:  one stage up the ladder, R* 10 -> 14: the saddle and barriers of the string at R* 14
-           (reference values below, measured once: that string takes minutes);
+           (reference values below, measured once: that string takes minutes), the stage's
+           unstable mode's curvature against Davidson's;
   bad-input: each mistake one line naming the key, exit 2, no folder.
 Each check prints one line (ok/FAIL); the run ends with 'N passed, N failed'.
 """
@@ -159,6 +160,11 @@ def ladder(vesicle, mpi, top, check):
     for k, tol in (("E_saddle", 1e-8), ("E_start", 1e-8), ("E_end", 1e-8), ("barrier_forward", 1e-6), ("barrier_backward", 1e-6)):
         check(abs(s[k] - STRING14[k]) <= tol, "%s %.10f against the string at R* 14, %.10f (need within %.0e)" % (k, s[k], STRING14[k], tol))
     check(s["saddle_index"] == 1, "the continued saddle's index %s (need 1)" % s["saddle_index"])
+    # the stage's unstable mode, refined under the factored preconditioner once the saddle
+    # converged, against Davidson's lowest eigenvalue at the traced saddle (measured 1.1e-4; the
+    # refresh under the Helmholtz pair alone left 1.7e-3, and at R* = 87.5 the wrong sign)
+    lam = s["saddle_eigenvalues"][0]
+    check(abs(st["rho"] / lam - 1) <= 5e-4, "the stage's rho %.6e against Davidson's lowest eigenvalue %.6e (need within 5e-4 of it)" % (st["rho"], lam))
 
 
 def bad_input(vesicle, mpi, top, check):

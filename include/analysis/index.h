@@ -62,15 +62,18 @@ PetscErrorCode HessianIndexSolve(StepContext *ctx, Image *im, PetscInt k, const 
 /* <v, H v> / <v, v> of v's part in the constraints' tangent space (H as HessianIndex's) */
 PetscErrorCode HessianRayleigh(StepContext *ctx, Image *im, Vec v, PetscReal *rho);
 /* The lowest mode near tau, by the single-vector LOBPCG (the Rayleigh quotient minimized over
- * x, the Helmholtz pair's preconditioned residual and the last step) in the scaled unknown, from
- * tau, for at most max_it steps or until the residual is below max(rtol |lambda|, atol); tau
- * becomes it (a field, unit in the quadrature norm, in the constraints' tangent space). For a
- * saddle search's tracking of its unstable mode: every step's estimate is usable, unlike an
- * eigensolver's unconverged pairs. One product and one pair solve per step. */
+ * x, the preconditioned residual and the last step) in the scaled unknown, from tau, for at most
+ * max_it steps or until the residual is below max(rtol |lambda|, atol); tau becomes it (a field,
+ * unit in the quadrature norm, in the constraints' tangent space). The preconditioner is the
+ * Helmholtz pair, or with factored the factored c K^2 (newton_factored.h), which sees the shape
+ * modes: it resolves a large saddle's unstable mode among them, where the pair does not, but it
+ * also jumps between near-lowest modes away from a saddle, where the pair's slow refresh tracks
+ * one. Every step's estimate is usable, unlike an eigensolver's unconverged pairs. One product
+ * and one preconditioner solve per step. */
 typedef struct {
   PetscReal lambda, residual; /* the Rayleigh quotient and ||S x - lambda x|| of the result */
   PetscInt  its, applies;
   double    wall;
 } HessianModeResult;
-PetscErrorCode HessianModeLOBPCG(StepContext *ctx, Image *im, Vec tau, PetscInt max_it, PetscReal rtol, PetscReal atol, HessianModeResult *res);
+PetscErrorCode HessianModeLOBPCG(StepContext *ctx, Image *im, Vec tau, PetscBool factored, PetscInt max_it, PetscReal rtol, PetscReal atol, HessianModeResult *res);
 PetscErrorCode IndexResultDestroy(IndexResult *res);

@@ -25,3 +25,7 @@ PetscErrorCode SaddleSearchDestroy(SaddleSearch *ss);
 /* One iteration of the image: tau refreshed from its last value, then one Newton CLIMB along it
  * (im->e, resnorm: the state the iteration started from). */
 PetscErrorCode SaddleSearchStep(StepContext *ctx, Image *im, SaddleSearch *ss);
+/* At the converged saddle: tau refined by LOBPCG under the factored preconditioner, which
+ * resolves the unstable mode among a large vesicle's soft shape modes (the refresh's Helmholtz
+ * pair, which the climb needs, does not), until rho settles; ss's rho and residual are its. */
+PetscErrorCode SaddleModeRefine(StepContext *ctx, Image *im, SaddleSearch *ss);

@@ -3,6 +3,7 @@
  * which (0: a minimum, 1: a transition state), and the unstable mode is the reaction coordinate. */
 #include "analysis/index.h"
 #include "base/options.h"
+#include "step/newton_factored.h"
 #include <slepceps.h>
 
 #define USER_CHECK(cond, ...) PetscCheck(cond, comm, PETSC_ERR_USER_INPUT, __VA_ARGS__)
@@ -15,6 +16,8 @@ typedef struct {
   EnergyModel    *em;
   SecondVariation sv;
   Helmholtz       H;          /* (I - Lap_2 / 2), the preconditioner's pair */
+  PetscBool       factored;   /* the preconditioner is c K^2 (-newton_pc factored), not the pair */
+  Factored        fac;
   PetscReal       gamma;      /* the area multiplier: its term gamma d(dA/dphi) */
   PetscInt        nc;         /* constraint directions on */
   Vec             c[2];       /* their Euclidean orthonormal basis in u */
@@ -63,22 +66,35 @@ static PetscErrorCode OpMult(Mat A, Vec x, Vec y)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-/* y = T sqrt(w) P^{-1} (x / sqrt(w)) / 4c: the Helmholtz pair of the Newton preconditioner, the
- * bulk of c L^2 at low and high frequency, made symmetric like S (P is self-adjoint in the
- * quadrature's product: Lap_2 is r-weighted) */
-static PetscErrorCode PrecondApply(PC pc, Vec x, Vec y)
+/* y = T sqrt(w) P^{-1} (x / sqrt(w)), P the Newton preconditioner's phi block made symmetric like
+ * S (P is self-adjoint in the quadrature's product: Lap_2 is r-weighted): c K^2 under -newton_pc
+ * factored, which charges a shape mode c (sigma + q^2)^2 where S has about c q^4, else the
+ * Helmholtz pair 4c (I - Lap_2/2)^2, the bulk of c L^2, which charges it 4c. At a large vesicle
+ * the unstable mode sits among soft shape modes: under the pair the refresh stalled there. */
+static PetscErrorCode Precond(IndexOp *op, Vec x, Vec y)
 {
-  IndexOp *op;
   PetscInt its;
 
   PetscFunctionBeginUser;
-  PetscCall(PCShellGetContext(pc, &op));
   PetscCall(VecPointwiseDivide(op->v, x, op->sqw));
   PetscCall(Tangent(op, op->v)); /* harmless: x is tangent already, up to round-off */
-  PetscCall(HelmholtzSolveP(&op->H, op->v, op->hv, &its));
+  if (op->factored) PetscCall(FactoredSolve(&op->fac, op->v, op->hv, &its));
+  else {
+    PetscCall(HelmholtzSolveP(&op->H, op->v, op->hv, &its));
+    PetscCall(VecScale(op->hv, 1 / (4 * MODEL_BENDING_C)));
+  }
   PetscCall(VecPointwiseMult(y, op->hv, op->sqw));
-  PetscCall(VecScale(y, 1 / (4 * MODEL_BENDING_C)));
   PetscCall(Tangent(op, y));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode PrecondApply(PC pc, Vec x, Vec y)
+{
+  IndexOp *op;
+
+  PetscFunctionBeginUser;
+  PetscCall(PCShellGetContext(pc, &op));
+  PetscCall(Precond(op, x, y));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -104,7 +120,7 @@ static PetscErrorCode ConstraintBasis(IndexOp *op, StepContext *ctx, const Const
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-static PetscErrorCode OpCreate(StepContext *ctx, Image *im, IndexOp *op, PetscReal mult[2])
+static PetscErrorCode OpCreate(StepContext *ctx, Image *im, PetscBool factored, IndexOp *op, PetscReal mult[2])
 {
   PetscReal g;
 
@@ -121,6 +137,11 @@ static PetscErrorCode OpCreate(StepContext *ctx, Image *im, IndexOp *op, PetscRe
   PetscCall(SecondVariationCreate(ctx->em, &op->sv));
   PetscCall(SecondVariationSetBase(&op->sv, im->phi));
   PetscCall(HelmholtzCreate(ctx->em->grid, 0.5, ctx->opt.solver, ctx->opt.solver_tol, 200, &op->H));
+  op->factored = factored;
+  if (op->factored) {
+    PetscCall(FactoredCreate(&op->H, ctx->em->m, ctx->opt.newton.shift, MODEL_BENDING_C, ctx->R, &op->fac));
+    PetscCall(FactoredPrepare(&op->fac, im->phi, 0));
+  }
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -130,6 +151,7 @@ static PetscErrorCode OpDestroy(IndexOp *op)
   Vec *v[] = {&op->c[0], &op->c[1], &op->sqw, &op->v, &op->hv, &op->dgA};
   for (size_t i = 0; i < sizeof v / sizeof v[0]; i++) PetscCall(VecDestroy(v[i]));
   PetscCall(SecondVariationDestroy(&op->sv));
+  if (op->factored) PetscCall(FactoredDestroy(&op->fac));
   if (op->H.grid) PetscCall(HelmholtzDestroy(&op->H));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -179,7 +201,7 @@ static PetscErrorCode CreateSolver(IndexOp *op, Mat A, PetscInt k, const IndexSo
   PetscCall(PCSetType(pc, PCSHELL));
   PetscCall(PCShellSetContext(pc, op));
   PetscCall(PCShellSetApply(pc, PrecondApply));
-  PetscCall(PCShellSetName(pc, "vesicle: the Helmholtz pair (4c) (I - Lap_2/2)^2 on the tangent space"));
+  PetscCall(PCShellSetName(pc, op->factored ? "vesicle: the factored c K^2 on the tangent space" : "vesicle: the Helmholtz pair (4c) (I - Lap_2/2)^2 on the tangent space"));
   PetscCall(EPSSetFromOptions(*eps));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -262,7 +284,7 @@ PetscErrorCode HessianIndexSolve(StepContext *ctx, Image *im, PetscInt k, const 
   PetscFunctionBeginUser;
   PetscCall(PetscMemzero(res, sizeof *res));
   res->k = k;
-  PetscCall(OpCreate(ctx, im, &op, mult));
+  PetscCall(OpCreate(ctx, im, PETSC_FALSE, &op, mult));
   res->gamma = mult[0], res->dp = mult[1];
   PetscCall(VecGetLocalSize(ctx->R, &n));
   PetscCall(VecGetSize(ctx->R, &N));
@@ -301,7 +323,7 @@ PetscErrorCode HessianRayleigh(StepContext *ctx, Image *im, Vec v, PetscReal *rh
   PetscReal mult[2], uu, uhu;
 
   PetscFunctionBeginUser;
-  PetscCall(OpCreate(ctx, im, &op, mult));
+  PetscCall(OpCreate(ctx, im, PETSC_FALSE, &op, mult));
   PetscCall(VecGetLocalSize(ctx->R, &n));
   PetscCall(VecGetSize(ctx->R, &N));
   PetscCall(MatCreateShell(ctx->em->grid->comm, n, n, N, N, &op, &A));
@@ -358,21 +380,7 @@ static void SmallestEigenpair(PetscInt k, PetscReal a[3][3], PetscReal *theta, P
   for (PetscInt j = 0; j < 3; j++) c[j] = j < k ? v[j][m] : 0;
 }
 
-/* y = T sqrt(w) P^{-1} (x / sqrt(w)) / 4c: PrecondApply without the PC */
-static PetscErrorCode Precond(IndexOp *op, Vec x, Vec y)
-{
-  PetscInt its;
-
-  PetscFunctionBeginUser;
-  PetscCall(VecPointwiseDivide(op->v, x, op->sqw));
-  PetscCall(HelmholtzSolveP(&op->H, op->v, op->hv, &its));
-  PetscCall(VecPointwiseMult(y, op->hv, op->sqw));
-  PetscCall(VecScale(y, 1 / (4 * MODEL_BENDING_C)));
-  PetscCall(Tangent(op, y));
-  PetscFunctionReturn(PETSC_SUCCESS);
-}
-
-PetscErrorCode HessianModeLOBPCG(StepContext *ctx, Image *im, Vec tau, PetscInt max_it, PetscReal rtol, PetscReal atol, HessianModeResult *res)
+PetscErrorCode HessianModeLOBPCG(StepContext *ctx, Image *im, Vec tau, PetscBool factored, PetscInt max_it, PetscReal rtol, PetscReal atol, HessianModeResult *res)
 {
   IndexOp   op;
   Mat       A;
@@ -383,7 +391,7 @@ PetscErrorCode HessianModeLOBPCG(StepContext *ctx, Image *im, Vec tau, PetscInt 
 
   PetscFunctionBeginUser;
   PetscCall(PetscMemzero(res, sizeof *res));
-  PetscCall(OpCreate(ctx, im, &op, mult));
+  PetscCall(OpCreate(ctx, im, factored, &op, mult));
   PetscCall(VecGetLocalSize(ctx->R, &n));
   PetscCall(VecGetSize(ctx->R, &N));
   PetscCall(MatCreateShell(ctx->em->grid->comm, n, n, N, N, &op, &A));

@@ -359,6 +359,7 @@ static PetscErrorCode RunStage(Str *st, PetscInt k, const Scene *sk, const Scene
   PetscCall(PetscFPrintf(comm, stderr, "string: ladder: stage %d, the saddle at R* %g (%d x %d cells) from %s%s\n", (int)k, (double)sk->shapes[0].radius[0], (int)sk->cells[0], (int)sk->cells[1], src, restart ? " (restarted)" : ""));
   sg.run.rs.t0 = MPI_Wtime();
   PetscErrorCode ierr = RunLoop(&sg.run, &p, &status);
+  if (!ierr && !strcmp(status, "converged")) PetscCall(SaddleModeRefine(&sg.ctx, &sg.im, &sg.ss));
   if (!ierr) {
     sg.run.rs.wall = RunWall(&sg.run);
     PetscCall(StageWrite(&sg, "checkpoint", PETSC_FALSE));

@@ -7,6 +7,11 @@
  * cost a tenth of Davidson's refresh for the same Newton iterations) */
 #define SADDLE_LOBPCG_ITS  50
 #define SADDLE_LOBPCG_RTOL 1e-2
+/* the converged saddle's mode: factored LOBPCG in chunks of this many steps, until a chunk moves
+ * rho by less than SADDLE_REFINE_RTOL of it, at most SADDLE_REFINE_CHUNKS chunks */
+#define SADDLE_REFINE_STEPS  25
+#define SADDLE_REFINE_RTOL   1e-3
+#define SADDLE_REFINE_CHUNKS 12
 
 PetscErrorCode SaddleContextOptions(const StepOptions *so, PetscReal dt, StepOptions *o)
 {
@@ -44,10 +49,25 @@ PetscErrorCode SaddleSearchStep(StepContext *ctx, Image *im, SaddleSearch *ss)
   PetscFunctionBeginUser;
   /* the lowest mode, not the one nearest the last: tracking a mode ended at the dumbbell */
   PetscCall(VecCopy(ss->tau, ss->old)); /* not the context's scratch: the refresh's set-up uses it */
-  PetscCall(HessianModeLOBPCG(ctx, im, ss->tau, SADDLE_LOBPCG_ITS, SADDLE_LOBPCG_RTOL, 0, &m));
+  PetscCall(HessianModeLOBPCG(ctx, im, ss->tau, PETSC_FALSE, SADDLE_LOBPCG_ITS, SADDLE_LOBPCG_RTOL, 0, &m));
   PetscCall(ModelInner(ctx->em, ss->tau, ss->old, &dot));
   if (dot < 0) PetscCall(VecScale(ss->tau, -1));
   ss->rho = m.lambda, ss->residual = m.residual, ss->eig_its += m.its, ss->eig_s += m.wall;
   PetscCall(StepTake(ctx, im, &(StepAsk){.role = STEP_CLIMB, .tau = ss->tau, .rho = ss->rho}));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode SaddleModeRefine(StepContext *ctx, Image *im, SaddleSearch *ss)
+{
+  HessianModeResult m;
+  PetscReal         last = ss->rho;
+
+  PetscFunctionBeginUser;
+  for (PetscInt k = 0; k < SADDLE_REFINE_CHUNKS; k++) {
+    PetscCall(HessianModeLOBPCG(ctx, im, ss->tau, PETSC_TRUE, SADDLE_REFINE_STEPS, 0, 0, &m));
+    ss->rho = m.lambda, ss->residual = m.residual, ss->eig_its += m.its, ss->eig_s += m.wall;
+    if (k && PetscAbsReal(m.lambda - last) <= SADDLE_REFINE_RTOL * PetscAbsReal(m.lambda)) break;
+    last = m.lambda;
+  }
   PetscFunctionReturn(PETSC_SUCCESS);
 }
