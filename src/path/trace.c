@@ -1,6 +1,7 @@
 /* A path traced down from its saddle: Gonzalez-Schlegel steps on hyperspheres, their length
  * adapted to the turn of the downhill direction, each point by Newton in the SPHERE role. */
 #include "path/trace.h"
+#include "analysis/index.h"
 #include "base/options.h"
 
 #define USER_CHECK(cond, ...) PetscCheck(cond, comm, PETSC_ERR_USER_INPUT, __VA_ARGS__)
@@ -15,6 +16,10 @@
  * derivatives carry about this much relative round-off in each cell, h^-4 times the field, summed
  * over the box (measured, with a margin of 3: tools/report/2026-12-21-residual-floor.md) */
 #define TRACE_FLOOR 5e-16
+/* how often a branch goes on after its stop rule fired short of the minimum (a shoulder), and the
+ * LOBPCG steps (factored) for the unstable mode it goes on along */
+#define TRACE_RESUMES    3
+#define TRACE_MODE_STEPS 100
 
 PetscErrorCode TraceOptionsFromOptions(MPI_Comm comm, TraceOptions *o)
 {
@@ -164,24 +169,24 @@ static PetscErrorCode Predict(EnergyModel *em, Vec xprev2, Vec xprev, Vec xcur, 
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-/* The branch's minimum: a free Newton from its last point, to a residual end_rtol of the
- * saddle's gradient scale, joined on. */
-static PetscErrorCode JoinMinimum(StepContext *ends, Image *im, Vec xcur, PetscReal gscale, const TraceOptions *o, Vec work, TraceBranch *br)
+/* The branch's minimum: a free Newton from its last point xcur, to a residual end_rtol of the
+ * saddle's gradient scale, into im->phi; p its record (the chord from xcur). */
+static PetscErrorCode FreeMinimum(StepContext *ends, Image *im, Vec xcur, PetscReal gscale, const TraceOptions *o, Vec work, TracePoint *p)
 {
-  MPI_Comm   comm = ends->em->grid->comm;
-  double     t0   = MPI_Wtime();
-  TracePoint p    = {.end = PETSC_TRUE};
-  PetscBool  ok;
+  MPI_Comm  comm = ends->em->grid->comm;
+  double    t0   = MPI_Wtime();
+  PetscBool ok;
 
   PetscFunctionBeginUser;
+  PetscCall(PetscMemzero(p, sizeof *p));
+  p->end = PETSC_TRUE;
   PetscCall(VecCopy(xcur, im->phi));
   PetscReal tol = PetscMax(o->end_rtol * gscale, RoundoffFloor(ends->em));
-  PetscCall(SolvePoint(ends, im, &(StepAsk){.role = STEP_FREE}, tol, 200, &ok, &p.its, &p.kits));
-  PetscCheck(ok, comm, PETSC_ERR_NOT_CONVERGED, "trace: the branch's minimum did not converge (residual %.3e after %d Newton iterations)", (double)im->resnorm, (int)p.its);
+  PetscCall(SolvePoint(ends, im, &(StepAsk){.role = STEP_FREE}, tol, 200, &ok, &p->its, &p->kits));
+  PetscCheck(ok, comm, PETSC_ERR_NOT_CONVERGED, "trace: the branch's minimum did not converge (residual %.3e after %d Newton iterations)", (double)im->resnorm, (int)p->its);
   PetscCall(VecWAXPY(work, -1.0, xcur, im->phi));
-  PetscCall(Norm(ends->em, work, &p.chord));
-  p.E = im->e.E, p.g = im->resnorm, p.wall = MPI_Wtime() - t0;
-  PetscCall(AddPoint(br, im->phi, &p));
+  PetscCall(Norm(ends->em, work, &p->chord));
+  p->E = im->e.E, p->g = im->resnorm, p->wall = MPI_Wtime() - t0;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -192,7 +197,8 @@ PetscErrorCode TraceDown(StepContext *points, StepContext *ends, Image *im, Vec 
   Scratch      sc;
   PetscReal    gmax = 0, gcur = 0, gamma0 = im->con.gamma, dp0 = im->con.dp, ellk = o->ell_first, dcur = 0, dprev = 0, nm;
   Vec          xcur = saddle, xprev = NULL, xprev2 = NULL;
-  PetscInt     k = 0, tries = 0, fits = 0, fkits = 0;
+  PetscInt     k = 0, tries = 0, fits = 0, fkits = 0, resumes = 0;
+  PetscBool    inside = PETSC_FALSE, fresh = PETSC_TRUE; /* fresh: the first point off a saddle */
   double       fwall = 0;
 
   PetscFunctionBeginUser;
@@ -202,64 +208,93 @@ PetscErrorCode TraceDown(StepContext *points, StepContext *ends, Image *im, Vec 
   Vec *v[] = {&sc.pivot, &sc.t, &sc.g, &sc.d};
   for (size_t i = 0; i < sizeof v / sizeof v[0]; i++) PetscCall(VecDuplicate(saddle, v[i]));
   PetscCall(Norm(em, mode, &nm));
-  PetscCall(PetscSNPrintf(br->why, sizeof br->why, "-trace_points %d reached", (int)o->points));
-  while (k < o->points) {
-    double    t0 = MPI_Wtime();
-    PetscReal step = ellk, radius = step / 2, gn, cth, th, chord;
-    PetscInt  its, kits;
-    PetscBool ok;
-    PetscReal gamma = im->con.gamma, dp = im->con.dp; /* a retry starts from the old point's */
-    /* the downhill direction: off the saddle its unstable mode, then the gradient's */
-    if (k == 0) PetscCall(VecAXPBY(sc.t, sign / nm, 0, mode));
-    /* the pivot x_k + (step/2) t, the start on the sphere's far side: x_k + step t */
-    PetscCall(VecWAXPY(sc.pivot, radius, sc.t, xcur));
-    PetscCall(Predict(em, xprev2, xprev, xcur, dprev, dcur, step, radius, &sc, im->phi));
-    /* converged at rtol of the gradient being left; off the saddle, whose gradient is round-off,
-     * of the start's */
-    if (k == 0) PetscCall(Gradient(points, im, sc.g, &gcur));
-    PetscReal tol = PetscMax(o->rtol * gcur, RoundoffFloor(em));
-    PetscCall(SolvePoint(points, im, &(StepAsk){.role = STEP_SPHERE, .pivot = sc.pivot, .radius = radius}, tol, o->its, &ok, &its, &kits));
-    PetscReal mu = im->mu;
-    PetscCall(Gradient(points, im, sc.g, &gn));
-    PetscCall(VecWAXPY(sc.d, -1.0, xcur, im->phi));
-    PetscCall(Norm(em, sc.d, &chord));
-    PetscCall(ModelInner(em, sc.t, sc.g, &cth)); /* the turn of the downhill direction over the step */
-    cth = -cth / gn, th = PetscAcosReal(PetscMax(-1, PetscMin(1, cth)));
-    fits += its, fkits += kits, fwall += MPI_Wtime() - t0, tries++;
-    /* found: converged on the sphere's far side. The minimum within the step: the multiplier <= 0
-     * (the gradient points back at the pivot) at a small gradient; at a large one it is another
-     * stationary point on the sphere, and the step is too long. */
-    PetscBool found  = (PetscBool)(ok && chord >= TRACE_CHORD_MIN * step);
-    PetscBool inside = (PetscBool)(found && !(mu > 0) && k > 0 && gn < 0.5 * gmax && gn < 4 * gcur);
-    PetscBool good   = (PetscBool)(found && (inside || (mu > 0 && th <= o->theta_max)));
-    PetscCall(PetscInfo(NULL, "trace: point %d: step %.4g E %.10f |g| %.3e mu %+.3e chord %.4f turn %.3f; %d Newton, %d Krylov%s\n", (int)(k + 1), (double)step, (double)im->e.E, (double)gn, (double)mu, (double)chord, (double)th, (int)its, (int)kits, good ? "" : " (retried at half the step)"));
-    if (!good || inside) {
-      PetscCall(VecCopy(xcur, im->phi));
-      im->con.gamma = gamma, im->con.dp = dp;
-      if (inside) {
-        PetscCall(PetscSNPrintf(br->why, sizeof br->why, "the minimum within the step after %d points (the sphere's multiplier %.2e <= 0)", (int)k, (double)mu));
-        break;
+  PetscCall(VecAXPBY(sc.t, sign / nm, 0, mode)); /* off the saddle: its unstable mode */
+  for (;;) {
+    PetscCall(PetscSNPrintf(br->why, sizeof br->why, "-trace_points %d reached", (int)o->points));
+    inside = PETSC_FALSE;
+    while (k < o->points) {
+      double    t0 = MPI_Wtime();
+      PetscReal step = ellk, radius = step / 2, gn, cth, th, chord;
+      PetscInt  its, kits;
+      PetscBool ok;
+      PetscReal gamma = im->con.gamma, dp = im->con.dp; /* a retry starts from the old point's */
+      /* the pivot x_k + (step/2) t, the start on the sphere's far side: x_k + step t */
+      PetscCall(VecWAXPY(sc.pivot, radius, sc.t, xcur));
+      PetscCall(Predict(em, xprev2, xprev, xcur, dprev, dcur, step, radius, &sc, im->phi));
+      /* converged at rtol of the gradient being left; off the saddle, whose gradient is round-off,
+       * of the start's */
+      if (fresh) PetscCall(Gradient(points, im, sc.g, &gcur));
+      PetscReal tol = PetscMax(o->rtol * gcur, RoundoffFloor(em));
+      PetscCall(SolvePoint(points, im, &(StepAsk){.role = STEP_SPHERE, .pivot = sc.pivot, .radius = radius}, tol, o->its, &ok, &its, &kits));
+      PetscReal mu = im->mu;
+      PetscCall(Gradient(points, im, sc.g, &gn));
+      PetscCall(VecWAXPY(sc.d, -1.0, xcur, im->phi));
+      PetscCall(Norm(em, sc.d, &chord));
+      PetscCall(ModelInner(em, sc.t, sc.g, &cth)); /* the turn of the downhill direction over the step */
+      cth = -cth / gn, th = PetscAcosReal(PetscMax(-1, PetscMin(1, cth)));
+      fits += its, fkits += kits, fwall += MPI_Wtime() - t0, tries++;
+      /* found: converged on the sphere's far side. The minimum within the step: the multiplier <= 0
+       * (the gradient points back at the pivot) at a small gradient; at a large one it is another
+       * stationary point on the sphere, and the step is too long. Not read on the first point
+       * off a saddle. */
+      PetscBool found = (PetscBool)(ok && chord >= TRACE_CHORD_MIN * step);
+      inside          = (PetscBool)(found && !(mu > 0) && !fresh && gn < 0.5 * gmax && gn < 4 * gcur);
+      PetscBool good  = (PetscBool)(found && (inside || (mu > 0 && th <= o->theta_max)));
+      PetscCall(PetscInfo(NULL, "trace: point %d: step %.4g E %.10f |g| %.3e mu %+.3e chord %.4f turn %.3f; %d Newton, %d Krylov%s\n", (int)(k + 1), (double)step, (double)im->e.E, (double)gn, (double)mu, (double)chord, (double)th, (int)its, (int)kits, good ? "" : " (retried at half the step)"));
+      if (!good || inside) {
+        PetscCall(VecCopy(xcur, im->phi));
+        im->con.gamma = gamma, im->con.dp = dp;
+        if (inside) {
+          PetscCall(PetscSNPrintf(br->why, sizeof br->why, "the minimum within the step after %d points (the sphere's multiplier %.2e <= 0)", (int)k, (double)mu));
+          break;
+        }
+        if (tries > o->halvings) {
+          PetscCall(PetscSNPrintf(br->why, sizeof br->why, "point %d not found in %d halvings of its step, down to %.3g", (int)(k + 1), (int)o->halvings, (double)ellk));
+          break;
+        }
+        ellk /= 2;
+        continue;
       }
-      if (tries > o->halvings) {
-        PetscCall(PetscSNPrintf(br->why, sizeof br->why, "point %d not found in %d halvings of its step, down to %.3g", (int)(k + 1), (int)o->halvings, (double)ellk));
-        break;
-      }
-      ellk /= 2;
-      continue;
+      TracePoint p = {PETSC_FALSE, im->e.E, gn, mu, step, th, chord, fits, fkits, tries, fwall};
+      fits = fkits = tries = 0, fwall = 0;
+      PetscCall(AddPoint(br, im->phi, &p));
+      k++, fresh = PETSC_FALSE;
+      if (o->monitor) PetscCall(o->monitor(o->monitor_ctx, k, &p));
+      xprev2 = xprev, xprev = xcur, xcur = br->x[br->n - 1], gcur = gn, gmax = PetscMax(gmax, gn);
+      dprev = dcur, dcur = chord;
+      PetscCall(VecAXPBY(sc.t, -1 / gn, 0, sc.g));
+      ellk = PetscMin(o->ell, ellk * PetscMin(2, PetscMax(0.5, o->theta / PetscMax(th, 1e-12))));
     }
-    TracePoint p = {PETSC_FALSE, im->e.E, gn, mu, step, th, chord, fits, fkits, tries, fwall};
-    fits = fkits = tries = 0, fwall = 0;
-    PetscCall(AddPoint(br, im->phi, &p));
-    k++;
-    if (o->monitor) PetscCall(o->monitor(o->monitor_ctx, k, &p));
-    xprev2 = xprev, xprev = xcur, xcur = br->x[br->n - 1], gcur = gn, gmax = PetscMax(gmax, gn);
-    dprev = dcur, dcur = chord;
-    PetscCall(VecAXPBY(sc.t, -1 / gn, 0, sc.g));
-    ellk = PetscMin(o->ell, ellk * PetscMin(2, PetscMax(0.5, o->theta / PetscMax(th, 1e-12))));
+    im->con.gamma = k ? im->con.gamma : gamma0, im->con.dp = k ? im->con.dp : dp0;
+    PetscCheck(k > 0, comm, PETSC_ERR_NOT_CONVERGED, "trace: no point found off the saddle (%s); a shorter -trace_ell?", br->why);
+    TracePoint end;
+    PetscReal  gamma = im->con.gamma, dp = im->con.dp;
+    PetscCall(FreeMinimum(ends, im, xcur, gmax, o, sc.d, &end));
+    if (!inside || end.chord <= o->ell || resumes >= TRACE_RESUMES) {
+      PetscCall(AddPoint(br, im->phi, &end));
+      break;
+    }
+    /* the rule fired short of the minimum: the branch has come to a stationary point that is
+     * not a minimum (a second saddle; the gradient fell to nearly 0 and then turned about), and
+     * the path goes on from it as from the first, along its unstable mode, the way down */
+    PetscReal gend = im->con.gamma, dend = im->con.dp;
+    PetscCall(VecCopy(sc.d, sc.t));
+    PetscCall(VecCopy(xcur, im->phi));
+    im->con.gamma = gamma, im->con.dp = dp;
+    HessianModeResult hm;
+    PetscReal         along;
+    PetscCall(HessianModeLOBPCG(points, im, sc.t, PETSC_TRUE, TRACE_MODE_STEPS, 0, 0, &hm));
+    PetscCall(PetscInfo(NULL, "trace: after point %d the minimum is %.4g away, beyond a step; the lowest curvature there %.3e (residual %.2e, %d steps)\n", (int)k, (double)end.chord, (double)hm.lambda, (double)hm.residual, (int)hm.its));
+    if (!(hm.lambda < 0)) { /* no way on: the end as it is (the caller refuses the jump) */
+      PetscCall(VecWAXPY(im->phi, 1.0, xcur, sc.d));
+      im->con.gamma = gend, im->con.dp = dend;
+      PetscCall(AddPoint(br, im->phi, &end));
+      break;
+    }
+    PetscCall(ModelInner(em, sc.t, sc.d, &along));
+    PetscCall(VecScale(sc.t, along < 0 ? -1 : 1));
+    ellk = o->ell_first, xprev2 = NULL, fresh = PETSC_TRUE, resumes++;
   }
-  im->con.gamma = k ? im->con.gamma : gamma0, im->con.dp = k ? im->con.dp : dp0;
-  PetscCheck(k > 0, comm, PETSC_ERR_NOT_CONVERGED, "trace: no point found off the saddle (%s); a shorter -trace_ell?", br->why);
-  PetscCall(JoinMinimum(ends, im, xcur, gmax, o, sc.d, br));
   for (size_t i = 0; i < sizeof v / sizeof v[0]; i++) PetscCall(VecDestroy(v[i]));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
