@@ -3,6 +3,7 @@
  * key of the table or of PETSc, hypre or SLEPc, before any work. */
 #include "base/options.h"
 #include <ctype.h>
+#include <limits.h>
 #include <errno.h>
 #include <stdlib.h>
 #include <string.h>
@@ -387,5 +388,18 @@ PetscErrorCode OptionsRecord(MPI_Comm comm, char *given, size_t len)
   }
   PetscCall(PetscOptionsLeftRestore(NULL, &n, &names, &values));
   PetscCheck(strlen(given) < len - 1, comm, PETSC_ERR_USER_INPUT, "too many options to record in run.opts (%d bytes)", (int)len);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode OptionsAbsolutePath(MPI_Comm comm, const char *key)
+{
+  char      path[PETSC_MAX_PATH_LEN], full[PATH_MAX];
+  PetscBool set;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscOptionsGetString(NULL, NULL, key, path, sizeof path, &set));
+  if (!set || !path[0] || path[0] == '/' || !realpath(path, full)) PetscFunctionReturn(PETSC_SUCCESS);
+  PetscCheck(strlen(full) < sizeof path, comm, PETSC_ERR_USER_INPUT, "%s: the path '%s' is too long", key, full);
+  PetscCall(PetscOptionsSetValue(NULL, key, full));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
