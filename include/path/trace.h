@@ -47,7 +47,9 @@ PetscErrorCode TraceOptionsFromOptions(MPI_Comm comm, TraceOptions *o);
  * sign times mode (its unstable direction, any norm), each point by StepTake's SPHERE role on
  * points (a Newton context; each point's iteration starts afresh from its first pseudo-time
  * step), until the sphere's multiplier turns negative at a small gradient: the minimum is within
- * the step; it is then converged by a free Newton on ends from the last point and joined on. im
+ * the step; it is then converged by a free Newton on ends from the last point and joined on (when
+ * that minimum lies beyond the largest step, the branch has come to another saddle and goes on
+ * along its lowest mode, at most a few times). im
  * is scratch (its constraint targets are the path's); the branch's points are new vectors. */
 PetscErrorCode TraceDown(StepContext *points, StepContext *ends, Image *im, Vec saddle, Vec mode, PetscReal sign, const TraceOptions *o, TraceBranch *br);
 PetscErrorCode TraceBranchDestroy(TraceBranch *br);

@@ -190,6 +190,22 @@ static PetscErrorCode FreeMinimum(StepContext *ends, Image *im, Vec xcur, PetscR
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+/* The lowest mode at im's field into t (factored LOBPCG from towards, unit), signed along towards;
+ * rho its curvature. */
+static PetscErrorCode DownhillMode(StepContext *ctx, Image *im, Vec towards, Vec t, PetscReal *rho)
+{
+  HessianModeResult hm;
+  PetscReal         along;
+
+  PetscFunctionBeginUser;
+  PetscCall(VecCopy(towards, t));
+  PetscCall(HessianModeLOBPCG(ctx, im, t, PETSC_TRUE, TRACE_MODE_STEPS, 0, 0, &hm));
+  PetscCall(ModelInner(ctx->em, t, towards, &along));
+  PetscCall(VecScale(t, along < 0 ? -1 : 1));
+  *rho = hm.lambda;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 PetscErrorCode TraceDown(StepContext *points, StepContext *ends, Image *im, Vec saddle, Vec mode, PetscReal sign, const TraceOptions *o, TraceBranch *br)
 {
   EnergyModel *em = points->em;
@@ -277,22 +293,17 @@ PetscErrorCode TraceDown(StepContext *points, StepContext *ends, Image *im, Vec 
     /* the rule fired short of the minimum: the branch has come to a stationary point that is
      * not a minimum (a second saddle; the gradient fell to nearly 0 and then turned about), and
      * the path goes on from it as from the first, along its unstable mode, the way down */
-    PetscReal gend = im->con.gamma, dend = im->con.dp;
-    PetscCall(VecCopy(sc.d, sc.t));
+    PetscReal gend = im->con.gamma, dend = im->con.dp, rho;
     PetscCall(VecCopy(xcur, im->phi));
     im->con.gamma = gamma, im->con.dp = dp;
-    HessianModeResult hm;
-    PetscReal         along;
-    PetscCall(HessianModeLOBPCG(points, im, sc.t, PETSC_TRUE, TRACE_MODE_STEPS, 0, 0, &hm));
-    PetscCall(PetscInfo(NULL, "trace: after point %d the minimum is %.4g away, beyond a step; the lowest curvature there %.3e (residual %.2e, %d steps)\n", (int)k, (double)end.chord, (double)hm.lambda, (double)hm.residual, (int)hm.its));
-    if (!(hm.lambda < 0)) { /* no way on: the end as it is (the caller refuses the jump) */
+    PetscCall(DownhillMode(points, im, sc.d, sc.t, &rho));
+    PetscCall(PetscInfo(NULL, "trace: after point %d the minimum is %.4g away, beyond a step; the lowest curvature there %.3e\n", (int)k, (double)end.chord, (double)rho));
+    if (!(rho < 0)) { /* no way on: the end as it is (the caller refuses the jump) */
       PetscCall(VecWAXPY(im->phi, 1.0, xcur, sc.d));
       im->con.gamma = gend, im->con.dp = dend;
       PetscCall(AddPoint(br, im->phi, &end));
       break;
     }
-    PetscCall(ModelInner(em, sc.t, sc.d, &along));
-    PetscCall(VecScale(sc.t, along < 0 ? -1 : 1));
     ellk = o->ell_first, xprev2 = NULL, fresh = PETSC_TRUE, resumes++;
   }
   for (size_t i = 0; i < sizeof v / sizeof v[0]; i++) PetscCall(VecDestroy(v[i]));
