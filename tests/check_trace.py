@@ -42,9 +42,9 @@ STRING14 = {"E_saddle": 1.1771291878168721, "E_start": 0.9437647208435918, "E_en
             "barrier_forward": 0.2333644669732804, "barrier_backward": 0.07065274397629273}
 
 
-def run(vesicle, mpi, args, ranks=None):
+def run(vesicle, mpi, args, ranks=None, cwd=None):
     cmd = (mpi + [str(ranks)] if ranks and mpi else []) + [vesicle, "string"] + args
-    p = subprocess.run(cmd, capture_output=True, text=True)
+    p = subprocess.run(cmd, capture_output=True, text=True, cwd=cwd)
     return p.returncode, p.stderr
 
 
@@ -81,7 +81,10 @@ def distance_to_polyline(y, P, w):
 def demo(vesicle, mpi, top, check):
     """The demo's scene: its string is the ladder's first rung, its saddle the traced one's."""
     out = os.path.join(top, "demo")
-    rc, err = run(vesicle, mpi, TRACE + ["-init_apart", "10", "-out", out], ranks=2)
+    # the first rung named by a relative path: run.opts records it absolute (the restart below
+    # runs from another directory)
+    rel = TRACE[:TRACE.index("-ladder_start")] + ["-ladder_start", os.path.relpath(DEMO)] + TRACE[TRACE.index("-ladder_start") + 2:]
+    rc, err = run(vesicle, mpi, rel + ["-init_apart", "10", "-out", out], ranks=2)
     check(rc == 0, "string -path trace on the demo's scene, 2 ranks (a branch each): exit %d %s" % (rc, err.strip().splitlines()[-1][:120] if rc else ""))
     if rc:
         return
@@ -138,9 +141,10 @@ def demo(vesicle, mpi, top, check):
     lines = [l for l in err.splitlines() if l.startswith("vesicle: error:")]
     check(rc == 1 and len(lines) == 1 and "from its last traced point, beyond the largest step 1" in lines[0] and not os.path.exists(os.path.join(far, "summary.json")),
           "a minimum beyond the largest step from its branch's last point: exit %d, %s" % (rc, lines[0][:130] if lines else repr(err[-200:])))
-    # a restart of the finished run reads every stage's and branch's files back, the first rung's
-    # scene from its run.opts (which must hold the scene's keys), and finds the same path
-    rc, err = run(vesicle, mpi, ["-restart", out], ranks=2)
+    # a restart of the finished run, from another directory, reads every stage's and branch's files
+    # back, the first rung's scene from its run.opts (which must hold the scene's keys), and finds
+    # the same path
+    rc, err = run(vesicle, mpi, ["-restart", out], ranks=2, cwd=top)
     s2 = summary(out) if rc == 0 else {}
     same = [k for k in ("E_saddle", "barrier_forward", "barrier_backward") if s2.get(k) == s[k]]
     check(rc == 0 and len(same) == 3, "string -restart of the finished traced run: exit %d %s, the same saddle and barriers: %s"

@@ -61,8 +61,6 @@ PetscErrorCode OptGetRealList(MPI_Comm comm, const char *key, PetscInt max, Pets
 /* One of the key's choices (the table's); *idx is its index. */
 PetscErrorCode OptGetChoice(MPI_Comm comm, const char *key, PetscInt *idx, PetscBool *set);
 /* The options as given (call before any is read: reading marks them used), minus the run's folder
- * and options files, as the lines of an options file (a run's run.opts). */
+ * and options files, as the lines of an options file (a run's run.opts); a key's FILE (the table's
+ * arg) made absolute. */
 PetscErrorCode OptionsRecord(MPI_Comm comm, char *given, size_t len);
-/* A key that names a file, made absolute when the file is there: a run folder's recorded options
- * then read the same from any directory (a restart from elsewhere). */
-PetscErrorCode OptionsAbsolutePath(MPI_Comm comm, const char *key);

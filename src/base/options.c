@@ -383,7 +383,14 @@ PetscErrorCode OptionsRecord(MPI_Comm comm, char *given, size_t len)
   for (PetscInt i = 0; i < n; i++) {
     char line[1024];
     if (!strcmp(names[i], "out") || !strcmp(names[i], "restart") || !strncmp(names[i], "options_file", 12)) continue;
-    PetscCall(PetscSNPrintf(line, sizeof line, "-%s %s\n", names[i], values[i] ? values[i] : ""));
+    const char    *v = values[i] ? values[i] : "";
+    char           full[PATH_MAX];
+    long           num;
+    const KeyInfo *k = FindKey(names[i], &num);
+    /* a FILE a key names, absolute when it is there: a run folder's options then read the same
+     * from any directory (a restart from elsewhere) */
+    if (k && k->arg && !strcmp(k->arg, "FILE") && v[0] && v[0] != '/' && realpath(v, full)) v = full;
+    PetscCall(PetscSNPrintf(line, sizeof line, "-%s %s\n", names[i], v));
     PetscCall(PetscStrlcat(given, line, len));
   }
   PetscCall(PetscOptionsLeftRestore(NULL, &n, &names, &values));
@@ -391,15 +398,3 @@ PetscErrorCode OptionsRecord(MPI_Comm comm, char *given, size_t len)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode OptionsAbsolutePath(MPI_Comm comm, const char *key)
-{
-  char      path[PETSC_MAX_PATH_LEN], full[PATH_MAX];
-  PetscBool set;
-
-  PetscFunctionBeginUser;
-  PetscCall(PetscOptionsGetString(NULL, NULL, key, path, sizeof path, &set));
-  if (!set || !path[0] || path[0] == '/' || !realpath(path, full)) PetscFunctionReturn(PETSC_SUCCESS);
-  PetscCheck(strlen(full) < sizeof path, comm, PETSC_ERR_USER_INPUT, "%s: the path '%s' is too long", key, full);
-  PetscCall(PetscOptionsSetValue(NULL, key, full));
-  PetscFunctionReturn(PETSC_SUCCESS);
-}

@@ -571,7 +571,6 @@ static PetscErrorCode SplitRanks(Str *st)
 static PetscErrorCode ReadInput(MPI_Comm comm, Str *st, RunOptions *ro)
 {
   PetscFunctionBeginUser;
-  PetscCall(OptionsAbsolutePath(comm, "-ladder_start"));
   PetscCall(OptionsRecord(comm, st->given, sizeof st->given));
   PetscCall(OptionsValidate(comm));
   PetscCall(SceneFromOptions(comm, &st->s));
