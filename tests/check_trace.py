@@ -30,6 +30,8 @@ import numpy as np
 from checks import Checks
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(os.path.dirname(HERE), "tools"))
+from path_compare import distance_to_polyline  # noqa: E402  (the path norm's distance to a polyline)
 INPUT = os.path.join(os.path.dirname(HERE), "input")
 DEMO = os.path.join(INPUT, "fusion_demo.opts")
 TRACE = ["-options_file", DEMO, "-path", "trace", "-ladder_start", DEMO, "-progress", "0"]
@@ -65,17 +67,6 @@ def weights(attrs):
     hr, hz = float(attrs["domain0"]) / nr, float(attrs["domain1"]) / nz
     r = (np.arange(nr) + 0.5) * hr
     return np.tile(2 * np.pi * r * hr * hz * 2, (nz, 1))
-
-
-def distance_to_polyline(y, P, w):
-    """The L2 (weight w) distance of y to the polyline through the points P."""
-    best = np.inf
-    for a, b in zip(P[:-1], P[1:]):
-        d, e = b - a, y - a
-        dd, ed = np.sum(w * d * d), np.sum(w * e * d)
-        t = min(max(ed / dd, 0.0), 1.0) if dd > 0 else 0.0
-        best = min(best, np.sum(w * (e - t * d) ** 2))
-    return np.sqrt(max(best, 0.0))
 
 
 def demo(vesicle, mpi, top, check):

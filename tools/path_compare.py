@@ -32,6 +32,7 @@ def weights(attrs, shape):
 
 
 def distance_to_polyline(y, P, w):
+    """The L2 (weight w) distance of y to the polyline through the points P."""
     best = np.inf
     for a, b in zip(P[:-1], P[1:]):
         d, e = b - a, y - a
