@@ -16,8 +16,8 @@
  * derivatives carry about this much relative round-off in each cell, h^-4 times the field, summed
  * over the box (measured, with a margin of 3: tools/report/2026-12-21-residual-floor.md) */
 #define TRACE_FLOOR 5e-16
-/* how often a branch goes on after its stop rule fired short of the minimum (a shoulder), and the
- * LOBPCG steps (factored) for the unstable mode it goes on along */
+/* how often a branch goes on after its stop rule fired short of the minimum (at another saddle),
+ * and the LOBPCG steps (factored) for the unstable mode it goes on along */
 #define TRACE_RESUMES    3
 #define TRACE_MODE_STEPS 100
 
