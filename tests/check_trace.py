@@ -20,9 +20,11 @@ import json
 import os
 import shlex
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
+import time
 
 import h5py
 import numpy as np
@@ -48,6 +50,19 @@ def run(vesicle, mpi, args, ranks=None, cwd=None):
     cmd = (mpi + [str(ranks)] if ranks and mpi else []) + [vesicle, "string"] + args
     p = subprocess.run(cmd, capture_output=True, text=True, cwd=cwd)
     return p.returncode, p.stderr
+
+
+def children(pid):
+    """The processes whose parent is pid (from /proc)."""
+    kids = []
+    for d in os.listdir("/proc"):
+        try:
+            stat = open("/proc/%s/stat" % d).read()
+        except (OSError, ValueError):
+            continue
+        if int(stat[stat.rindex(")") + 2:].split()[1]) == pid:
+            kids.append(int(d))
+    return kids
 
 
 def summary(out):
@@ -132,6 +147,35 @@ def demo(vesicle, mpi, top, check):
     lines = [l for l in err.splitlines() if l.startswith("vesicle: error:")]
     check(rc == 1 and len(lines) == 1 and "from its last traced point, beyond the largest step 1" in lines[0] and not os.path.exists(os.path.join(far, "summary.json")),
           "a minimum beyond the largest step from its branch's last point: exit %d, %s" % (rc, lines[0][:130] if lines else repr(err[-200:])))
+    # a run stopped while its branches are traced (kept every 3 points) goes on from the points
+    # kept and traces the same branches, bit for bit
+    kept = os.path.join(top, "kept")
+    shutil.copytree(out, kept)
+    for f in os.listdir(kept):
+        if f.startswith("branch_") or f == "summary.json":
+            os.remove(os.path.join(kept, f))
+    parts = [os.path.join(kept, "branch_%d.part.h5" % b) for b in (0, 1)]
+    p = subprocess.Popen((mpi + ["2"] if mpi else []) + [vesicle, "string", "-restart", kept, "-checkpoint_every", "2"],
+                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    while p.poll() is None and not any(map(os.path.exists, parts)):
+        time.sleep(0.002)
+    # the ranks killed as a crash would (mpiexec's children: each has a process group of its own)
+    for pid in [p.pid] + children(p.pid):
+        try:
+            os.kill(pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+    p.wait()
+    rc, err = run(vesicle, mpi, ["-restart", kept], ranks=2)
+    on = [l for l in err.splitlines() if " goes on from point " in l]
+    same = []
+    for b in (0, 1):
+        a, c = images(os.path.join(out, "branch_%d.h5" % b))[0], images(os.path.join(kept, "branch_%d.h5" % b))[0] if rc == 0 else []
+        same.append(len(a) == len(c) and all(np.array_equal(x, y) for x, y in zip(a, c)))
+    left = [f for f in os.listdir(kept) if ".part." in f]
+    check(rc == 0 and on and all(same) and not left,
+          "a traced run killed with its branches kept goes on from them: exit %d, %s; both branches bit for bit: %s; kept files left: %s"
+          % (rc, on[0][len("string: trace: "):] if on else "nothing kept was taken up", same, left or "none"))
     # a restart of the finished run, from another directory, reads every stage's and branch's files
     # back, the first rung's scene from its run.opts (which must hold the scene's keys), and finds
     # the same path

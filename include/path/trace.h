@@ -33,11 +33,26 @@ typedef struct {
   void *monitor_ctx;
 } TraceOptions;
 
+/* What a branch needs, beside its points, to go on from its last one as if it had not stopped
+ * (a restart): the loop's state there. The rest (the last gradient, the chords) is in the points'
+ * records. */
 typedef struct {
+  PetscReal ellk;      /* the next step */
+  PetscReal gamma, dp; /* the last point's multipliers */
+  PetscInt  resumes;   /* how often the branch went on from another saddle */
+  Vec       t;         /* the downhill direction at the last point, unit */
+} TraceState;
+
+typedef struct TraceBranchS {
   PetscInt    n, cap;
   Vec        *x;  /* the points from the saddle out (the saddle not included), the minimum last */
   TracePoint *pt;
+  TraceState  s;
   char        why[192]; /* why the branch stopped */
+  /* called after each point with the branch as it stands (n points, s their state): the
+   * caller keeps it for a restart; NULL: not kept */
+  PetscErrorCode (*keep)(void *ctx, const struct TraceBranchS *br);
+  void *keep_ctx;
 } TraceBranch;
 
 /* -trace_ell, -trace_theta, -trace_rtol, -trace_its, -trace_points. */
@@ -50,6 +65,11 @@ PetscErrorCode TraceOptionsFromOptions(MPI_Comm comm, TraceOptions *o);
  * the step; it is then converged by a free Newton on ends from the last point and joined on (when
  * that minimum lies beyond the largest step, the branch has come to another saddle and goes on
  * along its lowest mode, at most a few times). im
- * is scratch (its constraint targets are the path's); the branch's points are new vectors. */
+ * is scratch (its constraint targets are the path's); br is TraceBranchCreate's, empty or kept. */
 PetscErrorCode TraceDown(StepContext *points, StepContext *ends, Image *im, Vec saddle, Vec mode, PetscReal sign, const TraceOptions *o, TraceBranch *br);
+/* An empty branch with room for o's points, like tmpl. Points appended (TraceBranchAppend) with
+ * their state in br->s before TraceDown are a branch kept by an earlier run: it goes on from
+ * the last of them. */
+PetscErrorCode TraceBranchCreate(const TraceOptions *o, Vec tmpl, TraceBranch *br);
+PetscErrorCode TraceBranchAppend(TraceBranch *br, Vec phi, const TracePoint *p);
 PetscErrorCode TraceBranchDestroy(TraceBranch *br);

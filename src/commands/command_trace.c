@@ -12,6 +12,7 @@
 #include "model/shapes.h"
 #include "model/topology.h"
 #include "path/saddle.h"
+#include <errno.h>
 #include <math.h>
 #include <string.h>
 #include <sys/resource.h>
@@ -508,22 +509,150 @@ static PetscErrorCode BranchMonitor(void *ctx, PetscInt point, const TracePoint 
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-/* Branch b traced down into its file, with its line of figures. */
+/* One traced point's record as the state attributes of its dataset in a kept branch; wall is
+ * the record's seconds as a PetscReal. */
+static void PointAttrs(StateAttrs *t, TracePoint *p, PetscReal *wall)
+{
+  t->n = 0;
+  StateAttrsReal(t, "E", &p->E);
+  StateAttrsReal(t, "grad", &p->g);
+  StateAttrsReal(t, "mu", &p->mu);
+  StateAttrsReal(t, "step", &p->step);
+  StateAttrsReal(t, "turn", &p->turn);
+  StateAttrsReal(t, "chord", &p->chord);
+  StateAttrsInt(t, "newton_its", &p->its);
+  StateAttrsInt(t, "krylov_its", &p->kits);
+  StateAttrsInt(t, "tries", &p->tries);
+  StateAttrsReal(t, "wall_s", wall);
+}
+
+/* The branch's state after its last point as the attributes of its dataset t. */
+static void BranchAttrs(StateAttrs *t, TraceBranch *br, PetscInt *n)
+{
+  t->n = 0;
+  StateAttrsInt(t, "points", n);
+  StateAttrsReal(t, "ellk", &br->s.ellk);
+  StateAttrsReal(t, "gamma", &br->s.gamma);
+  StateAttrsReal(t, "dp", &br->s.dp);
+  StateAttrsInt(t, "resumes", &br->s.resumes);
+}
+
+static PetscErrorCode KeptPath(Str *st, PetscInt b, char path[PETSC_MAX_PATH_LEN])
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscSNPrintf(path, PETSC_MAX_PATH_LEN, "%s/branch_%d.part.h5", st->run.o.dir, (int)b));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* A finished branch's kept file gone, and its temporary one that a run stopped in the middle of
+ * writing left (rank 0 of comm; a file that is not there is no error). */
+static PetscErrorCode RemoveKept(MPI_Comm comm, const char *path)
+{
+  PetscMPIInt rank;
+  int         err = 0;
+  char        tmp[PETSC_MAX_PATH_LEN + 8];
+
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  PetscCall(PetscSNPrintf(tmp, sizeof tmp, "%s.tmp", path));
+  if (!rank && Exists(tmp)) (void)remove(tmp);
+  if (!rank && Exists(path) && remove(path)) err = errno;
+  PetscCall(CollectiveErrno(comm, err, path));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* A branch being traced, kept every -checkpoint_every points in DIR/branch_B.part.h5 (through a
+ * temporary name): its points with their records and the state to go on from. */
+typedef struct {
+  Str     *st;
+  PetscInt b;
+} BranchKeeper;
+
+static PetscErrorCode KeepBranch(void *ctx, const TraceBranch *cbr)
+{
+  BranchKeeper *bk = ctx;
+  Str          *st = bk->st;
+  TraceBranch  *br = (TraceBranch *)cbr; /* the attribute tables take addresses; nothing is written to */
+  PetscInt      n  = br->n;
+  FieldData    *f;
+  StateAttrs   *t;
+  PetscReal    *wall;
+  char        (*names)[16], path[PETSC_MAX_PATH_LEN];
+
+  PetscFunctionBeginUser;
+  if (n % st->run.o.ckpt_every) PetscFunctionReturn(PETSC_SUCCESS);
+  PetscCall(PetscMalloc4(n + 1, &f, n + 1, &t, n, &wall, n, &names));
+  for (PetscInt i = 0; i < n; i++) {
+    wall[i] = (PetscReal)br->pt[i].wall;
+    PointAttrs(&t[i], &br->pt[i], &wall[i]);
+    PetscCall(PetscSNPrintf(names[i], sizeof names[i], "image_%03d", (int)i));
+    f[i] = (FieldData){br->x[i], names[i], &t[i]};
+  }
+  BranchAttrs(&t[n], br, &n);
+  f[n] = (FieldData){br->s.t, "t", &t[n]};
+  PetscCall(KeptPath(st, bk->b, path));
+  PetscCall(FieldWrite(&st->s, &st->m.g, path, n + 1, f));
+  PetscCall(PetscFree4(f, t, wall, names));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* Branch b as an earlier run kept it, into br (TraceBranchCreate's), if its file is there. */
+static PetscErrorCode ReadKept(Str *st, PetscInt b, TraceBranch *br)
+{
+  char       path[PETSC_MAX_PATH_LEN], name[16];
+  StateAttrs t;
+  PetscInt   n = 0;
+  Vec        x;
+
+  PetscFunctionBeginUser;
+  PetscCall(KeptPath(st, b, path));
+  if (!Exists(path)) PetscFunctionReturn(PETSC_SUCCESS);
+  PetscCall(FieldCheck(st->gcomm, &st->s, "-restart", path, "t"));
+  BranchAttrs(&t, br, &n);
+  PetscCall(FieldReadState(&st->m.g, "-restart", path, "t", &t));
+  PetscCheck(n >= 1 && n < br->cap, st->gcomm, PETSC_ERR_USER_INPUT, "-restart: %s holds %d points, expected 1 to %d (-trace_points)", path, (int)n, (int)br->cap - 1);
+  PetscCall(FieldRead(&st->m.g, path, "t", br->s.t));
+  PetscCall(VecDuplicate(br->s.t, &x));
+  for (PetscInt i = 0; i < n; i++) {
+    TracePoint p = {0};
+    PetscReal  wall;
+    PetscCall(PetscSNPrintf(name, sizeof name, "image_%03d", (int)i));
+    PointAttrs(&t, &p, &wall);
+    PetscCall(FieldReadState(&st->m.g, "-restart", path, name, &t));
+    p.wall = wall;
+    PetscCall(FieldRead(&st->m.g, path, name, x));
+    PetscCall(TraceBranchAppend(br, x, &p));
+  }
+  PetscCall(VecDestroy(&x));
+  PetscCall(PetscFPrintf(st->gcomm, stderr, "string: trace: branch %d goes on from point %d, kept in %s\n", (int)b, (int)n, path));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* Branch b traced down into its file, with its line of figures; kept as it goes, and taken up
+ * from where an earlier run kept it. */
 static PetscErrorCode TraceOneBranch(Str *st, PetscInt b, StepContext *points, StepContext *ends, Image *im, Vec saddle, Vec mode, TraceOptions to)
 {
-  TraceBranch br;
-  double      t0 = MPI_Wtime();
-  PetscInt    its = 0;
+  TraceBranch  br;
+  BranchKeeper bk = {st, b};
+  double       t0 = MPI_Wtime();
+  PetscInt     its = 0;
+  char         path[PETSC_MAX_PATH_LEN];
 
   PetscFunctionBeginUser;
   im->con = st->im[0].con;
+  PetscCall(TraceBranchCreate(&to, saddle, &br));
+  PetscCall(ReadKept(st, b, &br));
+  br.keep = KeepBranch, br.keep_ctx = &bk;
   BranchProgress bp = {st->gcomm, b, st->run.o.progress, t0, t0, 0};
+  for (PetscInt i = 0; i < br.n; i++) bp.its += br.pt[i].its;
   to.monitor = BranchMonitor, to.monitor_ctx = &bp;
   PetscCall(TraceDown(points, ends, im, saddle, mode, b ? 1.0 : -1.0, &to, &br));
   for (PetscInt i = 0; i < br.n; i++) its += br.pt[i].its;
   PetscCall(PetscFPrintf(st->gcomm, stderr, "string: trace: branch %d: %d points, %.2f Newton iterations a point, E %.10f at its minimum, %.1f s; it stopped at %s\n", (int)b, (int)br.n - 1, (double)its / (double)PetscMax(1, br.n), (double)br.pt[br.n - 1].E, MPI_Wtime() - t0, br.why));
   PetscCall(WriteBranch(st, b, &br));
   PetscCall(TraceBranchDestroy(&br));
+  PetscCall(KeptPath(st, b, path));
+  PetscCall(RemoveKept(st->gcomm, path));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

@@ -79,7 +79,7 @@ const KeyInfo VesicleKeys[] = {
   {"ctol", "REAL", NULL, "1e-8", {{0}}, NULL, "", RS, "steady: |A/A0 - 1| and |V/V0 - 1| below this", NULL},
   {"etol", "REAL", NULL, "1e-8", {{"step=newton", "0"}}, NULL, "", R, "steady: energy to come, fraction of E", NULL},
   {"every", "N", NULL, "100", {{"command=string", "0"}}, NULL, "", RS, "snapshot interval in steps (0: none)", NULL},
-  {"checkpoint_every", "N", NULL, "100", {{0}}, NULL, "", RS, "checkpoint interval in steps (and at the end)", NULL},
+  {"checkpoint_every", "N", NULL, "100", {{"path=trace", "10"}}, NULL, "", RS, "checkpoint interval in steps (trace: points)", NULL},
   {"progress", "SECONDS", NULL, "5", {{0}}, NULL, "s", RS, "interval of the progress line on stderr (0: none)", NULL},
   /* the string */
   {"images", "N", NULL, "24", {{0}}, NULL, "", S, "images along the path (>= 3)", NULL},

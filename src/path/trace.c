@@ -40,11 +40,32 @@ PetscErrorCode TraceOptionsFromOptions(MPI_Comm comm, TraceOptions *o)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+PetscErrorCode TraceBranchCreate(const TraceOptions *o, Vec tmpl, TraceBranch *br)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscMemzero(br, sizeof *br));
+  br->cap = o->points + 1;
+  PetscCall(PetscCalloc2(br->cap, &br->x, br->cap, &br->pt));
+  PetscCall(VecDuplicate(tmpl, &br->s.t));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode TraceBranchAppend(TraceBranch *br, Vec phi, const TracePoint *p)
+{
+  PetscFunctionBeginUser;
+  PetscCheck(br->n < br->cap, PETSC_COMM_SELF, PETSC_ERR_PLIB, "trace: more points than room");
+  PetscCall(VecDuplicate(phi, &br->x[br->n]));
+  PetscCall(VecCopy(phi, br->x[br->n]));
+  br->pt[br->n++] = *p;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 PetscErrorCode TraceBranchDestroy(TraceBranch *br)
 {
   PetscFunctionBeginUser;
   for (PetscInt i = 0; i < br->n; i++) PetscCall(VecDestroy(&br->x[i]));
   PetscCall(PetscFree2(br->x, br->pt));
+  PetscCall(VecDestroy(&br->s.t));
   br->n = br->cap = 0;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -138,17 +159,8 @@ static PetscErrorCode Gradient(StepContext *ctx, Image *im, Vec g, PetscReal *gn
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-static PetscErrorCode AddPoint(TraceBranch *br, Vec phi, const TracePoint *p)
-{
-  PetscFunctionBeginUser;
-  PetscCheck(br->n < br->cap, PETSC_COMM_SELF, PETSC_ERR_PLIB, "trace: more points than room");
-  PetscCall(VecDuplicate(phi, &br->x[br->n]));
-  PetscCall(VecCopy(phi, br->x[br->n]));
-  br->pt[br->n++] = *p;
-  PetscFunctionReturn(PETSC_SUCCESS);
-}
-
-/* The scratch of a branch: the pivot, the downhill direction, the gradient, a difference. */
+/* The scratch of a branch: the pivot, the gradient, a difference; t is the branch's downhill
+ * direction (br->s.t). */
 typedef struct {
   Vec pivot, t, g, d;
 } Scratch;
@@ -213,18 +225,23 @@ PetscErrorCode TraceDown(StepContext *points, StepContext *ends, Image *im, Vec 
   Scratch      sc;
   PetscReal    gmax = 0, gcur = 0, gamma0 = im->con.gamma, dp0 = im->con.dp, ellk = o->ell_first, dcur = 0, dprev = 0, nm;
   Vec          xcur = saddle, xprev = NULL, xprev2 = NULL;
-  PetscInt     k = 0, tries = 0, fits = 0, fkits = 0, resumes = 0;
-  PetscBool    inside = PETSC_FALSE, fresh = PETSC_TRUE; /* fresh: the first point off a saddle */
+  PetscInt     k = br->n, tries = 0, fits = 0, fkits = 0, resumes = 0;
+  PetscBool    inside = PETSC_FALSE, fresh = (PetscBool)!k; /* fresh: the first point off a saddle */
   double       fwall = 0;
 
   PetscFunctionBeginUser;
-  PetscCall(PetscMemzero(br, sizeof *br));
-  br->cap = o->points + 1;
-  PetscCall(PetscCalloc2(br->cap, &br->x, br->cap, &br->pt));
-  Vec *v[] = {&sc.pivot, &sc.t, &sc.g, &sc.d};
+  sc.t = br->s.t;
+  Vec *v[] = {&sc.pivot, &sc.g, &sc.d};
   for (size_t i = 0; i < sizeof v / sizeof v[0]; i++) PetscCall(VecDuplicate(saddle, v[i]));
-  PetscCall(Norm(em, mode, &nm));
-  PetscCall(VecAXPBY(sc.t, sign / nm, 0, mode)); /* off the saddle: its unstable mode */
+  if (k) { /* a kept branch: the state after its last point */
+    for (PetscInt i = 0; i < k; i++) gmax = PetscMax(gmax, br->pt[i].g);
+    gcur = br->pt[k - 1].g, dcur = br->pt[k - 1].chord, dprev = k > 1 ? br->pt[k - 2].chord : 0;
+    xcur = br->x[k - 1], xprev = k > 1 ? br->x[k - 2] : saddle, xprev2 = k > 2 ? br->x[k - 3] : k > 1 ? saddle : NULL;
+    ellk = br->s.ellk, resumes = br->s.resumes, im->con.gamma = br->s.gamma, im->con.dp = br->s.dp;
+  } else {
+    PetscCall(Norm(em, mode, &nm));
+    PetscCall(VecAXPBY(sc.t, sign / nm, 0, mode)); /* off the saddle: its unstable mode */
+  }
   for (;;) {
     PetscCall(PetscSNPrintf(br->why, sizeof br->why, "-trace_points %d reached", (int)o->points));
     inside = PETSC_FALSE;
@@ -273,13 +290,15 @@ PetscErrorCode TraceDown(StepContext *points, StepContext *ends, Image *im, Vec 
       }
       TracePoint p = {PETSC_FALSE, im->e.E, gn, mu, step, th, chord, fits, fkits, tries, fwall};
       fits = fkits = tries = 0, fwall = 0;
-      PetscCall(AddPoint(br, im->phi, &p));
+      PetscCall(TraceBranchAppend(br, im->phi, &p));
       k++, fresh = PETSC_FALSE;
       if (o->monitor) PetscCall(o->monitor(o->monitor_ctx, k, &p));
       xprev2 = xprev, xprev = xcur, xcur = br->x[br->n - 1], gcur = gn, gmax = PetscMax(gmax, gn);
       dprev = dcur, dcur = chord;
       PetscCall(VecAXPBY(sc.t, -1 / gn, 0, sc.g));
       ellk = PetscMin(o->ell, ellk * PetscMin(2, PetscMax(0.5, o->theta / PetscMax(th, 1e-12))));
+      br->s.ellk = ellk, br->s.resumes = resumes, br->s.gamma = im->con.gamma, br->s.dp = im->con.dp;
+      if (br->keep) PetscCall(br->keep(br->keep_ctx, br));
     }
     im->con.gamma = k ? im->con.gamma : gamma0, im->con.dp = k ? im->con.dp : dp0;
     PetscCheck(k > 0, comm, PETSC_ERR_NOT_CONVERGED, "trace: no point found off the saddle (%s); a shorter -trace_ell?", br->why);
@@ -287,7 +306,7 @@ PetscErrorCode TraceDown(StepContext *points, StepContext *ends, Image *im, Vec 
     PetscReal  gamma = im->con.gamma, dp = im->con.dp;
     PetscCall(FreeMinimum(ends, im, xcur, gmax, o, sc.d, &end));
     if (!inside || end.chord <= o->ell || resumes >= TRACE_RESUMES) {
-      PetscCall(AddPoint(br, im->phi, &end));
+      PetscCall(TraceBranchAppend(br, im->phi, &end));
       break;
     }
     /* the rule fired short of the minimum: the branch has come to a stationary point that is
@@ -301,7 +320,7 @@ PetscErrorCode TraceDown(StepContext *points, StepContext *ends, Image *im, Vec 
     if (!(rho < 0)) { /* no way on: the end as it is (the caller refuses the jump) */
       PetscCall(VecWAXPY(im->phi, 1.0, xcur, sc.d));
       im->con.gamma = gend, im->con.dp = dend;
-      PetscCall(AddPoint(br, im->phi, &end));
+      PetscCall(TraceBranchAppend(br, im->phi, &end));
       break;
     }
     ellk = o->ell_first, xprev2 = NULL, fresh = PETSC_TRUE, resumes++;
