@@ -48,6 +48,8 @@ typedef struct {
   Vec           base, dphi; /* HYPERPLANE: phi where the iteration started; scratch */
   Vec           pivot;      /* SPHERE: the sphere's centre, not owned */
   PetscReal     radius;     /* SPHERE: its radius */
+  PetscReal     target;     /* the residual the caller stops at (0: none): the linear solve's tolerance follows it */
+  PetscReal     ksp_rtol;   /* the linear solve's relative tolerance otherwise (-ksp_rtol) */
   Vec           nsph;       /* SPHERE: (phi - pivot)/radius at the Jacobian's base point (tau points here) */
   const char   *who;        /* the command that names a retry on stderr */
   SNES          snes;

@@ -36,13 +36,15 @@ extern const char *const StepRoleNames[];
 /* A role and what it needs: the unit tangent tau in ModelInner (NORMAL, CLIMB), the sphere's
  * centre and radius (SPHERE); for CLIMB also the curvature <tau, H tau> along tau where the path
  * knows it (a saddle search's mode: a method may keep the climb ascending where it is positive;
- * 0: unknown). */
+ * 0: unknown); and the residual the caller stops at, where it has one (0: none), which a method
+ * need not solve its step far below. */
 typedef struct {
   StepRole  role;
   Vec       tau;
   Vec       pivot;
   PetscReal radius;
   PetscReal rho;
+  PetscReal target;
 } StepAsk;
 
 /* What a path knows of its own convergence before an iteration's steps, for a method's policy:

@@ -258,7 +258,17 @@ PetscErrorCode TraceDown(StepContext *points, StepContext *ends, Image *im, Vec 
        * of the start's */
       if (fresh) PetscCall(Gradient(points, im, sc.g, &gcur));
       PetscReal tol = PetscMax(o->rtol * gcur, RoundoffFloor(em));
-      PetscCall(SolvePoint(points, im, &(StepAsk){.role = STEP_SPHERE, .pivot = sc.pivot, .radius = radius}, tol, o->its, &ok, &its, &kits));
+      /* the Krylov solves only as tight as the point's tolerance needs (StepAsk.target); where
+       * that fails (near a flat second saddle), the same step with full ones before a halving */
+      PetscCall(SolvePoint(points, im, &(StepAsk){.role = STEP_SPHERE, .pivot = sc.pivot, .radius = radius, .target = tol}, tol, o->its, &ok, &its, &kits));
+      if (!ok) {
+        PetscInt its2, kits2;
+        fits += its, fkits += kits;
+        PetscCall(Predict(em, xprev2, xprev, xcur, dprev, dcur, step, radius, &sc, im->phi));
+        im->con.gamma = gamma, im->con.dp = dp;
+        PetscCall(SolvePoint(points, im, &(StepAsk){.role = STEP_SPHERE, .pivot = sc.pivot, .radius = radius}, tol, o->its, &ok, &its2, &kits2));
+        its = its2, kits = kits2;
+      }
       PetscReal mu = im->mu;
       PetscCall(Gradient(points, im, sc.g, &gn));
       PetscCall(VecWAXPY(sc.d, -1.0, xcur, im->phi));

@@ -25,6 +25,11 @@ const char *const NewtonMeritNames[]    = {"residual", "energy", NULL};
 #define NEWTON_GROW 2
 /* the largest change of phi in one step (LimitStep) */
 #define NEWTON_MAX_DPHI 0.1
+/* the Krylov solve's relative tolerance (-ksp_rtol's default), and with a caller's target
+ * residual (LinearTolerance) the fraction of it the linear step aims at and the loosest tolerance */
+#define NEWTON_KSP_RTOL     1e-4
+#define NEWTON_KSP_TARGET   0.1
+#define NEWTON_KSP_RTOL_MAX 0.1
 
 #define USER_CHECK(cond, ...) PetscCheck(cond, comm, PETSC_ERR_USER_INPUT, __VA_ARGS__)
 
@@ -664,7 +669,7 @@ static PetscErrorCode CreateSolver(Newton *nt)
   PetscCall(SNESGetKSP(nt->snes, &ksp));
   PetscCall(KSPSetType(ksp, linear ? KSPGMRES : KSPFGMRES));
   PetscCall(KSPGMRESSetRestart(ksp, 200));
-  PetscCall(KSPSetTolerances(ksp, 1e-4, PETSC_DEFAULT, PETSC_DEFAULT, 300));
+  PetscCall(KSPSetTolerances(ksp, NEWTON_KSP_RTOL, PETSC_DEFAULT, PETSC_DEFAULT, 300));
   PetscCall(KSPSetPCSide(ksp, linear ? PC_LEFT : PC_RIGHT));
   PetscCall(KSPGetPC(ksp, &pc));
   PetscCall(PCSetType(pc, PCSHELL));
@@ -672,6 +677,7 @@ static PetscErrorCode CreateSolver(Newton *nt)
   PetscCall(PCShellSetApply(pc, nt->opt.deflate > 0 ? PCApplyDeflated : PCApplyBordered));
   PetscCall(PCShellSetName(pc, "vesicle: phi block by the factored c K^2, the Helmholtz pair or the linearized operator, multipliers by their Schur complement"));
   PetscCall(SNESSetFromOptions(nt->snes));
+  PetscCall(KSPGetTolerances(ksp, &nt->ksp_rtol, NULL, NULL, NULL)); /* -ksp_rtol's, for LinearTolerance */
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -688,7 +694,7 @@ static PetscErrorCode Create(StepContext *ctx, Image *im, const NewtonOptions *o
   PetscCall(CreateVectors(nt));
   PetscCall(HelmholtzCreate(ctx->em->grid, 0.5, so->solver, so->solver_tol, 200, &nt->H));
   if (o->pc == NEWTON_PC_LINEARIZED) PetscCall(LinearizedCreate(&nt->H, ctx->em->m, so->dt * so->M * MODEL_BENDING_C, so->ksp_rtol, ctx->R, &nt->lin));
-  if (o->pc == NEWTON_PC_FACTORED) PetscCall(FactoredCreate(&nt->H, ctx->em->m, o->shift, MODEL_BENDING_C, ctx->R, &nt->fac));
+  if (o->pc == NEWTON_PC_FACTORED) PetscCall(FactoredCreate(&nt->H, ctx->em->m, o->shift, MODEL_BENDING_C, o->factored_rtol, ctx->R, &nt->fac));
   if (o->jacobian == NEWTON_JACOBIAN_ANALYTIC) PetscCall(SecondVariationCreate(ctx->em, &nt->sv));
   PetscCall(CreateSolver(nt));
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -780,6 +786,22 @@ static PetscErrorCode Start(Newton *nt, PetscReal *fnorm)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+/* The Krylov solve's relative tolerance: -ksp_rtol's, or, where the caller stops at a target
+ * residual, no tighter than the fraction NEWTON_KSP_TARGET of it needs (Eisenstat and Walker's
+ * point: an iteration whose quadratic remainder is already below the target needs its linear
+ * step only that far), at most NEWTON_KSP_RTOL_MAX. */
+static PetscErrorCode LinearTolerance(Newton *nt)
+{
+  KSP       ksp;
+  PetscReal rtol = nt->ksp_rtol, r = nt->im->resnorm;
+
+  PetscFunctionBeginUser;
+  if (nt->target > 0 && r > 0) rtol = PetscMax(rtol, PetscMin(NEWTON_KSP_RTOL_MAX, NEWTON_KSP_TARGET * nt->target / r));
+  PetscCall(SNESGetKSP(nt->snes, &ksp));
+  PetscCall(KSPSetTolerances(ksp, rtol, PETSC_DEFAULT, PETSC_DEFAULT, PETSC_DEFAULT));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 PetscErrorCode NewtonTake(Newton *nt)
 {
   Image              *im   = nt->im;
@@ -792,6 +814,7 @@ PetscErrorCode NewtonTake(Newton *nt)
 
   PetscFunctionBeginUser;
   PetscCall(Start(nt, &fnorm));
+  PetscCall(LinearTolerance(nt));
   PetscReal dt0 = nt->st.dt;
   im->solves = 0, im->miss = 0;
   for (PetscInt attempt = 0;; attempt++) {

@@ -120,6 +120,7 @@ static PetscErrorCode Bind(StepContext *ctx, Image *im, const StepAsk *ask, Newt
   PetscCall(Solver(ctx, im, ask->role, nt));
   (*nt)->im = im, (*nt)->mode = modes[ask->role], (*nt)->tau = ask->tau;
   (*nt)->climb_flip = ask->role == STEP_CLIMB ? 2 * PetscMax(ask->rho, 0) : 0;
+  (*nt)->target     = ask->target;
   if (ask->role == STEP_SPHERE) (*nt)->pivot = ask->pivot, (*nt)->radius = ask->radius, (*nt)->tau = (*nt)->nsph;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
