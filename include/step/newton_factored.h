@@ -21,7 +21,7 @@ typedef struct {
 } Factored;
 
 /* tmpl gives the layout; the inner KSP takes -newton_factored_ksp_* options. */
-PetscErrorCode FactoredCreate(Helmholtz *H, PetscReal m, PetscReal sigma, PetscReal c, PetscReal rtol, Vec tmpl, Factored *fp);
+PetscErrorCode FactoredCreate(Helmholtz *H, PetscReal m, PetscReal sigma, PetscReal c, Vec tmpl, Factored *fp);
 PetscErrorCode FactoredDestroy(Factored *fp);
 /* Freeze W''(phi); shift >= 0 is added to sigma (the pseudo-time term's share). */
 PetscErrorCode FactoredPrepare(Factored *fp, Vec phi, PetscReal shift);

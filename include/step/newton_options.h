@@ -35,7 +35,4 @@ typedef struct {
    * the saddle) */
   PetscBool ser_both;
   PetscReal ser_power;
-  /* not a key: the factored preconditioner's inner CG tolerance (0: FACTORED_RTOL), set by a path
-   * method whose FGMRES takes an inexact preconditioner more cheaply (the traced points) */
-  PetscReal factored_rtol;
 } NewtonOptions;

@@ -139,7 +139,7 @@ static PetscErrorCode OpCreate(StepContext *ctx, Image *im, PetscBool factored, 
   PetscCall(HelmholtzCreate(ctx->em->grid, 0.5, ctx->opt.solver, ctx->opt.solver_tol, 200, &op->H));
   op->factored = factored;
   if (op->factored) {
-    PetscCall(FactoredCreate(&op->H, ctx->em->m, ctx->opt.newton.shift, MODEL_BENDING_C, 0, ctx->R, &op->fac));
+    PetscCall(FactoredCreate(&op->H, ctx->em->m, ctx->opt.newton.shift, MODEL_BENDING_C, ctx->R, &op->fac));
     PetscCall(FactoredPrepare(&op->fac, im->phi, 0));
   }
   PetscFunctionReturn(PETSC_SUCCESS);

@@ -28,9 +28,6 @@ const char *const StringPathNames[] = {"string", "trace", NULL};
 /* a traced point's Newton: each point is started near its answer, so its first pseudo-time step
  * is Newton's own */
 #define TRACE_POINT_DT 1e10
-/* a traced point's factored preconditioner: its inner CG to this tolerance (R* = 40: half the
- * inner iterations for a third more outer ones, tools/report/2026-12-24-trace-cost.md) */
-#define TRACE_FACTORED_RTOL 0.1
 
 PetscErrorCode TracePathOptionsFromOptions(MPI_Comm comm, const Scene *s, TracePathOptions *o)
 {
@@ -675,7 +672,6 @@ static PetscErrorCode TraceBranches(Str *st, Vec saddle, Vec mode)
   PetscCall(StepMethodFind(st->comm, "newton", &po.method));
   eo.method = po.method;
   po.dt = TRACE_POINT_DT, po.newton.dt_max = PetscMax(po.newton.dt_max, TRACE_POINT_DT);
-  po.newton.factored_rtol = TRACE_FACTORED_RTOL;
   PetscCall(StepContextCreate(&st->m.em, &po, "string", &points));
   PetscCall(StepContextCreate(&st->m.em, &eo, "string", &ends));
   PetscCall(ImageCreate(st->ctx.R, 0, &im));

@@ -694,7 +694,7 @@ static PetscErrorCode Create(StepContext *ctx, Image *im, const NewtonOptions *o
   PetscCall(CreateVectors(nt));
   PetscCall(HelmholtzCreate(ctx->em->grid, 0.5, so->solver, so->solver_tol, 200, &nt->H));
   if (o->pc == NEWTON_PC_LINEARIZED) PetscCall(LinearizedCreate(&nt->H, ctx->em->m, so->dt * so->M * MODEL_BENDING_C, so->ksp_rtol, ctx->R, &nt->lin));
-  if (o->pc == NEWTON_PC_FACTORED) PetscCall(FactoredCreate(&nt->H, ctx->em->m, o->shift, MODEL_BENDING_C, o->factored_rtol, ctx->R, &nt->fac));
+  if (o->pc == NEWTON_PC_FACTORED) PetscCall(FactoredCreate(&nt->H, ctx->em->m, o->shift, MODEL_BENDING_C, ctx->R, &nt->fac));
   if (o->jacobian == NEWTON_JACOBIAN_ANALYTIC) PetscCall(SecondVariationCreate(ctx->em, &nt->sv));
   PetscCall(CreateSolver(nt));
   PetscFunctionReturn(PETSC_SUCCESS);

@@ -8,8 +8,6 @@
 
 /* the most doublings of sigma in one solve */
 #define FACTORED_RAISES 10
-/* the inner CG's relative tolerance unless the caller gives one */
-#define FACTORED_RTOL 1e-2
 
 /* t = K x in x's variable: (sigma + shift + W'') x - Lap_2 x */
 static PetscErrorCode ApplyK(Factored *fp, Vec x, Vec t)
@@ -47,7 +45,7 @@ static PetscErrorCode PCApplyPair(PC pc, Vec y, Vec z)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode FactoredCreate(Helmholtz *H, PetscReal m, PetscReal sigma, PetscReal c, PetscReal rtol, Vec tmpl, Factored *fp)
+PetscErrorCode FactoredCreate(Helmholtz *H, PetscReal m, PetscReal sigma, PetscReal c, Vec tmpl, Factored *fp)
 {
   PetscInt     n, N;
   MPI_Comm     comm;
@@ -73,7 +71,7 @@ PetscErrorCode FactoredCreate(Helmholtz *H, PetscReal m, PetscReal sigma, PetscR
   PetscCall(KSPSetOptionsPrefix(fp->ksp, "newton_factored_"));
   PetscCall(KSPSetOperators(fp->ksp, fp->K, fp->K));
   PetscCall(KSPSetType(fp->ksp, KSPCG));
-  PetscCall(KSPSetTolerances(fp->ksp, rtol > 0 ? rtol : FACTORED_RTOL, PETSC_DEFAULT, PETSC_DEFAULT, 2000));
+  PetscCall(KSPSetTolerances(fp->ksp, 1e-2, PETSC_DEFAULT, PETSC_DEFAULT, 2000));
   PetscCall(KSPGetPC(fp->ksp, &pc));
   PetscCall(PCSetType(pc, PCSHELL));
   PetscCall(PCShellSetContext(pc, fp));
