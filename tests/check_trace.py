@@ -52,17 +52,35 @@ def run(vesicle, mpi, args, ranks=None, cwd=None):
     return p.returncode, p.stderr
 
 
-def children(pid):
-    """The processes whose parent is pid (from /proc)."""
-    kids = []
+def stat(pid):
+    """The fields of /proc/PID/stat after the command's name (state first), or None."""
+    try:
+        text = open("/proc/%d/stat" % pid).read()
+    except OSError:
+        return None
+    return text[text.rindex(")") + 2:].split()
+
+
+def descendants(pid):
+    """Every process below pid (from /proc): mpiexec's ranks, also under a launcher's proxy."""
+    parent = {}
     for d in os.listdir("/proc"):
-        try:
-            stat = open("/proc/%s/stat" % d).read()
-        except (OSError, ValueError):
-            continue
-        if int(stat[stat.rindex(")") + 2:].split()[1]) == pid:
-            kids.append(int(d))
-    return kids
+        f = stat(int(d)) if d.isdigit() else None
+        if f:
+            parent[int(d)] = int(f[1])
+    out, todo = [], [pid]
+    while todo:
+        kids = [c for c, q in parent.items() if q == todo[-1]]
+        todo.pop()
+        out += kids
+        todo += kids
+    return out
+
+
+def alive(pid):
+    """pid runs (a zombie has ended: it only waits to be reaped)."""
+    f = stat(pid)
+    return f is not None and f[0] != "Z"
 
 
 def summary(out):
@@ -157,15 +175,24 @@ def demo(vesicle, mpi, top, check):
     parts = [os.path.join(kept, "branch_%d.part.h5" % b) for b in (0, 1)]
     p = subprocess.Popen((mpi + ["2"] if mpi else []) + [vesicle, "string", "-restart", kept, "-checkpoint_every", "2"],
                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    while p.poll() is None and not any(map(os.path.exists, parts)):
+    deadline = time.time() + 600
+    while p.poll() is None and not any(map(os.path.exists, parts)) and time.time() < deadline:
         time.sleep(0.002)
-    # the ranks killed as a crash would (mpiexec's children: each has a process group of its own)
-    for pid in [p.pid] + children(p.pid):
+    # the ranks killed as a crash would (mpiexec's descendants: each has a process group of its
+    # own), gone before the restart; then mpiexec, which a rank's death ends
+    ranks = descendants(p.pid)
+    for pid in ranks:
         try:
             os.kill(pid, signal.SIGKILL)
         except ProcessLookupError:
             pass
-    p.wait()
+    while any(alive(pid) for pid in ranks) and time.time() < deadline + 60:
+        time.sleep(0.01)
+    try:
+        p.wait(timeout=30)
+    except subprocess.TimeoutExpired:
+        p.kill()
+        p.wait()
     rc, err = run(vesicle, mpi, ["-restart", kept], ranks=2)
     on = [l for l in err.splitlines() if " goes on from point " in l]
     same = []

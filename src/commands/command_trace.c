@@ -526,11 +526,13 @@ static void PointAttrs(StateAttrs *t, TracePoint *p, PetscReal *wall)
   StateAttrsReal(t, "wall_s", wall);
 }
 
-/* The branch's state after its last point as the attributes of its dataset t. */
-static void BranchAttrs(StateAttrs *t, TraceBranch *br, PetscInt *n)
+/* The branch's state after its last point as the attributes of its dataset t, with the energy of
+ * the saddle it was traced from (a kept branch of another saddle is refused). */
+static void BranchAttrs(StateAttrs *t, TraceBranch *br, PetscInt *n, PetscReal *Esaddle)
 {
   t->n = 0;
   StateAttrsInt(t, "points", n);
+  StateAttrsReal(t, "E_saddle", Esaddle);
   StateAttrsReal(t, "ellk", &br->s.ellk);
   StateAttrsReal(t, "gamma", &br->s.gamma);
   StateAttrsReal(t, "dp", &br->s.dp);
@@ -588,7 +590,8 @@ static PetscErrorCode KeepBranch(void *ctx, const TraceBranch *cbr)
     PetscCall(PetscSNPrintf(names[i], sizeof names[i], "image_%03d", (int)i));
     f[i] = (FieldData){br->x[i], names[i], &t[i]};
   }
-  BranchAttrs(&t[n], br, &n);
+  PetscReal Es = st->im[0].e.E;
+  BranchAttrs(&t[n], br, &n, &Es);
   f[n] = (FieldData){br->s.t, "t", &t[n]};
   PetscCall(KeptPath(st, bk->b, path));
   PetscCall(FieldWrite(&st->s, &st->m.g, path, n + 1, f));
@@ -602,14 +605,16 @@ static PetscErrorCode ReadKept(Str *st, PetscInt b, TraceBranch *br)
   char       path[PETSC_MAX_PATH_LEN], name[16];
   StateAttrs t;
   PetscInt   n = 0;
+  PetscReal  Es = 0;
   Vec        x;
 
   PetscFunctionBeginUser;
   PetscCall(KeptPath(st, b, path));
   if (!Exists(path)) PetscFunctionReturn(PETSC_SUCCESS);
   PetscCall(FieldCheck(st->gcomm, &st->s, "-restart", path, "t"));
-  BranchAttrs(&t, br, &n);
+  BranchAttrs(&t, br, &n, &Es);
   PetscCall(FieldReadState(&st->m.g, "-restart", path, "t", &t));
+  PetscCheck(Es == st->im[0].e.E, st->gcomm, PETSC_ERR_USER_INPUT, "-restart: %s was traced from another saddle (E %.10f, this run's %.10f); remove it to trace the branch afresh", path, (double)Es, (double)st->im[0].e.E);
   PetscCheck(n >= 1 && n < br->cap, st->gcomm, PETSC_ERR_USER_INPUT, "-restart: %s holds %d points, expected 1 to %d (-trace_points)", path, (int)n, (int)br->cap - 1);
   PetscCall(FieldRead(&st->m.g, path, "t", br->s.t));
   PetscCall(VecDuplicate(br->s.t, &x));
@@ -681,6 +686,10 @@ static PetscErrorCode TraceBranches(Str *st, Vec saddle, Vec mode)
     if (StringOwner(2, st->ngroups, b) != st->group) continue;
     PetscCall(PetscSNPrintf(path, sizeof path, "%s/branch_%d.h5", st->run.o.dir, (int)b));
     if (!Exists(path)) ierr = TraceOneBranch(st, b, &points, &ends, &im, saddle, mode, to);
+    else { /* done; a kept file is left only if a run stopped between the two */
+      PetscCall(KeptPath(st, b, path));
+      PetscCall(RemoveKept(st->gcomm, path));
+    }
   }
   mine = (PetscMPIInt)ierr;
   PetscCallMPI(MPI_Allreduce(&mine, &worst, 1, MPI_INT, MPI_MAX, st->comm));
