@@ -614,7 +614,8 @@ static PetscErrorCode ReadKept(Str *st, PetscInt b, TraceBranch *br)
   PetscCall(FieldCheck(st->gcomm, &st->s, "-restart", path, "t"));
   BranchAttrs(&t, br, &n, &Es);
   PetscCall(FieldReadState(&st->m.g, "-restart", path, "t", &t));
-  PetscCheck(Es == st->im[0].e.E, st->gcomm, PETSC_ERR_USER_INPUT, "-restart: %s was traced from another saddle (E %.10f, this run's %.10f); remove it to trace the branch afresh", path, (double)Es, (double)st->im[0].e.E);
+  /* the same saddle to round-off (a restart may run on other ranks) */
+  PetscCheck(PetscAbsReal(Es - st->im[0].e.E) <= 1e-10 * PetscAbsReal(st->im[0].e.E), st->gcomm, PETSC_ERR_USER_INPUT, "-restart: %s was traced from another saddle (E %.10f, this run's %.10f); remove it to trace the branch afresh", path, (double)Es, (double)st->im[0].e.E);
   PetscCheck(n >= 1 && n < br->cap, st->gcomm, PETSC_ERR_USER_INPUT, "-restart: %s holds %d points, expected 1 to %d (-trace_points)", path, (int)n, (int)br->cap - 1);
   PetscCall(FieldRead(&st->m.g, path, "t", br->s.t));
   PetscCall(VecDuplicate(br->s.t, &x));
