@@ -145,17 +145,26 @@ def demo(vesicle, mpi, top, check):
     rows = [r for b in (0, 1) for r in csv.DictReader(open(os.path.join(out, "branch_%d.csv" % b))) if r["end"] == "0"]
     per = np.mean([int(r["newton_its"]) for r in rows])
     check(per <= 4, "%d traced points, %.2f Newton iterations a point (need <= 4: each starts near its answer)" % (len(rows), per))
-    # branches cut at 3 points each: both free Newtons fall to the dumbbell, and a path from a
-    # minimum to itself is refused, with no summary written (measured: both end at E 1.0929226332)
+    # branches cut at 3 points each stop with the limit named, kept for a restart, no summary
     short = os.path.join(top, "short")
     shutil.copytree(out, short)
     for f in os.listdir(short):
         if f.startswith("branch_") or f == "summary.json":
             os.remove(os.path.join(short, f))
-    rc, err = run(vesicle, mpi, ["-restart", short, "-trace_points", "3"], ranks=2)
+    rc, err = run(vesicle, mpi, ["-restart", short, "-trace_points", "3", "-checkpoint_every", "3"], ranks=2)
     lines = [l for l in err.splitlines() if l.startswith("vesicle: error:")]
-    check(rc == 1 and len(lines) == 1 and "both branches end at the same minimum" in lines[0] and not os.path.exists(os.path.join(short, "summary.json")),
-          "branches cut short to one minimum: exit %d, %s, no summary.json: %s" % (rc, lines[0][:100] if lines else repr(err[-200:]), not os.path.exists(os.path.join(short, "summary.json"))))
+    kept3 = all(os.path.exists(os.path.join(short, "branch_%d.part.h5" % b)) for b in (0, 1))
+    check(rc == 1 and lines and "-trace_points 3 reached" in lines[0] and kept3 and not os.path.exists(os.path.join(short, "summary.json")),
+          "branches cut at 3 points: exit %d, %s, both kept: %s, no summary.json: %s" % (rc, lines[0][:100] if lines else repr(err[-200:]), kept3, not os.path.exists(os.path.join(short, "summary.json"))))
+    # one branch's file in the other's place: a path from a minimum to itself is refused
+    same = os.path.join(top, "same")
+    shutil.copytree(out, same)
+    os.remove(os.path.join(same, "summary.json"))
+    shutil.copy(os.path.join(same, "branch_0.h5"), os.path.join(same, "branch_1.h5"))
+    rc, err = run(vesicle, mpi, ["-restart", same], ranks=2)
+    lines = [l for l in err.splitlines() if l.startswith("vesicle: error:")]
+    check(rc == 1 and len(lines) == 1 and "both branches end at the same minimum" in lines[0] and not os.path.exists(os.path.join(same, "summary.json")),
+          "both branches at one minimum: exit %d, %s, no summary.json: %s" % (rc, lines[0][:100] if lines else repr(err[-200:]), not os.path.exists(os.path.join(same, "summary.json"))))
     # the same branches, kept, joined under a largest step of 1: branch 0's minimum lies 1.32 from
     # its last point (its free Newton's jump), so its last stretch counts as untraced and is refused
     far = os.path.join(top, "far")

@@ -61,10 +61,11 @@ PetscErrorCode TraceOptionsFromOptions(MPI_Comm comm, TraceOptions *o);
 /* One branch down from the saddle (a stationary point of im's constraints, which are held) along
  * sign times mode (its unstable direction, any norm), each point by StepTake's SPHERE role on
  * points (a Newton context; each point's iteration starts afresh from its first pseudo-time
- * step), until the sphere's multiplier turns negative at a small gradient: the minimum is within
- * the step; it is then converged by a free Newton on ends from the last point and joined on (when
- * that minimum lies beyond the largest step, the branch has come to another saddle and goes on
- * along its lowest mode, at most a few times). im
+ * step), until the sphere's multiplier turns negative at a small gradient: the minimum may be
+ * within the step. The branch then tries its lowest mode, downhill: if the first point along it
+ * slopes back or lies higher, the last point is in the minimum's basin, which a free Newton on
+ * ends from it converges on and joins on; if not, the branch had come to a flat valley or another
+ * saddle, and goes on from that point (at most a few times a branch). im
  * is scratch (its constraint targets are the path's); br is TraceBranchCreate's, empty or kept. */
 PetscErrorCode TraceDown(StepContext *points, StepContext *ends, Image *im, Vec saddle, Vec mode, PetscReal sign, const TraceOptions *o, TraceBranch *br);
 /* An empty branch with room for o's points, like tmpl. Points appended (TraceBranchAppend) with

@@ -732,7 +732,7 @@ static PetscErrorCode Join(Str *st, Vec saddle, PetscInt *isaddle)
   PetscCall(VecWAXPY(st->sm.tau, -1.0, x[0][nb[0] - 1], x[1][nb[1] - 1]));
   PetscCall(st->pm.inner(st->pm.ctx, st->sm.tau, st->sm.tau, &d2));
   PetscCall(EnergyEvaluate(&st->m.em, x[0][nb[0] - 1], &e));
-  PetscCheck(PetscSqrtReal(d2) > 1e-3 * (L[0] + L[1]), st->comm, PETSC_ERR_NOT_CONVERGED, "trace: both branches end at the same minimum (E %.10f; %d and %d points): one stopped short of its own and fell to the other's (its line above says why; delete its branch_B.h5 and restart with a larger -trace_points)",
+  PetscCheck(PetscSqrtReal(d2) > 1e-3 * (L[0] + L[1]), st->comm, PETSC_ERR_NOT_CONVERGED, "trace: both branches end at the same minimum (E %.10f; %d and %d points): one stopped short of its own and fell to the other's (its line above says why it stopped)",
              (double)e.E, (int)nb[0] - 1, (int)nb[1] - 1);
   /* a branch whose points stopped far from its minimum was joined by a jump: re-sampled, the jump
    * would make images that are blends of two interfaces */

@@ -109,7 +109,7 @@ const KeyInfo VesicleKeys[] = {
   {"trace_theta", "REAL", NULL, "0.05", {{0}}, NULL, "", S, "trace: the turn of the downhill direction a step aims at", NULL},
   {"trace_rtol", "REAL", NULL, "1e-6", {{0}}, NULL, "", S, "trace: a point converged at this fraction of |g|", NULL},
   {"trace_its", "N", NULL, "12", {{0}}, NULL, "", S, "trace: Newton iterations of an attempt at a point at most", NULL},
-  {"trace_points", "N", NULL, "400", {{0}}, NULL, "", S, "trace: points of a branch at most", NULL},
+  {"trace_points", "N", NULL, "1000", {{0}}, NULL, "", S, "trace: points of a branch at most", NULL},
   {"kappa_kT", "REAL", NULL, "20", {{0}}, NULL, "k_BT", S, "bending rigidity k, for barriers in k_BT and forces in pN", NULL},
   {"eps_nm", "REAL", NULL, "0.83333333333333337", {{0}}, "5/6", "nm", S | F, "interface width eps (the neck, protein force)", NULL},
 };

@@ -202,19 +202,34 @@ static PetscErrorCode FreeMinimum(StepContext *ends, Image *im, Vec xcur, PetscR
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-/* The lowest mode at im's field into t (factored LOBPCG from towards, unit), signed along towards;
- * rho its curvature. */
-static PetscErrorCode DownhillMode(StepContext *ctx, Image *im, Vec towards, Vec t, PetscReal *rho)
+/* The lowest mode near the Newton step from im's field into t, unit, signed along downhill; rho
+ * its curvature. The Newton step weighs each mode of the gradient by the inverse of its curvature,
+ * so it points along the flattest (a valley's floor), where the downhill direction itself is
+ * nearly a stiff mode, from which LOBPCG does not move (at R* = 40 it stayed at 8.8e-6 where the
+ * floor's is -8.7e-9). im's field is as it was. */
+static PetscErrorCode DownhillMode(StepContext *ctx, Image *im, Vec downhill, Vec t, PetscReal *rho)
 {
   HessianModeResult hm;
-  PetscReal         along;
+  PetscReal         along, n, gamma = im->con.gamma, dp = im->con.dp;
+  PetscInt          its, kits;
+  PetscBool         ok;
+  Vec               x;
 
   PetscFunctionBeginUser;
-  PetscCall(VecCopy(towards, t));
+  PetscCall(VecDuplicate(im->phi, &x));
+  PetscCall(VecCopy(im->phi, x));
+  PetscCall(SolvePoint(ctx, im, &(StepAsk){.role = STEP_FREE}, 0, 1, &ok, &its, &kits));
+  PetscCall(VecWAXPY(t, -1.0, x, im->phi));
+  PetscCall(VecCopy(x, im->phi));
+  im->con.gamma = gamma, im->con.dp = dp;
+  PetscCall(Norm(ctx->em, t, &n));
+  if (!(n > 0)) PetscCall(VecCopy(downhill, t)); /* the Newton step failed */
   PetscCall(HessianModeLOBPCG(ctx, im, t, PETSC_TRUE, TRACE_MODE_STEPS, 0, 0, &hm));
-  PetscCall(ModelInner(ctx->em, t, towards, &along));
+  PetscCall(ModelInner(ctx->em, t, downhill, &along));
   PetscCall(VecScale(t, along < 0 ? -1 : 1));
   *rho = hm.lambda;
+  PetscCall(PetscInfo(NULL, "trace: the lowest mode from a Newton step %.4g long (%d Krylov): curvature %.3e, %.3f of it downhill\n", (double)n, (int)kits, (double)hm.lambda, (double)PetscAbsReal(along)));
+  PetscCall(VecDestroy(&x));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -227,6 +242,7 @@ PetscErrorCode TraceDown(StepContext *points, StepContext *ends, Image *im, Vec 
   Vec          xcur = saddle, xprev = NULL, xprev2 = NULL;
   PetscInt     k = br->n, tries = 0, fits = 0, fkits = 0, resumes = 0;
   PetscBool    inside = PETSC_FALSE, fresh = (PetscBool)!k; /* fresh: the first point off a saddle */
+  PetscReal    eprobe = PETSC_MAX_REAL; /* after a resume, the energy its first point must be below */
   double       fwall = 0;
 
   PetscFunctionBeginUser;
@@ -244,7 +260,9 @@ PetscErrorCode TraceDown(StepContext *points, StepContext *ends, Image *im, Vec 
   }
   for (;;) {
     PetscCall(PetscSNPrintf(br->why, sizeof br->why, "-trace_points %d reached", (int)o->points));
-    inside = PETSC_FALSE;
+    PetscBool minimum = PETSC_FALSE; /* a resume's first point went up: the last point is at the minimum */
+    if (!fresh) eprobe = PETSC_MAX_REAL;
+    inside            = PETSC_FALSE;
     while (k < o->points) {
       double    t0 = MPI_Wtime();
       PetscReal step = ellk, radius = step / 2, gn, cth, th, chord;
@@ -282,11 +300,20 @@ PetscErrorCode TraceDown(StepContext *points, StepContext *ends, Image *im, Vec 
        * off a saddle. */
       PetscBool found = (PetscBool)(ok && chord >= TRACE_CHORD_MIN * step);
       inside          = (PetscBool)(found && !(mu > 0) && !fresh && gn < 0.5 * gmax && gn < 4 * gcur);
-      PetscBool good  = (PetscBool)(found && (inside || (mu > 0 && th <= o->theta_max)));
+      /* the turn is not read on a fresh point either: at a stationary point the downhill direction
+       * is not defined, and the path may turn a corner there (into a flat valley) */
+      PetscBool good  = (PetscBool)(found && (inside || (mu > 0 && (fresh || th <= o->theta_max))));
+      /* a resume's first point: if the far side slopes back (or lies higher), the last point is
+       * in the minimum's basin */
+      minimum         = (PetscBool)(found && fresh && eprobe < PETSC_MAX_REAL && (!(mu > 0) || im->e.E >= eprobe));
       PetscCall(PetscInfo(NULL, "trace: point %d: step %.4g E %.10f |g| %.3e mu %+.3e chord %.4f turn %.3f; %d Newton, %d Krylov%s\n", (int)(k + 1), (double)step, (double)im->e.E, (double)gn, (double)mu, (double)chord, (double)th, (int)its, (int)kits, good ? "" : " (retried at half the step)"));
-      if (!good || inside) {
+      if (!good || inside || minimum) {
         PetscCall(VecCopy(xcur, im->phi));
         im->con.gamma = gamma, im->con.dp = dp;
+        if (minimum) {
+          PetscCall(PetscSNPrintf(br->why, sizeof br->why, "the minimum within the step after %d points (off it along its lowest mode the energy rises)", (int)k));
+          break;
+        }
         if (inside) {
           PetscCall(PetscSNPrintf(br->why, sizeof br->why, "the minimum within the step after %d points (the sphere's multiplier %.2e <= 0)", (int)k, (double)mu));
           break;
@@ -312,28 +339,32 @@ PetscErrorCode TraceDown(StepContext *points, StepContext *ends, Image *im, Vec 
     }
     im->con.gamma = k ? im->con.gamma : gamma0, im->con.dp = k ? im->con.dp : dp0;
     PetscCheck(k > 0, comm, PETSC_ERR_NOT_CONVERGED, "trace: no point found off the saddle (%s); a shorter -trace_ell?", br->why);
+    PetscCheck(k < o->points || inside || minimum, comm, PETSC_ERR_NOT_CONVERGED, "trace: -trace_points %d reached at E %.10f, |g| %.3e, short of the minimum; the branch is kept: restart with a larger -trace_points", (int)o->points, (double)br->pt[k - 1].E, (double)gcur);
     TracePoint end;
-    PetscReal  gamma = im->con.gamma, dp = im->con.dp;
-    PetscCall(FreeMinimum(ends, im, xcur, gmax, o, sc.d, &end));
-    if (!inside || end.chord <= o->ell || resumes >= TRACE_RESUMES) {
-      PetscCall(TraceBranchAppend(br, im->phi, &end));
-      break;
-    }
-    /* the rule fired short of the minimum: the branch has come to a stationary point that is
-     * not a minimum (a second saddle; the gradient fell to nearly 0 and then turned about), and
-     * the path goes on from it as from the first, along its unstable mode, the way down */
-    PetscReal gend = im->con.gamma, dend = im->con.dp, rho;
-    PetscCall(VecCopy(xcur, im->phi));
-    im->con.gamma = gamma, im->con.dp = dp;
-    PetscCall(DownhillMode(points, im, sc.d, sc.t, &rho));
-    PetscCall(PetscInfo(NULL, "trace: after point %d the minimum is %.4g away, beyond a step; the lowest curvature there %.3e\n", (int)k, (double)end.chord, (double)rho));
-    if (!(rho < 0)) { /* no way on: the end as it is (the caller refuses the jump) */
-      PetscCall(VecWAXPY(im->phi, 1.0, xcur, sc.d));
-      im->con.gamma = gend, im->con.dp = dend;
-      PetscCall(TraceBranchAppend(br, im->phi, &end));
-      break;
-    }
-    ellk = o->ell_first, xprev2 = NULL, fresh = PETSC_TRUE, resumes++;
+    if (inside && !minimum && resumes < TRACE_RESUMES) {
+      /* The stop rule's picture, the minimum within the ball, needs every curvature positive;
+       * where the gradient has fallen nearly to 0 the branch may instead have come to a flat
+       * valley (or another saddle) that the step crossed, its minimum far down (a free Newton
+       * there took 700 s at R* = 87.5). The lowest curvature decides; where it is positive and
+       * the free Newton still goes beyond a step, the valley curves up: the branch goes on too. */
+      PetscReal rho, gamma = im->con.gamma, dp = im->con.dp;
+      PetscCall(DownhillMode(points, im, sc.t, sc.d, &rho));
+      PetscBool on = (PetscBool)!(rho > 0);
+      if (!on) {
+        PetscCall(FreeMinimum(ends, im, xcur, gmax, o, sc.g, &end));
+        on = (PetscBool)(end.chord > o->ell);
+        if (on) PetscCall(VecCopy(xcur, im->phi));
+        if (on) im->con.gamma = gamma, im->con.dp = dp;
+      }
+      PetscCall(PetscInfo(NULL, "trace: after point %d the stop rule fired; the lowest curvature there %.3e%s\n", (int)k, (double)rho, on ? ", the branch goes on along it" : ""));
+      if (on) {
+        PetscCall(VecCopy(sc.d, sc.t));
+        ellk = o->ell_first, xprev2 = NULL, fresh = PETSC_TRUE, resumes++, eprobe = br->pt[k - 1].E;
+        continue;
+      }
+    } else PetscCall(FreeMinimum(ends, im, xcur, gmax, o, sc.d, &end));
+    PetscCall(TraceBranchAppend(br, im->phi, &end));
+    break;
   }
   for (size_t i = 0; i < sizeof v / sizeof v[0]; i++) PetscCall(VecDestroy(v[i]));
   PetscFunctionReturn(PETSC_SUCCESS);
