@@ -1,10 +1,11 @@
 #!/usr/bin/python3
 """The paper's figures of a `vesicle string` folder, as PNG files in DIR/figures/:
-energy.png (Figure 1: E, E_B and E_G along the path, A and V held), shapes.png (the membrane phi = 0
-of images along the path), forces.png (Figure 2: the force field f on the membrane over its normal
-component, phi below, for the images around the saddle), neck.png (Figure 3: the neck's Gaussian
-energy, phase field against the sharp formula) and protein.png (Figure 4: Delta E, its slope and
-f_p against the neck radius, the image on a second axis). Axisymmetric (r, z) strings.
+energy.png (Figure 1: E, E_B and E_G along the path, A and V held; a traced path's points too),
+shapes.png (the membrane phi = 0 of images along the path), forces.png (Figure 2: the force field f
+on the membrane over its normal component, phi below, for the images around the saddle), neck.png
+(Figure 3: the neck's Gaussian energy, phase field against the sharp formula) and protein.png
+(Figure 4: Delta E, its slope and f_p against the neck radius, the image on a second axis).
+Axisymmetric (r, z) strings.
 
 usage: /usr/bin/python3 tools/plot_string.py DIR
 """
@@ -42,12 +43,34 @@ def mirrored(z, a, plane, odd=False):
     return np.concatenate([-z[::-1], z]), np.concatenate([(-a if odd else a)[::-1], a], axis=0)
 
 
+def traced_points(d, s):
+    """A traced path's points (its branch_B.csv), alpha and E, the saddle between the branches:
+    denser than the images where the path is short in L2 and steep in E (the neck's pinch). The
+    arc length is summed from the chords, each side scaled to the images' (the saddle at
+    saddle_alpha); the start's branch is the one that ends at E_start."""
+    rows = []
+    for b in (0, 1):
+        path = os.path.join(d, "branch_%d.csv" % b)
+        if s.get("path") != "trace" or not os.path.exists(path):
+            return None
+        rows.append(table(path))
+    start = 0 if abs(rows[0]["E"][-1] - s["E_start"]) <= abs(rows[1]["E"][-1] - s["E_start"]) else 1
+    lo, hi = rows[start], rows[1 - start]
+    a0, clo, chi = s["saddle_alpha"], np.cumsum(lo["chord"]), np.cumsum(hi["chord"])
+    alpha = np.concatenate([(a0 * (1 - clo / clo[-1]))[::-1], [a0], a0 + (1 - a0) * chi / chi[-1]])
+    E = np.concatenate([lo["E"][::-1], [s["E_saddle"]], hi["E"]])
+    return alpha, E
+
+
 def energy(d, m, s):
     fig, ax = plt.subplots(2, 1, figsize=(7, 7), sharex=True, gridspec_kw={"height_ratios": [2, 1]})
     ax[0].plot(m["alpha"], m["E"], "o-", label="E")
     ax[0].plot(m["alpha"], m["E_B"], "s-", label="E_B (bending)")
     ax[0].plot(m["alpha"], m["E_G"], "^-", label="E_G (Gaussian)")
     ax[0].axvline(s["saddle_alpha"], color="gray", ls=":", label="saddle %.4f" % s["E_saddle"])
+    traced = traced_points(d, s)
+    if traced is not None:
+        ax[0].plot(traced[0], traced[1], "-", color="black", lw=0.8, label="E, the %d traced points" % len(traced[0]))
     ax[0].set_ylabel("energy (8 pi k)")
     ax[0].legend()
     ax[0].set_title("minimal energy path: barriers %.4f forward, %.4f backward (%.0f, %.0f k_BT)"

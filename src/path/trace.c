@@ -243,6 +243,10 @@ PetscErrorCode TraceDown(StepContext *points, StepContext *ends, Image *im, Vec 
   PetscInt     k = br->n, tries = 0, fits = 0, fkits = 0, resumes = 0;
   PetscBool    inside = PETSC_FALSE, fresh = (PetscBool)!k; /* fresh: the first point off a saddle */
   PetscReal    eprobe = PETSC_MAX_REAL; /* after a resume, the energy its first point must be below */
+  PetscInt     far_at = -1;             /* the free Newton from this point landed beyond a step */
+  TracePoint   far    = {0};
+  Vec          farx = NULL;
+  PetscReal    far_gamma = 0, far_dp = 0;
   double       fwall = 0;
 
   PetscFunctionBeginUser;
@@ -277,7 +281,7 @@ PetscErrorCode TraceDown(StepContext *points, StepContext *ends, Image *im, Vec 
       if (fresh) PetscCall(Gradient(points, im, sc.g, &gcur));
       PetscReal tol = PetscMax(o->rtol * gcur, RoundoffFloor(em));
       /* the Krylov solves only as tight as the point's tolerance needs (StepAsk.target); where
-       * that fails (near a flat second saddle), the same step with full ones before a halving */
+       * that fails (in a flat valley), the same step with full ones before a halving */
       PetscCall(SolvePoint(points, im, &(StepAsk){.role = STEP_SPHERE, .pivot = sc.pivot, .radius = radius, .target = tol}, tol, o->its, &ok, &its, &kits));
       if (!ok) {
         PetscInt its2, kits2;
@@ -303,15 +307,15 @@ PetscErrorCode TraceDown(StepContext *points, StepContext *ends, Image *im, Vec 
       /* the turn is not read on a fresh point either: at a stationary point the downhill direction
        * is not defined, and the path may turn a corner there (into a flat valley) */
       PetscBool good  = (PetscBool)(found && (inside || (mu > 0 && (fresh || th <= o->theta_max))));
-      /* a resume's first point: if the far side slopes back (or lies higher), the last point is
-       * in the minimum's basin */
-      minimum         = (PetscBool)(found && fresh && eprobe < PETSC_MAX_REAL && (!(mu > 0) || im->e.E >= eprobe));
+      /* a resume's first point: if the far side slopes back at a small gradient (or lies higher),
+       * the last point is in the minimum's basin */
+      minimum         = (PetscBool)(found && fresh && eprobe < PETSC_MAX_REAL && ((!(mu > 0) && gn < 0.5 * gmax && gn < 4 * br->pt[k - 1].g) || im->e.E >= eprobe));
       PetscCall(PetscInfo(NULL, "trace: point %d: step %.4g E %.10f |g| %.3e mu %+.3e chord %.4f turn %.3f; %d Newton, %d Krylov%s\n", (int)(k + 1), (double)step, (double)im->e.E, (double)gn, (double)mu, (double)chord, (double)th, (int)its, (int)kits, good ? "" : " (retried at half the step)"));
       if (!good || inside || minimum) {
         PetscCall(VecCopy(xcur, im->phi));
         im->con.gamma = gamma, im->con.dp = dp;
         if (minimum) {
-          PetscCall(PetscSNPrintf(br->why, sizeof br->why, "the minimum within the step after %d points (off it along its lowest mode the energy rises)", (int)k));
+          PetscCall(PetscSNPrintf(br->why, sizeof br->why, "the minimum within the step after %d points (along its lowest mode the energy rises)", (int)k));
           break;
         }
         if (inside) {
@@ -353,19 +357,29 @@ PetscErrorCode TraceDown(StepContext *points, StepContext *ends, Image *im, Vec 
       if (!on) {
         PetscCall(FreeMinimum(ends, im, xcur, gmax, o, sc.g, &end));
         on = (PetscBool)(end.chord > o->ell);
-        if (on) PetscCall(VecCopy(xcur, im->phi));
-        if (on) im->con.gamma = gamma, im->con.dp = dp;
+        if (on) { /* kept: should the branch end at this point after all, this is its end */
+          if (!farx) PetscCall(VecDuplicate(xcur, &farx));
+          PetscCall(VecCopy(im->phi, farx));
+          far = end, far_at = k, far_gamma = im->con.gamma, far_dp = im->con.dp;
+          PetscCall(PetscInfo(NULL, "trace: the free Newton from point %d landed %.4g away, beyond the largest step\n", (int)k, (double)end.chord));
+          PetscCall(VecCopy(xcur, im->phi));
+          im->con.gamma = gamma, im->con.dp = dp;
+        }
       }
       PetscCall(PetscInfo(NULL, "trace: after point %d the stop rule fired; the lowest curvature there %.3e%s\n", (int)k, (double)rho, on ? ", the branch goes on along it" : ""));
       if (on) {
         PetscCall(VecCopy(sc.d, sc.t));
-        ellk = o->ell_first, xprev2 = NULL, fresh = PETSC_TRUE, resumes++, eprobe = br->pt[k - 1].E;
+        ellk = o->ell_first, xprev2 = NULL, fresh = PETSC_TRUE, resumes++, eprobe = br->pt[k - 1].E, tries = 0;
         continue;
       }
+    } else if (far_at == k) { /* the free Newton from here is known */
+      PetscCall(VecCopy(farx, im->phi));
+      end = far, im->con.gamma = far_gamma, im->con.dp = far_dp;
     } else PetscCall(FreeMinimum(ends, im, xcur, gmax, o, sc.d, &end));
     PetscCall(TraceBranchAppend(br, im->phi, &end));
     break;
   }
   for (size_t i = 0; i < sizeof v / sizeof v[0]; i++) PetscCall(VecDestroy(v[i]));
+  PetscCall(VecDestroy(&farx));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
