@@ -205,8 +205,8 @@ static PetscErrorCode FreeMinimum(StepContext *ends, Image *im, Vec xcur, PetscR
 /* The lowest mode near the Newton step from im's field into t, unit, signed along downhill; rho
  * its curvature. The Newton step weighs each mode of the gradient by the inverse of its curvature,
  * so it points along the flattest (a valley's floor), where the downhill direction itself is
- * nearly a stiff mode, from which LOBPCG does not move (at R* = 40 it stayed at 8.8e-6 where the
- * floor's is -8.7e-9). im's field is as it was. */
+ * nearly a stiff mode, from which LOBPCG does not move (tools/report/2026-12-24-paper-path.md).
+ * im's field is as it was. */
 static PetscErrorCode DownhillMode(StepContext *ctx, Image *im, Vec downhill, Vec t, PetscReal *rho)
 {
   HessianModeResult hm;
@@ -348,9 +348,9 @@ PetscErrorCode TraceDown(StepContext *points, StepContext *ends, Image *im, Vec 
     if (inside && !minimum && resumes < TRACE_RESUMES) {
       /* The stop rule's picture, the minimum within the ball, needs every curvature positive;
        * where the gradient has fallen nearly to 0 the branch may instead have come to a flat
-       * valley (or another saddle) that the step crossed, its minimum far down (a free Newton
-       * there took 700 s at R* = 87.5). The lowest curvature decides; where it is positive and
-       * the free Newton still goes beyond a step, the valley curves up: the branch goes on too. */
+       * valley (or another saddle) that the step crossed, its minimum far down, where a free
+       * Newton is costly. The lowest curvature decides; where it is positive and the free
+       * Newton still goes beyond a step, the valley curves up: the branch goes on too. */
       PetscReal rho, gamma = im->con.gamma, dp = im->con.dp;
       PetscCall(DownhillMode(points, im, sc.t, sc.d, &rho));
       PetscBool on = (PetscBool)!(rho > 0);
