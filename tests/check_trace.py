@@ -94,6 +94,14 @@ def images(path, prefix="image_"):
         return [f[k][...] for k in names], attrs
 
 
+def kept_points(path):
+    """The points in a kept branch (0 if none is kept)."""
+    if not os.path.exists(path):
+        return 0
+    with h5py.File(path, "r") as f:
+        return sum(1 for k in f if k.startswith("image_"))
+
+
 def weights(attrs):
     """The model's volume weight of an r-z cell (2 pi r dr dz, times 2 for the plane z = 0)."""
     nr, nz = int(attrs["cells0"]), int(attrs["cells1"])
@@ -151,11 +159,12 @@ def demo(vesicle, mpi, top, check):
     for f in os.listdir(short):
         if f.startswith("branch_") or f == "summary.json":
             os.remove(os.path.join(short, f))
-    rc, err = run(vesicle, mpi, ["-restart", short, "-trace_points", "3", "-checkpoint_every", "3"], ranks=2)
+    # (kept every 2 points: the third is kept because it is the last)
+    rc, err = run(vesicle, mpi, ["-restart", short, "-trace_points", "3", "-checkpoint_every", "2"], ranks=2)
     lines = [l for l in err.splitlines() if l.startswith("vesicle: error:")]
-    kept3 = all(os.path.exists(os.path.join(short, "branch_%d.part.h5" % b)) for b in (0, 1))
+    kept3 = all(kept_points(os.path.join(short, "branch_%d.part.h5" % b)) == 3 for b in (0, 1))
     check(rc == 1 and lines and "-trace_points 3 reached" in lines[0] and kept3 and not os.path.exists(os.path.join(short, "summary.json")),
-          "branches cut at 3 points: exit %d, %s, both kept: %s, no summary.json: %s" % (rc, lines[0][:100] if lines else repr(err[-200:]), kept3, not os.path.exists(os.path.join(short, "summary.json"))))
+          "branches cut at 3 points: exit %d, %s, both kept with 3 points: %s, no summary.json: %s" % (rc, lines[0][:100] if lines else repr(err[-200:]), kept3, not os.path.exists(os.path.join(short, "summary.json"))))
     # one branch's file in the other's place: a path from a minimum to itself is refused
     same = os.path.join(top, "same")
     shutil.copytree(out, same)

@@ -50,8 +50,9 @@ typedef struct TraceBranchS {
   TraceState  s;
   char        why[192]; /* why the branch stopped */
   /* called after each point with the branch as it stands (n points, s their state): the
-   * caller keeps it for a restart; NULL: not kept */
-  PetscErrorCode (*keep)(void *ctx, const struct TraceBranchS *br);
+   * caller keeps it for a restart at its own interval, and always when last (-trace_points
+   * reached); NULL: not kept */
+  PetscErrorCode (*keep)(void *ctx, const struct TraceBranchS *br, PetscBool last);
   void *keep_ctx;
 } TraceBranch;
 

@@ -394,7 +394,8 @@ static PetscErrorCode Ladder(Str *st, char saddle[PETSC_MAX_PATH_LEN])
   PetscCall(PetscSNPrintf(dir, sizeof dir, "%s/stage_00", st->run.o.dir));
   PetscCall(StartString(st, dir, &below));
   PetscCall(PetscSNPrintf(saddle, PETSC_MAX_PATH_LEN, "%s/saddle.h5", dir));
-  /* the rungs, the scene's radius in the ladder's box, the scene itself */
+  /* the rungs, the scene's radius in the ladder's box, the scene itself (its radius and its box
+   * in one stage wander off: tools/report/2026-12-24-paper-path.md) */
   PetscReal radii[LADDER_MAX + 2];
   PetscInt  n = 0;
   for (PetscInt i = 0; i < st->tp.nladder; i++) radii[n++] = st->tp.ladder[i];
@@ -403,7 +404,7 @@ static PetscErrorCode Ladder(Str *st, char saddle[PETSC_MAX_PATH_LEN])
     PetscBool own = (PetscBool)(i == n);
     if (own) sk = st->s;
     else StageScene(&st->s, radii[i], &st->tp, &sk);
-    if (SameGrid(&sk, &below) || (own && SameGrid(&sk, &below))) continue;
+    if (SameGrid(&sk, &below)) continue;
     if (!own && i == n - 1 && !st->tp.nbox) continue; /* the scene's radius in its own box: the last stage */
     PetscCall(PetscSNPrintf(dir, sizeof dir, "%s/stage_%02d", st->run.o.dir, (int)++k));
     PetscCall(RunStage(st, k, &sk, &below, saddle, dir));
@@ -564,13 +565,14 @@ static PetscErrorCode RemoveKept(MPI_Comm comm, const char *path)
 }
 
 /* A branch being traced, kept every -checkpoint_every points in DIR/branch_B.part.h5 (through a
- * temporary name): its points with their records and the state to go on from. */
+ * temporary name), and at the last point -trace_points allows: its points with their records and
+ * the state to go on from. */
 typedef struct {
   Str     *st;
   PetscInt b;
 } BranchKeeper;
 
-static PetscErrorCode KeepBranch(void *ctx, const TraceBranch *cbr)
+static PetscErrorCode KeepBranch(void *ctx, const TraceBranch *cbr, PetscBool last)
 {
   BranchKeeper *bk = ctx;
   Str          *st = bk->st;
@@ -582,7 +584,7 @@ static PetscErrorCode KeepBranch(void *ctx, const TraceBranch *cbr)
   char        (*names)[16], path[PETSC_MAX_PATH_LEN];
 
   PetscFunctionBeginUser;
-  if (n % st->run.o.ckpt_every) PetscFunctionReturn(PETSC_SUCCESS);
+  if (!last && n % st->run.o.ckpt_every) PetscFunctionReturn(PETSC_SUCCESS);
   PetscCall(PetscMalloc4(n + 1, &f, n + 1, &t, n, &wall, n, &names));
   for (PetscInt i = 0; i < n; i++) {
     wall[i] = (PetscReal)br->pt[i].wall;

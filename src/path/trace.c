@@ -233,153 +233,217 @@ static PetscErrorCode DownhillMode(StepContext *ctx, Image *im, Vec downhill, Ve
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode TraceDown(StepContext *points, StepContext *ends, Image *im, Vec saddle, Vec mode, PetscReal sign, const TraceOptions *o, TraceBranch *br)
-{
-  EnergyModel *em = points->em;
-  MPI_Comm     comm = em->grid->comm;
+/* A branch's walk down: its last three points, the step, and what the stop rule has seen. */
+typedef struct {
+  EnergyModel *em;
   Scratch      sc;
-  PetscReal    gmax = 0, gcur = 0, gamma0 = im->con.gamma, dp0 = im->con.dp, ellk = o->ell_first, dcur = 0, dprev = 0, nm;
-  Vec          xcur = saddle, xprev = NULL, xprev2 = NULL;
-  PetscInt     k = br->n, tries = 0, fits = 0, fkits = 0, resumes = 0;
-  PetscBool    inside = PETSC_FALSE, fresh = (PetscBool)!k; /* fresh: the first point off a saddle */
-  PetscReal    eprobe = PETSC_MAX_REAL; /* after a resume, the energy its first point must be below */
-  PetscInt     far_at = -1;             /* the free Newton from this point landed beyond a step */
-  TracePoint   far    = {0};
-  Vec          farx = NULL;
-  PetscReal    far_gamma = 0, far_dp = 0;
-  double       fwall = 0;
+  Vec          xcur, xprev, xprev2; /* the last points (the saddle counts as one) */
+  PetscReal    dcur, dprev;         /* their chords */
+  PetscReal    gcur, gmax;          /* the last point's gradient, the branch's largest */
+  PetscReal    ellk;                /* the next step */
+  PetscBool    fresh;               /* the next point is the first off a saddle or a corner */
+  PetscReal    eprobe;              /* after a resume, the energy its first point must be below */
+  PetscInt     resumes;
+  PetscInt     tries, fits, fkits; /* the attempts at the next point so far, their iterations */
+  double       fwall;
+  PetscInt     far_at; /* the free Newton from this point landed beyond a step: */
+  TracePoint   far;    /* its end, kept */
+  Vec          farx;
+  PetscReal    far_gamma, far_dp;
+} Walk;
+
+/* what an attempt at the next point found */
+typedef enum { NEXT_POINT, NEXT_HALVED, NEXT_INSIDE, NEXT_MINIMUM, NEXT_NONE } Next;
+
+/* The walk from the saddle along sign times its mode, or from a kept branch's last point. */
+static PetscErrorCode WalkStart(EnergyModel *em, Image *im, Vec saddle, Vec mode, PetscReal sign, const TraceOptions *o, TraceBranch *br, Walk *w)
+{
+  PetscInt  k = br->n;
+  PetscReal nm;
 
   PetscFunctionBeginUser;
-  sc.t = br->s.t;
-  Vec *v[] = {&sc.pivot, &sc.g, &sc.d};
+  PetscCall(PetscMemzero(w, sizeof *w));
+  w->em = em, w->sc.t = br->s.t, w->xcur = saddle, w->ellk = o->ell_first, w->fresh = (PetscBool)!k, w->eprobe = PETSC_MAX_REAL, w->far_at = -1;
+  Vec *v[] = {&w->sc.pivot, &w->sc.g, &w->sc.d};
   for (size_t i = 0; i < sizeof v / sizeof v[0]; i++) PetscCall(VecDuplicate(saddle, v[i]));
   if (k) { /* a kept branch: the state after its last point */
-    for (PetscInt i = 0; i < k; i++) gmax = PetscMax(gmax, br->pt[i].g);
-    gcur = br->pt[k - 1].g, dcur = br->pt[k - 1].chord, dprev = k > 1 ? br->pt[k - 2].chord : 0;
-    xcur = br->x[k - 1], xprev = k > 1 ? br->x[k - 2] : saddle, xprev2 = k > 2 ? br->x[k - 3] : k > 1 ? saddle : NULL;
-    ellk = br->s.ellk, resumes = br->s.resumes, im->con.gamma = br->s.gamma, im->con.dp = br->s.dp;
+    for (PetscInt i = 0; i < k; i++) w->gmax = PetscMax(w->gmax, br->pt[i].g);
+    w->gcur = br->pt[k - 1].g, w->dcur = br->pt[k - 1].chord, w->dprev = k > 1 ? br->pt[k - 2].chord : 0;
+    w->xcur = br->x[k - 1], w->xprev = k > 1 ? br->x[k - 2] : saddle, w->xprev2 = k > 2 ? br->x[k - 3] : k > 1 ? saddle : NULL;
+    w->ellk = br->s.ellk, w->resumes = br->s.resumes, im->con.gamma = br->s.gamma, im->con.dp = br->s.dp;
   } else {
     PetscCall(Norm(em, mode, &nm));
-    PetscCall(VecAXPBY(sc.t, sign / nm, 0, mode)); /* off the saddle: its unstable mode */
+    PetscCall(VecAXPBY(w->sc.t, sign / nm, 0, mode)); /* off the saddle: its unstable mode */
   }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode WalkDestroy(Walk *w)
+{
+  PetscFunctionBeginUser;
+  Vec *v[] = {&w->sc.pivot, &w->sc.g, &w->sc.d, &w->farx};
+  for (size_t i = 0; i < sizeof v / sizeof v[0]; i++) PetscCall(VecDestroy(v[i]));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* One attempt at point k + 1 at the step w->ellk: the start predicted on the sphere about the
+ * pivot x_k + (step/2) t, its far side, then Newton. NEXT_POINT: found and kept to, im->phi is
+ * it and *p its record; otherwise im is back at x_k, and br->why says why when the branch stops
+ * here. */
+static PetscErrorCode Attempt(StepContext *points, Image *im, const TraceOptions *o, PetscInt k, TraceBranch *br, Walk *w, Next *next, TracePoint *p)
+{
+  EnergyModel *em = w->em;
+  Scratch     *sc = &w->sc;
+  double       t0 = MPI_Wtime();
+  PetscReal    step = w->ellk, radius = step / 2, gn, cth, th, chord;
+  PetscInt     its, kits;
+  PetscBool    ok;
+  PetscReal    gamma = im->con.gamma, dp = im->con.dp; /* a retry starts from the old point's */
+
+  PetscFunctionBeginUser;
+  PetscCall(VecWAXPY(sc->pivot, radius, sc->t, w->xcur));
+  PetscCall(Predict(em, w->xprev2, w->xprev, w->xcur, w->dprev, w->dcur, step, radius, sc, im->phi));
+  /* converged at rtol of the gradient being left; off the saddle, whose gradient is round-off,
+   * of the start's */
+  if (w->fresh) PetscCall(Gradient(points, im, sc->g, &w->gcur));
+  PetscReal tol = PetscMax(o->rtol * w->gcur, RoundoffFloor(em));
+  /* the Krylov solves only as tight as the point's tolerance needs (StepAsk.target); where
+   * that fails (in a flat valley), the same step with full ones before a halving */
+  PetscCall(SolvePoint(points, im, &(StepAsk){.role = STEP_SPHERE, .pivot = sc->pivot, .radius = radius, .target = tol}, tol, o->its, &ok, &its, &kits));
+  if (!ok) {
+    w->fits += its, w->fkits += kits;
+    PetscCall(Predict(em, w->xprev2, w->xprev, w->xcur, w->dprev, w->dcur, step, radius, sc, im->phi));
+    im->con.gamma = gamma, im->con.dp = dp;
+    PetscCall(SolvePoint(points, im, &(StepAsk){.role = STEP_SPHERE, .pivot = sc->pivot, .radius = radius}, tol, o->its, &ok, &its, &kits));
+  }
+  PetscReal mu = im->mu;
+  PetscCall(Gradient(points, im, sc->g, &gn));
+  PetscCall(VecWAXPY(sc->d, -1.0, w->xcur, im->phi));
+  PetscCall(Norm(em, sc->d, &chord));
+  PetscCall(ModelInner(em, sc->t, sc->g, &cth)); /* the turn of the downhill direction over the step */
+  cth = -cth / gn, th = PetscAcosReal(PetscMax(-1, PetscMin(1, cth)));
+  w->fits += its, w->fkits += kits, w->fwall += MPI_Wtime() - t0, w->tries++;
+  /* found: converged on the sphere's far side. The minimum within the step: the multiplier <= 0
+   * (the gradient points back at the pivot) at a small gradient; at a large one it is another
+   * stationary point on the sphere, and the step is too long. Not read on the first point
+   * off a saddle. */
+  PetscBool found  = (PetscBool)(ok && chord >= TRACE_CHORD_MIN * step);
+  PetscBool inside = (PetscBool)(found && !(mu > 0) && !w->fresh && gn < 0.5 * w->gmax && gn < 4 * w->gcur);
+  /* the turn is not read on a fresh point either: at a stationary point the downhill direction
+   * is not defined, and the path may turn a corner there (into a flat valley) */
+  PetscBool good = (PetscBool)(found && (inside || (mu > 0 && (w->fresh || th <= o->theta_max))));
+  /* a resume's first point: if the far side slopes back at a small gradient (or lies higher),
+   * the last point is in the minimum's basin */
+  PetscBool minimum = (PetscBool)(found && w->fresh && w->eprobe < PETSC_MAX_REAL && ((!(mu > 0) && gn < 0.5 * w->gmax && gn < 4 * br->pt[k - 1].g) || im->e.E >= w->eprobe));
+  PetscCall(PetscInfo(NULL, "trace: point %d: step %.4g E %.10f |g| %.3e mu %+.3e chord %.4f turn %.3f; %d Newton, %d Krylov%s\n", (int)(k + 1), (double)step, (double)im->e.E, (double)gn, (double)mu, (double)chord, (double)th, (int)its, (int)kits, good ? "" : " (retried at half the step)"));
+  if (good && !inside && !minimum) {
+    *p       = (TracePoint){PETSC_FALSE, im->e.E, gn, mu, step, th, chord, w->fits, w->fkits, w->tries, w->fwall};
+    w->fits = w->fkits = w->tries = 0, w->fwall = 0;
+    *next = NEXT_POINT;
+    PetscFunctionReturn(PETSC_SUCCESS);
+  }
+  PetscCall(VecCopy(w->xcur, im->phi));
+  im->con.gamma = gamma, im->con.dp = dp;
+  if (minimum) {
+    PetscCall(PetscSNPrintf(br->why, sizeof br->why, "the minimum within the step after %d points (along its lowest mode the energy rises)", (int)k));
+    *next = NEXT_MINIMUM;
+  } else if (inside) {
+    PetscCall(PetscSNPrintf(br->why, sizeof br->why, "the minimum within the step after %d points (the sphere's multiplier %.2e <= 0)", (int)k, (double)mu));
+    *next = NEXT_INSIDE;
+  } else if (w->tries > o->halvings) {
+    PetscCall(PetscSNPrintf(br->why, sizeof br->why, "point %d not found in %d halvings of its step, down to %.3g", (int)(k + 1), (int)o->halvings, (double)w->ellk));
+    *next = NEXT_NONE;
+  } else w->ellk /= 2, *next = NEXT_HALVED;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* The point found (im->phi, record p) appended as point k + 1, the walk moved to it: the
+ * downhill direction there, the next step from the turn. */
+static PetscErrorCode Advance(Image *im, const TraceOptions *o, TracePoint *p, TraceBranch *br, Walk *w)
+{
+  PetscInt k;
+
+  PetscFunctionBeginUser;
+  PetscCall(TraceBranchAppend(br, im->phi, p));
+  k = br->n, w->fresh = PETSC_FALSE;
+  if (o->monitor) PetscCall(o->monitor(o->monitor_ctx, k, p));
+  w->xprev2 = w->xprev, w->xprev = w->xcur, w->xcur = br->x[br->n - 1], w->gcur = p->g, w->gmax = PetscMax(w->gmax, p->g);
+  w->dprev = w->dcur, w->dcur = p->chord;
+  PetscCall(VecAXPBY(w->sc.t, -1 / p->g, 0, w->sc.g));
+  w->ellk = PetscMin(o->ell, w->ellk * PetscMin(2, PetscMax(0.5, o->theta / PetscMax(p->turn, 1e-12))));
+  br->s.ellk = w->ellk, br->s.resumes = w->resumes, br->s.gamma = im->con.gamma, br->s.dp = im->con.dp;
+  if (br->keep) PetscCall(br->keep(br->keep_ctx, br, k == o->points));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* The stop rule fired after point k. Its picture, the minimum within the ball, needs every
+ * curvature positive; where the gradient has fallen nearly to 0 the branch may instead have come
+ * to a flat valley (or another saddle) that the step crossed, its minimum far down, where a free
+ * Newton is costly. The lowest curvature decides; where it is positive and the free Newton still
+ * goes beyond a step, the valley curves up: the branch goes on too. *on: it goes on along the
+ * mode (w->sc.t); otherwise im->phi is the minimum and *end its record. */
+static PetscErrorCode LowestModeDecides(StepContext *points, StepContext *ends, Image *im, const TraceOptions *o, PetscInt k, TraceBranch *br, Walk *w, PetscBool *on, TracePoint *end)
+{
+  PetscReal rho, gamma = im->con.gamma, dp = im->con.dp;
+
+  PetscFunctionBeginUser;
+  PetscCall(DownhillMode(points, im, w->sc.t, w->sc.d, &rho));
+  *on = (PetscBool)!(rho > 0);
+  if (!*on) {
+    PetscCall(FreeMinimum(ends, im, w->xcur, w->gmax, o, w->sc.g, end));
+    *on = (PetscBool)(end->chord > o->ell);
+    if (*on) { /* kept: should the branch end at this point after all, this is its end */
+      if (!w->farx) PetscCall(VecDuplicate(w->xcur, &w->farx));
+      PetscCall(VecCopy(im->phi, w->farx));
+      w->far = *end, w->far_at = k, w->far_gamma = im->con.gamma, w->far_dp = im->con.dp;
+      PetscCall(PetscInfo(NULL, "trace: the free Newton from point %d landed %.4g away, beyond the largest step\n", (int)k, (double)end->chord));
+      PetscCall(VecCopy(w->xcur, im->phi));
+      im->con.gamma = gamma, im->con.dp = dp;
+    }
+  }
+  PetscCall(PetscInfo(NULL, "trace: after point %d the stop rule fired; the lowest curvature there %.3e%s\n", (int)k, (double)rho, *on ? ", the branch goes on along it" : ""));
+  if (*on) { /* along the mode, as from a saddle */
+    PetscCall(VecCopy(w->sc.d, w->sc.t));
+    w->ellk = o->ell_first, w->xprev2 = NULL, w->fresh = PETSC_TRUE, w->resumes++, w->eprobe = br->pt[k - 1].E, w->tries = 0;
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode TraceDown(StepContext *points, StepContext *ends, Image *im, Vec saddle, Vec mode, PetscReal sign, const TraceOptions *o, TraceBranch *br)
+{
+  MPI_Comm  comm = points->em->grid->comm;
+  PetscReal gamma0 = im->con.gamma, dp0 = im->con.dp;
+  PetscInt  k = br->n;
+  Walk      w;
+
+  PetscFunctionBeginUser;
+  PetscCall(WalkStart(points->em, im, saddle, mode, sign, o, br, &w));
   for (;;) {
+    Next       next = NEXT_POINT;
+    TracePoint p, end;
+    PetscBool  on = PETSC_FALSE;
     PetscCall(PetscSNPrintf(br->why, sizeof br->why, "-trace_points %d reached", (int)o->points));
-    PetscBool minimum = PETSC_FALSE; /* a resume's first point went up: the last point is at the minimum */
-    if (!fresh) eprobe = PETSC_MAX_REAL;
-    inside            = PETSC_FALSE;
+    if (!w.fresh) w.eprobe = PETSC_MAX_REAL;
     while (k < o->points) {
-      double    t0 = MPI_Wtime();
-      PetscReal step = ellk, radius = step / 2, gn, cth, th, chord;
-      PetscInt  its, kits;
-      PetscBool ok;
-      PetscReal gamma = im->con.gamma, dp = im->con.dp; /* a retry starts from the old point's */
-      /* the pivot x_k + (step/2) t, the start on the sphere's far side: x_k + step t */
-      PetscCall(VecWAXPY(sc.pivot, radius, sc.t, xcur));
-      PetscCall(Predict(em, xprev2, xprev, xcur, dprev, dcur, step, radius, &sc, im->phi));
-      /* converged at rtol of the gradient being left; off the saddle, whose gradient is round-off,
-       * of the start's */
-      if (fresh) PetscCall(Gradient(points, im, sc.g, &gcur));
-      PetscReal tol = PetscMax(o->rtol * gcur, RoundoffFloor(em));
-      /* the Krylov solves only as tight as the point's tolerance needs (StepAsk.target); where
-       * that fails (in a flat valley), the same step with full ones before a halving */
-      PetscCall(SolvePoint(points, im, &(StepAsk){.role = STEP_SPHERE, .pivot = sc.pivot, .radius = radius, .target = tol}, tol, o->its, &ok, &its, &kits));
-      if (!ok) {
-        PetscInt its2, kits2;
-        fits += its, fkits += kits;
-        PetscCall(Predict(em, xprev2, xprev, xcur, dprev, dcur, step, radius, &sc, im->phi));
-        im->con.gamma = gamma, im->con.dp = dp;
-        PetscCall(SolvePoint(points, im, &(StepAsk){.role = STEP_SPHERE, .pivot = sc.pivot, .radius = radius}, tol, o->its, &ok, &its2, &kits2));
-        its = its2, kits = kits2;
-      }
-      PetscReal mu = im->mu;
-      PetscCall(Gradient(points, im, sc.g, &gn));
-      PetscCall(VecWAXPY(sc.d, -1.0, xcur, im->phi));
-      PetscCall(Norm(em, sc.d, &chord));
-      PetscCall(ModelInner(em, sc.t, sc.g, &cth)); /* the turn of the downhill direction over the step */
-      cth = -cth / gn, th = PetscAcosReal(PetscMax(-1, PetscMin(1, cth)));
-      fits += its, fkits += kits, fwall += MPI_Wtime() - t0, tries++;
-      /* found: converged on the sphere's far side. The minimum within the step: the multiplier <= 0
-       * (the gradient points back at the pivot) at a small gradient; at a large one it is another
-       * stationary point on the sphere, and the step is too long. Not read on the first point
-       * off a saddle. */
-      PetscBool found = (PetscBool)(ok && chord >= TRACE_CHORD_MIN * step);
-      inside          = (PetscBool)(found && !(mu > 0) && !fresh && gn < 0.5 * gmax && gn < 4 * gcur);
-      /* the turn is not read on a fresh point either: at a stationary point the downhill direction
-       * is not defined, and the path may turn a corner there (into a flat valley) */
-      PetscBool good  = (PetscBool)(found && (inside || (mu > 0 && (fresh || th <= o->theta_max))));
-      /* a resume's first point: if the far side slopes back at a small gradient (or lies higher),
-       * the last point is in the minimum's basin */
-      minimum         = (PetscBool)(found && fresh && eprobe < PETSC_MAX_REAL && ((!(mu > 0) && gn < 0.5 * gmax && gn < 4 * br->pt[k - 1].g) || im->e.E >= eprobe));
-      PetscCall(PetscInfo(NULL, "trace: point %d: step %.4g E %.10f |g| %.3e mu %+.3e chord %.4f turn %.3f; %d Newton, %d Krylov%s\n", (int)(k + 1), (double)step, (double)im->e.E, (double)gn, (double)mu, (double)chord, (double)th, (int)its, (int)kits, good ? "" : " (retried at half the step)"));
-      if (!good || inside || minimum) {
-        PetscCall(VecCopy(xcur, im->phi));
-        im->con.gamma = gamma, im->con.dp = dp;
-        if (minimum) {
-          PetscCall(PetscSNPrintf(br->why, sizeof br->why, "the minimum within the step after %d points (along its lowest mode the energy rises)", (int)k));
-          break;
-        }
-        if (inside) {
-          PetscCall(PetscSNPrintf(br->why, sizeof br->why, "the minimum within the step after %d points (the sphere's multiplier %.2e <= 0)", (int)k, (double)mu));
-          break;
-        }
-        if (tries > o->halvings) {
-          PetscCall(PetscSNPrintf(br->why, sizeof br->why, "point %d not found in %d halvings of its step, down to %.3g", (int)(k + 1), (int)o->halvings, (double)ellk));
-          break;
-        }
-        ellk /= 2;
-        continue;
-      }
-      TracePoint p = {PETSC_FALSE, im->e.E, gn, mu, step, th, chord, fits, fkits, tries, fwall};
-      fits = fkits = tries = 0, fwall = 0;
-      PetscCall(TraceBranchAppend(br, im->phi, &p));
-      k++, fresh = PETSC_FALSE;
-      if (o->monitor) PetscCall(o->monitor(o->monitor_ctx, k, &p));
-      xprev2 = xprev, xprev = xcur, xcur = br->x[br->n - 1], gcur = gn, gmax = PetscMax(gmax, gn);
-      dprev = dcur, dcur = chord;
-      PetscCall(VecAXPBY(sc.t, -1 / gn, 0, sc.g));
-      ellk = PetscMin(o->ell, ellk * PetscMin(2, PetscMax(0.5, o->theta / PetscMax(th, 1e-12))));
-      br->s.ellk = ellk, br->s.resumes = resumes, br->s.gamma = im->con.gamma, br->s.dp = im->con.dp;
-      if (br->keep) PetscCall(br->keep(br->keep_ctx, br));
+      PetscCall(Attempt(points, im, o, k, br, &w, &next, &p));
+      if (next == NEXT_HALVED) continue;
+      if (next != NEXT_POINT) break;
+      PetscCall(Advance(im, o, &p, br, &w));
+      k++;
     }
     im->con.gamma = k ? im->con.gamma : gamma0, im->con.dp = k ? im->con.dp : dp0;
     PetscCheck(k > 0, comm, PETSC_ERR_NOT_CONVERGED, "trace: no point found off the saddle (%s); a shorter -trace_ell?", br->why);
-    PetscCheck(k < o->points || inside || minimum, comm, PETSC_ERR_NOT_CONVERGED, "trace: -trace_points %d reached at E %.10f, |g| %.3e, short of the minimum; the branch is kept: restart with a larger -trace_points", (int)o->points, (double)br->pt[k - 1].E, (double)gcur);
-    TracePoint end;
-    if (inside && !minimum && resumes < TRACE_RESUMES) {
-      /* The stop rule's picture, the minimum within the ball, needs every curvature positive;
-       * where the gradient has fallen nearly to 0 the branch may instead have come to a flat
-       * valley (or another saddle) that the step crossed, its minimum far down, where a free
-       * Newton is costly. The lowest curvature decides; where it is positive and the free
-       * Newton still goes beyond a step, the valley curves up: the branch goes on too. */
-      PetscReal rho, gamma = im->con.gamma, dp = im->con.dp;
-      PetscCall(DownhillMode(points, im, sc.t, sc.d, &rho));
-      PetscBool on = (PetscBool)!(rho > 0);
-      if (!on) {
-        PetscCall(FreeMinimum(ends, im, xcur, gmax, o, sc.g, &end));
-        on = (PetscBool)(end.chord > o->ell);
-        if (on) { /* kept: should the branch end at this point after all, this is its end */
-          if (!farx) PetscCall(VecDuplicate(xcur, &farx));
-          PetscCall(VecCopy(im->phi, farx));
-          far = end, far_at = k, far_gamma = im->con.gamma, far_dp = im->con.dp;
-          PetscCall(PetscInfo(NULL, "trace: the free Newton from point %d landed %.4g away, beyond the largest step\n", (int)k, (double)end.chord));
-          PetscCall(VecCopy(xcur, im->phi));
-          im->con.gamma = gamma, im->con.dp = dp;
-        }
-      }
-      PetscCall(PetscInfo(NULL, "trace: after point %d the stop rule fired; the lowest curvature there %.3e%s\n", (int)k, (double)rho, on ? ", the branch goes on along it" : ""));
-      if (on) {
-        PetscCall(VecCopy(sc.d, sc.t));
-        ellk = o->ell_first, xprev2 = NULL, fresh = PETSC_TRUE, resumes++, eprobe = br->pt[k - 1].E, tries = 0;
-        continue;
-      }
-    } else if (far_at == k) { /* the free Newton from here is known */
-      PetscCall(VecCopy(farx, im->phi));
-      end = far, im->con.gamma = far_gamma, im->con.dp = far_dp;
-    } else PetscCall(FreeMinimum(ends, im, xcur, gmax, o, sc.d, &end));
+    PetscCheck(next != NEXT_POINT, comm, PETSC_ERR_NOT_CONVERGED, "trace: -trace_points %d reached at E %.10f, |g| %.3e, short of the minimum; the branch is kept: restart with a larger -trace_points", (int)o->points, (double)br->pt[k - 1].E, (double)w.gcur);
+    if (next == NEXT_INSIDE && w.resumes < TRACE_RESUMES) {
+      PetscCall(LowestModeDecides(points, ends, im, o, k, br, &w, &on, &end));
+      if (on) continue;
+    } else if (w.far_at == k) { /* the free Newton from here is known */
+      PetscCall(VecCopy(w.farx, im->phi));
+      end = w.far, im->con.gamma = w.far_gamma, im->con.dp = w.far_dp;
+    } else PetscCall(FreeMinimum(ends, im, w.xcur, w.gmax, o, w.sc.d, &end));
     PetscCall(TraceBranchAppend(br, im->phi, &end));
     break;
   }
-  for (size_t i = 0; i < sizeof v / sizeof v[0]; i++) PetscCall(VecDestroy(v[i]));
-  PetscCall(VecDestroy(&farx));
+  PetscCall(WalkDestroy(&w));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
