@@ -135,13 +135,19 @@ def factored(runs, check):
     modes the pair charges 4c); and started from a shift below K's lowest eigenvalue, CG finds K
     indefinite, the shift is raised, and the run lands on the same state."""
     ref, _ = runs.relax(capsule(20) + NEWTON + ["-rtol", "1e-8"])
-    # measured 2026-12-17: 11 iterations of 23 Krylov iterations each; the pair 11 of 130
+    # measured 2026-12-24: 11 iterations of 25 Krylov iterations each (bulk: 23); the pair 11 of 130
     s, _ = runs.relax(capsule(20) + NEWTON + ["-rtol", "1e-8", "-newton_pc", "helmholtz"])
     gap = abs(s["E"] / ref["E"] - 1)
     check(ref["status"] == s["status"] == "converged" and gap < 1e-10 and ref["solver_its_per_step"] <= 0.3 * s["solver_its_per_step"],
           "newton -newton_pc factored, capsule R = 20: %d iterations of %.0f Krylov iterations each, the Helmholtz pair %d of %.0f "
           "(need converged, at most 0.3 as many Krylov iterations), E %.1e apart (need < 1e-10)"
           % (ref["steps"], ref["solver_its_per_step"], s["steps"], s["solver_its_per_step"], gap))
+    # the K solves under the bulk's (2 - Lap_2) instead of the cycle on K: the same state
+    s, _ = runs.relax(capsule(20) + NEWTON + ["-rtol", "1e-8", "-newton_factored_cycle", "bulk"])
+    gap = abs(s["E"] / ref["E"] - 1)
+    check(s["status"] == "converged" and gap < 1e-10,
+          "newton -newton_factored_cycle bulk, capsule R = 20: %s after %d iterations of %.0f Krylov iterations each (the cycle on K: %d of %.0f), "
+          "E %.1e apart (need converged, < 1e-10)" % (s["status"], s["steps"], s["solver_its_per_step"], ref["steps"], ref["solver_its_per_step"], gap))
     out = runs.folder()
     rc, log, err = runs.raw(capsule(20) + NEWTON + ["-rtol", "1e-8", "-newton_factored_shift", "0.001", "-info", ":ksp", "-out", out])
     raised = (log + err).count("sigma raised")
@@ -188,6 +194,7 @@ def stop(runs, check):
         ("dt cap below dt", base + ["-newton_dt_max", "10"], "-newton_dt_max: expected a largest pseudo-time step >= -dt"),
         ("coarse spacing below eps", base + ["-newton_deflate", "0.5"], "-newton_deflate: expected a coarse spacing >= 1 (eps), or 0 for none"),
         ("no shift", base + ["-newton_factored_shift", "0"], "-newton_factored_shift: expected a shift > 0"),
+        ("unknown K cycle", base + ["-newton_factored_cycle", "amg"], "-newton_factored_cycle: expected k|bulk"),
     ]
     for what, a, want in cases:
         out = runs.folder()

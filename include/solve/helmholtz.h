@@ -35,6 +35,9 @@ typedef struct {
  * rank. */
 PetscErrorCode HelmholtzCreate(Grid *g, PetscReal s, HelmholtzSolver type, PetscReal tol, PetscInt maxit, Helmholtz *H);
 PetscErrorCode HelmholtzDestroy(Helmholtz *H);
+/* Re-assemble the matrix as r_i (c_i - s Lap_2), c a cell-varying coefficient, and set its cycle
+ * up again (PFMG, SMG or Jacobi, not the transform). HelmholtzApply and Laplacian then see it. */
+PetscErrorCode HelmholtzSetDiagonal(Helmholtz *H, Vec c);
 /* y = (I - s Lap_2) x (the assembled operator, for matrix-free products with Lap_2). */
 PetscErrorCode HelmholtzApply(Helmholtz *H, Vec x, Vec y);
 /* y = Lap_2 x = (x - (I - s Lap_2) x) / s, from the assembled operator (x and y distinct). */

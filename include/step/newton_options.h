@@ -6,6 +6,9 @@
 
 typedef enum { NEWTON_PC_HELMHOLTZ, NEWTON_PC_LINEARIZED, NEWTON_PC_FACTORED } NewtonPCKind;
 extern const char *const NewtonPCNames[];
+/* the factored preconditioner's K solves: CG under a multigrid cycle on K, or under (2 - Lap_2) */
+typedef enum { NEWTON_CYCLE_K, NEWTON_CYCLE_BULK } NewtonCycleKind;
+extern const char *const NewtonCycleNames[];
 /* the Jacobian-vector product: a finite difference of F, or the second variation */
 typedef enum { NEWTON_JACOBIAN_FD, NEWTON_JACOBIAN_ANALYTIC } NewtonJacobianKind;
 extern const char *const NewtonJacobianNames[];
@@ -24,6 +27,7 @@ typedef struct {
   PetscReal          dt_max;
   PetscReal          deflate; /* the shape-mode coarse grid's spacing (eps); 0: none */
   PetscReal          shift;   /* K's shift in the factored preconditioner */
+  NewtonCycleKind    cycle;   /* what preconditions its K solves */
   NewtonUpdateKind   update;
   NewtonMeritKind    merit;
   /* a path's images (newton_method.c): the cap of the interior images' pseudo-time step, and the

@@ -139,7 +139,9 @@ static PetscErrorCode OpCreate(StepContext *ctx, Image *im, PetscBool factored, 
   PetscCall(HelmholtzCreate(ctx->em->grid, 0.5, ctx->opt.solver, ctx->opt.solver_tol, 200, &op->H));
   op->factored = factored;
   if (op->factored) {
-    PetscCall(FactoredCreate(&op->H, ctx->em->m, ctx->opt.newton.shift, MODEL_BENDING_C, ctx->R, &op->fac));
+    /* the bulk cycle whatever -newton_factored_cycle: under the cycle on K, LOBPCG stalls short
+     * of the mode (the preconditioned residual adds nothing to the Ritz vector; src/README.md) */
+    PetscCall(FactoredCreate(&op->H, ctx->em->m, ctx->opt.newton.shift, MODEL_BENDING_C, PETSC_FALSE, ctx->R, &op->fac));
     PetscCall(FactoredPrepare(&op->fac, im->phi, 0));
   }
   PetscFunctionReturn(PETSC_SUCCESS);

@@ -67,6 +67,7 @@ const KeyInfo VesicleKeys[] = {
   {"newton_jacobian", NULL, NewtonJacobianNames, "fd", {{0}}, NULL, "", RS, "newton: finite-difference or analytic Jacobian", NULL},
   {"newton_dt_max", "REAL", NULL, "1e10", {{0}}, NULL, "tau", RS, "newton: largest pseudo-time step", NULL},
   {"newton_factored_shift", "REAL", NULL, "0.1", {{0}}, NULL, "1/eps^2", RS, "newton: the factored preconditioner's shift", NULL},
+  {"newton_factored_cycle", NULL, NewtonCycleNames, "k", {{0}}, NULL, "", RS, "newton: K solves under a cycle on K, or on (2 - Lap_2)", NULL},
   {"newton_deflate", "H", NULL, "0", {{0}}, NULL, "eps", RS, "newton: shape modes of spacing H solved exactly (0: off)", NULL},
   {"newton_update", NULL, NewtonUpdateNames, "profile", {{0}}, NULL, "", RS, "newton: add a step to phi, or to its profile atanh(phi)", NULL},
   {"newton_merit", NULL, NewtonMeritNames, "energy", {{0}}, NULL, "", RS, "newton: what cuts a step", NULL},

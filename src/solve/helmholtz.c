@@ -13,7 +13,8 @@ const char *const HelmholtzSolverChoices[] = {"auto", "pfmg", "smg", "jacobi", "
     PetscCheck(!herr_, PETSC_COMM_SELF, PETSC_ERR_LIB, "hypre error %d in %s", (int)herr_, #call); \
   } while (0)
 
-static PetscErrorCode Assemble(Helmholtz *H)
+/* c: the cell's diagonal coefficient (NULL: 1); the matrix is r_i (c_i - s Lap_2) */
+static PetscErrorCode Assemble(Helmholtz *H, const PetscScalar *c)
 {
   Grid     *g = H->grid;
   PetscInt  dim = g->dim, ns = 2 * dim + 1, n = g->nlocal;
@@ -25,10 +26,10 @@ static PetscErrorCode Assemble(Helmholtz *H)
   for (PetscInt k = 0; k < g->xm[2]; k++)
     for (PetscInt j = 0; j < g->xm[1]; j++)
       for (PetscInt i = 0; i < g->xm[0]; i++) {
-        PetscInt  idx[3] = {g->xs[0] + i, g->xs[1] + j, g->xs[2] + k}, c = i + g->xm[0] * (j + g->xm[1] * k);
-        double   *row    = v + ns * c;
+        PetscInt  idx[3] = {g->xs[0] + i, g->xs[1] + j, g->xs[2] + k}, cell = i + g->xm[0] * (j + g->xm[1] * k);
+        double   *row    = v + ns * cell;
         PetscReal w      = H->rowscale[i];
-        row[0]           = w;
+        row[0]           = c ? w * c[cell] : w;
         for (PetscInt d = 0; d < dim; d++) {
           for (int side = 0; side < 2; side++) {
             PetscBool wall = side ? (PetscBool)(idx[d] == g->N[d] - 1) : (PetscBool)(idx[d] == 0);
@@ -121,7 +122,7 @@ PetscErrorCode HelmholtzCreate(Grid *g, PetscReal s, HelmholtzSolver type, Petsc
   for (HYPRE_Int e = 0; e < 2 * g->dim + 1; e++) HypreCall(HYPRE_StructStencilSetElement(H->stencil, e, offs[e]));
   HypreCall(HYPRE_StructMatrixCreate(g->comm, H->hgrid, H->stencil, &H->A));
   HypreCall(HYPRE_StructMatrixInitialize(H->A));
-  PetscCall(Assemble(H));
+  PetscCall(Assemble(H, NULL));
   HypreCall(HYPRE_StructVectorCreate(g->comm, H->hgrid, &H->b));
   HypreCall(HYPRE_StructVectorCreate(g->comm, H->hgrid, &H->x));
   HypreCall(HYPRE_StructVectorInitialize(H->b));
@@ -133,16 +134,37 @@ PetscErrorCode HelmholtzCreate(Grid *g, PetscReal s, HelmholtzSolver type, Petsc
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode HelmholtzDestroy(Helmholtz *H)
+static void DestroySolver(Helmholtz *H)
 {
-  PetscFunctionBeginUser;
-  if (!H->grid) PetscFunctionReturn(PETSC_SUCCESS);
   if (H->pcg) HYPRE_StructPCGDestroy(H->pcg);
   if (H->pre) {
     if (H->type == SOLVER_PFMG) HYPRE_StructPFMGDestroy(H->pre);
     else if (H->type == SOLVER_SMG) HYPRE_StructSMGDestroy(H->pre);
     else HYPRE_StructJacobiDestroy(H->pre);
   }
+  H->pcg = H->pre = NULL;
+}
+
+/* hypre's cycles keep the coarse operators of their set-up, so a new matrix gets a new solver */
+PetscErrorCode HelmholtzSetDiagonal(Helmholtz *H, Vec c)
+{
+  const PetscScalar *a;
+
+  PetscFunctionBeginUser;
+  PetscCheck(H->type != SOLVER_FFT, H->grid->comm, PETSC_ERR_PLIB, "a cell-varying diagonal needs a multigrid solver, not the transform");
+  PetscCall(VecGetArrayRead(c, &a));
+  PetscCall(Assemble(H, a));
+  PetscCall(VecRestoreArrayRead(c, &a));
+  DestroySolver(H);
+  PetscCall(SetUpSolver(H));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode HelmholtzDestroy(Helmholtz *H)
+{
+  PetscFunctionBeginUser;
+  if (!H->grid) PetscFunctionReturn(PETSC_SUCCESS);
+  DestroySolver(H);
   HYPRE_StructVectorDestroy(H->b);
   HYPRE_StructVectorDestroy(H->x);
   HYPRE_StructMatrixDestroy(H->A);

@@ -8,6 +8,7 @@
 #include "base/options.h"
 
 const char *const NewtonPCNames[]       = {"helmholtz", "linearized", "factored", NULL};
+const char *const NewtonCycleNames[]    = {"k", "bulk", NULL};
 const char *const NewtonJacobianNames[] = {"fd", "analytic", NULL};
 const char *const NewtonUpdateNames[]   = {"linear", "profile", NULL};
 const char *const NewtonMeritNames[]    = {"residual", "energy", NULL};
@@ -47,6 +48,8 @@ PetscErrorCode NewtonOptionsFromOptions(MPI_Comm comm, const StepOptions *so, Ne
   USER_CHECK(o->dt_max >= so->dt, "-newton_dt_max: expected a largest pseudo-time step >= -dt (%g), got %g", (double)so->dt, (double)o->dt_max);
   PetscCall(OptGetReal(comm, "-newton_factored_shift", &o->shift, NULL));
   USER_CHECK(o->shift > 0, "-newton_factored_shift: expected a shift > 0, got %g", (double)o->shift);
+  PetscCall(OptGetChoice(comm, "-newton_factored_cycle", &idx, NULL));
+  o->cycle = (NewtonCycleKind)idx;
   PetscCall(OptGetReal(comm, "-newton_deflate", &o->deflate, NULL));
   /* below eps the hats would resolve the interface's profile, which the pair already gets right */
   USER_CHECK(o->deflate == 0 || o->deflate >= 1, "-newton_deflate: expected a coarse spacing >= 1 (eps), or 0 for none, got %g", (double)o->deflate);
@@ -694,7 +697,7 @@ static PetscErrorCode Create(StepContext *ctx, Image *im, const NewtonOptions *o
   PetscCall(CreateVectors(nt));
   PetscCall(HelmholtzCreate(ctx->em->grid, 0.5, so->solver, so->solver_tol, 200, &nt->H));
   if (o->pc == NEWTON_PC_LINEARIZED) PetscCall(LinearizedCreate(&nt->H, ctx->em->m, so->dt * so->M * MODEL_BENDING_C, so->ksp_rtol, ctx->R, &nt->lin));
-  if (o->pc == NEWTON_PC_FACTORED) PetscCall(FactoredCreate(&nt->H, ctx->em->m, o->shift, MODEL_BENDING_C, ctx->R, &nt->fac));
+  if (o->pc == NEWTON_PC_FACTORED) PetscCall(FactoredCreate(&nt->H, ctx->em->m, o->shift, MODEL_BENDING_C, (PetscBool)(o->cycle == NEWTON_CYCLE_K), ctx->R, &nt->fac));
   if (o->jacobian == NEWTON_JACOBIAN_ANALYTIC) PetscCall(SecondVariationCreate(ctx->em, &nt->sv));
   PetscCall(CreateSolver(nt));
   PetscFunctionReturn(PETSC_SUCCESS);

@@ -1,8 +1,8 @@
 /* -newton_pc factored (newton_factored.h). K = sigma + W'' - Lap_2 is self-adjoint in the r-
  * weighted product of the finite-volume Laplacian, so CG runs on y = sqrt(r) x, where it is
- * symmetric in the Euclidean one; its preconditioner, (2 - Lap_2)^{-1} = (I - Lap_2/2)^{-1} / 2,
- * likewise: the direct solve on one rank, one PFMG cycle on more (a fixed linear map, unlike the
- * PCG solve to a tolerance). */
+ * symmetric in the Euclidean one; its preconditioner likewise: one PFMG cycle on K itself, or
+ * (2 - Lap_2)^{-1} = (I - Lap_2/2)^{-1} / 2 (the direct solve on one rank, a PFMG cycle on more);
+ * a fixed linear map, unlike a PCG solve to a tolerance. */
 #include "step/newton_factored.h"
 #include "model/energy.h"
 
@@ -39,13 +39,13 @@ static PetscErrorCode PCApplyPair(PC pc, Vec y, Vec z)
   PetscFunctionBeginUser;
   PetscCall(PCShellGetContext(pc, &fp));
   PetscCall(VecPointwiseDivide(fp->t1, y, fp->d));
-  PetscCall(HelmholtzPrecondition(fp->H, fp->t1, z));
+  PetscCall(HelmholtzPrecondition(fp->mg ? &fp->HK : fp->H, fp->t1, z));
   PetscCall(VecPointwiseMult(z, z, fp->d));
   PetscCall(VecScale(z, fp->H->s));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode FactoredCreate(Helmholtz *H, PetscReal m, PetscReal sigma, PetscReal c, Vec tmpl, Factored *fp)
+PetscErrorCode FactoredCreate(Helmholtz *H, PetscReal m, PetscReal sigma, PetscReal c, PetscBool cycle_on_k, Vec tmpl, Factored *fp)
 {
   PetscInt     n, N;
   MPI_Comm     comm;
@@ -55,7 +55,7 @@ PetscErrorCode FactoredCreate(Helmholtz *H, PetscReal m, PetscReal sigma, PetscR
 
   PetscFunctionBeginUser;
   PetscCall(PetscMemzero(fp, sizeof *fp));
-  fp->H = H, fp->m = m, fp->sigma = sigma, fp->c = c;
+  fp->H = H, fp->m = m, fp->sigma = sigma, fp->c = c, fp->mg = cycle_on_k;
   PetscCall(PetscObjectGetComm((PetscObject)tmpl, &comm));
   Vec *v[] = {&fp->w, &fp->d, &fp->t1, &fp->t2, &fp->y, &fp->mid};
   for (size_t i = 0; i < sizeof v / sizeof v[0]; i++) PetscCall(VecDuplicate(tmpl, v[i]));
@@ -77,6 +77,10 @@ PetscErrorCode FactoredCreate(Helmholtz *H, PetscReal m, PetscReal sigma, PetscR
   PetscCall(PCShellSetContext(pc, fp));
   PetscCall(PCShellSetApply(pc, PCApplyPair));
   PetscCall(KSPSetFromOptions(fp->ksp));
+  if (fp->mg) { /* its PCG is set up but never run: the cycle alone is the preconditioner */
+    PetscCall(HelmholtzCreate(g, H->s, SOLVER_PFMG, 1e-6, 1, &fp->HK));
+    PetscCall(VecDuplicate(tmpl, &fp->cdiag));
+  }
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -87,6 +91,21 @@ PetscErrorCode FactoredDestroy(Factored *fp)
   for (size_t i = 0; i < sizeof v / sizeof v[0]; i++) PetscCall(VecDestroy(v[i]));
   PetscCall(MatDestroy(&fp->K));
   PetscCall(KSPDestroy(&fp->ksp));
+  if (fp->mg) {
+    PetscCall(HelmholtzDestroy(&fp->HK));
+    PetscCall(VecDestroy(&fp->cdiag));
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode AssembleK(Factored *fp)
+{
+  PetscFunctionBeginUser;
+  if (!fp->mg) PetscFunctionReturn(PETSC_SUCCESS);
+  PetscCall(VecCopy(fp->w, fp->cdiag));
+  PetscCall(VecShift(fp->cdiag, fp->sigma + fp->shift));
+  PetscCall(VecScale(fp->cdiag, fp->H->s));
+  PetscCall(HelmholtzSetDiagonal(&fp->HK, fp->cdiag));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -104,6 +123,7 @@ PetscErrorCode FactoredPrepare(Factored *fp, Vec phi, PetscReal shift)
   for (PetscInt i = 0; i < n; i++) w[i] = ModelWpp(f[i], fp->m);
   PetscCall(VecRestoreArray(fp->w, &w));
   PetscCall(VecRestoreArrayRead(phi, &f));
+  PetscCall(AssembleK(fp));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -130,6 +150,7 @@ static PetscErrorCode SolveK(Factored *fp, Vec b, Vec x)
     PetscCheck(k < FACTORED_RAISES, comm, PETSC_ERR_NOT_CONVERGED, "-newton_pc factored: K = sigma + W'' - Lap_2 is still not positive definite at sigma = %g; raise -newton_factored_shift", (double)fp->sigma);
     fp->sigma *= 2;
     fp->raised++;
+    PetscCall(AssembleK(fp));
     PetscCall(PetscInfo(fp->ksp, "newton_factored: K indefinite, sigma raised to %g\n", (double)fp->sigma));
   }
   PetscCall(VecPointwiseDivide(x, x, fp->d));
