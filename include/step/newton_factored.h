@@ -20,9 +20,9 @@ typedef struct {
   KSP        ksp;
   Vec        w, d, t1, t2, y, mid; /* W''(phi), sqrt(r), scratch */
   PetscInt   its;             /* CG iterations of the last FactoredSolve */
-  PetscBool  mg;              /* precondition K by a PFMG cycle on K itself, not on (2 - Lap_2) */
-  Helmholtz  HK;              /* mg: r (s K) assembled, s = H->s */
-  Vec        cdiag;              /* mg: s (sigma + shift + W'') */
+  PetscBool  mg;              /* CG under a PFMG cycle on K itself, not on (2 - Lap_2) */
+  Helmholtz  HK;              /* mg: r (s K) assembled, s = H->s, set up again per Prepare */
+  Vec        cdiag;           /* mg: s (sigma + shift + W''), HK's diagonal over r */
 } Factored;
 
 /* tmpl gives the layout; the inner KSP takes -newton_factored_ksp_* options. */
