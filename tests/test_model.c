@@ -5,8 +5,9 @@
  * estimate on exact exponentials and the histories it must refuse; anderson checks the mixing's
  * small solve and its end-to-end gain on a linear fixed-point map.
  * hessian checks the second variation (the Newton step's analytic Jacobian) against central
- * differences of mu and dA/dphi, at order 2 in the step.
- * usage: test_model gradient | area_volume | energy_to_go | anderson | hessian */
+ * differences of mu and dA/dphi, at order 2 in the step, also with walls. walls checks the walls'
+ * part of mu against the difference of the energy with and without them (pointwise: exact).
+ * usage: test_model gradient | area_volume | energy_to_go | anderson | hessian | walls */
 #include "model/functional_derivative.h"
 #include "model/shapes.h"
 #include "run/energy_to_go.h"
@@ -28,16 +29,25 @@ typedef struct {
   ShapeType   type;
   PetscReal   L[3], center[3], radius[2], length, m, kG;
   PetscBool   sym[3];
+  PetscInt    walls; /* 0: mirrors; 1: the last direction's lower face solid; 2: a ball substrate */
 } Case;
 
 /* fields smooth under mirroring: shapes centred on a wall, or 12 eps or more from it */
 static const Case cases[] = {
-  {"r-z torus on the wall z = 0, m = 0", 2, SHAPE_TORUS, {30, 20, 0}, {0, 0, 0}, {12, 6}, 0, 0, -1, {0, 1, 0}},
-  {"r-z sphere on the axis and wall z, m = 0.1", 2, SHAPE_SPHERE, {20, 20, 0}, {0, 0, 0}, {8, 0}, 0, 0.1, -1, {0, 1, 0}},
-  {"r-z sphere, k_G = 0, m = -0.05", 2, SHAPE_SPHERE, {20, 44, 0}, {0, 22, 0}, {8, 0}, 0, -0.05, 0, {0, 0, 0}},
-  {"3D sphere in a corner, m = 0.1", 3, SHAPE_SPHERE, {20, 20, 20}, {0, 0, 0}, {8, 0}, 0, 0.1, -1, {1, 1, 1}},
-  {"3D torus in a corner, m = 0", 3, SHAPE_TORUS, {24, 24, 16}, {0, 0, 0}, {8, 4}, 0, 0, -1, {1, 1, 1}},
-  {"3D sphere off the walls, k_G = -0.5", 3, SHAPE_SPHERE, {20, 20, 30}, {0, 0, 15}, {8, 0}, 0, 0, -0.5, {1, 1, 0}},
+  {"r-z torus on the wall z = 0, m = 0", 2, SHAPE_TORUS, {30, 20, 0}, {0, 0, 0}, {12, 6}, 0, 0, -1, {0, 1, 0}, 0},
+  {"r-z sphere on the axis and wall z, m = 0.1", 2, SHAPE_SPHERE, {20, 20, 0}, {0, 0, 0}, {8, 0}, 0, 0.1, -1, {0, 1, 0}, 0},
+  {"r-z sphere, k_G = 0, m = -0.05", 2, SHAPE_SPHERE, {20, 44, 0}, {0, 22, 0}, {8, 0}, 0, -0.05, 0, {0, 0, 0}, 0},
+  {"3D sphere in a corner, m = 0.1", 3, SHAPE_SPHERE, {20, 20, 20}, {0, 0, 0}, {8, 0}, 0, 0.1, -1, {1, 1, 1}, 0},
+  {"3D torus in a corner, m = 0", 3, SHAPE_TORUS, {24, 24, 16}, {0, 0, 0}, {8, 4}, 0, 0, -1, {1, 1, 1}, 0},
+  {"3D sphere off the walls, k_G = -0.5", 3, SHAPE_SPHERE, {20, 20, 30}, {0, 0, 15}, {8, 0}, 0, 0, -0.5, {1, 1, 0}, 0},
+};
+
+/* Shapes in the adhesive band of a solid face or a ball substrate (W = 0.01): 3 eps from the face,
+ * so the mirrored field has a kink that the gradient's order test would see (walls needs none). */
+static const Case wall_cases[] = {
+  {"r-z sphere 3 eps over a solid wall z = 0", 2, SHAPE_SPHERE, {20, 30, 0}, {0, 11, 0}, {8, 0}, 0, 0.05, -1, {0, 0, 0}, 1},
+  {"3D sphere over a solid wall z = 0", 3, SHAPE_SPHERE, {16, 16, 24}, {0, 0, 11}, {8, 0}, 0, 0, -1, {1, 1, 0}, 1},
+  {"3D sphere beside a ball substrate", 3, SHAPE_SPHERE, {16, 16, 24}, {0, 0, 12}, {8, 0}, 0, 0, -1, {1, 1, 0}, 2},
 };
 
 /* A smooth mirror-even perturbation carried by the membrane: (1 - phi^2)^2 keeps it off the
@@ -90,6 +100,15 @@ static PetscErrorCode SceneOfCase(const Case *c, PetscReal h, Scene *s)
   s->shapes[0].type = c->type, s->shapes[0].length = c->length, s->shapes[0].axis = c->dim == 2 ? 1 : 2;
   s->shapes[0].radius[0] = c->radius[0], s->shapes[0].radius[1] = c->radius[1];
   for (int d = 0; d < 3; d++) s->shapes[0].center[d] = c->center[d];
+  if (c->walls) {
+    Walls *w = &s->walls;
+    w->on = PETSC_TRUE, w->W = 0.01, w->range = 4, w->gap = 1, w->stiffness = 0.3;
+    if (c->walls == 1) w->solid[c->dim - 1][0] = PETSC_TRUE;
+    else {
+      w->nsub = 1, w->sub[0].type = SUBSTRATE_SPHERE;
+      w->sub[0].body.type = SHAPE_SPHERE, w->sub[0].body.radius[0] = 2; /* centred at the origin */
+    }
+  }
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -615,15 +634,25 @@ static PetscErrorCode HessianGap(Fixture *M, Vec Hmu, Vec HgA, PetscReal e, Pets
 /* The second variation against central differences of mu and dA/dphi (a quartic and cubic in
  * e plus the exact linear part: the gap is O(e^2)), in r-z and 3D, with and without k_G and m,
  * shapes on walls and the axis: the gap must fall at order 2 in e down to e = 1e-3. */
+static PetscErrorCode HessianCase(const Case *cs);
+
 static PetscErrorCode TestHessian(void)
 {
   PetscFunctionBeginUser;
-  for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+  for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) PetscCall(HessianCase(&cases[c]));
+  for (size_t c = 0; c < sizeof wall_cases / sizeof wall_cases[0]; c++) PetscCall(HessianCase(&wall_cases[c]));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode HessianCase(const Case *cs)
+{
+  PetscFunctionBeginUser;
+  {
     Fixture           M;
     SecondVariation sv;
     Vec             Hmu, HgA;
     PetscReal       gap[3][2], e[3] = {4e-3, 2e-3, 1e-3};
-    PetscCall(FixtureCreate(&cases[c], 0.5, &M));
+    PetscCall(FixtureCreate(cs, 0.5, &M));
     PetscCall(SecondVariationCreate(&M.m.em, &sv));
     PetscCall(VecDuplicate(M.phi, &Hmu));
     PetscCall(VecDuplicate(M.phi, &HgA));
@@ -632,13 +661,84 @@ static PetscErrorCode TestHessian(void)
     for (int r = 0; r < 3; r++) PetscCall(HessianGap(&M, Hmu, HgA, e[r], gap[r]));
     for (int k = 0; k < 2; k++) {
       PetscReal p1 = PetscLog2Real(gap[0][k] / gap[1][k]), p2 = PetscLog2Real(gap[1][k] / gap[2][k]);
-      Check((PetscBool)(PetscMin(p1, p2) >= 1.9 && gap[2][k] < 1e-4), "hessian %-44s %s: |FD - H eta| / |H eta| = %.2e %.2e %.2e at e = 4e-3, 2e-3, 1e-3, orders %.2f %.2f (need >= 1.9, last < 1e-4)", cases[c].name, k ? "d(dA/dphi)" : "d mu      ", (double)gap[0][k], (double)gap[1][k], (double)gap[2][k], (double)p1, (double)p2);
+      Check((PetscBool)(PetscMin(p1, p2) >= 1.9 && gap[2][k] < 1e-4), "hessian %-44s %s: |FD - H eta| / |H eta| = %.2e %.2e %.2e at e = 4e-3, 2e-3, 1e-3, orders %.2f %.2f (need >= 1.9, last < 1e-4)", cs->name, k ? "d(dA/dphi)" : "d mu      ", (double)gap[0][k], (double)gap[1][k], (double)gap[2][k], (double)p1, (double)p2);
     }
     PetscCall(VecDestroy(&Hmu));
     PetscCall(VecDestroy(&HgA));
     PetscCall(SecondVariationDestroy(&sv));
     PetscCall(FixtureDestroy(&M));
   }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* The walls' part of E, mu and the second variation: the model with walls minus the same model
+ * without them, on the same field. E_W is a quartic of phi at each cell, so its difference in e is
+ * exact and <mu_W, eta> must match it to round-off; the central difference of mu_W (a cubic)
+ * against the second variation's wall part falls at order 2. */
+static PetscErrorCode WallCase(const Case *cs)
+{
+  Case            bare = *cs;
+  Fixture         M, M0;
+  Energies        d, d0;
+  SecondVariation sv, sv0;
+  Vec             muW, HW, fd, t;
+  PetscReal       mueta, gap, eW, hgap[3], e[3] = {4e-3, 2e-3, 1e-3}, nn, dd;
+
+  PetscFunctionBeginUser;
+  bare.walls = 0;
+  PetscCall(FixtureCreate(cs, 0.5, &M));
+  PetscCall(FixtureCreate(&bare, 0.5, &M0));
+  PetscCall(VecDuplicate(M.phi, &muW));
+  PetscCall(VecWAXPY(muW, -1.0, M0.dv.muE, M.dv.muE));
+  PetscCall(ModelInner(&M.m.em, muW, M.eta, &mueta));
+  PetscCall(DirectionalDerivative(&M, 1e-3, &d));
+  PetscCall(DirectionalDerivative(&M0, 1e-3, &d0));
+  gap = PetscAbsReal(d.E - d0.E - mueta) / PetscAbsReal(mueta);
+  eW  = PetscAbsReal(M.e.E - M0.e.E - M.e.EW) / PetscAbsReal(M.e.EW);
+  Check((PetscBool)(gap < 1e-9 && eW < 1e-12 && M.e.Acontact > 1), "walls %-40s E_W %.6f, A_contact %.3f: |dE_W - <mu_W,eta>| / |<mu_W,eta>| = %.1e (need < 1e-9), E - E_bare against E_W %.1e (need < 1e-12)", cs->name, (double)M.e.EW, (double)M.e.Acontact, (double)gap, (double)eW);
+  PetscCall(SecondVariationCreate(&M.m.em, &sv));
+  PetscCall(SecondVariationCreate(&M0.m.em, &sv0));
+  PetscCall(VecDuplicate(M.phi, &HW));
+  PetscCall(VecDuplicate(M.phi, &fd));
+  PetscCall(VecDuplicate(M.phi, &t));
+  PetscCall(SecondVariationSetBase(&sv, M.phi));
+  PetscCall(SecondVariationSetBase(&sv0, M0.phi));
+  PetscCall(SecondVariationApply(&sv, M.eta, HW, NULL));
+  PetscCall(SecondVariationApply(&sv0, M0.eta, t, NULL));
+  PetscCall(VecAXPY(HW, -1.0, t));
+  for (int r = 0; r < 3; r++) {
+    Energies en;
+    PetscCall(VecSet(fd, 0));
+    for (int q = 0; q < 2; q++) {
+      PetscReal sgn = q ? -1 : 1;
+      PetscCall(VecWAXPY(M.tmp, sgn * e[r], M.eta, M.phi));
+      PetscCall(DerivativesEvaluate(&M.m.em, M.tmp, &M.dv, &en));
+      PetscCall(DerivativesEvaluate(&M0.m.em, M.tmp, &M0.dv, &en));
+      PetscCall(VecAXPY(fd, sgn / (2 * e[r]), M.dv.muE));
+      PetscCall(VecAXPY(fd, -sgn / (2 * e[r]), M0.dv.muE));
+    }
+    PetscCall(VecAXPY(fd, -1.0, HW));
+    PetscCall(ModelInner(&M.m.em, fd, fd, &dd));
+    PetscCall(ModelInner(&M.m.em, HW, HW, &nn));
+    hgap[r] = PetscSqrtReal(dd / nn);
+  }
+  PetscReal p1 = PetscLog2Real(hgap[0] / hgap[1]), p2 = PetscLog2Real(hgap[1] / hgap[2]);
+  Check((PetscBool)(PetscMin(p1, p2) >= 1.9 && hgap[2] < 1e-4), "walls %-40s d mu_W: |FD - H_W eta| / |H_W eta| = %.2e %.2e %.2e at e = 4e-3, 2e-3, 1e-3, orders %.2f %.2f (need >= 1.9, last < 1e-4)", cs->name, (double)hgap[0], (double)hgap[1], (double)hgap[2], (double)p1, (double)p2);
+  PetscCall(VecDestroy(&muW));
+  PetscCall(VecDestroy(&HW));
+  PetscCall(VecDestroy(&fd));
+  PetscCall(VecDestroy(&t));
+  PetscCall(SecondVariationDestroy(&sv));
+  PetscCall(SecondVariationDestroy(&sv0));
+  PetscCall(FixtureDestroy(&M));
+  PetscCall(FixtureDestroy(&M0));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode TestWalls(void)
+{
+  PetscFunctionBeginUser;
+  for (size_t c = 0; c < sizeof wall_cases / sizeof wall_cases[0]; c++) PetscCall(WallCase(&wall_cases[c]));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -662,7 +762,8 @@ int main(int argc, char **argv)
   else if (!strcmp(what, "energy_to_go")) PetscCall(TestEnergyToGo());
   else if (!strcmp(what, "anderson")) PetscCall(TestAnderson());
   else if (!strcmp(what, "hessian")) PetscCall(TestHessian());
-  else SETERRQ(PETSC_COMM_WORLD, PETSC_ERR_ARG_WRONG, "usage: test_model gradient | area_volume | energy_to_go | anderson | hessian");
+  else if (!strcmp(what, "walls")) PetscCall(TestWalls());
+  else SETERRQ(PETSC_COMM_WORLD, PETSC_ERR_ARG_WRONG, "usage: test_model gradient | area_volume | energy_to_go | anderson | hessian | walls");
   PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%d passed, %d failed\n", counts.passed, counts.failed));
   PetscCall(PetscFinalize());
   return counts.failed ? 1 : 0;

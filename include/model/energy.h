@@ -4,6 +4,7 @@
 #include "model/scene.h"
 #include "base/grid.h"
 #include "model/differences.h"
+#include "model/walls.h"
 
 /* c = k 3/(2 sqrt 2) eps in code units (k = 1/(8 pi)): the bending term's coefficient, the scale
  * of the biharmonic stiffness every step preconditions. */
@@ -20,6 +21,7 @@ static inline PetscReal ModelWpp(PetscReal phi, PetscReal m)
 
 typedef struct {
   PetscReal EB, EG, E, A, V, v;
+  PetscReal EW, Acontact; /* the walls' energy (in E) and the area in their adhesive band */
   PetscReal EGunit; /* E_G with k_G / k = 1: the topology diagnostic, evaluated even when k_G = 0 */
 } Energies;
 
@@ -30,6 +32,7 @@ typedef struct {
   PetscReal  kG, m, symfactor;
   Quadrature quadrature;
   PetscReal *wr;      /* quadrature weights along direction 0 (r in axisymmetric runs) */
+  WallField  walls;   /* walls.h = NULL: no walls */
   Vec        d1[3], d2[3], mixed[3]; /* phi_d; phi_dd; phi_01, phi_02, phi_12 */
 } EnergyModel;
 

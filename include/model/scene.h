@@ -28,6 +28,31 @@ typedef struct {
   PetscInt  axis;      /* torus, cylinder, capsule: 0, 1, 2 = x, y, z (axisymmetric: the z axis) */
 } Shape;
 
+typedef enum { SUBSTRATE_PLANE, SUBSTRATE_SPHERE, SUBSTRATE_CYLINDER } SubstrateType;
+extern const char *const SubstrateTypeNames[];
+
+/* A solid body inside the domain (model/walls.c): a plane's half-space behind its normal, or a
+ * sphere's or cylinder's inside, given as a shape (its distance, positive inside the solid). */
+typedef struct {
+  SubstrateType type;
+  Shape         body;      /* sphere, cylinder: the solid; plane: its point in center */
+  PetscReal     normal[3]; /* plane: unit normal into the fluid */
+  PetscInt      key;       /* N of its -substrate<N>_ keys */
+} Substrate;
+
+/* Solid walls: faces of the domain and substrates that the membrane may not cross, with an
+ * adhesive band in front of them (model/walls.c). Off (on = false) in a scene of mirrors. */
+typedef struct {
+  PetscBool on;
+  PetscBool solid[3][2]; /* the face of grid direction d, lower (0) or upper (1), is solid */
+  PetscInt  nsub;
+  Substrate sub[VESICLE_MAX_SHAPES];
+  PetscReal W;         /* adhesion energy per unit contact area, 8 pi k / eps^2 */
+  PetscReal range;     /* the adhesive band's width beyond the gap, eps */
+  PetscReal gap;       /* the layer next to the wall kept free of the inside phase, eps */
+  PetscReal stiffness; /* the penalty per unit volume on the inside phase in that layer */
+} Walls;
+
 typedef struct {
   Geometry   geometry;
   PetscInt   dim;       /* number of grid directions: 2 (r, z) or 3 (x, y, z) */
@@ -45,6 +70,7 @@ typedef struct {
   char       init[PETSC_MAX_PATH_LEN]; /* -init file, or empty */
   PetscReal  noise;      /* amplitude of the -noise perturbation of a field from shapes (0: off) */
   PetscInt64 noise_seed;
+  Walls      walls;
 } Scene;
 
 /* Read and check the scene keys; any bad value is a one-line user-input error. */

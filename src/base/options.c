@@ -355,15 +355,17 @@ PetscErrorCode OptionsValidate(MPI_Comm comm)
       snprintf(msg, sizeof msg, "-%s: missing value, expected %s", names[i], k->arg);
       err = PETSC_ERR_USER_INPUT;
     } else if (num >= OPTIONS_MAX_N) {
-      snprintf(msg, sizeof msg, "-%s: at most %d shapes (numbered 0 to %d)", names[i], OPTIONS_MAX_N, OPTIONS_MAX_N - 1);
+      snprintf(msg, sizeof msg, "-%s: at most %d of each numbered object (0 to %d)", names[i], OPTIONS_MAX_N, OPTIONS_MAX_N - 1);
       err = PETSC_ERR_USER_INPUT;
-    } else if (num >= 0 && strcmp(k->name, "shape<N>_type")) {
+    } else if (num >= 0 && !strstr(k->name, "<N>_type")) {
+      /* a numbered key (shape<N>_radius, substrate<N>_center) needs its object's <N>_type */
       char      tkey[64];
       PetscBool has;
-      snprintf(tkey, sizeof tkey, "-shape%ld_type", num);
+      int       plen = (int)(strstr(k->name, "<N>") - k->name);
+      snprintf(tkey, sizeof tkey, "-%.*s%ld_type", plen, k->name, num);
       PetscCall(PetscOptionsHasName(NULL, NULL, tkey, &has));
       if (!has) {
-        snprintf(msg, sizeof msg, "-%s: no %s is given for this shape", names[i], tkey);
+        snprintf(msg, sizeof msg, "-%s: no %s is given for this %.*s", names[i], tkey, plen, k->name);
         err = PETSC_ERR_USER_INPUT;
       }
     }

@@ -35,11 +35,13 @@ static PetscErrorCode Report(MPI_Comm comm, const Scene *s, const Energies *e, P
 {
   PetscMPIInt size, rank;
   const char *ax[2][3] = {{"r", "z", ""}, {"x", "y", "z"}};
-  char        out[2048];
+  char        out[2048], walls[512] = "";
 
   PetscFunctionBeginUser;
   PetscCallMPI(MPI_Comm_size(comm, &size));
   PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  if (s->walls.on && json) snprintf(walls, sizeof walls, "\"E_W\": %.17g, \"A_contact\": %.17g, \"adhesion\": %.17g, ", (double)e->EW, (double)e->Acontact, (double)s->walls.W);
+  else if (s->walls.on) snprintf(walls, sizeof walls, "  E_W  %.10g  (8 pi k, walls: in E)\n  A_c  %.10g  (eps^2, in the adhesive band)\n", (double)e->EW, (double)e->Acontact);
   if (json) {
     char cells[128] = "", dom[128] = "", sym[64] = "", b[64];
     for (int d = 0; d < s->dim; d++) {
@@ -55,16 +57,16 @@ static PetscErrorCode Report(MPI_Comm comm, const Scene *s, const Energies *e, P
     snprintf(out, sizeof out,
              "{\"command\": \"energy\", \"geometry\": \"%s\", \"fd\": \"%s\", \"quadrature\": \"%s\", \"kG\": %.17g, \"m\": %.17g, "
              "\"cells\": [%s], \"domain\": [%s], \"symmetry\": [%s], \"ranks\": %d, "
-             "\"E_B\": %.17g, \"E_G\": %.17g, \"E\": %.17g, \"A\": %.17g, \"V\": %.17g, \"v\": %.17g, \"wall_s\": %.6g, \"cells_per_s\": %.6g}\n",
-             GeometryNames[s->geometry], FDSchemeNames[s->fd], QuadratureNames[s->quadrature], (double)s->kG, (double)s->m, cells, dom, sym, size, (double)e->EB, (double)e->EG, (double)e->E, (double)e->A, (double)e->V, (double)e->v, wall,
+             "\"E_B\": %.17g, \"E_G\": %.17g, \"E\": %.17g, \"A\": %.17g, \"V\": %.17g, \"v\": %.17g, %s\"wall_s\": %.6g, \"cells_per_s\": %.6g}\n",
+             GeometryNames[s->geometry], FDSchemeNames[s->fd], QuadratureNames[s->quadrature], (double)s->kG, (double)s->m, cells, dom, sym, size, (double)e->EB, (double)e->EG, (double)e->E, (double)e->A, (double)e->V, (double)e->v, walls, wall,
              ncells / wall);
   } else {
     snprintf(out, sizeof out,
              "vesicle energy: %s (%s), %d cells, %d rank%s, fd %s, quadrature %s\n"
-             "  E_B  %.10g  (8 pi k)\n  E_G  %.10g  (8 pi k, k_G/k = %g)\n  E    %.10g  (8 pi k)\n"
+             "  E_B  %.10g  (8 pi k)\n  E_G  %.10g  (8 pi k, k_G/k = %g)\n%s  E    %.10g  (8 pi k)\n"
              "  A    %.10g  (eps^2)\n  V    %.10g  (eps^3)\n  v    %.10g  (reduced volume)\n"
              "  time %.3g s per evaluation (%.3g cells/s)\n",
-             GeometryNames[s->geometry], s->dim == 2 ? "r, z" : "x, y, z", (int)ncells, size, size > 1 ? "s" : "", FDSchemeNames[s->fd], QuadratureNames[s->quadrature], (double)e->EB, (double)e->EG + 0.0, (double)s->kG, (double)e->E,
+             GeometryNames[s->geometry], s->dim == 2 ? "r, z" : "x, y, z", (int)ncells, size, size > 1 ? "s" : "", FDSchemeNames[s->fd], QuadratureNames[s->quadrature], (double)e->EB, (double)e->EG + 0.0, (double)s->kG, walls, (double)e->E,
              (double)e->A, (double)e->V, (double)e->v, wall, ncells / wall);
   }
   if (!rank) {

@@ -30,16 +30,18 @@ typedef struct {
 
 #define USER_CHECK(cond, ...) PetscCheck(cond, comm, PETSC_ERR_USER_INPUT, __VA_ARGS__)
 
-static const char *LogHeader = "step,t,E,E_aug,E_B,E_G,A,V,gamma,dp,residual,solver_its,wall_s,euler\n";
+static const char *LogHeader      = "step,t,E,E_aug,E_B,E_G,A,V,gamma,dp,residual,solver_its,wall_s,euler\n";
+static const char *LogHeaderWalls = "step,t,E,E_aug,E_B,E_G,A,V,gamma,dp,residual,solver_its,wall_s,euler,E_W,A_contact\n";
 
 static PetscErrorCode LogRow(Relax *rx, PetscInt its)
 {
   const Energies *e = &rx->im.e;
-  char            row[1024];
+  char            row[1024], walls[96] = "";
 
   PetscFunctionBeginUser;
-  PetscCall(PetscSNPrintf(row, sizeof row, "%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.6e,%d,%.3f,%.6f\n", (int)rx->run.rs.step, (double)rx->run.rs.t, (double)e->E, (double)rx->im.Eaug, (double)e->EB, (double)e->EG, (double)e->A, (double)e->V,
-                          (double)rx->im.con.gamma, (double)rx->im.con.dp, (double)rx->im.resnorm, (int)its, RunWall(&rx->run), (double)TopologyEuler(e->EGunit)));
+  if (rx->s.walls.on) PetscCall(PetscSNPrintf(walls, sizeof walls, ",%.17g,%.17g", (double)e->EW, (double)e->Acontact));
+  PetscCall(PetscSNPrintf(row, sizeof row, "%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.6e,%d,%.3f,%.6f%s\n", (int)rx->run.rs.step, (double)rx->run.rs.t, (double)e->E, (double)rx->im.Eaug, (double)e->EB, (double)e->EG, (double)e->A, (double)e->V,
+                          (double)rx->im.con.gamma, (double)rx->im.con.dp, (double)rx->im.resnorm, (int)its, RunWall(&rx->run), (double)TopologyEuler(e->EGunit), walls));
   PetscCall(OutputLogRow(&rx->run.out, row));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -241,22 +243,23 @@ static PetscErrorCode WriteSummary(Relax *rx, const char *status)
   const Constraints *c = &rx->im.con;
   const RunState    *rs = &rx->run.rs;
   PetscInt           ncomp;
-  char               text[8192], cells[64], b[15][32], index[2048];
+  char               text[8192], cells[64], b[17][32], index[2048], walls[256] = "";
   PetscReal          togo, tau;
 
   PetscFunctionBeginUser;
   PetscCall(TopologyComponents(&rx->s, &rx->m.g, rx->im.phi, &ncomp));
   PetscCall(IndexSummary(rx, index, sizeof index));
   if (!RunEnergyToGo(&rx->run, &togo, &tau)) togo = tau = (PetscReal)NAN;
+  if (rx->s.walls.on) snprintf(walls, sizeof walls, " \"E_W\": %s, \"A_contact\": %s, \"adhesion\": %.17g,\n", JsonNumber(b[15], 32, e->EW), JsonNumber(b[16], 32, e->Acontact), (double)rx->s.walls.W);
   PetscCall(PetscSNPrintf(cells, sizeof cells, rx->s.dim == 3 ? "%d, %d, %d" : "%d, %d", (int)rx->s.cells[0], (int)rx->s.cells[1], (int)rx->s.cells[2]));
   snprintf(text, sizeof text,
            "{\"status\": \"%s\", \"E\": %s, \"E_aug\": %s, \"E_B\": %s, \"E_G\": %s, \"A\": %s, \"V\": %s, \"v\": %s,\n"
-           " \"A0\": %.17g, \"V0\": %.17g, \"dA_rel\": %s, \"dV_rel\": %s, \"gamma\": %s, \"dp\": %s,\n"
+           "%s \"A0\": %.17g, \"V0\": %.17g, \"dA_rel\": %s, \"dV_rel\": %s, \"gamma\": %s, \"dp\": %s,\n"
            " \"euler\": %s, \"components\": %d, \"residual\": %s, \"steps\": %d, \"t\": %.17g, \"wall_s\": %.3f,\n"
            " \"solver_its_per_step\": %.3f, \"energy_increases\": %d, \"projection_misses\": %d, \"step\": \"%s\", \"constraint_method\": \"%s\", \"dt\": %.17g, \"mobility\": %.17g, \"beta\": %.17g, \"M1\": %.17g, \"M2\": %.17g,\n"
            " \"geometry\": \"%s\", \"cells\": [%s], \"fd\": \"%s\", \"kG\": %.17g, \"m\": %.17g, \"solver\": \"%s\",\n"
            " \"anderson\": %d, \"anderson_restarts\": %d, \"model_s\": %.3f, \"solve_s\": %.3f, \"E_to_go\": %s, \"tau_to_go\": %s%s}\n",
-           status, JsonNumber(b[0], 32, e->E), JsonNumber(b[1], 32, rx->im.Eaug), JsonNumber(b[2], 32, e->EB), JsonNumber(b[3], 32, e->EG), JsonNumber(b[4], 32, e->A), JsonNumber(b[5], 32, e->V), JsonNumber(b[6], 32, e->v), (double)c->A0, (double)c->V0, JsonNumber(b[7], 32, c->area ? e->A / c->A0 - 1 : 0),
+           status, JsonNumber(b[0], 32, e->E), JsonNumber(b[1], 32, rx->im.Eaug), JsonNumber(b[2], 32, e->EB), JsonNumber(b[3], 32, e->EG), JsonNumber(b[4], 32, e->A), JsonNumber(b[5], 32, e->V), JsonNumber(b[6], 32, e->v), walls, (double)c->A0, (double)c->V0, JsonNumber(b[7], 32, c->area ? e->A / c->A0 - 1 : 0),
            JsonNumber(b[8], 32, c->volume ? e->V / c->V0 - 1 : 0), JsonNumber(b[9], 32, c->gamma), JsonNumber(b[10], 32, c->dp), JsonNumber(b[11], 32, TopologyEuler(e->EGunit)), (int)ncomp, JsonNumber(b[12], 32, rx->im.resnorm), (int)rs->step, (double)rs->t, RunWall(&rx->run),
            rs->step ? (double)rs->its_total / rs->step : 0.0, (int)rs->increases, (int)rs->misses, rx->so.method->name, ConstraintMethodNames[c->method], (double)rx->so.dt, (double)rx->so.M, (double)rx->so.beta, (double)c->M1, (double)c->M2, GeometryNames[rx->s.geometry], cells,
            FDSchemeNames[rx->s.fd], (double)rx->s.kG, (double)rx->s.m, HelmholtzSolverNames[rx->ctx.opt.solver], (int)rx->so.anderson, (int)rx->im.acc.restarts, rx->ctx.t_model, rx->ctx.t_solve, JsonNumber(b[13], 32, togo), JsonNumber(b[14], 32, tau), index);
@@ -356,7 +359,7 @@ static PetscErrorCode SetUp(MPI_Comm comm, Relax *rx)
     PetscCall(PetscSNPrintf(opts, sizeof opts, "# the options of this run; vesicle relax -restart reads them first\n%s", rx->given));
     PetscCall(OutputWriteText(&rx->run.out, "run.opts", opts));
   }
-  PetscCall(OutputLogOpen(&rx->run.out, "log.csv", LogHeader, ro.restart, rx->run.rs.step));
+  PetscCall(OutputLogOpen(&rx->run.out, "log.csv", rx->s.walls.on ? LogHeaderWalls : LogHeader, ro.restart, rx->run.rs.step));
   rx->run.rs.t0 = MPI_Wtime();
   if (!ro.restart) PetscCall(WriteCheckpoint(rx));
   PetscFunctionReturn(PETSC_SUCCESS);

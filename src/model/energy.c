@@ -37,6 +37,7 @@ PetscErrorCode EnergyModelCreate(Grid *g, Diff *D, const Scene *s, EnergyModel *
   em->symfactor  = SceneSymmetryFactor(s);
   em->quadrature = s->quadrature;
   PetscCall(RadialWeights(g, s->quadrature, &em->wr));
+  PetscCall(WallFieldCreate(s, g, &em->walls));
   for (PetscInt d = 0; d < g->dim; d++) {
     PetscCall(DMCreateGlobalVector(g->da, &em->d1[d]));
     PetscCall(VecDuplicate(em->d1[d], &em->d2[d]));
@@ -49,6 +50,7 @@ PetscErrorCode EnergyModelDestroy(EnergyModel *em)
 {
   PetscFunctionBeginUser;
   PetscCall(PetscFree(em->wr));
+  PetscCall(WallFieldDestroy(&em->walls));
   for (PetscInt d = 0; d < 3; d++) {
     PetscCall(VecDestroy(&em->d1[d]));
     PetscCall(VecDestroy(&em->d2[d]));
@@ -91,6 +93,37 @@ PetscErrorCode EnergyDerivatives(EnergyModel *em, Vec u)
 PetscReal ReducedVolume(PetscReal A, PetscReal V)
 {
   return A > 0 ? 6 * PetscSqrtReal(PETSC_PI) * V / PetscPowReal(A, 1.5) : 0;
+}
+
+/* The walls' energy and contact area of phi (each times the symmetry factor): one pass over the
+ * cells, made only when the scene has walls. */
+static PetscErrorCode WallEnergy(EnergyModel *em, Vec phi, Energies *e)
+{
+  Grid              *g = em->grid;
+  const PetscScalar *f, *h, *b;
+  PetscReal          loc[2] = {0, 0}, tot[2], wz = g->dim == 3 ? g->h[1] * g->h[2] : g->h[1];
+
+  PetscFunctionBeginUser;
+  e->EW = e->Acontact = 0;
+  if (!em->walls.h) PetscFunctionReturn(PETSC_SUCCESS);
+  PetscCall(VecGetArrayRead(phi, &f));
+  PetscCall(VecGetArrayRead(em->walls.h, &h));
+  PetscCall(VecGetArrayRead(em->walls.g, &b));
+  for (PetscInt k = 0; k < g->xm[2]; k++)
+    for (PetscInt j = 0; j < g->xm[1]; j++)
+      for (PetscInt i = 0; i < g->xm[0]; i++) {
+        PetscInt  n = i + g->xm[0] * (j + g->xm[1] * k);
+        PetscReal area, W = em->wr[i] * wz;
+        loc[0] += W * WallEnergyDensity(&em->walls, h[n], b[n], f[n], &area);
+        loc[1] += W * area;
+      }
+  PetscCall(VecRestoreArrayRead(em->walls.g, &b));
+  PetscCall(VecRestoreArrayRead(em->walls.h, &h));
+  PetscCall(VecRestoreArrayRead(phi, &f));
+  PetscCallMPI(MPI_Allreduce(loc, tot, 2, MPIU_REAL, MPIU_SUM, g->comm));
+  e->EW       = em->symfactor * tot[0];
+  e->Acontact = em->symfactor * tot[1];
+  PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 /* The arrays of phi and its derivatives that the integrands read, for one pass over the cells. */
@@ -184,7 +217,8 @@ PetscErrorCode EnergyEvaluate(EnergyModel *em, Vec phi, Energies *e)
   e->EB     = em->symfactor * cA * tot[0] / unit;
   e->EGunit = em->symfactor * MODEL_GAUSS_C * tot[1];
   e->EG     = em->kG * e->EGunit;
-  e->E      = e->EB + e->EG;
+  PetscCall(WallEnergy(em, phi, e));
+  e->E      = e->EB + e->EG + e->EW;
   e->A      = em->symfactor * cA * tot[2];
   e->V      = em->symfactor * tot[3];
   e->v      = ReducedVolume(e->A, e->V);

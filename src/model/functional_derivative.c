@@ -142,6 +142,32 @@ static PetscErrorCode Laplacian(EnergyModel *em, Vec u, Vec lap, Vec tmp)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+/* out += the walls' d/dphi at phi (second: their second derivative at phi times v), when the
+ * scene has walls. */
+static PetscErrorCode WallTerms(EnergyModel *em, Vec phi, Vec v, Vec out, PetscBool second)
+{
+  const WallField   *wf = &em->walls;
+  const PetscScalar *f, *h, *b, *u = NULL;
+  PetscScalar       *o;
+  PetscInt           n;
+
+  PetscFunctionBeginUser;
+  if (!wf->h) PetscFunctionReturn(PETSC_SUCCESS);
+  PetscCall(VecGetLocalSize(phi, &n));
+  PetscCall(VecGetArrayRead(phi, &f));
+  PetscCall(VecGetArrayRead(wf->h, &h));
+  PetscCall(VecGetArrayRead(wf->g, &b));
+  if (second) PetscCall(VecGetArrayRead(v, &u));
+  PetscCall(VecGetArray(out, &o));
+  for (PetscInt i = 0; i < n; i++) o[i] += second ? WallCurvature(wf, h[i], b[i], f[i]) * u[i] : WallGradient(wf, h[i], b[i], f[i]);
+  PetscCall(VecRestoreArray(out, &o));
+  if (second) PetscCall(VecRestoreArrayRead(v, &u));
+  PetscCall(VecRestoreArrayRead(wf->g, &b));
+  PetscCall(VecRestoreArrayRead(wf->h, &h));
+  PetscCall(VecRestoreArrayRead(phi, &f));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 PetscErrorCode DerivativesEvaluate(EnergyModel *em, Vec phi, Derivatives *dv, Energies *e)
 {
   Vec                psi = dv->work[0], gG = dv->work[1], tmp = dv->work[2];
@@ -163,6 +189,7 @@ PetscErrorCode DerivativesEvaluate(EnergyModel *em, Vec phi, Derivatives *dv, En
   PetscCall(VecRestoreArrayRead(phi, &f));
   PetscCall(VecRestoreArrayRead(psi, &ps));
   if (em->kG != 0) PetscCall(VecAXPY(dv->muE, em->kG, gG));
+  PetscCall(WallTerms(em, phi, NULL, dv->muE, PETSC_FALSE));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -344,5 +371,6 @@ PetscErrorCode SecondVariationApply(SecondVariation *sv, Vec v, Vec dmu, Vec dgA
   PetscCall(VecRestoreArrayRead(v, &u));
   PetscCall(VecRestoreArrayRead(sv->phi, &f));
   PetscCall(VecRestoreArray(dmu, &mu));
+  PetscCall(WallTerms(em, sv->phi, v, dmu, PETSC_TRUE));
   PetscFunctionReturn(PETSC_SUCCESS);
 }

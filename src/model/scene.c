@@ -3,6 +3,7 @@
 #include "model/scene.h"
 #include "base/options.h"
 #include "base/grid.h"
+#include "model/walls.h"
 #include <string.h>
 
 const char *const GeometryNames[]   = {"axisymmetric", "cartesian", NULL};
@@ -202,6 +203,7 @@ PetscErrorCode SceneFromOptions(MPI_Comm comm, Scene *s)
   PetscCall(PetscOptionsHasName(NULL, NULL, "-init_path", &set));
   USER_CHECK(s->init[0] || s->nshapes || set, "no initial field: give shapes (-shape0_type sphere ...) or -init FILE.h5 (string: -init_path)");
   if (!run) PetscCall(ReadNoise(comm, s));
+  PetscCall(WallsFromOptions(comm, s));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

@@ -2,6 +2,7 @@
  * (r, z - c_z) about the z axis, so one set of distance formulas serves both geometries. */
 #include "model/shapes.h"
 #include "model/noise.h"
+#include "model/walls.h"
 #include <stdio.h>
 
 /* The radius at axial position t: a modulation seeds pearling (the distance is then the radial
@@ -70,7 +71,7 @@ static PetscErrorCode WarnNearWalls(MPI_Comm comm, const Scene *sc)
   for (PetscInt k = 0; k < sc->nshapes; k++)
     for (int d = 0; d < sc->dim; d++)
       for (int hi = 0; hi < 2; hi++) {
-        if (!hi && (sc->symmetry[d] || (rz && d == 0))) continue;
+        if ((!hi && (sc->symmetry[d] || (rz && d == 0))) || sc->walls.solid[d][hi]) continue;
         PetscReal gap = WallGap(sc, &sc->shapes[k], d, (PetscBool)hi);
         if (gap > 0 && gap < WALL_GAP_WARN) {
           char msg[512]; /* snprintf: PETSc's printf writes %g of 3 as "3." */
@@ -103,6 +104,7 @@ PetscErrorCode ShapesCheckInside(MPI_Comm comm, const Scene *sc)
     PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &inside, 1, MPI_INT, MPI_MAX, comm));
     PetscCheck(inside, comm, PETSC_ERR_USER_INPUT, "-shape%" PetscInt_FMT "_type: this %s has no cell centre inside the domain (check its centre and radius)", sc->shapes[s].key, ShapeTypeNames[sc->shapes[s].type]);
   }
+  PetscCall(WallsCheckShapes(comm, sc));
   PetscCall(WarnNearWalls(comm, sc));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
