@@ -1,0 +1,121 @@
+#!/usr/bin/python3
+"""End-to-end checks of solid walls and adhesion (`-wall`, `-substrate<N>_*`, `-adhesion`): a
+vesicle by a solid wall does not fuse with its mirror image (a mirror wall lets it), an adhered
+vesicle is a stable steady state that 2 ranks reproduce, and bad input is refused.
+
+usage: check_walls.py VESICLE contrast|adhered|ranks|bad-input [--mpiexec "CMD -n"]
+Each check prints one line (ok/FAIL) and the run ends with 'N passed, N failed'.
+"""
+import argparse
+import os
+import shlex
+
+from checks import Checks
+from check_relax import Runs, own_lines
+
+NEWTON = ["-step", "newton", "-every", "0", "-progress", "0"]
+# A sphere of radius 8 whose membrane is 2 eps from the wall z = 0, k_G = 0 (the image's pull)
+NEAR_WALL = ["-domain", "16,30", "-cells", "32,60", "-shape0_type", "sphere", "-shape0_center", "0,10", "-shape0_radius", "8", "-kG", "0"]
+# A capsule (v = 0.95 by the phase field's A and V) standing 3 eps over a sticky plate:
+# w = W R^2 / k = 6.2 with R = sqrt(A / 4 pi), the contact curvature's radius 2 eps
+PLATE_RZ = ["-domain", "20,34", "-cells", "40,68", "-wall", "z0", "-shape0_type", "capsule", "-shape0_center", "0,16",
+            "-shape0_radius", "7", "-shape0_length", "12", "-adhesion", "0.005"]
+PLATE_3D = ["-geometry", "cartesian", "-domain", "30,16,16", "-cells", "60,32,32", "-symmetry", "y,z", "-wall", "x0",
+            "-shape0_type", "capsule", "-shape0_axis", "x", "-shape0_center", "16,0,0", "-shape0_radius", "7",
+            "-shape0_length", "12", "-adhesion", "0.005"]
+
+
+def contrast(runs, check):
+    """Newton from a sphere 2 eps off the wall z = 0: with the mirror wall (the default) it fuses with
+    its image (measured 2026-12-24: 16 iterations, E 0.809, euler 1.01, a cap on the wall); with
+    both z walls solid it stays a sphere between them (55 iterations, E 0.99999, euler 2.0005) and
+    no membrane is in the (W = 0) adhesive band. Both z walls: a sphere pushed off one solid wall
+    and nothing holding it drifts to the other face, which as a mirror it fuses with."""
+    s, _ = runs.relax(NEAR_WALL + NEWTON)
+    check(s["status"] == "converged" and abs(s["euler"] - 1) < 0.05 and s["E"] < 0.85,
+          "contrast: mirror wall z = 0: %s after %d iterations, E = %.6f, euler %.4f (need converged, fused with its image: euler "
+          "within 0.05 of 1, E < 0.85)" % (s["status"], s["steps"], s["E"], s["euler"]))
+    s, _ = runs.relax(NEAR_WALL + NEWTON + ["-wall", "z0,z1"])
+    check(s["status"] == "converged" and abs(s["euler"] - 2) < 0.01 and abs(s["E"] - 1) < 1e-3 and s["A_contact"] < 1 and 0 <= s["E_W"] < 1e-6,
+          "contrast: solid walls z = 0, z = 30: %s after %d iterations, E = %.6f, euler %.4f, A_contact %.2e, E_W %.1e (need converged, "
+          "a sphere: euler within 0.01 of 2, E within 1e-3 of 1; not stuck: A_contact < 1 eps^2, 0 <= E_W < 1e-6)"
+          % (s["status"], s["steps"], s["E"], s["euler"], s["A_contact"], s["E_W"]))
+
+
+def adhered(runs, check):
+    """A capsule on a sticky plate (r-z) relaxes by Newton to an adhered, stable state (measured
+    2026-12-24: 46 iterations, E -0.97087, E_W -1.80138, A_contact 388.5 eps^2 of 1151.6, index 0)."""
+    s, out = runs.relax(PLATE_RZ + NEWTON + ["-index", "3"])
+    check(s["status"] == "converged" and s["index"] == 0 and s["components"] == 1 and 0.3 < s["A_contact"] / s["A"] < 0.4
+          and s["E_W"] < -1.7 and abs(s["euler"] - 2) < 0.05,
+          "adhered: r-z capsule on a sticky plate: %s after %d iterations, E = %.6f, E_W = %.6f, A_contact %.2f of A %.2f, index %s, "
+          "euler %.4f (need converged, index 0, one component, a third of A in contact, E_W < -1.7, euler within 0.05 of 2)"
+          % (s["status"], s["steps"], s["E"], s["E_W"], s["A_contact"], s["A"], s["index"], s["euler"]))
+    rows = open(os.path.join(out, "log.csv")).readline().strip().split(",")
+    check(rows[-2:] == ["E_W", "A_contact"], "adhered: log.csv has the walls' columns: %s" % ",".join(rows[-3:]))
+
+
+def ranks(runs, check):
+    """2 ranks land where 1 rank does: in r-z Newton's steady state (the preconditioner's solves
+    differ, fft against PFMG); in 3D, with the wall a side face x = 0, four steps of the linearized
+    flow with PFMG on both (a 3D adhered state takes Newton 191 iterations, 3 minutes: see
+    tools/report/2026-12-24-walls.md), which must agree to round-off."""
+    one, _ = runs.relax(PLATE_RZ + NEWTON + ["-rtol", "1e-8"])
+    two, _ = runs.relax(PLATE_RZ + NEWTON + ["-rtol", "1e-8", "-da_processors_y", "2"], ranks=2)
+    diff = max(abs(two[k] / one[k] - 1) for k in ("E", "E_W", "A_contact"))
+    check(one["status"] == two["status"] == "converged" and diff < 1e-8,
+          "ranks: r-z sticky plate, 2 ranks split along z against 1: %s, %s after %d, %d iterations, E %.10f, %.10f, largest rel. "
+          "difference of E, E_W, A_contact %.1e (need converged, < 1e-8)" % (one["status"], two["status"], one["steps"], two["steps"], one["E"], two["E"], diff))
+    flow = PLATE_3D + ["-solver", "pfmg", "-steps", "4", "-every", "0", "-progress", "0"]
+    one, _ = runs.relax(flow)
+    two, _ = runs.relax(flow + ["-da_processors_x", "2"], ranks=2)
+    diff = max(abs(two[k] / one[k] - 1) for k in ("E", "E_W", "A_contact"))
+    check(one["steps"] == two["steps"] == 4 and diff < 1e-9 and one["E_W"] < 0,
+          "ranks: 3D capsule by a sticky side wall x = 0, 4 linearized steps, 2 ranks split along x against 1: E %.12f, %.12f, E_W %.8f, "
+          "largest rel. difference of E, E_W, A_contact %.1e (need < 1e-9)" % (one["E"], two["E"], one["E_W"], diff))
+
+
+def bad_input(runs, check):
+    """Each mistake is one line naming the key, exit 2, and no output folder."""
+    sphere = ["-domain", "20,30", "-cells", "40,60", "-shape0_type", "sphere", "-shape0_center", "0,15", "-shape0_radius", "8"]
+    cases = [
+        ("W < 0", ["-wall", "z0", "-adhesion", "-0.1"], "-adhesion: expected W >= 0"),
+        ("range 0", ["-wall", "z0", "-adhesion_range", "0"], "-adhesion_range: expected a range at least the grid spacing"),
+        ("range below h", ["-wall", "z0", "-adhesion_range", "0.3"], "-adhesion_range: expected a range at least the grid spacing"),
+        ("gap < 0", ["-wall", "z0", "-wall_gap", "-1"], "-wall_gap: expected a gap >= 0"),
+        ("stiffness 0", ["-wall", "z0", "-wall_stiffness", "0"], "-wall_stiffness: expected a stiffness > 0"),
+        ("adhesion, no wall", ["-adhesion", "0.01"], "-adhesion: the scene has no solid wall"),
+        ("solid symmetry plane", ["-symmetry", "z", "-wall", "z0"], "-wall: z0 is a symmetry plane"),
+        ("solid axis", ["-wall", "r0"], "-wall: r0 is the axis"),
+        ("unknown face", ["-wall", "x0"], "-wall: expected a list of r1, z0, z1"),
+        ("shape in the gap", ["-wall", "z0", "-shape0_center", "0,8.5"], "-shape0_center: this sphere starts inside a wall"),
+        ("shape in a substrate", ["-substrate0_type", "sphere", "-substrate0_center", "0,22", "-substrate0_radius", "3"],
+         "-shape0_center: this sphere starts inside a wall"),
+        ("plane off the axis", ["-substrate0_type", "plane", "-substrate0_normal", "1,0"], "-substrate0_normal: an axisymmetric plane is normal to the axis"),
+        ("radius of a plane", ["-substrate0_type", "plane", "-substrate0_radius", "2"], "-substrate0_radius: a plane has no radius"),
+        ("key without its type", ["-substrate1_radius", "3"], "-substrate1_radius: no -substrate1_type is given"),
+    ]
+    for name, args, want in cases:
+        out = runs.folder()
+        rc, stdout, err = runs.raw(sphere + args + ["-out", out])
+        lines = own_lines(err)
+        ok = rc == 2 and len(lines) == 1 and want in lines[0] and not os.path.exists(out)
+        check(ok, "bad input: %-22s exit %d: %s" % (name, rc, lines[0] if len(lines) == 1 else repr(err[:300])))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("vesicle")
+    ap.add_argument("what", choices=["contrast", "adhered", "ranks", "bad-input"])
+    ap.add_argument("--mpiexec", default="mpiexec -n")
+    a = ap.parse_args()
+    check, runs = Checks(), Runs(os.path.abspath(a.vesicle), shlex.split(a.mpiexec))
+    try:
+        {"contrast": contrast, "adhered": adhered, "ranks": ranks, "bad-input": bad_input}[a.what](runs, check)
+    finally:
+        runs.close()
+    check.finish()
+
+
+if __name__ == "__main__":
+    main()
