@@ -1,13 +1,17 @@
 /* Solid walls and substrates: the distance to them, and the wall energy every model term sees.
  * E_W = int K h(d) ((1 + phi)/2)^2 - W g(d) c_A (1 - phi^2)^2: h keeps the inside phase out of a
- * layer next to the wall, g is the adhesive band in front of it, d the distance to the nearest. */
+ * gap next to the wall, g is an adhesive well of width -adhesion_range just beyond it, d the
+ * distance to the nearest wall; g is scaled so that a flat membrane bound in it gains W per area. */
 #pragma once
 #include "model/scene.h"
 #include "base/grid.h"
 
-/* The smooth steps' half-width (eps): h and g are tanh steps of this width. */
+/* The gap's edge: h is a tanh step of this half-width (eps). */
 #define WALL_EDGE 0.5
-/* c_A (1 - phi^2)^2 integrates to 1 across a flat tanh profile: the band's contact area. */
+/* The well's centre lies this far beyond the gap (eps), where a bound profile's inside phase has
+ * decayed to ((1 + phi)/2)^2 = 1.4e-4 at the gap's edge: the exclusion takes little of W. */
+#define WALL_OFFSET 3.0
+/* c_A (1 - phi^2)^2 integrates to 1 across a flat tanh profile: its area density. */
 #define WALL_AREA_C (3 / (4 * PETSC_SQRT2))
 
 /* Read -wall, -substrate<N>_*, -adhesion*, -wall_gap, -wall_stiffness into s->walls and check
@@ -21,7 +25,7 @@ PetscErrorCode WallsCheckShapes(MPI_Comm comm, const Scene *s);
 
 /* The wall's profiles on a grid, made once per model; h = NULL when the scene has no walls. */
 typedef struct {
-  Vec       h, g; /* exclusion and adhesive band at each cell */
+  Vec       h, g; /* exclusion and adhesive well at each cell */
   PetscReal W, K;
 } WallField;
 

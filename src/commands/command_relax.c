@@ -306,7 +306,9 @@ static PetscErrorCode Finish(Relax *rx, const char *status)
   PetscCall(FinalIndex(rx));
   PetscCall(WriteSummary(rx, status));
   PetscCall(RunReportEnergyToGo(&rx->run, "relax", status));
-  PetscCall(PetscFPrintf(rx->m.g.comm, stderr, "relax: %s after %d steps, t = %.6g: E = %.10f (E_B %.10f, E_G %.10f), dA/A0 = %.2e, dV/V0 = %.2e, %.1f s; see %s\n", status, (int)rx->run.rs.step, (double)rx->run.rs.t, (double)e->E, (double)e->EB, (double)e->EG,
+  char walls[96] = "";
+  if (rx->s.walls.on) PetscCall(PetscSNPrintf(walls, sizeof walls, ", E_W %.10f; A_contact %.6g", (double)e->EW, (double)e->Acontact));
+  PetscCall(PetscFPrintf(rx->m.g.comm, stderr, "relax: %s after %d steps, t = %.6g: E = %.10f (E_B %.10f, E_G %.10f%s), dA/A0 = %.2e, dV/V0 = %.2e, %.1f s; see %s\n", status, (int)rx->run.rs.step, (double)rx->run.rs.t, (double)e->E, (double)e->EB, (double)e->EG, walls,
                          c->area ? (double)(e->A / c->A0 - 1) : 0.0, c->volume ? (double)(e->V / c->V0 - 1) : 0.0, RunWall(&rx->run), rx->run.o.dir));
   PetscFunctionReturn(PETSC_SUCCESS);
 }

@@ -45,7 +45,7 @@ const KeyInfo VesicleKeys[] = {
   {"substrate<N>_radius", "REAL", NULL, "10", {{0}}, NULL, "eps", CMD_ALL, "sphere, cylinder: its radius", NULL},
   {"substrate<N>_axis", NULL, AxisNames, "z", {{0}}, NULL, "", CMD_ALL, "cylinder: its axis", NULL},
   {"adhesion", "W", NULL, "0", {{0}}, NULL, "8 pi k / eps^2", CMD_ALL, "walls: adhesion energy per unit contact area", NULL},
-  {"adhesion_range", "REAL", NULL, "4", {{0}}, NULL, "eps", CMD_ALL, "walls: width of the adhesive band beyond the gap", NULL},
+  {"adhesion_range", "REAL", NULL, "1", {{0}}, NULL, "eps", CMD_ALL, "walls: width of the adhesive well beyond the gap", NULL},
   {"wall_gap", "REAL", NULL, "1", {{0}}, NULL, "eps", CMD_ALL, "walls: the layer kept free of the inside phase", NULL},
   {"wall_stiffness", "REAL", NULL, "0.3", {{0}}, NULL, "8 pi k / eps^3", CMD_ALL, "walls: penalty on the inside phase in that layer", NULL},
   {"noise", "a[,seed]", NULL, NULL, {{0}}, "none", "", CMD_ALL, "a uniform perturbation in [-a, a]", NULL},

@@ -174,6 +174,27 @@ static inline PetscReal Step(PetscReal x)
   return 0.5 * (1 + PetscTanhReal(x));
 }
 
+static inline PetscReal Sech2(PetscReal x)
+{
+  PetscReal c = PetscCoshReal(x);
+  return 1 / (c * c);
+}
+
+/* The well's height: 1 over the overlap of sech^2(s / range) with the area density of a flat
+ * tanh profile centred on it, so that a flat membrane bound at the well's centre gains exactly W
+ * per unit area (trapezoids over +-40 eps, far beyond both tails). */
+static PetscReal WellNorm(PetscReal range)
+{
+  const PetscInt  n  = 16000;
+  const PetscReal ds = 80.0 / n;
+  PetscReal       sum = 0;
+  for (PetscInt i = 0; i <= n; i++) {
+    PetscReal s = -40 + i * ds, b = 1 - PetscSqr(PetscTanhReal(s / PETSC_SQRT2));
+    sum += (i == 0 || i == n ? 0.5 : 1) * Sech2(s / range) * WALL_AREA_C * b * b * ds;
+  }
+  return 1 / sum;
+}
+
 PetscErrorCode WallFieldCreate(const Scene *s, Grid *grid, WallField *wf)
 {
   const Walls *w = &s->walls;
@@ -182,6 +203,7 @@ PetscErrorCode WallFieldCreate(const Scene *s, Grid *grid, WallField *wf)
   PetscFunctionBeginUser;
   PetscCall(PetscMemzero(wf, sizeof *wf));
   if (!w->on) PetscFunctionReturn(PETSC_SUCCESS);
+  const PetscReal norm = WellNorm(w->range), centre = w->gap + WALL_OFFSET;
   wf->W = w->W, wf->K = w->stiffness;
   PetscCall(DMCreateGlobalVector(grid->da, &wf->h));
   PetscCall(VecDuplicate(wf->h, &wf->g));
@@ -194,7 +216,7 @@ PetscErrorCode WallFieldCreate(const Scene *s, Grid *grid, WallField *wf)
         PetscReal d    = WallsDistance(s, x);
         PetscInt  n    = i + grid->xm[0] * (j + grid->xm[1] * k);
         h[n]           = Step((w->gap - d) / WALL_EDGE);
-        g[n]           = Step((d - w->gap) / WALL_EDGE) * Step((w->gap + w->range - d) / WALL_EDGE);
+        g[n]           = norm * Sech2((d - centre) / w->range);
       }
   PetscCall(VecRestoreArray(wf->h, &h));
   PetscCall(VecRestoreArray(wf->g, &g));
