@@ -95,37 +95,6 @@ PetscReal ReducedVolume(PetscReal A, PetscReal V)
   return A > 0 ? 6 * PetscSqrtReal(PETSC_PI) * V / PetscPowReal(A, 1.5) : 0;
 }
 
-/* The walls' energy and contact area of phi (each times the symmetry factor): one pass over the
- * cells, made only when the scene has walls. */
-static PetscErrorCode WallEnergy(EnergyModel *em, Vec phi, Energies *e)
-{
-  Grid              *g = em->grid;
-  const PetscScalar *f, *h, *b;
-  PetscReal          loc[2] = {0, 0}, tot[2], wz = g->dim == 3 ? g->h[1] * g->h[2] : g->h[1];
-
-  PetscFunctionBeginUser;
-  e->EW = e->Acontact = 0;
-  if (!em->walls.h) PetscFunctionReturn(PETSC_SUCCESS);
-  PetscCall(VecGetArrayRead(phi, &f));
-  PetscCall(VecGetArrayRead(em->walls.h, &h));
-  PetscCall(VecGetArrayRead(em->walls.g, &b));
-  for (PetscInt k = 0; k < g->xm[2]; k++)
-    for (PetscInt j = 0; j < g->xm[1]; j++)
-      for (PetscInt i = 0; i < g->xm[0]; i++) {
-        PetscInt  n = i + g->xm[0] * (j + g->xm[1] * k);
-        PetscReal area, W = em->wr[i] * wz;
-        loc[0] += W * WallEnergyDensity(&em->walls, h[n], b[n], f[n], &area);
-        loc[1] += W * area;
-      }
-  PetscCall(VecRestoreArrayRead(em->walls.g, &b));
-  PetscCall(VecRestoreArrayRead(em->walls.h, &h));
-  PetscCall(VecRestoreArrayRead(phi, &f));
-  PetscCallMPI(MPI_Allreduce(loc, tot, 2, MPIU_REAL, MPIU_SUM, g->comm));
-  e->EW       = em->symfactor * tot[0];
-  e->Acontact = em->symfactor * tot[1];
-  PetscFunctionReturn(PETSC_SUCCESS);
-}
-
 /* The arrays of phi and its derivatives that the integrands read, for one pass over the cells. */
 typedef struct {
   const PetscScalar *f, *g0, *g1, *g2, *h00, *h11, *h22, *h01, *h02, *h12;
@@ -191,13 +160,16 @@ PetscErrorCode EnergyEvaluate(EnergyModel *em, Vec phi, Energies *e)
 {
   Grid           *g = em->grid;
   Arrays          a;
-  PetscReal       loc[4] = {0, 0, 0, 0}, tot[4];
+  PetscReal       loc[6] = {0, 0, 0, 0, 0, 0}, tot[6];
+  const PetscScalar *wh = NULL, *wg = NULL; /* the walls' profiles, in the same pass */
   const PetscReal cA = 3 / (4 * PETSC_SQRT2), sm = PETSC_SQRT2 * em->m;
   PetscBool       axi = g->axisymmetric;
 
   PetscFunctionBeginUser;
   PetscCall(ComputeDerivatives(em, phi));
   PetscCall(ArraysGet(em, phi, &a));
+  if (em->walls.h) PetscCall(VecGetArrayRead(em->walls.h, &wh));
+  if (em->walls.h) PetscCall(VecGetArrayRead(em->walls.g, &wg));
   PetscReal wz = g->dim == 3 ? g->h[1] * g->h[2] : g->h[1];
   for (PetscInt k = 0; k < g->xm[2]; k++)
     for (PetscInt j = 0; j < g->xm[1]; j++)
@@ -210,15 +182,24 @@ PetscErrorCode EnergyEvaluate(EnergyModel *em, Vec phi, Energies *e)
         loc[1] += W * psiG;
         loc[2] += W * (0.5 * (1 - p * p) * (1 - p * p) + grad2);
         loc[3] += W * 0.5 * (1 + p);
+        if (wh) {
+          PetscReal area;
+          loc[4] += W * WallEnergyDensity(&em->walls, wh[n], wg[n], p, &area);
+          loc[5] += W * area;
+        }
       }
+  if (wh) PetscCall(VecRestoreArrayRead(em->walls.h, &wh));
+  if (wg) PetscCall(VecRestoreArrayRead(em->walls.g, &wg));
   PetscCall(ArraysRestore(em, phi, &a));
-  PetscCallMPI(MPI_Allreduce(loc, tot, 4, MPIU_REAL, MPIU_SUM, g->comm));
+  PetscCallMPI(MPI_Allreduce(loc, tot, em->walls.h ? 6 : 4, MPIU_REAL, MPIU_SUM, g->comm));
+  if (!em->walls.h) tot[4] = tot[5] = 0;
   const PetscReal unit = 8 * PETSC_PI; /* energies in 8 pi k, k = 1 */
   e->EB     = em->symfactor * cA * tot[0] / unit;
   e->EGunit = em->symfactor * MODEL_GAUSS_C * tot[1];
   e->EG     = em->kG * e->EGunit;
-  PetscCall(WallEnergy(em, phi, e));
-  e->E      = e->EB + e->EG + e->EW;
+  e->EW       = em->symfactor * tot[4];
+  e->Acontact = em->symfactor * tot[5];
+  e->E        = e->EB + e->EG + e->EW;
   e->A      = em->symfactor * cA * tot[2];
   e->V      = em->symfactor * tot[3];
   e->v      = ReducedVolume(e->A, e->V);
