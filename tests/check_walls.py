@@ -7,11 +7,20 @@ usage: check_walls.py VESICLE contrast|adhered|ranks|bad-input [--mpiexec "CMD -
 Each check prints one line (ok/FAIL) and the run ends with 'N passed, N failed'.
 """
 import argparse
+import json
 import os
 import shlex
+import subprocess
+
+import h5py
 
 from checks import Checks
 from check_relax import Runs, own_lines
+
+
+def first_error(err):
+    lines = own_lines(err)
+    return lines[0] if lines else repr(err[:200])
 
 NEWTON = ["-step", "newton", "-every", "0", "-progress", "0"]
 # A sphere of radius 8 whose membrane is 2 eps from the wall z = 0, k_G = 0 (the image's pull)
@@ -48,7 +57,10 @@ def adhered(runs, check):
     """A capsule on a sticky plate (r-z) relaxes by Newton to an adhered, stable state (measured
     2026-12-24: 30 iterations, E 0.0631631, E_W -0.668147, A_contact 345.1 eps^2 of 1151.6, index 0,
     euler 2.116: the phase-field E_G of a contact line 3 eps in radius is not the sharp one),
-    and the gap's penalty takes little of the adhesion: E_W + W A_contact is 3.2 % of W A_contact."""
+    and the gap's penalty takes little of the adhesion: E_W + W A_contact is 3.2 % of W A_contact.
+    `vesicle forces` on it: f = 0 with the walls in Ebar (3.8e-15), force_wall in forces.h5, and the
+    walls' net force -0.00747 along z (8 pi k / eps), toward the plate: not 0, since the grid's
+    mirror at z = 0 is not translation-invariant and takes the rest."""
     s, out = runs.relax(PLATE_RZ + NEWTON + ["-index", "3"])
     W = float(PLATE_RZ[PLATE_RZ.index("-adhesion") + 1])
     penalty = (s["E_W"] + W * s["A_contact"]) / (W * s["A_contact"])
@@ -58,6 +70,18 @@ def adhered(runs, check):
           "euler %.4f, the gap's share (E_W + W A_c) / W A_c %.4f (need converged, index 0, one component, a quarter to 0.4 of A in "
           "contact, E_W < -0.6, the topology of a sphere: euler within 0.2 of 2, share in (0, 0.05))"
           % (s["status"], s["steps"], s["E"], s["E_W"], s["A_contact"], s["A"], s["index"], s["euler"], penalty))
+    fo = runs.folder()
+    p = subprocess.run([runs.vesicle, "forces", "-run", out, "-out", fo], capture_output=True, text=True)
+    rc, err = p.returncode, p.stderr
+    f, shape = {}, None
+    if rc == 0:
+        f = json.load(open(os.path.join(fo, "summary.json")))
+        with h5py.File(os.path.join(fo, "forces.h5")) as h:
+            shape = h["force_wall"].shape if "force_wall" in h else None
+    check(rc == 0 and shape is not None and f["force_max"] < 1e-10 and abs(f["E_W"] / s["E_W"] - 1) < 1e-12 and f["wall_force"][0] == 0 and f["wall_force"][1] < 0,
+          "adhered: forces -run: max |f| %.1e with the walls in E (need < 1e-10: a steady state), E_W %.10f as relax's, force_wall %s in "
+          "forces.h5, the walls' net force %s (need 0 along r, < 0: the well and the mirror's pull toward the plate) %s"
+          % (f.get("force_max", float("nan")), f.get("E_W", float("nan")), shape, f.get("wall_force"), first_error(err) if rc else ""))
     rows = open(os.path.join(out, "log.csv")).readline().strip().split(",")
     check(rows[-2:] == ["E_W", "A_contact"], "adhered: log.csv has the walls' columns: %s" % ",".join(rows[-3:]))
 

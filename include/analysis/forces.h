@@ -13,9 +13,13 @@ typedef struct {
   PetscReal gamma, dp;   /* the multipliers of Ebar: the least-squares ones (StepConstrainedGradient) */
   PetscReal resnorm;     /* ||dEbar/dphi||, volume-weighted L2 */
   PetscReal fmax, fnorm; /* max |f| and its volume-weighted L2 norm */
+  Vec       fw;          /* with walls: the force the walls exert, (dE_W/dphi) grad phi, on da3 */
+  PetscReal Fw[3];       /* its integral over the whole vesicle (0 across a symmetry plane) */
+  PetscBool symmetry[3]; /* the scene's symmetry planes */
 } ForceField;
 
-PetscErrorCode ForceFieldCreate(Grid *g, ForceField *ff);
+/* With the scene's walls, also the walls' force. */
+PetscErrorCode ForceFieldCreate(Grid *g, const Scene *s, ForceField *ff);
 PetscErrorCode ForceFieldDestroy(ForceField *ff);
 /* The force field of the image's field. The multipliers are those that make dEbar/dphi smallest,
  * so a steady state has f = 0 to its residual and any state's f is what the constraints cannot

@@ -14,6 +14,8 @@ PetscErrorCode DerivativesDestroy(Derivatives *dv);
 /* Energies and derivatives of phi in one pass over the derivatives of phi. With k_G = 0 the
  * Gaussian term of mu is not added; E_G is still evaluated (the topology diagnostic). */
 PetscErrorCode DerivativesEvaluate(EnergyModel *em, Vec phi, Derivatives *dv, Energies *e);
+/* The walls' part of dE/dphi alone into out (0 without walls), for the wall's force. */
+PetscErrorCode DerivativesWalls(EnergyModel *em, Vec phi, Vec out);
 /* <a, b> over the whole vesicle: the model's quadrature times the symmetry factor. */
 PetscErrorCode ModelInner(EnergyModel *em, Vec a, Vec b, PetscReal *ab);
 /* sqrt of ModelInner's weight of every owned cell, into sqw. */

@@ -12,7 +12,7 @@ PetscErrorCode PathAnalyse(StepContext *ctx, const Scene *s, PetscInt n, Image *
   PetscCall(PetscMemzero(pa, sizeof *pa));
   pa->n = n;
   PetscCall(PetscCalloc4(n, &pa->neck, n, &pa->fmax, n, &pa->gamma, n, &pa->dp));
-  PetscCall(ForceFieldCreate(g, &pa->ff));
+  PetscCall(ForceFieldCreate(g, s, &pa->ff));
   if (forces) PetscCall(PetscCalloc2(n, &pa->f, n, &pa->fn));
   pa->EGneck_max = (PetscReal)NAN;
   for (PetscInt i = 0; i < n; i++) {

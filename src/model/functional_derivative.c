@@ -168,6 +168,14 @@ static PetscErrorCode WallTerms(EnergyModel *em, Vec phi, Vec v, Vec out, PetscB
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+PetscErrorCode DerivativesWalls(EnergyModel *em, Vec phi, Vec out)
+{
+  PetscFunctionBeginUser;
+  PetscCall(VecSet(out, 0));
+  PetscCall(WallTerms(em, phi, NULL, out, PETSC_FALSE));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 PetscErrorCode DerivativesEvaluate(EnergyModel *em, Vec phi, Derivatives *dv, Energies *e)
 {
   Vec                psi = dv->work[0], gG = dv->work[1], tmp = dv->work[2];
