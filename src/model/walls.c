@@ -89,6 +89,7 @@ static PetscErrorCode ReadParameters(MPI_Comm comm, Scene *s)
   PetscCall(OptGetReal(comm, "-wall_gap", &w->gap, &set[2]));
   PetscCall(OptGetReal(comm, "-wall_stiffness", &w->stiffness, &set[3]));
   for (int k = 0; k < 4; k++) USER_CHECK(w->on || !set[k], "%s: the scene has no solid wall (give -wall or -substrate0_type)", keys[k]);
+  if (!w->on) PetscFunctionReturn(PETSC_SUCCESS); /* the defaults of a scene of mirrors are unused */
   USER_CHECK(w->W >= 0 && w->W < PETSC_MAX_REAL, "-adhesion: expected W >= 0, got %g", (double)w->W);
   USER_CHECK(w->range > 0 && w->range >= hmax, "-adhesion_range: expected a range at least the grid spacing %g, got %g", (double)hmax, (double)w->range);
   USER_CHECK(w->gap >= 0 && w->gap < PETSC_MAX_REAL, "-wall_gap: expected a gap >= 0, got %g", (double)w->gap);
