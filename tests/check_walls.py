@@ -89,8 +89,8 @@ def adhered(runs, check):
 def ranks(runs, check):
     """2 ranks land where 1 rank does: in r-z Newton's steady state (the preconditioner's solves
     differ, fft against PFMG); in 3D, with the wall a side face x = 0, four steps of the linearized
-    flow with PFMG on both (a 3D adhered state takes Newton 191 iterations, 3 minutes: see
-    tools/report/2026-12-24-walls.md), which must agree to round-off."""
+    flow with PFMG on both (Newton to the 3D adhered state takes 48 iterations, half a minute on
+    one rank: tools/report/2026-12-24-walls.md), which must agree to round-off."""
     one, _ = runs.relax(PLATE_RZ + NEWTON + ["-rtol", "1e-8"])
     two, _ = runs.relax(PLATE_RZ + NEWTON + ["-rtol", "1e-8", "-da_processors_y", "2"], ranks=2)
     diff = max(abs(two[k] / one[k] - 1) for k in ("E", "E_W", "A_contact"))

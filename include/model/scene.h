@@ -9,7 +9,7 @@
 typedef enum { GEOM_AXISYMMETRIC, GEOM_CARTESIAN } Geometry;
 typedef enum { FD_C4, FD_E2, FD_SPECTRAL } FDScheme;
 typedef enum { QUAD_MIDPOINT, QUAD_CORRECTED } Quadrature;
-typedef enum { SHAPE_SPHERE, SHAPE_TORUS, SHAPE_CYLINDER, SHAPE_CAPSULE } ShapeType;
+typedef enum { SHAPE_SPHERE, SHAPE_TORUS, SHAPE_CYLINDER, SHAPE_CAPSULE, SHAPE_PLANE } ShapeType;
 
 extern const char *const GeometryNames[];
 extern const char *const FDSchemeNames[];
@@ -25,7 +25,8 @@ typedef struct {
   PetscReal modulation[2]; /* cylinder, capsule: relative amplitude and wavelength of a radius
                               modulation R (1 + a cos(2 pi t / wavelength)), t along the axis */
   PetscInt  key;       /* N of its -shape<N>_ keys */
-  PetscInt  axis;      /* torus, cylinder, capsule: 0, 1, 2 = x, y, z (axisymmetric: the z axis) */
+  PetscInt  axis;      /* torus, cylinder, capsule: 0, 1, 2 = x, y, z (axisymmetric: the z axis);
+                          plane: its normal (the half-space below the plane through center) */
 } Shape;
 
 typedef enum { SUBSTRATE_PLANE, SUBSTRATE_SPHERE, SUBSTRATE_CYLINDER } SubstrateType;

@@ -36,7 +36,7 @@ const KeyInfo VesicleKeys[] = {
   {"shape<N>_center", "0,z|x,y,z", NULL, NULL, {{0}}, "domain centre", "eps", CMD_ALL, "its centre (axisymmetric: on the axis)", NULL},
   {"shape<N>_radius", "R|R,r", NULL, "10", {{"shape<N>_type=torus", "20,10"}}, NULL, "eps", CMD_ALL, "its radius (torus: major, minor)", NULL},
   {"shape<N>_length", "REAL", NULL, "20", {{0}}, NULL, "eps", CMD_ALL, "capsule: length of the straight part", NULL},
-  {"shape<N>_axis", NULL, AxisNames, "z", {{0}}, NULL, "", CMD_ALL, "axis of a torus, cylinder or capsule", NULL},
+  {"shape<N>_axis", NULL, AxisNames, "z", {{0}}, NULL, "", CMD_ALL, "axis of a torus, cylinder or capsule; a plane's normal", NULL},
   {"shape<N>_modulation", "a,wavelength", NULL, NULL, {{0}}, "none", "eps", CMD_ALL, "radius R (1 + a cos(2 pi t / wavelength))", NULL},
   {"wall", "r1,z0,z1|x0,...,z1", NULL, "none", {{0}}, NULL, "", CMD_ALL, "faces that are solid walls instead of mirrors", NULL},
   {"substrate<N>_type", NULL, SubstrateTypeNames, NULL, {{0}}, "none", "", CMD_ALL, "solid body N = 0, 1, ... of the walls", NULL},

@@ -9,7 +9,7 @@
 const char *const GeometryNames[]   = {"axisymmetric", "cartesian", NULL};
 const char *const FDSchemeNames[]   = {"c4", "e2", "spectral", NULL};
 const char *const QuadratureNames[] = {"midpoint", "corrected", NULL};
-const char *const ShapeTypeNames[]  = {"sphere", "torus", "cylinder", "capsule", NULL};
+const char *const ShapeTypeNames[]  = {"sphere", "torus", "cylinder", "capsule", "plane", NULL};
 const char *const AxisNames[]       = {"x", "y", "z", NULL};
 
 #define USER_CHECK(cond, ...) PetscCheck(cond, comm, PETSC_ERR_USER_INPUT, __VA_ARGS__)
@@ -106,6 +106,7 @@ static PetscErrorCode ReadShape(MPI_Comm comm, Scene *s, PetscInt i, ShapeType t
   snprintf(key, sizeof key, "-shape%" PetscInt_FMT "_radius", i);
   PetscInt nrad = type == SHAPE_TORUS ? 2 : 1;
   PetscCall(OptGetRealList(comm, key, 2, v, &n, &set)); /* the default is the type's */
+  USER_CHECK(!set || type != SHAPE_PLANE, "%s: a plane has no radius", key);
   {
     USER_CHECK(n == nrad, "%s: expected %s for a %s, got %" PetscInt_FMT " numbers", key, nrad == 2 ? "R,r" : "one radius", ShapeTypeNames[type], n);
     for (int k = 0; k < n; k++) {

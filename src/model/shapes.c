@@ -30,6 +30,8 @@ PetscReal ShapeDistance(const Shape *s, PetscBool axisymmetric, const PetscReal 
     return s->radius[1] - PetscSqrtReal((rho - s->radius[0]) * (rho - s->radius[0]) + t * t);
   case SHAPE_CYLINDER:
     return Radius(s, t) - rho;
+  case SHAPE_PLANE: /* the half-space below: a flat membrane that meets the side walls square */
+    return -t;
   case SHAPE_CAPSULE: {
     PetscReal dz = PetscMax(PetscAbsReal(t) - 0.5 * s->length, 0);
     return Radius(s, PetscMax(PetscMin(t, 0.5 * s->length), -0.5 * s->length)) - PetscSqrtReal(rho * rho + dz * dz);
