@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """End-to-end checks of `vesicle energy` through its command line and JSON output.
 
-usage: check_energy.py VESICLE regression|gauss-bonnet|ranks|bad-input [--mpiexec "CMD -n"]
+usage: check_energy.py VESICLE regression|gauss-bonnet|ranks|bad-input|plane [--mpiexec "CMD -n"]
 Each check prints one line (ok/FAIL) and the run ends with 'N passed, N failed'.
 """
 import argparse
@@ -140,6 +140,24 @@ def ranks(vesicle, check, mpi):
     check(rc != 0 and "-fd: spectral runs on one rank" in err and not out, "ranks: spectral on 2 ranks is refused: %s" % first_error(err))
 
 
+def plane(vesicle, check):
+    """A flat membrane (-shape0_type plane: the half-space below z = 8) across the r-z box [0,16] x
+    [0,36] and the 3D box [0,10]^2 x [0,20]: its area is the box's cross-section to fourth order on
+    three grids, E_B falls to 0, E_G is 0, and V is the half-space's within the tanh tail's cut at
+    the mirror z = 0 (measured 2026-12-24: A -7.2e-4, -4.1e-5, -2.5e-6 at h = 2/3, 1/3, 1/6, orders
+    4.15, 4.04; E_B 1.6e-7 at the finest; V 1.08e-6)."""
+    for name, base, cells, cross, zp in (
+            ("r-z", ["-domain", "16,36", "-shape0_type", "plane", "-shape0_center", "0,8"], ["24,54", "48,108", "96,216"], math.pi * 256, 8),
+            ("3D", ["-geometry", "cartesian", "-domain", "10,10,20", "-shape0_type", "plane", "-shape0_center", "5,5,8"], ["15,15,30", "30,30,60", "60,60,120"], 100.0, 8)):
+        runs = [energy(vesicle, base + ["-cells", c]) for c in cells]
+        errs = [abs(r["A"] / cross - 1) for r in runs]
+        orders = [math.log2(errs[k] / errs[k + 1]) for k in range(2)]
+        dv = abs(runs[-1]["V"] / (cross * zp) - 1)
+        check(min(orders) >= 3.8 and runs[-1]["E_B"] < 1e-5 and all(r["E_G"] == 0 for r in runs) and dv < 2e-6,
+              "plane %-4s A against the cross-section %.2e %.2e %.2e, orders %.2f %.2f (need >= 3.8), E_B %.1e at the finest (need < 1e-5), "
+              "E_G %g (need 0), V against the half-space %.1e (need < 2e-6)" % (name, errs[0], errs[1], errs[2], orders[0], orders[1], runs[-1]["E_B"], runs[-1]["E_G"], dv))
+
+
 def first_error(err):
     lines = [l for l in err.splitlines() if l.startswith("vesicle: error:")]
     return lines[0] if lines else repr(err[:200])
@@ -218,11 +236,13 @@ def bad_input(vesicle, check):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("vesicle")
-    ap.add_argument("what", choices=["regression", "gauss-bonnet", "ranks", "bad-input"])
+    ap.add_argument("what", choices=["regression", "gauss-bonnet", "ranks", "bad-input", "plane"])
     ap.add_argument("--mpiexec", default="mpiexec --allow-run-as-root --oversubscribe -n")
     a = ap.parse_args()
     check = Checks()
-    if a.what == "regression":
+    if a.what == "plane":
+        plane(a.vesicle, check)
+    elif a.what == "regression":
         regression(a.vesicle, check)
     elif a.what == "gauss-bonnet":
         gauss_bonnet(a.vesicle, check)
