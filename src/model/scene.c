@@ -83,6 +83,22 @@ static PetscErrorCode ReadModel(MPI_Comm comm, Scene *s)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+PetscErrorCode SceneReadCenter(MPI_Comm comm, const Scene *s, const char *key, const char *what, PetscReal c[3])
+{
+  PetscReal v[3];
+  PetscInt  n;
+  PetscBool set, axi = (PetscBool)(s->geometry == GEOM_AXISYMMETRIC);
+
+  PetscFunctionBeginUser;
+  for (int d = 0; d < 3; d++) c[d] = d < s->dim && !(axi && d == 0) ? 0.5 * s->domain[d] : 0;
+  PetscCall(OptGetRealList(comm, key, 3, v, &n, &set));
+  if (!set) PetscFunctionReturn(PETSC_SUCCESS);
+  USER_CHECK(n == s->dim, "%s: expected %s, got %" PetscInt_FMT " numbers", key, axi ? "0,z" : "x,y,z", n);
+  USER_CHECK(!axi || v[0] == 0, "%s: axisymmetric %s are centred on the axis: expected 0,z, got %g,%g", key, what, (double)v[0], (double)v[1]);
+  for (int d = 0; d < s->dim; d++) c[d] = v[d];
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 static PetscErrorCode ReadShape(MPI_Comm comm, Scene *s, PetscInt i, ShapeType type, Shape *sh)
 {
   char      key[64];
@@ -94,15 +110,8 @@ static PetscErrorCode ReadShape(MPI_Comm comm, Scene *s, PetscInt i, ShapeType t
   PetscFunctionBeginUser;
   sh->type = type;
   sh->key  = i;
-  for (int d = 0; d < 3; d++) sh->center[d] = d < s->dim ? 0.5 * s->domain[d] : 0;
-  if (axi) sh->center[0] = 0;
   snprintf(key, sizeof key, "-shape%" PetscInt_FMT "_center", i);
-  PetscCall(OptGetRealList(comm, key, 3, v, &n, &set));
-  if (set) {
-    USER_CHECK(n == s->dim, "%s: expected %s, got %" PetscInt_FMT " numbers", key, axi ? "0,z" : "x,y,z", n);
-    USER_CHECK(!axi || v[0] == 0, "%s: axisymmetric shapes are centred on the axis: expected 0,z, got %g,%g", key, (double)v[0], (double)v[1]);
-    for (int d = 0; d < s->dim; d++) sh->center[d] = v[d];
-  }
+  PetscCall(SceneReadCenter(comm, s, key, "shapes", sh->center));
   snprintf(key, sizeof key, "-shape%" PetscInt_FMT "_radius", i);
   PetscInt nrad = type == SHAPE_TORUS ? 2 : 1;
   PetscCall(OptGetRealList(comm, key, 2, v, &n, &set)); /* the default is the type's */

@@ -44,15 +44,8 @@ static PetscErrorCode ReadSubstrate(MPI_Comm comm, Scene *s, PetscInt i, Substra
   sb->type = type, sb->key = i;
   b->type  = type == SUBSTRATE_CYLINDER ? SHAPE_CYLINDER : SHAPE_SPHERE;
   b->key   = i;
-  for (int d = 0; d < 3; d++) b->center[d] = d < s->dim ? 0.5 * s->domain[d] : 0;
-  if (axi) b->center[0] = 0;
   snprintf(key, sizeof key, "-substrate%" PetscInt_FMT "_center", i);
-  PetscCall(OptGetRealList(comm, key, 3, v, &n, &set));
-  if (set) {
-    USER_CHECK(n == s->dim, "%s: expected %s, got %" PetscInt_FMT " numbers", key, axi ? "0,z" : "x,y,z", n);
-    USER_CHECK(!axi || v[0] == 0, "%s: axisymmetric substrates are centred on the axis: expected 0,z, got %g,%g", key, (double)v[0], (double)v[1]);
-    for (int d = 0; d < s->dim; d++) b->center[d] = v[d];
-  }
+  PetscCall(SceneReadCenter(comm, s, key, "substrates", b->center));
   snprintf(key, sizeof key, "-substrate%" PetscInt_FMT "_radius", i);
   PetscCall(OptGetReal(comm, key, &b->radius[0], &set));
   USER_CHECK(!set || type != SUBSTRATE_PLANE, "%s: a plane has no radius", key);
