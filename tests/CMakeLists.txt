@@ -140,7 +140,7 @@ foreach(t demo:mpi ladder:regression bad-input:unit)
 endforeach()
 # solid walls and adhesion: the mirror contrast, an adhered state, 2 ranks, bad input
 set(WALLS ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_walls.py $<TARGET_FILE:vesicle> --mpiexec "${MPIEXEC_EXECUTABLE} --allow-run-as-root --oversubscribe ${MPIEXEC_NUMPROC_FLAG}")
-foreach(t contrast:regression adhered:regression ranks:mpi bad-input:unit)
+foreach(t contrast:regression adhered:regression ranks:mpi string:mpi bad-input:unit)
   string(REPLACE ":" ";" pair ${t})
   list(GET pair 0 what)
   list(GET pair 1 label)

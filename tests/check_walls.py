@@ -3,7 +3,7 @@
 vesicle by a solid wall does not fuse with its mirror image (a mirror wall lets it), an adhered
 vesicle is a stable steady state that 2 ranks reproduce, and bad input is refused.
 
-usage: check_walls.py VESICLE contrast|adhered|ranks|bad-input [--mpiexec "CMD -n"]
+usage: check_walls.py VESICLE contrast|adhered|ranks|string|bad-input [--mpiexec "CMD -n"]
 Each check prints one line (ok/FAIL) and the run ends with 'N passed, N failed'.
 """
 import argparse
@@ -15,7 +15,7 @@ import subprocess
 import h5py
 
 from checks import Checks
-from check_relax import Runs, own_lines
+from check_relax import INPUT, Runs, own_lines
 
 
 def first_error(err):
@@ -106,6 +106,33 @@ def ranks(runs, check):
           "largest rel. difference of E, E_W, A_contact %.1e (need < 1e-9)" % (one["E"], two["E"], one["E_W"], diff))
 
 
+def string(runs, check):
+    """A string by a solid wall writes the walls' force of every image (force_wall_NNN in forces.h5,
+    in string.xmf), the same on 2 ranks as on 1: three iterations of the demo's string with the
+    wall r = 14 solid, 6 images (measured 2026-12-24: 6 s each, max |force_wall| 3.7e-5, the well's
+    tail 4 eps off the spheres; bit for bit on 2 ranks)."""
+    scene = ["-options_file", os.path.join(INPUT, "fusion_demo.opts"), "-wall", "r1", "-steps", "3", "-images", "6", "-index", "0", "-progress", "0"]
+    fields = []
+    for ranks in (None, 2):
+        out = runs.folder()
+        cmd = (runs.mpi + [str(ranks)] if ranks else []) + [runs.vesicle, "string"] + scene + ["-out", out]
+        p = subprocess.run(cmd, capture_output=True, text=True)
+        ok = p.returncode == 0 and os.path.exists(os.path.join(out, "forces.h5"))
+        fields.append({})
+        if ok:
+            with h5py.File(os.path.join(out, "forces.h5")) as h:
+                fields[-1] = {k: h[k][:] for k in h.keys()}
+        xmf = open(os.path.join(out, "string.xmf")).read() if ok else ""
+        walls = sorted(k for k in fields[-1] if k.startswith("force_wall_"))
+        check(ok and len(walls) == 6 and len(fields[-1]) == 18 and xmf.count("force_wall") == 12,
+              "string by a solid wall, %s: forces.h5 has %d datasets, %d of them force_wall_NNN, string.xmf names force_wall %d times "
+              "(need 18, 6, 12) %s" % ("2 ranks" if ranks else "1 rank", len(fields[-1]), len(walls), xmf.count("force_wall"), first_error(p.stderr) if p.returncode else ""))
+    diff = max((abs(fields[0][k] - fields[1][k]).max() for k in fields[0]), default=float("nan")) if fields[0] and fields[1] and fields[0].keys() == fields[1].keys() else float("nan")
+    peak = max(abs(fields[0][k]).max() for k in fields[0] if k.startswith("force_wall_")) if fields[0] else 0
+    check(diff == 0 and peak > 0, "string by a solid wall: 2 ranks against 1, largest difference of any force %g (need 0: the string's images are "
+          "the same bit for bit), max |force_wall| %.2e (need > 0)" % (diff, peak))
+
+
 def bad_input(runs, check):
     """Each mistake is one line naming the key, exit 2, and no output folder."""
     sphere = ["-domain", "20,30", "-cells", "40,60", "-shape0_type", "sphere", "-shape0_center", "0,15", "-shape0_radius", "8"]
@@ -137,12 +164,12 @@ def bad_input(runs, check):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("vesicle")
-    ap.add_argument("what", choices=["contrast", "adhered", "ranks", "bad-input"])
+    ap.add_argument("what", choices=["contrast", "adhered", "ranks", "string", "bad-input"])
     ap.add_argument("--mpiexec", default="mpiexec -n")
     a = ap.parse_args()
     check, runs = Checks(), Runs(os.path.abspath(a.vesicle), shlex.split(a.mpiexec))
     try:
-        {"contrast": contrast, "adhered": adhered, "ranks": ranks, "bad-input": bad_input}[a.what](runs, check)
+        {"contrast": contrast, "adhered": adhered, "ranks": ranks, "string": string, "bad-input": bad_input}[a.what](runs, check)
     finally:
         runs.close()
     check.finish()

@@ -12,6 +12,7 @@ typedef struct {
   PetscReal   *fmax;      /* per image: max |f| (with forces) */
   PetscReal   *gamma, *dp; /* per image: the force field's multipliers (with forces) */
   Vec         *f, *fn;    /* per image: the force field and its normal part (with forces) */
+  Vec         *fw;        /* per image: the walls' force (with forces, in a scene with walls) */
   ForceField   ff;        /* the work space */
   ProteinCurve pc;
   PetscReal    EGneck_max; /* the largest neck Gaussian energy along the path (NAN: no neck) */

@@ -14,6 +14,7 @@ PetscErrorCode PathAnalyse(StepContext *ctx, const Scene *s, PetscInt n, Image *
   PetscCall(PetscCalloc4(n, &pa->neck, n, &pa->fmax, n, &pa->gamma, n, &pa->dp));
   PetscCall(ForceFieldCreate(g, s, &pa->ff));
   if (forces) PetscCall(PetscCalloc2(n, &pa->f, n, &pa->fn));
+  if (forces && pa->ff.fw) PetscCall(PetscCalloc1(n, &pa->fw));
   pa->EGneck_max = (PetscReal)NAN;
   for (PetscInt i = 0; i < n; i++) {
     if (forces) {
@@ -22,6 +23,8 @@ PetscErrorCode PathAnalyse(StepContext *ctx, const Scene *s, PetscInt n, Image *
       PetscCall(VecDuplicate(pa->ff.fn, &pa->fn[i]));
       PetscCall(VecCopy(pa->ff.f, pa->f[i]));
       PetscCall(VecCopy(pa->ff.fn, pa->fn[i]));
+      if (pa->fw) PetscCall(VecDuplicate(pa->ff.fw, &pa->fw[i]));
+      if (pa->fw) PetscCall(VecCopy(pa->ff.fw, pa->fw[i]));
       pa->fmax[i] = pa->ff.fmax, pa->gamma[i] = pa->ff.gamma, pa->dp[i] = pa->ff.dp;
     } else {
       PetscCall(EnergyGaussianDensity(ctx->em, im[i].phi, pa->ff.dens));
@@ -43,7 +46,9 @@ PetscErrorCode PathAnalysisDestroy(PathAnalysis *pa)
   for (PetscInt i = 0; pa->f && i < pa->n; i++) {
     PetscCall(VecDestroy(&pa->f[i]));
     PetscCall(VecDestroy(&pa->fn[i]));
+    if (pa->fw) PetscCall(VecDestroy(&pa->fw[i]));
   }
+  PetscCall(PetscFree(pa->fw));
   if (pa->f) PetscCall(PetscFree2(pa->f, pa->fn));
   if (pa->neck) PetscCall(PetscFree4(pa->neck, pa->fmax, pa->gamma, pa->dp));
   PetscCall(ForceFieldDestroy(&pa->ff));

@@ -304,34 +304,37 @@ static PetscErrorCode ProgressText(void *ctx, Run *run, char *buf, size_t len)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-/* forces.h5 (force_NNN: the vector f, force_normal_NNN) from group 0, and string.xmf showing
- * phi, f and its normal part of every image, a series ParaView steps through. */
+/* forces.h5 (force_NNN: the vector f, force_normal_NNN, and with walls force_wall_NNN) from group
+ * 0, and string.xmf showing phi and those of every image, a series ParaView steps through. */
 static PetscErrorCode WriteForces(Str *st)
 {
-  PetscInt       n = st->n;
+  PetscInt       n = st->n, k = st->pa.fw ? 3 : 2; /* fields per image in forces.h5 */
   FieldData     *f;
   XdmfAttribute *a;
-  char         (*names)[3][24];
+  char         (*names)[4][24];
   PetscReal     *t;
   PetscErrorCode ierr = PETSC_SUCCESS;
 
   PetscFunctionBeginUser;
-  PetscCall(PetscMalloc4(2 * n, &f, 3 * n, &a, n, &names, n, &t));
+  PetscCall(PetscMalloc4(k * n, &f, (k + 1) * n, &a, n, &names, n, &t));
   for (PetscInt i = 0; i < n; i++) {
     PetscCall(PetscSNPrintf(names[i][0], sizeof names[i][0], "image_%03d", (int)i));
     PetscCall(PetscSNPrintf(names[i][1], sizeof names[i][1], "force_%03d", (int)i));
     PetscCall(PetscSNPrintf(names[i][2], sizeof names[i][2], "force_normal_%03d", (int)i));
-    if (st->group == 0) f[2 * i] = (FieldData){st->pa.f[i], names[i][1], NULL}, f[2 * i + 1] = (FieldData){st->pa.fn[i], names[i][2], NULL};
-    a[3 * i]     = (XdmfAttribute){"string.h5", names[i][0], "phi", PETSC_FALSE};
-    a[3 * i + 1] = (XdmfAttribute){"forces.h5", names[i][1], "force", PETSC_TRUE};
-    a[3 * i + 2] = (XdmfAttribute){"forces.h5", names[i][2], "force_normal", PETSC_FALSE};
-    t[i]         = (PetscReal)i;
+    PetscCall(PetscSNPrintf(names[i][3], sizeof names[i][3], "force_wall_%03d", (int)i));
+    if (st->group == 0) f[k * i] = (FieldData){st->pa.f[i], names[i][1], NULL}, f[k * i + 1] = (FieldData){st->pa.fn[i], names[i][2], NULL};
+    if (st->group == 0 && k == 3) f[k * i + 2] = (FieldData){st->pa.fw[i], names[i][3], NULL};
+    a[(k + 1) * i]     = (XdmfAttribute){"string.h5", names[i][0], "phi", PETSC_FALSE};
+    a[(k + 1) * i + 1] = (XdmfAttribute){"forces.h5", names[i][1], "force", PETSC_TRUE};
+    a[(k + 1) * i + 2] = (XdmfAttribute){"forces.h5", names[i][2], "force_normal", PETSC_FALSE};
+    if (k == 3) a[(k + 1) * i + 3] = (XdmfAttribute){"forces.h5", names[i][3], "force_wall", PETSC_TRUE};
+    t[i] = (PetscReal)i;
   }
   if (st->group == 0) {
     char xmf[PETSC_MAX_PATH_LEN];
-    ierr = OutputWriteFields(&st->run.out, &st->s, &st->m.g, "forces", 2 * n, f, PETSC_FALSE, 0);
+    ierr = OutputWriteFields(&st->run.out, &st->s, &st->m.g, "forces", k * n, f, PETSC_FALSE, 0);
     if (!ierr) ierr = OutputPath(&st->run.out, "string.xmf", xmf);
-    if (!ierr) ierr = XdmfWriteCollection(&st->m.g, xmf, n, 3, a, t, PETSC_TRUE);
+    if (!ierr) ierr = XdmfWriteCollection(&st->m.g, xmf, n, k + 1, a, t, PETSC_TRUE);
   }
   PetscCall(PetscFree4(f, a, names, t));
   PetscCall(Agree(st, ierr));
