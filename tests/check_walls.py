@@ -15,12 +15,8 @@ import subprocess
 import h5py
 
 from checks import Checks
+from check_energy import first_error
 from check_relax import INPUT, Runs, own_lines
-
-
-def first_error(err):
-    lines = own_lines(err)
-    return lines[0] if lines else repr(err[:200])
 
 NEWTON = ["-step", "newton", "-every", "0", "-progress", "0"]
 # A sphere of radius 8 whose membrane is 2 eps from the wall z = 0, k_G = 0 (the image's pull)

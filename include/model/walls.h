@@ -20,8 +20,6 @@ PetscErrorCode WallsFromOptions(MPI_Comm comm, Scene *s);
 /* The distance from x (r-z: (r, z, 0)) to the nearest solid face or substrate, negative inside a
  * substrate; PETSC_MAX_REAL without walls. */
 PetscReal WallsDistance(const Scene *s, const PetscReal x[3]);
-/* A shape whose inside reaches into a wall's gap is a user-input error naming the shape. */
-PetscErrorCode WallsCheckShapes(MPI_Comm comm, const Scene *s);
 
 /* The wall's profiles on a grid, made once per model; h = NULL when the scene has no walls. */
 typedef struct {

@@ -168,8 +168,10 @@ PetscErrorCode EnergyEvaluate(EnergyModel *em, Vec phi, Energies *e)
   PetscFunctionBeginUser;
   PetscCall(ComputeDerivatives(em, phi));
   PetscCall(ArraysGet(em, phi, &a));
-  if (em->walls.h) PetscCall(VecGetArrayRead(em->walls.h, &wh));
-  if (em->walls.h) PetscCall(VecGetArrayRead(em->walls.g, &wg));
+  if (em->walls.h) {
+    PetscCall(VecGetArrayRead(em->walls.h, &wh));
+    PetscCall(VecGetArrayRead(em->walls.g, &wg));
+  }
   PetscReal wz = g->dim == 3 ? g->h[1] * g->h[2] : g->h[1];
   for (PetscInt k = 0; k < g->xm[2]; k++)
     for (PetscInt j = 0; j < g->xm[1]; j++)
@@ -188,11 +190,12 @@ PetscErrorCode EnergyEvaluate(EnergyModel *em, Vec phi, Energies *e)
           loc[5] += W * area;
         }
       }
-  if (wh) PetscCall(VecRestoreArrayRead(em->walls.h, &wh));
-  if (wg) PetscCall(VecRestoreArrayRead(em->walls.g, &wg));
+  if (em->walls.h) {
+    PetscCall(VecRestoreArrayRead(em->walls.h, &wh));
+    PetscCall(VecRestoreArrayRead(em->walls.g, &wg));
+  }
   PetscCall(ArraysRestore(em, phi, &a));
-  PetscCallMPI(MPI_Allreduce(loc, tot, em->walls.h ? 6 : 4, MPIU_REAL, MPIU_SUM, g->comm));
-  if (!em->walls.h) tot[4] = tot[5] = 0;
+  PetscCallMPI(MPI_Allreduce(loc, tot, 6, MPIU_REAL, MPIU_SUM, g->comm));
   const PetscReal unit = 8 * PETSC_PI; /* energies in 8 pi k, k = 1 */
   e->EB     = em->symfactor * cA * tot[0] / unit;
   e->EGunit = em->symfactor * MODEL_GAUSS_C * tot[1];

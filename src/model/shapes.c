@@ -94,19 +94,23 @@ PetscErrorCode ShapesCheckInside(MPI_Comm comm, const Scene *sc)
   PetscCallMPI(MPI_Comm_size(comm, &size));
   for (int d = 0; d < 3; d++) h[d] = sc->domain[d] / sc->cells[d];
   for (PetscInt s = 0; s < sc->nshapes; s++) {
-    int inside = 0;
-    /* the ranks share the scan by planes; a shape that reaches the domain stops it early */
-    for (PetscInt k = rank; k < sc->cells[sc->dim - 1] && !inside; k += size)
-      for (PetscInt j = 0; j < (sc->dim == 3 ? sc->cells[1] : 1) && !inside; j++)
-        for (PetscInt i = 0; i < sc->cells[0] && !inside; i++) {
+    int flag[2] = {0, 0}; /* a cell centre inside the shape; one inside it and a wall's gap */
+    /* the ranks share the scan by planes; it stops once both are known */
+    for (PetscInt k = rank; k < sc->cells[sc->dim - 1] && !(flag[0] && (flag[1] || !sc->walls.on)); k += size)
+      for (PetscInt j = 0; j < (sc->dim == 3 ? sc->cells[1] : 1); j++)
+        for (PetscInt i = 0; i < sc->cells[0]; i++) {
           PetscReal x[3] = {(i + 0.5) * h[0], (j + 0.5) * h[1], (k + 0.5) * h[2]};
           if (sc->dim == 2) x[1] = (k + 0.5) * h[1], x[2] = 0; /* planes of constant z */
-          inside = ShapeDistance(&sc->shapes[s], (PetscBool)(sc->geometry == GEOM_AXISYMMETRIC), x) > 0;
+          if (ShapeDistance(&sc->shapes[s], (PetscBool)(sc->geometry == GEOM_AXISYMMETRIC), x) <= 0) continue;
+          flag[0] = 1;
+          if (sc->walls.on && WallsDistance(sc, x) < sc->walls.gap) flag[1] = 1;
         }
-    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &inside, 1, MPI_INT, MPI_MAX, comm));
-    PetscCheck(inside, comm, PETSC_ERR_USER_INPUT, "-shape%" PetscInt_FMT "_type: this %s has no cell centre inside the domain (check its centre and radius)", sc->shapes[s].key, ShapeTypeNames[sc->shapes[s].type]);
+    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, flag, 2, MPI_INT, MPI_MAX, comm));
+    PetscCheck(flag[0], comm, PETSC_ERR_USER_INPUT, "-shape%" PetscInt_FMT "_type: this %s has no cell centre inside the domain (check its centre and radius)", sc->shapes[s].key, ShapeTypeNames[sc->shapes[s].type]);
+    char gap[32]; /* snprintf: PETSc's printf writes %g of 1 as "1." */
+    snprintf(gap, sizeof gap, "%g", (double)sc->walls.gap);
+    PetscCheck(!flag[1], comm, PETSC_ERR_USER_INPUT, "-shape%" PetscInt_FMT "_center: this %s starts inside a wall or within its gap (-wall_gap %s eps): move it off the wall", sc->shapes[s].key, ShapeTypeNames[sc->shapes[s].type], gap);
   }
-  PetscCall(WallsCheckShapes(comm, sc));
   PetscCall(WarnNearWalls(comm, sc));
   PetscFunctionReturn(PETSC_SUCCESS);
 }

@@ -133,35 +133,6 @@ PetscReal WallsDistance(const Scene *s, const PetscReal x[3])
   return d;
 }
 
-PetscErrorCode WallsCheckShapes(MPI_Comm comm, const Scene *s)
-{
-  PetscMPIInt rank, size;
-  PetscReal   h[3];
-  PetscBool   axi = (PetscBool)(s->geometry == GEOM_AXISYMMETRIC);
-  PetscInt    nz = s->cells[s->dim - 1], ny = s->dim == 3 ? s->cells[1] : 1;
-
-  PetscFunctionBeginUser;
-  if (!s->walls.on) PetscFunctionReturn(PETSC_SUCCESS);
-  PetscCallMPI(MPI_Comm_rank(comm, &rank));
-  PetscCallMPI(MPI_Comm_size(comm, &size));
-  for (int d = 0; d < 3; d++) h[d] = s->domain[d] / s->cells[d];
-  for (PetscInt q = 0; q < s->nshapes; q++) {
-    int inside = 0;
-    for (PetscInt k = rank; k < nz && !inside; k += size)
-      for (PetscInt j = 0; j < ny && !inside; j++)
-        for (PetscInt i = 0; i < s->cells[0] && !inside; i++) {
-          PetscReal x[3] = {(i + 0.5) * h[0], (j + 0.5) * h[1], (k + 0.5) * h[2]};
-          if (s->dim == 2) x[1] = (k + 0.5) * h[1], x[2] = 0;
-          inside = ShapeDistance(&s->shapes[q], axi, x) > 0 && WallsDistance(s, x) < s->walls.gap;
-        }
-    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &inside, 1, MPI_INT, MPI_MAX, comm));
-    char gap[32]; /* snprintf: PETSc's printf writes %g of 1 as "1." */
-    snprintf(gap, sizeof gap, "%g", (double)s->walls.gap);
-    PetscCheck(!inside, comm, PETSC_ERR_USER_INPUT, "-shape%" PetscInt_FMT "_center: this %s starts inside a wall or within its gap (-wall_gap %s eps): move it off the wall", s->shapes[q].key, ShapeTypeNames[s->shapes[q].type], gap);
-  }
-  PetscFunctionReturn(PETSC_SUCCESS);
-}
-
 /* (1 + tanh x) / 2 */
 static inline PetscReal Step(PetscReal x)
 {
