@@ -12,6 +12,7 @@
 #include "model/shapes.h"
 #include "run/energy_to_go.h"
 #include "solve/anderson.h"
+#include "base/dense.h"
 #include "model/model.h"
 #include "checks.h"
 #include <math.h>
@@ -199,15 +200,17 @@ static PetscErrorCode AreaVolumeGaps(const Case *c, PetscReal h, AreaVolumeGap *
 {
   Fixture     M;
   Energies  d;
-  PetscReal gAeta, heta, A, V, N;
+  PetscReal gAeta, heta, A, V, X[3], N;
 
   PetscFunctionBeginUser;
   PetscCall(FixtureCreate(c, h, &M));
   PetscCall(ModelInner(&M.m.em, M.dv.gA, M.eta, &gAeta));
   PetscCall(VecSet(M.tmp, 0.5));
   PetscCall(ModelInner(&M.m.em, M.tmp, M.eta, &heta));
-  PetscCall(EnergyAreaVolume(&M.m.em, M.phi, &A, &V));
+  PetscCall(EnergyAreaVolume(&M.m.em, M.phi, &A, &V, X));
   gap->agree = PetscMax(PetscAbsReal(A - M.e.A) / M.e.A, PetscAbsReal(V - M.e.V) / M.e.V);
+  /* the first moments, relative to V times the box's size (a centroid near 0 has a small X) */
+  for (PetscInt d = 0; d < 3; d++) gap->agree = PetscMax(gap->agree, PetscAbsReal(X[d] - M.e.X[d]) / (M.e.V * M.s.domain[PetscMin(d, M.s.dim - 1)]));
   PetscCall(DirectionalDerivative(&M, 1.0, &d));
   N           = (PetscReal)M.s.cells[0] * M.s.cells[1] * M.s.cells[2];
   gap->A      = PetscAbsReal(d.A - gAeta) / PetscAbsReal(gAeta);
@@ -236,7 +239,7 @@ static PetscErrorCode TestAreaVolume(void)
     PetscReal p1 = PetscLog2Real(g[0].A / g[1].A), p2 = PetscLog2Real(g[1].A / g[2].A);
     Check((PetscBool)(PetscMin(p1, p2) >= 3.9 && g[2].A < 5e-5), "area   %-44s gap |dA - <gA,eta>| / |<gA,eta>| = %.2e %.2e %.2e at h = 1/2, 1/4, 1/8, orders %.2f %.2f (need >= 3.9, last < 5e-5)", cases[c].name, (double)g[0].A, (double)g[1].A, (double)g[2].A, (double)p1, (double)p2);
     Check((PetscBool)(vr < 2), "volume %-44s gap |dV - <1/2,eta>| / |<1/2,eta>| = %.2e %.2e %.2e, at most %.2f of the round-off scale sqrt(N) u V / |<1/2,eta>| (need < 2)", cases[c].name, (double)g[0].V, (double)g[1].V, (double)g[2].V, (double)vr);
-    Check((PetscBool)(ag < 1e-12), "A, V   %-44s EnergyAreaVolume against EnergyEvaluate: relative difference at most %.2e (need < 1e-12)", cases[c].name, (double)ag);
+    Check((PetscBool)(ag < 1e-12), "A,V,X %-44s EnergyAreaVolume against EnergyEvaluate: relative difference at most %.2e (need < 1e-12)", cases[c].name, (double)ag);
   }
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -418,6 +421,33 @@ static PetscErrorCode TestAndersonSolve(void)
   Check((PetscBool)(ok && back < 5 * u && fwd < 26.8 * u), "anderson solve Lehmer 5x5: backward error %.2e, forward error %.2e (need PETSC_TRUE, < 5 u = %.1e, < cond u = %.1e)", (double)back, (double)fwd, (double)(5 * u), (double)(26.8 * u));
   SolveKnown(5, hilbert, xt, &ok, &back, &fwd);
   Check((PetscBool)(ok && back < 5 * u && fwd < 943656 * u), "anderson solve Hilbert 5x5: backward error %.2e, forward error %.2e (need PETSC_TRUE, < 5 u = %.1e, < cond u = %.1e)", (double)back, (double)fwd, (double)(5 * u), (double)(943656 * u));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* DenseSolve (the multipliers' blocks, base/dense.h) pivots: a nonsymmetric 3 x 3 whose first
+ * pivot is 0 (no elimination without row exchanges solves it) to a backward error of order n u,
+ * and an exactly singular one refused. */
+static PetscErrorCode TestDenseSolve(void)
+{
+  const PetscReal u = PETSC_MACHINE_EPSILON, A[9] = {0, 2, 1, 3, -1, 4, 1, 5, -2}, xt[3] = {1, -2, 3};
+  PetscReal       M[9], b[3], sing[9] = {1, 2, 3, 2, 4, 6, 1, 0, 1}, r = 0, an = 0;
+
+  PetscFunctionBeginUser;
+  for (PetscInt i = 0; i < 3; i++) {
+    b[i] = 0;
+    for (PetscInt j = 0; j < 3; j++) b[i] += A[i * 3 + j] * xt[j], M[i * 3 + j] = A[i * 3 + j];
+  }
+  PetscBool ok = DenseSolve(3, M, b);
+  for (PetscInt i = 0; i < 3; i++) {
+    PetscReal ri = 0, ai = 0;
+    for (PetscInt j = 0; j < 3; j++) ri += A[i * 3 + j] * (b[j] - xt[j]), ai += PetscAbsReal(A[i * 3 + j]);
+    r = PetscMax(r, PetscAbsReal(ri)), an = PetscMax(an, ai);
+  }
+  r /= an * 3; /* |x|_inf = 3 */
+  Check((PetscBool)(ok && r < 3 * u), "dense solve, first pivot 0: backward error %.2e (need PETSC_TRUE, < 3 u = %.1e)", (double)r, (double)(3 * u));
+  PetscReal x[3] = {1, 1, 1};
+  ok = DenseSolve(3, sing, x);
+  Check((PetscBool)!ok, "dense solve, rows 1 and 2 dependent: %s (need PETSC_FALSE)", ok ? "PETSC_TRUE" : "PETSC_FALSE");
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -747,6 +777,7 @@ static PetscErrorCode TestAnderson(void)
   PetscFunctionBeginUser;
   PetscCall(TestAndersonSolve());
   PetscCall(TestAndersonBreakdown());
+  PetscCall(TestDenseSolve());
   PetscCall(TestAndersonMap());
   PetscFunctionReturn(PETSC_SUCCESS);
 }

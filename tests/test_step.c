@@ -30,8 +30,10 @@ typedef struct {
   Image       im;
 } Setup;
 
-/* A sphere R = 10 on the axis and the z = 0 plane (r-z, h = 1/2), or its 3D octant (h = 1). */
-static PetscErrorCode SetupCreate(PetscInt dim, const StepMethod *kind, Setup *u)
+/* A sphere R = 10 on the axis and the z = 0 plane (r-z, h = 1/2), or its 3D octant (h = 1); with
+ * free, no symmetry plane along z (the last direction), the box twice as long there and the
+ * sphere at its middle. */
+static PetscErrorCode SetupCreateAt(PetscInt dim, const StepMethod *kind, PetscBool free, Setup *u)
 {
   StepOptions so = {kind, 1.0, 1, 1.5, PETSC_FALSE, SOLVER_PFMG, 1e-8, 1e-6, 0, {0}};
   Scene      *s  = &u->s;
@@ -46,11 +48,22 @@ static PetscErrorCode SetupCreate(PetscInt dim, const StepMethod *kind, Setup *u
     s->symmetry[d] = (PetscBool)(dim == 3 || d == 1);
   }
   s->nshapes = 1, s->shapes[0].type = SHAPE_SPHERE, s->shapes[0].radius[0] = 10;
+  if (free) {
+    s->symmetry[dim - 1] = PETSC_FALSE, s->domain[dim - 1] *= 2, s->cells[dim - 1] *= 2;
+    s->shapes[0].center[dim - 1] = s->domain[dim - 1] / 2;
+  }
   for (int d = 0; d < 3; d++) s->layout[d] = world_layout[d];
   PetscCall(ModelCreate(PETSC_COMM_WORLD, s, &u->m));
   PetscCall(StepContextCreate(&u->m.em, &so, "test", &u->ctx));
   PetscCall(ImageCreate(u->ctx.R, 0, &u->im));
   PetscCall(ShapesFillField(s, &u->m.g, u->im.phi));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode SetupCreate(PetscInt dim, const StepMethod *kind, Setup *u)
+{
+  PetscFunctionBeginUser;
+  PetscCall(SetupCreateAt(dim, kind, PETSC_FALSE, u));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -74,7 +87,7 @@ static PetscErrorCode ProjectionLands(PetscInt dim, const StepMethod *kind, Pets
   PetscFunctionBeginUser;
   PetscCall(SetupCreate(dim, kind, &u));
   PetscCall(EnergyEvaluate(&u.m.em, u.im.phi, &e));
-  u.im.con = (Constraints){CONSTRAINT_PROJECTION, PETSC_TRUE, PETSC_TRUE, e.A * (1 + dA), e.V * (1 + dV), 0, 0, 0, 0, PETSC_FALSE};
+  u.im.con = (Constraints){.method = CONSTRAINT_PROJECTION, .area = PETSC_TRUE, .volume = PETSC_TRUE, .A0 = e.A * (1 + dA), .V0 = e.V * (1 + dV), .started = PETSC_FALSE};
   PetscCall(StepTake(&u.ctx, &u.im, &(StepAsk){.role = STEP_FREE}));
   PetscCall(EnergyEvaluate(&u.m.em, u.im.phi, &e));
   tol = ConstraintsProjectTolerance((PetscInt64)u.m.g.N[0] * u.m.g.N[1] * u.m.g.N[2]);
@@ -88,6 +101,47 @@ static PetscErrorCode ProjectionLands(PetscInt dim, const StepMethod *kind, Pets
  * (A along it is a parabola with a positive minimum): the projection must not pretend. It takes
  * the best of its iterates, reports that iterate's constraint error, and leaves phi and the
  * multipliers consistent with it; the volume, linear, is still met. */
+/* A held centroid along z: dG/dphi = (z - c)/2 is G's exact derivative (G is linear in phi), and
+ * one projected step from a target 0.05 eps off (A and V off too) lands on all three targets. */
+static PetscErrorCode CentroidLands(PetscInt dim, const StepMethod *kind)
+{
+  Setup             u;
+  Energies          e, e1;
+  ConstraintOptions o = {.method = CONSTRAINT_PROJECTION, .centroid = PETSC_TRUE};
+  PetscReal         tol, gr, t = 1e-3, eta;
+  Vec               dir;
+  PetscInt          z = CON_CENTROID + dim - 1;
+
+  PetscFunctionBeginUser;
+  PetscCall(SetupCreateAt(dim, kind, PETSC_TRUE, &u));
+  PetscCall(StepEvaluate(&u.ctx, &u.im));
+  e = u.im.e;
+  u.im.con = (Constraints){.method = CONSTRAINT_PROJECTION, .area = PETSC_TRUE, .volume = PETSC_TRUE, .A0 = e.A * (1 + 1e-3), .V0 = e.V * (1 - 2e-3)};
+  PetscCall(ConstraintsSetCentroid(PETSC_COMM_WORLD, &u.im.con, &o, &u.s, &e));
+  Check((PetscBool)(u.im.con.centroid[dim - 1] && !u.im.con.centroid[0] && PetscAbsReal(u.im.con.c0[dim - 1] - u.s.shapes[0].center[dim - 1]) < 1e-9), "centroid %s: held along z only, at the sphere's centre (%.12g, drawn at %g)", dim == 2 ? "r-z" : "3D", (double)u.im.con.c0[dim - 1], (double)u.s.shapes[0].center[dim - 1]);
+  /* the derivative along a direction that is not odd about the centre */
+  PetscCall(VecDuplicate(u.im.phi, &dir));
+  PetscCall(ConstraintsGradient(&u.im.con, &u.m.em, &u.ctx.dv, z, dir));
+  PetscCall(VecShift(dir, 0.3));
+  PetscCall(ConstraintsGradient(&u.im.con, &u.m.em, &u.ctx.dv, z, u.ctx.work));
+  PetscCall(ModelInner(&u.m.em, u.ctx.work, dir, &gr));
+  PetscCall(VecAXPY(u.im.phi, t, dir));
+  PetscCall(EnergyEvaluate(&u.m.em, u.im.phi, &e1));
+  PetscCall(VecAXPY(u.im.phi, -t, dir));
+  eta = PetscAbsReal((ConstraintsError(&u.im.con, &e1, z) - ConstraintsError(&u.im.con, &e, z)) / t - gr) / PetscAbsReal(gr);
+  Check((PetscBool)(eta < 1e-8), "centroid %s: <dG/dphi, v> against G's difference along v: relative gap %.1e (need < 1e-8: G is linear)", dim == 2 ? "r-z" : "3D", (double)eta);
+  PetscCall(VecDestroy(&dir));
+  u.im.con.c0[dim - 1] += 0.05;
+  PetscCall(StepTake(&u.ctx, &u.im, &(StepAsk){.role = STEP_FREE}));
+  PetscCall(EnergyEvaluate(&u.m.em, u.im.phi, &e1));
+  tol = ConstraintsProjectTolerance((PetscInt64)u.m.g.N[0] * u.m.g.N[1] * u.m.g.N[2]);
+  PetscReal eA = PetscAbsReal(e1.A / u.im.con.A0 - 1), eV = PetscAbsReal(e1.V / u.im.con.V0 - 1), eG = PetscAbsReal(ConstraintsError(&u.im.con, &e1, z) / ConstraintsScale(&u.im.con, z));
+  PetscReal moved = e1.X[dim - 1] / e1.V - e.X[dim - 1] / e.V;
+  Check((PetscBool)(eA <= tol && eV <= tol && eG <= tol && u.im.miss == 0 && PetscAbsReal(moved - 0.05) < 1e-9), "centroid %s %s: one step to a target 0.05 eps off moves the centroid %.12f; |A/A0 - 1| = %.1e, |V/V0 - 1| = %.1e, |G|/V0^(4/3) = %.1e (need <= %.1e)", dim == 2 ? "r-z" : "3D", kind->name, (double)moved, (double)eA, (double)eV, (double)eG, (double)tol);
+  PetscCall(SetupDestroy(&u));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 static PetscErrorCode ProjectionMisses(PetscInt dim)
 {
   Setup     u;
@@ -97,9 +151,9 @@ static PetscErrorCode ProjectionMisses(PetscInt dim)
   PetscFunctionBeginUser;
   PetscCall(SetupCreate(dim, &StepStabilized, &u));
   PetscCall(EnergyEvaluate(&u.m.em, u.im.phi, &e));
-  u.im.con = (Constraints){CONSTRAINT_PROJECTION, PETSC_TRUE, PETSC_TRUE, 0.1 * e.A, e.V, 0, 0, 0, 0, PETSC_TRUE};
+  u.im.con = (Constraints){.method = CONSTRAINT_PROJECTION, .area = PETSC_TRUE, .volume = PETSC_TRUE, .A0 = 0.1 * e.A, .V0 = e.V, .started = PETSC_TRUE};
   PetscCall(StepTake(&u.ctx, &u.im, &(StepAsk){.role = STEP_FREE}));
-  PetscCall(EnergyAreaVolume(&u.m.em, u.im.phi, &A1, &V1));
+  PetscCall(EnergyAreaVolume(&u.m.em, u.im.phi, &A1, &V1, NULL));
   PetscReal eA = PetscAbsReal(A1 / u.im.con.A0 - 1), eV = PetscAbsReal(V1 / u.im.con.V0 - 1);
   /* the volume is traded against the unreachable area by the merit the backtracking minimises
    * (measured 4e-5 to 6e-5), so it is not at round-off; the area must have improved on the 9 of
@@ -176,7 +230,7 @@ static PetscErrorCode NormalStep(PetscInt dim)
   /* a tangent along the residual itself: nothing is left to move */
   PetscCall(ShapesFillField(&u.s, &u.m.g, u.im.phi));
   PetscCall(StepMeasure(&u.ctx, &u.im));
-  PetscCall(ConstraintsResidual(&u.im.con, &u.im.e, &u.ctx.dv, tau));
+  PetscCall(ConstraintsResidual(&u.im.con, &u.m.em, &u.im.e, &u.ctx.dv, tau));
   PetscCall(ModelInner(&u.m.em, tau, tau, &rr));
   PetscCall(VecScale(tau, 1 / PetscSqrtReal(rr)));
   PetscCall(VecCopy(u.im.phi, before));
@@ -191,9 +245,9 @@ static PetscErrorCode NormalStep(PetscInt dim)
   PetscCall(ShapesFillField(&u.s, &u.m.g, u.im.phi));
   PetscCall(SmoothTangent(&u, tau));
   PetscCall(EnergyEvaluate(&u.m.em, u.im.phi, &e));
-  u.im.con = (Constraints){CONSTRAINT_PROJECTION, PETSC_TRUE, PETSC_TRUE, e.A * (1 + 1e-3), e.V * (1 - 2e-3), 0, 0, 0, 0, PETSC_FALSE};
+  u.im.con = (Constraints){.method = CONSTRAINT_PROJECTION, .area = PETSC_TRUE, .volume = PETSC_TRUE, .A0 = e.A * (1 + 1e-3), .V0 = e.V * (1 - 2e-3), .started = PETSC_FALSE};
   PetscCall(StepTake(&u.ctx, &u.im, &(StepAsk){.role = STEP_NORMAL, .tau = tau}));
-  PetscCall(EnergyAreaVolume(&u.m.em, u.im.phi, &A1, &V1));
+  PetscCall(EnergyAreaVolume(&u.m.em, u.im.phi, &A1, &V1, NULL));
   PetscReal eA = PetscAbsReal(A1 / u.im.con.A0 - 1), eV = PetscAbsReal(V1 / u.im.con.V0 - 1);
   Check((PetscBool)(eA <= tol && eV <= tol && u.im.miss == 0), "normal step %s with exact constraints: |A/A0 - 1| = %.1e, |V/V0 - 1| = %.1e (need <= %.1e)", dim == 2 ? "r-z" : "3D", (double)eA, (double)eV, (double)tol);
   PetscCall(VecDestroy(&tau));
@@ -217,6 +271,8 @@ static PetscErrorCode TestProjection(void)
     PetscCall(ProjectionLands(dim, &StepStabilized, 1e-3, -2e-3));
     PetscCall(ProjectionLands(dim, &StepLinearized, -5e-3, 1e-2));
     PetscCall(ProjectionMisses(dim));
+    PetscCall(CentroidLands(dim, &StepStabilized));
+    PetscCall(CentroidLands(dim, &StepLinearized));
   }
   PetscFunctionReturn(PETSC_SUCCESS);
 }

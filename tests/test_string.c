@@ -286,15 +286,15 @@ static PetscErrorCode VolumeKept(Family *f, RoundOff *R)
   for (int kind = 0; kind < 2; kind++) {
     PetscCall(UnevenImages(f, n, phi));
     for (PetscInt i = 0; i < n; i++) {
-      PetscCall(EnergyAreaVolume(&f->m.em, phi[i], &A, &V));
+      PetscCall(EnergyAreaVolume(&f->m.em, phi[i], &A, &V, NULL));
       if (!i) V0 = V;
       PetscCall(VecShift(phi[i], 2 * (V0 - V) / vol));
-      PetscCall(EnergyAreaVolume(&f->m.em, phi[i], &A, &V));
+      PetscCall(EnergyAreaVolume(&f->m.em, phi[i], &A, &V, NULL));
       R->vold = PetscMax(R->vold, PetscAbsReal(V / V0 - 1));
     }
     PetscCall(PathReparametrize(&f->pm, (PathInterp)kind, n, phi, work, s));
     for (PetscInt i = 0; i < n; i++) {
-      PetscCall(EnergyAreaVolume(&f->m.em, phi[i], &A, &V));
+      PetscCall(EnergyAreaVolume(&f->m.em, phi[i], &A, &V, NULL));
       R->vnew[kind] = PetscMax(R->vnew[kind], PetscAbsReal(V / V0 - 1));
     }
   }

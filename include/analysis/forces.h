@@ -11,6 +11,7 @@ typedef struct {
   Vec       R;     /* dEbar/dphi, 8 pi k / eps^3 */
   Vec       dens;  /* the Gaussian energy density with k_G / k = 1 (energy.h), for the neck */
   PetscReal gamma, dp;   /* the multipliers of Ebar: the least-squares ones (StepConstrainedGradient) */
+  PetscReal hold[3];     /* a held centroid's multipliers f_d (0 where not held) */
   PetscReal resnorm;     /* ||dEbar/dphi||, volume-weighted L2 */
   PetscReal fmax, fnorm; /* max |f| and its volume-weighted L2 norm */
   Vec       fw;          /* with walls: the force the walls exert, (dE_W/dphi) grad phi, on da3 */

@@ -36,7 +36,7 @@ typedef struct {
 PetscErrorCode TracePathOptionsFromOptions(MPI_Comm comm, const Scene *s, TracePathOptions *o);
 
 /* per-image figures gathered from the images' owners every iteration */
-enum { F_E, F_EB, F_EG, F_A, F_V, F_V_RED, F_EGUNIT, F_GAMMA, F_DP, F_STARTED, F_SOLVES, F_MISS, F_COMPONENTS, F_RESFULL, F_NGRAD, NFIG };
+enum { F_E, F_EB, F_EG, F_A, F_V, F_V_RED, F_EGUNIT, F_GAMMA, F_DP, F_F0, F_F1, F_F2, F_X0, F_X1, F_X2, F_STARTED, F_SOLVES, F_MISS, F_COMPONENTS, F_RESFULL, F_NGRAD, NFIG };
 
 typedef struct {
   Scene             s;

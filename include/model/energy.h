@@ -23,6 +23,7 @@ typedef struct {
   PetscReal EB, EG, E, A, V, v;
   PetscReal EW, Acontact; /* the walls' energy (in E) and the area in their adhesive band */
   PetscReal EGunit; /* E_G with k_G / k = 1: the topology diagnostic, evaluated even when k_G = 0 */
+  PetscReal X[3];   /* the inside's first moments int x_d (1 + phi)/2 (whole vesicle): the centroid is X / V */
 } Energies;
 
 /* The derivatives of phi the model needs, kept so later stages (residuals) can reuse them. */
@@ -46,7 +47,8 @@ PetscErrorCode EnergyGaussianDensity(EnergyModel *em, Vec phi, Vec dens);
 /* The derivatives of a mirror-even field u into em's d1, d2 and mixed, as EnergyEvaluate leaves
  * those of phi (the second variation differentiates its direction with them). */
 PetscErrorCode EnergyDerivatives(EnergyModel *em, Vec u);
-/* A and V alone (first derivatives only), for the constraint projection. */
-PetscErrorCode EnergyAreaVolume(EnergyModel *em, Vec phi, PetscReal *A, PetscReal *V);
+/* A, V and the first moments X[3] (X may be NULL) alone (first derivatives only), for the
+ * constraint projection. */
+PetscErrorCode EnergyAreaVolume(EnergyModel *em, Vec phi, PetscReal *A, PetscReal *V, PetscReal X[3]);
 /* Reduced volume v = 6 sqrt(pi) V / A^(3/2). */
 PetscReal ReducedVolume(PetscReal A, PetscReal V);

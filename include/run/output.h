@@ -4,6 +4,7 @@
  * on every rank of the communicator, so no rank waits for one that stopped. */
 #pragma once
 #include "model/field_io.h"
+#include "model/constraints.h"
 
 typedef struct {
   MPI_Comm    comm;
@@ -32,3 +33,8 @@ PetscErrorCode OutputLogRow(Output *out, const char *row);
 PetscErrorCode OutputWriteFields(Output *out, const Scene *s, Grid *g, const char *stem, PetscInt n, const FieldData *f, PetscBool xdmf, PetscReal t);
 /* x as a JSON number in buf, or null for inf and nan (JSON has neither); returns buf. */
 const char *JsonNumber(char *buf, size_t len, PetscReal x);
+/* A held centroid's summary members, ' "centroid": [...], "centroid_force": [...],' and a
+ * newline, one entry per grid direction (null where not held), or "" when none is held; returns
+ * buf. The force is -f_d V0, in 8 pi k / eps, with f the multipliers (c's, or the least-squares
+ * ones of a force field): moving the vesicle by a changes the Lagrangian's f_d G_d by f_d V0 a. */
+const char *JsonCentroid(char *buf, size_t len, const Constraints *c, PetscInt dim, const PetscReal f[3]);

@@ -30,12 +30,17 @@ typedef enum { NEWTON_FREE, NEWTON_HYPERPLANE, NEWTON_CLIMB, NEWTON_SPHERE } New
  * phi block gains (mu/radius) I. mu starts every iteration at its least-squares value (as the
  * hyperplane's). Takes a solver created with the tangent's slot. */
 
+/* The bordered unknown's multipliers by slot: the constraints' (constraints.h), then the
+ * tangent's or the sphere's. */
+#define NEWTON_TANGENT CON_SLOTS
+#define NEWTON_SLOTS   (CON_SLOTS + 1)
+
 typedef struct {
   NewtonOptions opt;
   NewtonState   st;
   StepContext  *ctx;  /* model, derivatives and timers shared with relax */
   Image        *im;   /* the image being solved for (targets, multipliers) */
-  PetscInt      nc;   /* multipliers in the bordered unknown: area, volume, tangent, on rank 0 */
+  PetscInt      nc;   /* multipliers in the bordered unknown: the constraints', the tangent's, on rank 0 */
   PetscBool     hyperplane; /* created with the tangent's slot: HYPERPLANE only */
   NewtonMode    mode;
   PetscBool     descended; /* the last step passed the energy's search (EnergySearch) */
@@ -56,13 +61,14 @@ typedef struct {
   Mat           J, mffd;
   Vec           x, f, f0, xsave;           /* bordered: the unknown, F, F at the start, a copy */
   Vec           phi, r, sqw, bA, half, t1, t2; /* fields: sqrt(w), dA/dphi, dV/dphi = 1/2 */
-  Vec           Z[3];                      /* P^{-1} dA/dphi, P^{-1} dV/dphi, P^{-1} tau */
+  Vec           bX[3];                     /* the held centroid's columns (x_d - c_d)/2 */
+  Vec           Z[NEWTON_SLOTS];           /* P^{-1} of each slot's column */
   Vec           dgA;                       /* the second variation of dA/dphi along v */
   SecondVariation sv;                      /* NEWTON_JACOBIAN_ANALYTIC */
-  PetscReal     lam[3];                    /* gamma, dp, mu at the Jacobian's base point */
+  PetscReal     lam[NEWTON_SLOTS];         /* the multipliers at the Jacobian's base point */
   PetscReal     pshift;                    /* SPHERE: max(0, mu/radius), the Helmholtz pair's extra shift */
   PetscReal     mu;                        /* the tangent's or sphere's multiplier where the last iteration started */
-  PetscReal     S[3][3]; /* the Schur complement C P^{-1} B of the multipliers */
+  PetscReal     S[NEWTON_SLOTS][NEWTON_SLOTS]; /* the Schur complement C P^{-1} B of the multipliers */
   Helmholtz     H;       /* (I - Lap_2 / 2): the bulk of L^2 = (Lap_2 - W'')^2 */
   Linearized    lin;     /* NEWTON_PC_LINEARIZED: (I + a L^2) solved by FGMRES */
   Factored      fac;     /* NEWTON_PC_FACTORED: c K^2, two CG solves of K */
@@ -88,6 +94,6 @@ PetscErrorCode NewtonTake(Newton *nt);
 PetscErrorCode NewtonTakeImage(Newton *nt, Image *im, NewtonMode mode, Vec tau, NewtonState *st);
 /* The bound image's residual without a step, in the mode last set (HYPERPLANE, SPHERE: with the
  * least-squares mu, returned in *mu; else 0): resnorm, the 2-norm of F's phi rows (the
- * volume-weighted residual), and the constraint rows alone (A, V, the tangent's or sphere's:
- * g[3]). */
-PetscErrorCode NewtonMeasure(Newton *nt, PetscReal *resnorm, PetscReal g[3], PetscReal *mu);
+ * volume-weighted residual), and the constraint rows alone by slot (A, V, the centroid's, the
+ * tangent's or sphere's; 0 where off). */
+PetscErrorCode NewtonMeasure(Newton *nt, PetscReal *resnorm, PetscReal g[NEWTON_SLOTS], PetscReal *mu);

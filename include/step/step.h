@@ -9,6 +9,10 @@
 #include "solve/helmholtz.h"
 #include "model/field_io.h"
 
+/* A measured state's constraint rows: the constraints' by slot (constraints.h), then its role's. */
+#define STEP_ROLE_ROW CON_SLOTS
+#define STEP_ROWS     (CON_SLOTS + 1)
+
 typedef struct StepMethod  StepMethod;
 typedef struct StepContext StepContext;
 
@@ -65,7 +69,7 @@ struct StepMethod {
   PetscErrorCode (*prepare)(StepContext *ctx, const StepProgress *progress);
   PetscErrorCode (*take)(StepContext *ctx, Image *im, const StepAsk *ask);
   /* optional: the image's figures in a role without a step (NULL: FREE alone, by StepMeasure) */
-  PetscErrorCode (*measure)(StepContext *ctx, Image *im, const StepAsk *ask, PetscReal cons[3]);
+  PetscErrorCode (*measure)(StepContext *ctx, Image *im, const StepAsk *ask, PetscReal cons[STEP_ROWS]);
   /* the time one step advances (a path measures its images' motion per unit of it) */
   PetscReal (*time)(const StepContext *ctx);
   /* optional: the checkpoint attributes of the method's own state, and of its state of an image
@@ -80,12 +84,16 @@ struct StepContext {
   const char  *who; /* the command, for the messages of a step */
   Derivatives  dv;  /* the derivatives of the image being stepped */
   Helmholtz    H;
-  Vec          R, delta, deltaA, deltaV, work, normal;
+  Vec          R, delta, work, normal;
+  Vec          corr[CON_SLOTS]; /* a projected flow's corrections by slot (the centroid's made when held) */
   PetscReal    along;            /* what a flow step removes of the tangential part: 1 (normal), 2 (climbing) */
   double       t_model, t_solve; /* wall seconds in the model (energies, R_h) and in solves, summed
                                     over every step taken: where a step's time goes */
   void        *data;             /* the method's */
 };
+
+/* The vectors ctx->corr of the slots c holds, made on first use. */
+PetscErrorCode StepCorrections(StepContext *ctx, const Constraints *c);
 
 /* The methods, by name (-step's choices), NULL-terminated. */
 const char *const *StepMethodNames(void);
@@ -117,10 +125,11 @@ PetscErrorCode StepEvaluate(StepContext *ctx, Image *im);
  * of a state that is not stepped from (a run's final row). */
 PetscErrorCode StepMeasure(StepContext *ctx, Image *im);
 /* A state's figures in the role asked, without a step: im->e, im->resnorm (its residual with the
- * image's multipliers and the role's own at its least-squares value), cons[3] the relative errors of A and V
- * and the role's own constraint (SPHERE: (|phi - pivot|^2 - radius^2) / (2 radius); 0 for
- * FREE), im->mu the role's multiplier. What a traced path's point is converged by. */
-PetscErrorCode StepMeasureAsk(StepContext *ctx, Image *im, const StepAsk *ask, PetscReal cons[3]);
+ * image's multipliers and the role's own at its least-squares value), cons the relative errors of
+ * the constraints by slot (0 where off) and in cons[STEP_ROLE_ROW] the role's own constraint
+ * (SPHERE: (|phi - pivot|^2 - radius^2) / (2 radius); 0 for FREE), im->mu the role's multiplier.
+ * What a traced path's point is converged by. */
+PetscErrorCode StepMeasureAsk(StepContext *ctx, Image *im, const StepAsk *ask, PetscReal cons[STEP_ROWS]);
 /* ctx->R = the constrained residual of the evaluated image with its current multipliers (its
  * part normal to tau when tau is given; ctx->along decides how much of the tangential part goes)
  * and im->resnorm its norm: what a flow step corrects. */
@@ -128,16 +137,18 @@ PetscErrorCode StepResidual(StepContext *ctx, Image *im, Vec tau);
 /* out = v - along <v, tau> tau (out may be v). */
 PetscErrorCode StepNormal(StepContext *ctx, Vec tau, Vec v, Vec out);
 /* The L2 norm of the part of the constrained gradient normal to tau (tau NULL: of all of it),
- * with the multipliers that make it smallest (least squares over dA/dphi and dV/dphi), from the
+ * with the multipliers that make it smallest (least squares over the gradients of the constraints
+ * that are on), from the
  * image's field alone: no step, no multiplier of a step. What vanishes at every interior image
  * of an L2 minimal energy path (and at a stationary point), independently of how the path was
  * found. Uses the context's scratch. */
 PetscErrorCode StepNormalGradient(StepContext *ctx, Image *im, Vec tau, PetscReal *g);
 /* The same constrained gradient itself, into out (NULL: the context's residual vector), with the
- * least-squares multipliers in the code's convention, mult = {gamma, dp} (R = dE/dphi + gamma
- * dA/dphi + dp dV/dphi; 0 for a constraint that is off), and its norm g: the force field's
+ * least-squares multipliers by slot (constraints.h) in the code's convention, mult = {gamma, dp,
+ * f_0, f_1, f_2} (R = dE/dphi + gamma dA/dphi + dp dV/dphi + sum f_d dG_d/dphi; 0 for a constraint
+ * that is off), and its norm g: the force field's
  * dEbar/dphi (analysis/forces.h). Leaves the derivatives of the image's field in the model. */
-PetscErrorCode StepConstrainedGradient(StepContext *ctx, Image *im, Vec tau, Vec out, PetscReal mult[2], PetscReal *g);
+PetscErrorCode StepConstrainedGradient(StepContext *ctx, Image *im, Vec tau, Vec out, PetscReal mult[CON_SLOTS], PetscReal *g);
 /* dt M <g, P^{-1} g> for g = dA/dphi and dV/dphi of the image's field: the scales that set the
  * default penalties. */
 PetscErrorCode StepConstraintScale(StepContext *ctx, Image *im, PetscReal *sA, PetscReal *sV);

@@ -67,11 +67,12 @@ PetscErrorCode ForceFieldCompute(StepContext *ctx, Image *im, ForceField *ff)
   Grid              *g  = em->grid;
   const PetscScalar *r, *gd[3] = {NULL, NULL, NULL};
   PetscScalar       *f, *fn;
-  PetscReal          mult[2], loc[2] = {0, 0}, tot[2], wz = g->dim == 3 ? g->h[1] * g->h[2] : g->h[1];
+  PetscReal          mult[CON_SLOTS], loc[2] = {0, 0}, tot[2], wz = g->dim == 3 ? g->h[1] * g->h[2] : g->h[1];
 
   PetscFunctionBeginUser;
   PetscCall(StepConstrainedGradient(ctx, im, NULL, ff->R, mult, &ff->resnorm));
-  ff->gamma = mult[0], ff->dp = mult[1];
+  ff->gamma = mult[CON_AREA], ff->dp = mult[CON_VOLUME];
+  for (PetscInt d = 0; d < 3; d++) ff->hold[d] = mult[CON_CENTROID + d];
   PetscCall(EnergyGaussianDensity(em, im->phi, ff->dens)); /* and grad phi in em->d1 */
   if (ff->fw) PetscCall(WallForce(em, im->phi, ff));
   PetscCall(VecGetArrayRead(ff->R, &r));

@@ -20,7 +20,7 @@ typedef struct {
   Factored        fac;
   PetscReal       gamma;      /* the area multiplier: its term gamma d(dA/dphi) */
   PetscInt        nc;         /* constraint directions on */
-  Vec             c[2];       /* their Euclidean orthonormal basis in u */
+  Vec             c[CON_SLOTS]; /* their Euclidean orthonormal basis in u */
   Vec             sqw, v, hv, dgA;
   PetscInt        applies;
 } IndexOp;
@@ -59,7 +59,7 @@ static PetscErrorCode OpMult(Mat A, Vec x, Vec y)
   PetscCall(MatShellGetContext(A, &op));
   PetscCall(VecPointwiseDivide(op->v, x, op->sqw));
   PetscCall(SecondVariationApply(&op->sv, op->v, op->hv, op->dgA));
-  PetscCall(VecAXPY(op->hv, op->gamma, op->dgA)); /* V is linear: no term of dp */
+  PetscCall(VecAXPY(op->hv, op->gamma, op->dgA)); /* V and G are linear: no term of dp or f */
   PetscCall(VecPointwiseMult(y, op->hv, op->sqw));
   PetscCall(Tangent(op, y));
   op->applies++;
@@ -102,17 +102,15 @@ static PetscErrorCode PrecondApply(PC pc, Vec x, Vec y)
  * dA/dphi is nearly orthogonal to the constant, but not to round-off) */
 static PetscErrorCode ConstraintBasis(IndexOp *op, StepContext *ctx, const Constraints *c)
 {
-  Vec       d[2] = {ctx->dv.gA, NULL};
+  PetscInt  slot[CON_SLOTS], m = ConstraintsOn(c, slot);
   PetscReal nrm;
 
   PetscFunctionBeginUser;
   op->nc = 0;
-  PetscCall(VecSet(ctx->work, 0.5));
-  d[1] = ctx->work;
-  for (PetscInt j = 0; j < 2; j++) {
-    if (!(j ? c->volume : c->area)) continue;
+  for (PetscInt j = 0; j < m; j++) {
     Vec u = op->c[op->nc];
-    PetscCall(VecPointwiseMult(u, d[j], op->sqw));
+    PetscCall(ConstraintsGradient(c, ctx->em, &ctx->dv, slot[j], ctx->work));
+    PetscCall(VecPointwiseMult(u, ctx->work, op->sqw));
     for (PetscInt pass = 0; pass < 2; pass++) PetscCall(Tangent(op, u));
     PetscCall(VecNormalize(u, &nrm));
     op->nc++;
@@ -120,15 +118,17 @@ static PetscErrorCode ConstraintBasis(IndexOp *op, StepContext *ctx, const Const
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-static PetscErrorCode OpCreate(StepContext *ctx, Image *im, PetscBool factored, IndexOp *op, PetscReal mult[2])
+static PetscErrorCode OpCreate(StepContext *ctx, Image *im, PetscBool factored, IndexOp *op, PetscReal mult[CON_SLOTS])
 {
   PetscReal g;
 
   PetscFunctionBeginUser;
   PetscCall(PetscMemzero(op, sizeof *op));
   op->em = ctx->em;
-  Vec *v[] = {&op->c[0], &op->c[1], &op->sqw, &op->v, &op->hv, &op->dgA};
+  PetscInt slot[CON_SLOTS], m = ConstraintsOn(&im->con, slot);
+  Vec *v[] = {&op->sqw, &op->v, &op->hv, &op->dgA};
   for (size_t i = 0; i < sizeof v / sizeof v[0]; i++) PetscCall(VecDuplicate(ctx->R, v[i]));
+  for (PetscInt j = 0; j < m; j++) PetscCall(VecDuplicate(ctx->R, &op->c[j]));
   PetscCall(ModelSqrtWeights(ctx->em, op->sqw));
   /* a state read from a file carries no multipliers: those that make the gradient smallest */
   PetscCall(StepConstrainedGradient(ctx, im, NULL, NULL, mult, &g));
@@ -150,8 +150,9 @@ static PetscErrorCode OpCreate(StepContext *ctx, Image *im, PetscBool factored, 
 static PetscErrorCode OpDestroy(IndexOp *op)
 {
   PetscFunctionBeginUser;
-  Vec *v[] = {&op->c[0], &op->c[1], &op->sqw, &op->v, &op->hv, &op->dgA};
+  Vec *v[] = {&op->sqw, &op->v, &op->hv, &op->dgA};
   for (size_t i = 0; i < sizeof v / sizeof v[0]; i++) PetscCall(VecDestroy(v[i]));
+  for (PetscInt j = 0; j < CON_SLOTS; j++) PetscCall(VecDestroy(&op->c[j]));
   PetscCall(SecondVariationDestroy(&op->sv));
   if (op->factored) PetscCall(FactoredDestroy(&op->fac));
   if (op->H.grid) PetscCall(HelmholtzDestroy(&op->H));
@@ -276,7 +277,7 @@ PetscErrorCode HessianIndexSolve(StepContext *ctx, Image *im, PetscInt k, const 
   Mat       A;
   EPS       eps;
   PetscInt  n, N;
-  PetscReal mult[2];
+  PetscReal mult[CON_SLOTS];
   EPSType   type;
   EPSConvergedReason reason;
   PetscErrorCode     ierr;
@@ -322,7 +323,7 @@ PetscErrorCode HessianRayleigh(StepContext *ctx, Image *im, Vec v, PetscReal *rh
   Mat       A;
   Vec       u, hu;
   PetscInt  n, N;
-  PetscReal mult[2], uu, uhu;
+  PetscReal mult[CON_SLOTS], uu, uhu;
 
   PetscFunctionBeginUser;
   PetscCall(OpCreate(ctx, im, PETSC_FALSE, &op, mult));
@@ -388,7 +389,7 @@ PetscErrorCode HessianModeLOBPCG(StepContext *ctx, Image *im, Vec tau, PetscBool
   Mat       A;
   Vec       V[3], SV[3], x, Sx, p = NULL, Sp = NULL, r;
   PetscInt  n, N;
-  PetscReal mult[2], nrm;
+  PetscReal mult[CON_SLOTS], nrm;
   double    t0 = MPI_Wtime();
 
   PetscFunctionBeginUser;

@@ -55,6 +55,10 @@ static PetscErrorCode SetUp(MPI_Comm comm, Forces *fo)
   fo->im.con.area = fo->co.area, fo->im.con.volume = fo->co.volume;
   if (fo->s.init[0]) PetscCall(FieldRead(&fo->m.g, fo->s.init, "phi", fo->im.phi));
   else PetscCall(ShapesFillField(&fo->s, &fo->m.g, fo->im.phi));
+  /* a held centroid at the state's own: its multipliers are what holds it there */
+  PetscCall(StepEvaluate(&fo->ctx, &fo->im));
+  fo->im.con.V0 = fo->im.e.V;
+  PetscCall(ConstraintsSetCentroid(comm, &fo->im.con, &fo->co, &fo->s, &fo->im.e));
   PetscCall(ForceFieldCreate(&fo->m.g, &fo->s, &fo->ff));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -64,7 +68,7 @@ static PetscErrorCode WriteSummary(Forces *fo, double wall)
   const Energies *e = &fo->im.e;
   const Neck     *nk = &fo->neck;
   PetscReal       none = (PetscReal)NAN;
-  char            text[8192], b[12][32], walls[512] = "";
+  char            text[8192], b[12][32], walls[512] = "", hold[256];
 
   PetscFunctionBeginUser;
   if (fo->ff.fw)
@@ -72,9 +76,9 @@ static PetscErrorCode WriteSummary(Forces *fo, double wall)
   snprintf(text, sizeof text,
            "{\"command\": \"forces\", \"init\": \"%s\", \"E\": %.17g, \"E_B\": %.17g, \"E_G\": %.17g, \"A\": %.17g, \"V\": %.17g, \"v\": %.17g,\n"
            " \"gamma\": %s, \"dp\": %s, \"residual\": %.17g, \"force_max\": %.17g, \"force_l2\": %.17g,\n"
-           "%s \"neck\": %s, \"neck_r\": %s, \"neck_z\": %s, \"neck_Z\": %s, \"E_G_neck\": %s, \"E_G_neck_sharp\": %s, \"neck_r_nm\": %s, \"eps_nm\": %.17g, \"wall_s\": %.3f}\n",
+           "%s%s \"neck\": %s, \"neck_r\": %s, \"neck_z\": %s, \"neck_Z\": %s, \"E_G_neck\": %s, \"E_G_neck_sharp\": %s, \"neck_r_nm\": %s, \"eps_nm\": %.17g, \"wall_s\": %.3f}\n",
            fo->s.init, (double)e->E, (double)e->EB, (double)e->EG, (double)e->A, (double)e->V, (double)e->v, JsonNumber(b[0], 32, fo->co.area ? fo->ff.gamma : none), JsonNumber(b[1], 32, fo->co.volume ? fo->ff.dp : none), (double)fo->ff.resnorm, (double)fo->ff.fmax,
-           (double)fo->ff.fnorm, walls, nk->found ? "true" : "false", JsonNumber(b[2], 32, nk->found ? nk->r : none), JsonNumber(b[3], 32, nk->found ? nk->z : none), JsonNumber(b[4], 32, nk->found ? nk->Z[1] : none), JsonNumber(b[5], 32, nk->found ? nk->EG : none),
+           (double)fo->ff.fnorm, walls, JsonCentroid(hold, sizeof hold, &fo->im.con, fo->s.dim, fo->ff.hold), nk->found ? "true" : "false", JsonNumber(b[2], 32, nk->found ? nk->r : none), JsonNumber(b[3], 32, nk->found ? nk->z : none), JsonNumber(b[4], 32, nk->found ? nk->Z[1] : none), JsonNumber(b[5], 32, nk->found ? nk->EG : none),
            JsonNumber(b[6], 32, nk->found ? nk->EGsharp : none), JsonNumber(b[7], 32, nk->found ? nk->r * fo->u.eps_nm : none), (double)fo->u.eps_nm, wall);
   PetscCall(OutputWriteText(&fo->out, "summary.json", text));
   PetscFunctionReturn(PETSC_SUCCESS);

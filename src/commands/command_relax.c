@@ -61,6 +61,7 @@ static PetscErrorCode CheckpointAttrs(Relax *rx, StateAttrs *t)
   StateAttrsReal(t, "M1", &c->M1);
   StateAttrsReal(t, "M2", &c->M2);
   StateAttrsBool(t, "started", &c->started);
+  ConstraintsCentroidAttrs(c, rx->m.g.axisymmetric, t);
   PetscCall(StepAttrs(&rx->ctx, t));
   PetscCall(StepImageAttrs(&rx->ctx, &rx->im, t));
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -243,7 +244,7 @@ static PetscErrorCode WriteSummary(Relax *rx, const char *status)
   const Constraints *c = &rx->im.con;
   const RunState    *rs = &rx->run.rs;
   PetscInt           ncomp;
-  char               text[8192], cells[64], b[17][32], index[2048], walls[256] = "";
+  char               text[8192], cells[64], b[17][32], index[2048], walls[256] = "", hold[256];
   PetscReal          togo, tau;
 
   PetscFunctionBeginUser;
@@ -254,12 +255,12 @@ static PetscErrorCode WriteSummary(Relax *rx, const char *status)
   PetscCall(PetscSNPrintf(cells, sizeof cells, rx->s.dim == 3 ? "%d, %d, %d" : "%d, %d", (int)rx->s.cells[0], (int)rx->s.cells[1], (int)rx->s.cells[2]));
   snprintf(text, sizeof text,
            "{\"status\": \"%s\", \"E\": %s, \"E_aug\": %s, \"E_B\": %s, \"E_G\": %s, \"A\": %s, \"V\": %s, \"v\": %s,\n"
-           "%s \"A0\": %.17g, \"V0\": %.17g, \"dA_rel\": %s, \"dV_rel\": %s, \"gamma\": %s, \"dp\": %s,\n"
+           "%s%s \"A0\": %.17g, \"V0\": %.17g, \"dA_rel\": %s, \"dV_rel\": %s, \"gamma\": %s, \"dp\": %s,\n"
            " \"euler\": %s, \"components\": %d, \"residual\": %s, \"steps\": %d, \"t\": %.17g, \"wall_s\": %.3f,\n"
            " \"solver_its_per_step\": %.3f, \"energy_increases\": %d, \"projection_misses\": %d, \"step\": \"%s\", \"constraint_method\": \"%s\", \"dt\": %.17g, \"mobility\": %.17g, \"beta\": %.17g, \"M1\": %.17g, \"M2\": %.17g,\n"
            " \"geometry\": \"%s\", \"cells\": [%s], \"fd\": \"%s\", \"kG\": %.17g, \"m\": %.17g, \"solver\": \"%s\",\n"
            " \"anderson\": %d, \"anderson_restarts\": %d, \"model_s\": %.3f, \"solve_s\": %.3f, \"E_to_go\": %s, \"tau_to_go\": %s%s}\n",
-           status, JsonNumber(b[0], 32, e->E), JsonNumber(b[1], 32, rx->im.Eaug), JsonNumber(b[2], 32, e->EB), JsonNumber(b[3], 32, e->EG), JsonNumber(b[4], 32, e->A), JsonNumber(b[5], 32, e->V), JsonNumber(b[6], 32, e->v), walls, (double)c->A0, (double)c->V0, JsonNumber(b[7], 32, c->area ? e->A / c->A0 - 1 : 0),
+           status, JsonNumber(b[0], 32, e->E), JsonNumber(b[1], 32, rx->im.Eaug), JsonNumber(b[2], 32, e->EB), JsonNumber(b[3], 32, e->EG), JsonNumber(b[4], 32, e->A), JsonNumber(b[5], 32, e->V), JsonNumber(b[6], 32, e->v), walls, JsonCentroid(hold, sizeof hold, c, rx->s.dim, c->f), (double)c->A0, (double)c->V0, JsonNumber(b[7], 32, c->area ? e->A / c->A0 - 1 : 0),
            JsonNumber(b[8], 32, c->volume ? e->V / c->V0 - 1 : 0), JsonNumber(b[9], 32, c->gamma), JsonNumber(b[10], 32, c->dp), JsonNumber(b[11], 32, TopologyEuler(e->EGunit)), (int)ncomp, JsonNumber(b[12], 32, rx->im.resnorm), (int)rs->step, (double)rs->t, RunWall(&rx->run),
            rs->step ? (double)rs->its_total / rs->step : 0.0, (int)rs->increases, (int)rs->misses, rx->so.method->name, ConstraintMethodNames[c->method], (double)rx->so.dt, (double)rx->so.M, (double)rx->so.beta, (double)c->M1, (double)c->M2, GeometryNames[rx->s.geometry], cells,
            FDSchemeNames[rx->s.fd], (double)rx->s.kG, (double)rx->s.m, HelmholtzSolverNames[rx->ctx.opt.solver], (int)rx->so.anderson, (int)rx->im.acc.restarts, rx->ctx.t_model, rx->ctx.t_solve, JsonNumber(b[13], 32, togo), JsonNumber(b[14], 32, tau), index);
@@ -281,12 +282,13 @@ static PetscErrorCode SetUpConstraints(MPI_Comm comm, Relax *rx)
   PetscCall(StepConstraintScale(&rx->ctx, &rx->im, &sA, &sV));
   const Energies *e    = &rx->im.e;
   PetscReal       tiny = 1e-8 * PetscPowReal(rx->m.g.h[0], rx->m.g.dim - 1);
-  USER_CHECK(!(o->area || o->volume) || (e->A > tiny && e->V > 0), "-constrain: the initial field has no membrane (A = %g, V = %g): nothing to constrain", (double)e->A, (double)e->V);
+  USER_CHECK(!(o->area || o->volume || o->centroid) || (e->A > tiny && e->V > 0), "-constrain: the initial field has no membrane (A = %g, V = %g): nothing to constrain", (double)e->A, (double)e->V);
   c->A0 = o->setA0 ? o->A0 : e->A;
   c->V0 = o->setV0 ? o->V0 : e->V;
   c->M1 = o->setM1 ? o->M1 : (sA > 0 ? 0.5 / sA : 0);
   c->M2 = o->setM2 ? o->M2 : 1.0 / sV;
   if (o->method == CONSTRAINT_PROJECTION) c->M1 = c->M2 = 0; /* exact multipliers: no penalty */
+  PetscCall(ConstraintsSetCentroid(comm, c, o, &rx->s, e));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -323,7 +325,7 @@ static PetscErrorCode ReadInput(MPI_Comm comm, Relax *rx, RunOptions *ro)
   PetscCall(StepOptionsFromOptions(comm, &rx->so));
   PetscCall(ConstraintOptionsFromOptions(comm, &rx->co));
   PetscCall(StepCheckConstraints(comm, &rx->so, (PetscBool)(rx->co.method == CONSTRAINT_PROJECTION)));
-  PetscCall(IndexOptionsFromOptions(comm, (PetscInt64)rx->s.cells[0] * rx->s.cells[1] * rx->s.cells[2], (PetscInt)rx->co.area + (PetscInt)rx->co.volume, &rx->index_k));
+  PetscCall(IndexOptionsFromOptions(comm, (PetscInt64)rx->s.cells[0] * rx->s.cells[1] * rx->s.cells[2], (PetscInt)rx->co.area + (PetscInt)rx->co.volume + 3 * (PetscInt)rx->co.centroid, &rx->index_k));
   PetscCall(RunOptionsFromOptions(comm, ro));
   PetscCall(GridCheckLayout(comm, rx->s.dim, rx->s.cells, rx->s.layout));
   if (rx->s.init[0]) PetscCall(FieldCheck(comm, &rx->s, "-init", rx->s.init, "phi"));
@@ -349,6 +351,7 @@ static PetscErrorCode SetUp(MPI_Comm comm, Relax *rx)
   /* a Newton iteration is one unit of run time: no time history, -t_end counts iterations */
   RunInit(&rx->run, comm, &ro, StepTime(&rx->ctx), StepTimeHistory(&rx->ctx));
   PetscCall(ImageCreate(rx->ctx.R, rx->so.anderson, &rx->im));
+  PetscCall(ConstraintsSetCentroid(comm, &rx->im.con, &rx->co, &rx->s, &rx->im.e)); /* the flags, for the checkpoint's names */
   if (ro.restart) PetscCall(ReadCheckpoint(rx));
   else if (rx->s.init[0]) PetscCall(FieldRead(&rx->m.g, rx->s.init, "phi", rx->im.phi));
   else PetscCall(ShapesFillField(&rx->s, &rx->m.g, rx->im.phi));

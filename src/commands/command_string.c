@@ -42,6 +42,7 @@ static PetscErrorCode GatherFigures(Str *st, PetscBool components)
     PetscReal   *f  = st->fig;
     f[F_E * n + i] = im->e.E, f[F_EB * n + i] = im->e.EB, f[F_EG * n + i] = im->e.EG, f[F_A * n + i] = im->e.A, f[F_V * n + i] = im->e.V, f[F_V_RED * n + i] = im->e.v;
     f[F_EGUNIT * n + i] = im->e.EGunit, f[F_GAMMA * n + i] = im->con.gamma, f[F_DP * n + i] = im->con.dp, f[F_STARTED * n + i] = im->con.started;
+    for (PetscInt d = 0; d < 3; d++) f[(F_F0 + d) * n + i] = im->con.f[d], f[(F_X0 + d) * n + i] = im->e.X[d];
     f[F_SOLVES * n + i] = im->solves, f[F_MISS * n + i] = im->miss, f[F_RESFULL * n + i] = im->resnorm;
     if (components) {
       PetscInt nc;
@@ -54,6 +55,7 @@ static PetscErrorCode GatherFigures(Str *st, PetscBool components)
   for (PetscInt i = 0; i < n; i++) {
     Constraints *c = &st->im[i].con;
     c->gamma = Fig(st, F_GAMMA, i), c->dp = Fig(st, F_DP, i), c->started = (PetscBool)(Fig(st, F_STARTED, i) != 0);
+    for (PetscInt d = 0; d < 3; d++) c->f[d] = Fig(st, F_F0 + d, i);
   }
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -80,16 +82,20 @@ static PetscErrorCode StepImage(void *ctx, PetscInt i, StringMode mode, Vec tau,
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-/* The largest relative constraint errors over the images stepped (a pinned end is the input's). */
-static void ConstraintErrors(const Str *st, PetscBool stepped_only, PetscReal *dA, PetscReal *dV)
+/* The largest relative constraint errors over the images stepped (a pinned end is the input's):
+ * of A, V and a held centroid (G_d / V0^(4/3), the largest over its directions). */
+static void ConstraintErrors(const Str *st, PetscBool stepped_only, PetscReal *dA, PetscReal *dV, PetscReal *dG)
 {
   const Constraints *c = &st->im[0].con;
 
-  *dA = *dV = 0;
+  *dA = *dV = *dG = 0;
   for (PetscInt i = 0; i < st->n; i++) {
+    Energies e = {.A = Fig(st, F_A, i), .V = Fig(st, F_V, i), .X = {Fig(st, F_X0, i), Fig(st, F_X1, i), Fig(st, F_X2, i)}};
     if (stepped_only && st->str.fix_ends && (i == 0 || i == st->n - 1)) continue;
-    if (c->area) *dA = PetscMax(*dA, PetscAbsReal(Fig(st, F_A, i) / c->A0 - 1));
-    if (c->volume) *dV = PetscMax(*dV, PetscAbsReal(Fig(st, F_V, i) / c->V0 - 1));
+    if (c->area) *dA = PetscMax(*dA, PetscAbsReal(e.A / c->A0 - 1));
+    if (c->volume) *dV = PetscMax(*dV, PetscAbsReal(e.V / c->V0 - 1));
+    for (PetscInt d = 0; d < 3; d++)
+      if (c->centroid[d]) *dG = PetscMax(*dG, PetscAbsReal(ConstraintsRelative(c, &e, CON_CENTROID + d)));
   }
 }
 
@@ -111,7 +117,7 @@ static PetscErrorCode Advance(void *ctx, Run *run, RunStep *stp)
 {
   Str          *st = (Str *)ctx;
   StringMethod *sm = &st->sm;
-  PetscReal     dA, dV;
+  PetscReal     dA, dV, dG;
 
   PetscFunctionBeginUser;
   /* the climbing image starts once the string has settled: before, the highest image is not
@@ -124,9 +130,9 @@ static PetscErrorCode Advance(void *ctx, Run *run, RunStep *stp)
   PetscCall(Prepare(st));
   PetscCall(StringIterate(sm));
   PetscCall(GatherFigures(st, PETSC_FALSE));
-  ConstraintErrors(st, PETSC_TRUE, &dA, &dV);
+  ConstraintErrors(st, PETSC_TRUE, &dA, &dV, &dG);
   stp->E = sm->E_saddle, stp->residual = sm->res_max, stp->motion = sm->motion;
-  stp->constraints_met = (PetscBool)(dA < run->o.ctol && dV < run->o.ctol);
+  stp->constraints_met = (PetscBool)(dA < run->o.ctol && dV < run->o.ctol && dG < run->o.ctol);
   stp->its = 0, stp->miss = 0;
   for (PetscInt i = 0; i < st->n; i++) stp->its += (PetscInt)Fig(st, F_SOLVES, i), stp->miss = PetscMax(stp->miss, Fig(st, F_MISS, i));
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -136,11 +142,11 @@ static PetscErrorCode Log(void *ctx, Run *run, const RunStep *stp)
 {
   Str                *st = (Str *)ctx;
   const StringMethod *sm = &st->sm;
-  PetscReal           dA, dV;
+  PetscReal           dA, dV, dG;
   char                row[1024];
 
   PetscFunctionBeginUser;
-  ConstraintErrors(st, PETSC_TRUE, &dA, &dV);
+  ConstraintErrors(st, PETSC_TRUE, &dA, &dV, &dG);
   PetscCall(PetscSNPrintf(row, sizeof row, "%d,%.17g,%.6e,%.6e,%.17g,%.6f,%d,%d,%.17g,%.3e,%.3e,%d,%.3f\n", (int)run->rs.step, (double)run->rs.t, (double)sm->res_max, (double)sm->motion, (double)sm->E_saddle, (double)sm->a_saddle, (int)sm->highest, (int)sm->climber, (double)sm->length,
                           (double)dA, (double)dV, (int)stp->its, RunWall(run)));
   PetscCall(OutputLogRow(&run->out, row));
@@ -199,6 +205,7 @@ static PetscErrorCode CheckpointTables(Str *st, StateAttrs **tables, PetscInt *i
     StateAttrsReal(&t[i], "gamma", &c->gamma);
     StateAttrsReal(&t[i], "dp", &c->dp);
     StateAttrsBool(&t[i], "started", &c->started);
+    ConstraintsCentroidAttrs(c, st->m.g.axisymmetric, &t[i]);
     PetscCall(StepImageAttrs(&st->ctx, &st->im[i], &t[i]));
   }
   Constraints *c0 = &st->im[0].con;
@@ -415,9 +422,9 @@ static PetscErrorCode WriteSummary(Str *st, const char *status)
 {
   const StringMethod *sm = &st->sm;
   PetscInt            n = st->n, img = 0;
-  PetscReal           ng = 0, Es = 0, as = 0, rs = 0, dA, dV, kT = 8 * PETSC_PI * st->str.units.kappa_kT;
+  PetscReal           ng = 0, Es = 0, as = 0, rs = 0, dA, dV, dG, kT = 8 * PETSC_PI * st->str.units.kappa_kT;
   PetscReal           E0 = st->im[0].e.E, E1 = st->im[n - 1].e.E;
-  char                text[8192], b[24][32], kappa[32], cells[64], lam[1536] = "";
+  char                text[8192], b[25][32], kappa[32], cells[64], lam[1536] = "", hold[256], dg[64] = "";
   const PathAnalysis *pa = &st->pa;
   PetscReal           none = (PetscReal)NAN, eps = st->str.units.eps_nm;
   /* the separated pair: a string's first image with -init_apart, a traced path's drawn pair */
@@ -431,19 +438,20 @@ static PetscErrorCode WriteSummary(Str *st, const char *status)
   }
   PetscCall(SaddleOf(st, &Es, &as, &img, &rs));
   PetscCall(PetscSNPrintf(cells, sizeof cells, st->s.dim == 3 ? "%d, %d, %d" : "%d, %d", (int)st->s.cells[0], (int)st->s.cells[1], (int)st->s.cells[2]));
-  ConstraintErrors(st, PETSC_FALSE, &dA, &dV);
+  ConstraintErrors(st, PETSC_FALSE, &dA, &dV, &dG);
+  if (st->im[0].con.centroid[0] || st->im[0].con.centroid[1] || st->im[0].con.centroid[2]) snprintf(dg, sizeof dg, " \"dG_rel\": %s,", JsonNumber(b[24], 32, dG));
   for (PetscInt i = 1; i < n - 1; i++) ng = PetscMax(ng, Fig(st, F_NGRAD, i));
   snprintf(text, sizeof text,
            "{\"status\": \"%s\", \"E_start\": %s, \"E_end\": %s, \"E_saddle\": %s, \"saddle_alpha\": %s, \"saddle_image\": %d, \"saddle_residual\": %s, \"climbing\": %s,\n"
            " \"barrier_forward\": %s, \"barrier_backward\": %s, \"kappa_kT\": %.17g, \"barrier_forward_kT\": %s, \"barrier_backward_kT\": %s,\n"
            " \"components_start\": %d, \"components_end\": %d, \"dA_rel\": %s, \"dV_rel\": %s, \"A0\": %.17g, \"V0\": %.17g,\n"
-           " \"iterations\": %d, \"t\": %.17g, \"normal_gradient_max\": %s, \"residual\": %s, \"motion\": %s, \"length\": %s, \"wall_s\": %.3f, \"setup_s\": %.3f, \"projection_misses\": %d,\n"
+           "%s%s \"iterations\": %d, \"t\": %.17g, \"normal_gradient_max\": %s, \"residual\": %s, \"motion\": %s, \"length\": %s, \"wall_s\": %.3f, \"setup_s\": %.3f, \"projection_misses\": %d,\n"
            " \"images\": %d, \"rank_groups\": %d, \"reparam\": \"%s\", \"ends\": \"%s\", \"step\": \"%s\", \"constraint_method\": \"%s\", \"dt\": %.17g, \"mobility\": %.17g,\n"
            " \"geometry\": \"%s\", \"cells\": [%s], \"kG\": %.17g, \"m\": %.17g, \"solver\": \"%s\", \"model_s\": %.3f, \"solve_s\": %.3f,\n"
            " \"eps_nm\": %.17g, \"E_G_neck_max\": %s, \"neck_r0\": %s, \"neck_r_max\": %s, \"delta_r_nm\": %s, \"f_p_pN\": %s,\n"
            " \"saddle_index\": %s, \"saddle_eigenvalues\": [%s], \"path\": \"%s\", \"path_s\": %.3f, \"E_separated\": %s, \"barrier_forward_separated\": %s}\n",
            status, JsonNumber(b[0], 32, E0), JsonNumber(b[1], 32, E1), JsonNumber(b[2], 32, Es), JsonNumber(b[3], 32, as), (int)img, JsonNumber(b[4], 32, rs), sm->climber >= 0 ? "true" : "false", JsonNumber(b[5], 32, Es - E0), JsonNumber(b[6], 32, Es - E1), (double)st->str.units.kappa_kT,
-           JsonNumber(b[7], 32, (Es - E0) * kT), JsonNumber(b[8], 32, (Es - E1) * kT), (int)Fig(st, F_COMPONENTS, 0), (int)Fig(st, F_COMPONENTS, n - 1), JsonNumber(b[9], 32, dA), JsonNumber(b[10], 32, dV), (double)st->im[0].con.A0, (double)st->im[0].con.V0, (int)st->run.rs.step,
+           JsonNumber(b[7], 32, (Es - E0) * kT), JsonNumber(b[8], 32, (Es - E1) * kT), (int)Fig(st, F_COMPONENTS, 0), (int)Fig(st, F_COMPONENTS, n - 1), JsonNumber(b[9], 32, dA), JsonNumber(b[10], 32, dV), (double)st->im[0].con.A0, (double)st->im[0].con.V0, dg, JsonCentroid(hold, sizeof hold, &st->im[img].con, st->s.dim, st->im[img].con.f), (int)st->run.rs.step,
            (double)st->run.rs.t, JsonNumber(b[14], 32, ng), JsonNumber(b[11], 32, sm->res_max), JsonNumber(b[12], 32, sm->motion), JsonNumber(b[13], 32, sm->length), RunWall(&st->run), st->setup_s, (int)st->run.rs.misses, (int)n, (int)st->ngroups, PathInterpNames[st->str.interp], StringEndsNames[st->str.ends],
            st->so.method->name, ConstraintMethodNames[st->co.method], (double)st->so.dt, (double)st->so.M, GeometryNames[st->s.geometry], cells, (double)st->s.kG, (double)st->s.m, HelmholtzSolverNames[st->ctx.opt.solver], st->ctx.t_model,
            st->ctx.t_solve, (double)eps, JsonNumber(b[15], 32, pa->neck ? pa->EGneck_max : none), JsonNumber(b[16], 32, pa->neck ? pa->pc.r0_nm / eps : none), JsonNumber(b[17], 32, pa->neck ? pa->pc.rmax_nm / eps : none), JsonNumber(b[18], 32, pa->neck ? pa->pc.delta_r_nm : none),
@@ -475,6 +483,7 @@ static PetscErrorCode WriteSaddle(Str *st)
   if (c < 0) PetscFunctionReturn(PETSC_SUCCESS);
   StateAttrsReal(&t, "gamma", &st->im[c].con.gamma);
   StateAttrsReal(&t, "dp", &st->im[c].con.dp);
+  ConstraintsCentroidAttrs(&st->im[c].con, st->m.g.axisymmetric, &t);
   f[0] = (FieldData){st->phi[c], "phi", &t};
   if (st->group == 0 && st->index_k && st->ix.nconv) {
     StateAttrsReal(&tm, "eigenvalue", &st->ix.lambda[0]);
@@ -585,10 +594,12 @@ static PetscErrorCode ReadInput(MPI_Comm comm, Str *st, RunOptions *ro)
   PetscCall(StringOptionsFromOptions(comm, &st->s, &st->str));
   PetscCall(TracePathOptionsFromOptions(comm, &st->s, &st->tp));
   PetscBool trace = (PetscBool)(st->tp.kind == STRING_PATH_TRACE);
-  PetscCall(IndexOptionsFromOptions(comm, (PetscInt64)st->s.cells[0] * st->s.cells[1] * st->s.cells[2], (PetscInt)st->co.area + (PetscInt)st->co.volume, &st->index_k));
+  PetscCall(IndexOptionsFromOptions(comm, (PetscInt64)st->s.cells[0] * st->s.cells[1] * st->s.cells[2], (PetscInt)st->co.area + (PetscInt)st->co.volume + 3 * (PetscInt)st->co.centroid, &st->index_k));
   USER_CHECK(!st->index_k || st->str.climb || trace, "-index: the index is the climbing image's; expected -climb");
   USER_CHECK(!st->str.ends_newton || st->co.method == CONSTRAINT_PROJECTION, "-string_ends_newton: Newton solves for the exact multipliers; expected -constraint_method projection");
   USER_CHECK(!trace || st->co.method == CONSTRAINT_PROJECTION, "-path trace: the saddle and the traced points are solved for the exact multipliers; expected -constraint_method projection");
+  /* its ladder rescales the scene stage by stage, and a held centroid's target with it: not built */
+  USER_CHECK(!trace || !st->co.centroid, "-constrain centroid: not with -path trace (its scenes have a symmetry plane); expected area,volume");
   PetscCall(GridCheckLayout(comm, st->s.dim, st->s.cells, st->s.layout));
   /* a traced path restarts from its stages' folders, its run.opts the sign of a run */
   PetscCall(OutputCheckFolder(comm, ro->dir, ro->restart, trace ? "run.opts" : "checkpoint.h5", "string"));
@@ -616,7 +627,7 @@ static PetscErrorCode SetUpConstraints(MPI_Comm comm, Str *st)
   PetscCall(StepConstraintScale(&st->ctx, im0, &sA, &sV));
   const Energies *e    = &im0->e;
   PetscReal       tiny = 1e-8 * PetscPowReal(st->m.g.h[0], st->m.g.dim - 1);
-  USER_CHECK(!(o->area || o->volume) || (e->A > tiny && e->V > 0), "-constrain: the first image has no membrane (A = %g, V = %g): nothing to constrain", (double)e->A, (double)e->V);
+  USER_CHECK(!(o->area || o->volume || o->centroid) || (e->A > tiny && e->V > 0), "-constrain: the first image has no membrane (A = %g, V = %g): nothing to constrain", (double)e->A, (double)e->V);
   for (PetscInt i = 0; i < st->n; i++) {
     Constraints *c = &st->im[i].con;
     c->A0 = o->setA0 ? o->A0 : e->A;
@@ -624,6 +635,7 @@ static PetscErrorCode SetUpConstraints(MPI_Comm comm, Str *st)
     c->M1 = o->setM1 ? o->M1 : (sA > 0 ? 0.5 / sA : 0);
     c->M2 = o->setM2 ? o->M2 : 1.0 / sV;
     if (o->method == CONSTRAINT_PROJECTION) c->M1 = c->M2 = 0;
+    PetscCall(ConstraintsSetCentroid(comm, c, o, &st->s, e)); /* image 0's: one target for all */
   }
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -793,6 +805,7 @@ static PetscErrorCode SetUp(MPI_Comm comm, Str *st)
   PetscCall(PetscCalloc3(st->n, &st->im, st->n, &st->phi, NFIG * st->n, &st->fig));
   for (PetscInt i = 0; i < st->n; i++) {
     PetscCall(ImageCreate(st->ctx.R, 0, &st->im[i]));
+    PetscCall(ConstraintsSetCentroid(comm, &st->im[i].con, &st->co, &st->s, &st->im[i].e)); /* the flags, for the checkpoint's names */
     st->phi[i] = st->im[i].phi;
   }
   StateKeep first = {0};

@@ -796,7 +796,7 @@ PetscErrorCode StringTrace(Str *st)
   char      saddle_file[PETSC_MAX_PATH_LEN];
   Vec       saddle, mode;
   PetscInt  isaddle = 0;
-  PetscReal mult[2], g;
+  PetscReal mult[CON_SLOTS], g;
   double    t0 = MPI_Wtime();
 
   PetscFunctionBeginUser;
@@ -807,7 +807,10 @@ PetscErrorCode StringTrace(Str *st)
   /* the multipliers of the saddle: where the branches start from */
   PetscCall(VecCopy(saddle, st->im[0].phi));
   PetscCall(StepConstrainedGradient(&st->ctx, &st->im[0], NULL, NULL, mult, &g));
-  for (PetscInt i = 0; i < st->n; i++) st->im[i].con.gamma = mult[0], st->im[i].con.dp = mult[1], st->im[i].con.started = PETSC_TRUE;
+  for (PetscInt i = 0; i < st->n; i++) {
+    for (PetscInt k = 0; k < CON_SLOTS; k++) *ConstraintsMultiplier(&st->im[i].con, k) = mult[k];
+    st->im[i].con.started = PETSC_TRUE;
+  }
   PetscCall(PetscFPrintf(st->comm, stderr, "string: trace: from the saddle in %s (E %.10f, constrained gradient %.2e)\n", saddle_file, (double)st->im[0].e.E, (double)g));
   PetscCall(TraceBranches(st, saddle, mode));
   PetscCall(StringMethodCreate(st->n, st->phi, &st->pm, PATH_CUBIC, PETSC_TRUE, 1, NoStep, st, st->cross, st->group, st->ngroups, &st->sm));
@@ -817,7 +820,7 @@ PetscErrorCode StringTrace(Str *st)
   /* each image's multipliers: its own least-squares ones (a traced path has no step's) */
   for (PetscInt i = 0; i < st->n; i++) {
     PetscCall(StepConstrainedGradient(&st->ctx, &st->im[i], NULL, NULL, mult, &g));
-    st->im[i].con.gamma = mult[0], st->im[i].con.dp = mult[1];
+    for (PetscInt k = 0; k < CON_SLOTS; k++) *ConstraintsMultiplier(&st->im[i].con, k) = mult[k];
   }
   PetscCall(Separated(st));
   st->path_s += MPI_Wtime() - t0;

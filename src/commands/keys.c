@@ -67,7 +67,7 @@ const KeyInfo VesicleKeys[] = {
   {"solver_tol", "REAL", NULL, "1e-4", {{0}}, NULL, "", RS, "relative tolerance of each Helmholtz solve", NULL},
   {"ksp_step_rtol", "REAL", NULL, "1e-3", {{0}}, NULL, "", RS, "relative tolerance of the linearized step's FGMRES", NULL},
   {"anderson", "N", NULL, "0", {{0}}, NULL, "", R, "Anderson mixing of the last N steps (0: off)", NULL},
-  {"constrain", "area,volume|area|volume|none", NULL, "area,volume", {{0}}, NULL, "", RS, "the constraints held", NULL},
+  {"constrain", "LIST|none", NULL, "area,volume", {{0}}, NULL, "", RS, "the constraints held: area, volume, centroid", NULL},
   {"constraint_method", NULL, ConstraintMethodNames, "projection", {{0}}, NULL, "", RS, "exact multipliers or augmented Lagrangian", NULL},
   {"A0", "REAL", NULL, NULL, {{0}}, "initial A", "eps^2", RS, "area target (whole vesicle)", NULL},
   {"V0", "REAL", NULL, NULL, {{0}}, "initial V", "eps^3", RS, "volume target (whole vesicle)", NULL},

@@ -137,6 +137,14 @@ static PetscErrorCode ArraysRestore(EnergyModel *em, Vec phi, Arrays *a)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+/* m[d] += u x_d at the owned cell (i, j, k): the first moments (r-z: along z only, the radial
+ * moment of a ring being 0; 3D: x, y, z). */
+static inline void FirstMoments(const Grid *g, PetscInt i, PetscInt j, PetscInt k, PetscReal u, PetscReal m[3])
+{
+  if (g->dim == 3) m[0] += u * g->x[0][i], m[2] += u * g->x[2][k];
+  m[1] += u * g->x[1][j];
+}
+
 /* Psi_G = 2 g^T adj(H) g, the Laplacian and |grad phi|^2 at cell n (r_i: its radius in r-z). */
 static inline void PointTerms(const Arrays *a, PetscBool axi, PetscReal r_i, PetscInt n, PetscReal *lap, PetscReal *psiG, PetscReal *grad2)
 {
@@ -160,7 +168,7 @@ PetscErrorCode EnergyEvaluate(EnergyModel *em, Vec phi, Energies *e)
 {
   Grid           *g = em->grid;
   Arrays          a;
-  PetscReal       loc[6] = {0, 0, 0, 0, 0, 0}, tot[6];
+  PetscReal       loc[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0}, tot[9];
   const PetscScalar *wh = NULL, *wg = NULL; /* the walls' profiles, in the same pass */
   const PetscReal cA = 3 / (4 * PETSC_SQRT2), sm = PETSC_SQRT2 * em->m;
   PetscBool       axi = g->axisymmetric;
@@ -184,6 +192,7 @@ PetscErrorCode EnergyEvaluate(EnergyModel *em, Vec phi, Energies *e)
         loc[1] += W * psiG;
         loc[2] += W * (0.5 * (1 - p * p) * (1 - p * p) + grad2);
         loc[3] += W * 0.5 * (1 + p);
+        FirstMoments(g, i, j, k, W * 0.5 * (1 + p), &loc[6]);
         if (wh) {
           PetscReal area;
           loc[4] += W * WallEnergyDensity(&em->walls, wh[n], wg[n], p, &area);
@@ -195,7 +204,7 @@ PetscErrorCode EnergyEvaluate(EnergyModel *em, Vec phi, Energies *e)
     PetscCall(VecRestoreArrayRead(em->walls.g, &wg));
   }
   PetscCall(ArraysRestore(em, phi, &a));
-  PetscCallMPI(MPI_Allreduce(loc, tot, 6, MPIU_REAL, MPIU_SUM, g->comm));
+  PetscCallMPI(MPI_Allreduce(loc, tot, 9, MPIU_REAL, MPIU_SUM, g->comm));
   const PetscReal unit = 8 * PETSC_PI; /* energies in 8 pi k, k = 1 */
   e->EB     = em->symfactor * cA * tot[0] / unit;
   e->EGunit = em->symfactor * MODEL_GAUSS_C * tot[1];
@@ -206,6 +215,7 @@ PetscErrorCode EnergyEvaluate(EnergyModel *em, Vec phi, Energies *e)
   e->A      = em->symfactor * cA * tot[2];
   e->V      = em->symfactor * tot[3];
   e->v      = ReducedVolume(e->A, e->V);
+  for (PetscInt d = 0; d < 3; d++) e->X[d] = em->symfactor * tot[6 + d];
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -232,12 +242,13 @@ PetscErrorCode EnergyGaussianDensity(EnergyModel *em, Vec phi, Vec dens)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode EnergyAreaVolume(EnergyModel *em, Vec phi, PetscReal *A, PetscReal *V)
+PetscErrorCode EnergyAreaVolume(EnergyModel *em, Vec phi, PetscReal *A, PetscReal *V, PetscReal X[3])
 {
   Grid              *g = em->grid;
   const PetscInt     even[3] = {1, 1, 1};
   const PetscScalar *f, *gd[3] = {NULL, NULL, NULL};
-  PetscReal          loc[2] = {0, 0}, tot[2], wz = g->dim == 3 ? g->h[1] * g->h[2] : g->h[1];
+  PetscReal          loc[5] = {0, 0, 0, 0, 0}, tot[5], wz = g->dim == 3 ? g->h[1] * g->h[2] : g->h[1];
+  PetscInt           nsum = X ? 5 : 2;
 
   PetscFunctionBeginUser;
   PetscCall(DiffSetInput(em->diff, phi, even));
@@ -252,11 +263,13 @@ PetscErrorCode EnergyAreaVolume(EnergyModel *em, Vec phi, PetscReal *A, PetscRea
         for (PetscInt d = 0; d < g->dim; d++) g2 += gd[d][n] * gd[d][n];
         loc[0] += W * (0.5 * (1 - p * p) * (1 - p * p) + g2);
         loc[1] += W * 0.5 * (1 + p);
+        if (X) FirstMoments(g, i, j, k, W * 0.5 * (1 + p), &loc[2]);
       }
   for (PetscInt d = 0; d < g->dim; d++) PetscCall(VecRestoreArrayRead(em->d1[d], &gd[d]));
   PetscCall(VecRestoreArrayRead(phi, &f));
-  PetscCallMPI(MPI_Allreduce(loc, tot, 2, MPIU_REAL, MPIU_SUM, g->comm));
+  PetscCallMPI(MPI_Allreduce(loc, tot, nsum, MPIU_REAL, MPIU_SUM, g->comm));
   *A = em->symfactor * 3 / (4 * PETSC_SQRT2) * tot[0];
   *V = em->symfactor * tot[1];
+  for (PetscInt d = 0; X && d < 3; d++) X[d] = em->symfactor * tot[2 + d];
   PetscFunctionReturn(PETSC_SUCCESS);
 }

@@ -320,6 +320,7 @@ static PetscErrorCode FromMerge(MPI_Comm comm, const Scene *s, const StringOptio
   PetscReal   peak = 0;
   double      t0 = MPI_Wtime(), last = t0;
   StepOptions mo = *so;
+  ConstraintOptions co;
 
   PetscFunctionBeginUser;
   /* one merge whatever the string's own step: the same first path for every step variant */
@@ -331,6 +332,9 @@ static PetscErrorCode FromMerge(MPI_Comm comm, const Scene *s, const StringOptio
   PetscCall(StepEvaluate(&ctx, &im));
   im.con.area = im.con.volume = PETSC_TRUE, im.con.method = CONSTRAINT_PROJECTION;
   im.con.A0 = im.e.A, im.con.V0 = im.e.V;
+  /* a centroid the string holds is held in the merge too: no symmetry plane keeps the pair in place */
+  PetscCall(ConstraintOptionsFromOptions(comm, &co));
+  PetscCall(ConstraintsSetCentroid(comm, &im.con, &co, s, &im.e));
   PetscCall(StateKeepCreate(like, MERGE_KEEP, &keep));
   PetscCall(StateKeepAdd(&keep, 0, im.phi));
   for (step = 1; step <= o->merge_steps; step++) {

@@ -125,7 +125,7 @@ static PetscReal RoundoffFloor(const EnergyModel *em)
  * Each attempt starts the method afresh: its pseudo-time step is the context's first. */
 static PetscErrorCode SolvePoint(StepContext *ctx, Image *im, const StepAsk *ask, PetscReal tol, PetscInt maxits, PetscBool *ok, PetscInt *its, PetscInt *kits)
 {
-  PetscReal ctol = ConstraintsProjectTolerance(ctx->em->grid->N[0] * ctx->em->grid->N[1] * ctx->em->grid->N[2]) * 100, cons[3];
+  PetscReal ctol = ConstraintsProjectTolerance(ctx->em->grid->N[0] * ctx->em->grid->N[1] * ctx->em->grid->N[2]) * 100, cons[STEP_ROWS];
 
   PetscFunctionBeginUser;
   *its = *kits = 0, *ok = PETSC_FALSE;
@@ -134,7 +134,9 @@ static PetscErrorCode SolvePoint(StepContext *ctx, Image *im, const StepAsk *ask
     PetscErrorCode ierr;
     PetscCall(StepMeasureAsk(ctx, im, ask, cons));
     PetscReal scale = ask->role == STEP_SPHERE ? ask->radius : 1;
-    if (im->resnorm <= tol && PetscAbsReal(cons[0]) <= ctol && PetscAbsReal(cons[1]) <= ctol && PetscAbsReal(cons[2]) <= ctol * scale) {
+    PetscBool met = (PetscBool)(PetscAbsReal(cons[STEP_ROLE_ROW]) <= ctol * scale);
+    for (PetscInt k = 0; k < CON_SLOTS; k++) met = (PetscBool)(met && PetscAbsReal(cons[k]) <= ctol);
+    if (im->resnorm <= tol && met) {
       *ok = PETSC_TRUE;
       break;
     }
@@ -152,7 +154,7 @@ static PetscErrorCode SolvePoint(StepContext *ctx, Image *im, const StepAsk *ask
 /* The constrained gradient of im's field into g, its norm gn. */
 static PetscErrorCode Gradient(StepContext *ctx, Image *im, Vec g, PetscReal *gn)
 {
-  PetscReal mult[2];
+  PetscReal mult[CON_SLOTS];
 
   PetscFunctionBeginUser;
   PetscCall(StepConstrainedGradient(ctx, im, NULL, g, mult, gn));

@@ -158,3 +158,22 @@ const char *JsonNumber(char *buf, size_t len, PetscReal x)
   else snprintf(buf, len, "null");
   return buf;
 }
+
+const char *JsonCentroid(char *buf, size_t len, const Constraints *c, PetscInt dim, const PetscReal f[3])
+{
+  char   x[3][32], F[3][32];
+  size_t n = 0;
+
+  buf[0] = 0;
+  if (!(c->centroid[0] || c->centroid[1] || c->centroid[2])) return buf;
+  for (PetscInt d = 0; d < dim; d++) {
+    JsonNumber(x[d], 32, c->centroid[d] ? c->c0[d] : (PetscReal)NAN);
+    JsonNumber(F[d], 32, c->centroid[d] ? -f[d] * c->V0 : (PetscReal)NAN);
+  }
+  n += (size_t)snprintf(buf + n, len - n, " \"centroid\": [%s", x[0]);
+  for (PetscInt d = 1; d < dim && n < len; d++) n += (size_t)snprintf(buf + n, len - n, ", %s", x[d]);
+  if (n < len) n += (size_t)snprintf(buf + n, len - n, "], \"centroid_force\": [%s", F[0]);
+  for (PetscInt d = 1; d < dim && n < len; d++) n += (size_t)snprintf(buf + n, len - n, ", %s", F[d]);
+  if (n < len) snprintf(buf + n, len - n, "],\n");
+  return buf;
+}

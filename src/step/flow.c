@@ -25,33 +25,39 @@ static PetscErrorCode Correction(StepContext *ctx, Image *im, Vec b, Vec delta)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-/* The projected step: the multipliers that put A and V on target after it. With a tangent, every
- * direction the step moves along (the residual, dA/dphi, dV/dphi) is taken normal to it first;
- * the Jacobian of A and V still uses the full dA/dphi, since A's change is what it predicts. */
+/* The projected step: the multipliers that put the constraints on target after it. With a
+ * tangent, every direction the step moves along (the residual, the constraints' gradients) is
+ * taken normal to it first; the Jacobian of the constraints still uses their full gradients,
+ * since their change is what it predicts. */
 static PetscErrorCode ProjectedStep(StepContext *ctx, Image *im, Vec tau)
 {
   Constraints *c  = &im->con;
   Flow        *fl = (Flow *)ctx->data;
+  PetscInt     slot[CON_SLOTS], m = ConstraintsOn(c, slot);
 
   PetscFunctionBeginUser;
   PetscCall(StepResidual(ctx, im, tau));
   PetscCall(Correction(ctx, im, ctx->R, ctx->delta));
-  if (c->area && tau) PetscCall(StepNormal(ctx, tau, ctx->dv.gA, ctx->normal));
-  if (c->area) PetscCall(Correction(ctx, im, tau ? ctx->normal : ctx->dv.gA, ctx->deltaA));
-  if (c->volume && !fl->lin.ksp && !tau) PetscCall(VecSet(ctx->deltaV, -0.5 * ctx->opt.dt * ctx->opt.M)); /* P^{-1} 1 = 1: zero-flux walls */
-  else if (c->volume) {
-    PetscCall(VecSet(ctx->R, 0.5));
-    if (tau) PetscCall(StepNormal(ctx, tau, ctx->R, ctx->R));
-    PetscCall(Correction(ctx, im, ctx->R, ctx->deltaV));
+  PetscCall(StepCorrections(ctx, c));
+  for (PetscInt p = 0; p < m; p++) {
+    Vec corr = ctx->corr[slot[p]];
+    /* P^{-1} 1 = 1: zero-flux walls */
+    if (slot[p] == CON_VOLUME && !fl->lin.ksp && !tau) PetscCall(VecSet(corr, -0.5 * ctx->opt.dt * ctx->opt.M));
+    else {
+      PetscCall(ConstraintsGradient(c, ctx->em, &ctx->dv, slot[p], ctx->normal));
+      if (tau) PetscCall(StepNormal(ctx, tau, ctx->normal, ctx->normal));
+      PetscCall(Correction(ctx, im, ctx->normal, corr));
+    }
   }
-  PetscCall(ConstraintsProject(c, ctx->em, &ctx->dv, im->phi, ctx->delta, ctx->deltaA, ctx->deltaV, ctx->work, &im->miss));
+  PetscCall(ConstraintsProject(c, ctx->em, &ctx->dv, im->phi, ctx->delta, ctx->corr, ctx->work, &im->miss));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 static PetscErrorCode Step(StepContext *ctx, Image *im, Vec tau)
 {
   Flow     *fl      = (Flow *)ctx->data;
-  PetscBool project = (PetscBool)(im->con.method == CONSTRAINT_PROJECTION && (im->con.area || im->con.volume));
+  PetscInt  slot[CON_SLOTS];
+  PetscBool project = (PetscBool)(im->con.method == CONSTRAINT_PROJECTION && ConstraintsOn(&im->con, slot) > 0);
 
   PetscFunctionBeginUser;
   PetscCall(AndersonBegin(&im->acc, im->phi));

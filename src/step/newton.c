@@ -6,6 +6,7 @@
  * volume-weighted residual. */
 #include "step/newton.h"
 #include "base/options.h"
+#include "base/dense.h"
 
 const char *const NewtonPCNames[]       = {"helmholtz", "linearized", "factored", NULL};
 const char *const NewtonCycleNames[]    = {"k", "bulk", NULL};
@@ -64,23 +65,37 @@ PetscErrorCode NewtonOptionsFromOptions(MPI_Comm comm, const StepOptions *so, Ne
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-/* The multipliers that are on, in the order of the bordered vector's extra entries (area first,
- * the tangent's last). */
-static PetscInt Slots(const Newton *nt, PetscInt kind[3])
+/* The multipliers that are on, in the order of the bordered vector's extra entries (the
+ * constraints' by slot, the tangent's last). */
+static PetscInt Slots(const Newton *nt, PetscInt kind[NEWTON_SLOTS])
 {
-  PetscInt n = 0;
-  if (nt->im->con.area) kind[n++] = 0;
-  if (nt->im->con.volume) kind[n++] = 1;
-  if (nt->hyperplane) kind[n++] = 2;
+  PetscInt n = ConstraintsOn(&nt->im->con, kind);
+  if (nt->hyperplane) kind[n++] = NEWTON_TANGENT;
   return n;
 }
 
-/* phi and lam (gamma, dp) from the bordered x; the multipliers live on rank 0 and are broadcast. */
-static PetscErrorCode Unpack(Newton *nt, Vec x, Vec phi, PetscReal lam[3])
+/* The image's multipliers by slot, the tangent's 0. */
+static void ImageMultipliers(Image *im, PetscReal lam[NEWTON_SLOTS])
+{
+  for (PetscInt k = 0; k < CON_SLOTS; k++) lam[k] = *ConstraintsMultiplier(&im->con, k);
+  lam[NEWTON_TANGENT] = 0;
+}
+
+/* The Constraints of the image with the exact multipliers lam and no penalty. */
+static Constraints Exact(const Newton *nt, const PetscReal lam[NEWTON_SLOTS])
+{
+  Constraints c = nt->im->con;
+  c.method = CONSTRAINT_PROJECTION, c.M1 = c.M2 = 0;
+  for (PetscInt k = 0; k < CON_SLOTS; k++) *ConstraintsMultiplier(&c, k) = lam[k];
+  return c;
+}
+
+/* phi and lam (by slot) from the bordered x; the multipliers live on rank 0 and are broadcast. */
+static PetscErrorCode Unpack(Newton *nt, Vec x, Vec phi, PetscReal lam[NEWTON_SLOTS])
 {
   const PetscScalar *a;
   PetscScalar       *p;
-  PetscInt           n, kind[3], nc = Slots(nt, kind);
+  PetscInt           n, kind[NEWTON_SLOTS], nc = Slots(nt, kind);
   PetscMPIInt        rank;
   MPI_Comm           comm = nt->ctx->em->grid->comm;
 
@@ -90,20 +105,20 @@ static PetscErrorCode Unpack(Newton *nt, Vec x, Vec phi, PetscReal lam[3])
   PetscCall(VecGetArrayRead(x, &a));
   PetscCall(VecGetArray(phi, &p));
   PetscCall(PetscArraycpy(p, a, n));
-  lam[0] = lam[1] = lam[2] = 0;
+  for (PetscInt k = 0; k < NEWTON_SLOTS; k++) lam[k] = 0;
   if (!rank)
     for (PetscInt k = 0; k < nc; k++) lam[kind[k]] = a[n + k];
   PetscCall(VecRestoreArray(phi, &p));
   PetscCall(VecRestoreArrayRead(x, &a));
-  PetscCallMPI(MPI_Bcast(lam, 3, MPIU_REAL, 0, comm));
+  PetscCallMPI(MPI_Bcast(lam, NEWTON_SLOTS, MPIU_REAL, 0, comm));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-static PetscErrorCode Pack(Newton *nt, Vec phi, const PetscReal lam[3], Vec x)
+static PetscErrorCode Pack(Newton *nt, Vec phi, const PetscReal lam[NEWTON_SLOTS], Vec x)
 {
   const PetscScalar *p;
   PetscScalar       *a;
-  PetscInt           n, kind[3], nc = Slots(nt, kind);
+  PetscInt           n, kind[NEWTON_SLOTS], nc = Slots(nt, kind);
   PetscMPIInt        rank;
 
   PetscFunctionBeginUser;
@@ -125,30 +140,30 @@ static PetscErrorCode FormFunction(SNES snes, Vec x, Vec f, void *ptr)
 {
   Newton     *nt = (Newton *)ptr;
   StepContext *ctx = nt->ctx;
-  Constraints c  = nt->im->con;
-  PetscReal   lam[3], g[3] = {0, 0, 0};
+  Constraints c;
+  PetscReal   lam[NEWTON_SLOTS], g[NEWTON_SLOTS] = {0};
+  PetscInt    slot[CON_SLOTS], m;
   double      t0 = MPI_Wtime();
 
   PetscFunctionBeginUser;
   (void)snes;
   PetscCall(Unpack(nt, x, nt->phi, lam));
-  c.method = CONSTRAINT_PROJECTION, c.gamma = lam[0], c.dp = lam[1]; /* exact multipliers: no penalty */
+  c = Exact(nt, lam), m = ConstraintsOn(&c, slot);
   PetscCall(DerivativesEvaluate(ctx->em, nt->phi, &ctx->dv, &nt->e));
-  PetscCall(ConstraintsResidual(&c, &nt->e, &ctx->dv, nt->r));
+  PetscCall(ConstraintsResidual(&c, ctx->em, &nt->e, &ctx->dv, nt->r));
   if (nt->hyperplane && nt->mode == NEWTON_SPHERE) {
     PetscReal d2;
     PetscCall(VecWAXPY(nt->dphi, -1.0, nt->pivot, nt->phi));
     PetscCall(ModelInner(ctx->em, nt->dphi, nt->dphi, &d2));
-    PetscCall(VecAXPY(nt->r, lam[2] / nt->radius, nt->dphi));
-    g[2] = (d2 - nt->radius * nt->radius) / (2 * nt->radius);
+    PetscCall(VecAXPY(nt->r, lam[NEWTON_TANGENT] / nt->radius, nt->dphi));
+    g[NEWTON_TANGENT] = (d2 - nt->radius * nt->radius) / (2 * nt->radius);
   } else if (nt->hyperplane) {
-    PetscCall(VecAXPY(nt->r, lam[2], nt->tau));
+    PetscCall(VecAXPY(nt->r, lam[NEWTON_TANGENT], nt->tau));
     PetscCall(VecWAXPY(nt->dphi, -1.0, nt->base, nt->phi));
-    PetscCall(ModelInner(ctx->em, nt->tau, nt->dphi, &g[2]));
+    PetscCall(ModelInner(ctx->em, nt->tau, nt->dphi, &g[NEWTON_TANGENT]));
   }
   PetscCall(VecPointwiseMult(nt->r, nt->r, nt->sqw));
-  g[0] = c.area ? nt->e.A / c.A0 - 1 : 0;
-  g[1] = c.volume ? nt->e.V / c.V0 - 1 : 0;
+  for (PetscInt p = 0; p < m; p++) g[slot[p]] = ConstraintsRelative(&c, &nt->e, slot[p]);
   PetscCall(Pack(nt, nt->r, g, f));
   ctx->t_model += MPI_Wtime() - t0;
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -175,12 +190,12 @@ static PetscErrorCode AddPhi(Newton *nt, PetscReal alpha, Vec v, Vec y)
 
 static PetscErrorCode ConstraintRow(Newton *nt, PetscInt k, Vec v, PetscReal *cv);
 
-/* dF/dx v from the second variation: sqrt(w) (H v + gamma d(dA/dphi) v + dgamma dA/dphi + ddp/2)
- * on the phi rows, <dA/dphi, v>/A0 and <1/2, v>/V0 on the constraints'. */
+/* dF/dx v from the second variation: sqrt(w) (H v + gamma d(dA/dphi) v + sum_k dlam_k B_k) on
+ * the phi rows, C_k v on the constraints'. */
 static PetscErrorCode AnalyticMult(Newton *nt, Vec v, Vec y)
 {
   const Constraints *c = &nt->im->con;
-  PetscReal          dl[3], g[3] = {0, 0, 0};
+  PetscReal          dl[NEWTON_SLOTS], g[NEWTON_SLOTS] = {0};
 
   PetscFunctionBeginUser;
   PetscCall(Unpack(nt, v, nt->t1, dl));
@@ -193,11 +208,16 @@ static PetscErrorCode AnalyticMult(Newton *nt, Vec v, Vec y)
     PetscCall(VecShift(nt->t2, 0.5 * dl[1]));
     PetscCall(ConstraintRow(nt, 1, nt->t1, &g[1]));
   }
+  for (PetscInt d = 0; d < 3; d++) /* G is linear: its column alone */
+    if (c->centroid[d]) {
+      PetscCall(VecAXPY(nt->t2, dl[CON_CENTROID + d], nt->bX[d]));
+      PetscCall(ConstraintRow(nt, CON_CENTROID + d, nt->t1, &g[CON_CENTROID + d]));
+    }
   if (nt->hyperplane) {
-    PetscCall(VecAXPY(nt->t2, dl[2], nt->tau));
-    PetscCall(ConstraintRow(nt, 2, nt->t1, &g[2]));
+    PetscCall(VecAXPY(nt->t2, dl[NEWTON_TANGENT], nt->tau));
+    PetscCall(ConstraintRow(nt, NEWTON_TANGENT, nt->t1, &g[NEWTON_TANGENT]));
     /* the sphere's curvature: mu d((phi - pivot)/radius) = (mu/radius) v */
-    if (nt->mode == NEWTON_SPHERE) PetscCall(VecAXPY(nt->t2, nt->lam[2] / nt->radius, nt->t1));
+    if (nt->mode == NEWTON_SPHERE) PetscCall(VecAXPY(nt->t2, nt->lam[NEWTON_TANGENT] / nt->radius, nt->t1));
   }
   PetscCall(VecPointwiseMult(nt->t2, nt->t2, nt->sqw));
   PetscCall(Pack(nt, nt->t2, g, y));
@@ -209,7 +229,7 @@ static PetscErrorCode AnalyticMult(Newton *nt, Vec v, Vec y)
 static PetscErrorCode JacobianMult(Mat J, Vec v, Vec y)
 {
   Newton   *nt;
-  PetscReal lam[3], vt;
+  PetscReal lam[NEWTON_SLOTS], vt;
   double    t0 = MPI_Wtime();
 
   PetscFunctionBeginUser;
@@ -252,52 +272,36 @@ static PetscErrorCode PhiSolve(Newton *nt, Vec b, Vec x)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-/* C_k v: the linearized constraint rows, <dA/dphi, v>/A0, <1/2, v>/V0 and <tau, v>. */
-static PetscErrorCode ConstraintRow(Newton *nt, PetscInt k, Vec v, PetscReal *cv)
-{
-  const Constraints *c = &nt->im->con;
-
-  PetscFunctionBeginUser;
-  PetscCall(ModelInner(nt->ctx->em, k == 2 ? nt->tau : k ? nt->half : nt->bA, v, cv));
-  if (k < 2) *cv /= k ? c->V0 : c->A0;
-  PetscFunctionReturn(PETSC_SUCCESS);
-}
-
 /* B_k: the phi rows' column of multiplier k, unweighted. */
 static Vec Column(Newton *nt, PetscInt k)
 {
-  return k == 2 ? nt->tau : k ? nt->half : nt->bA;
+  if (k == NEWTON_TANGENT) return nt->tau;
+  if (k == CON_AREA) return nt->bA;
+  if (k == CON_VOLUME) return nt->half;
+  return nt->bX[k - CON_CENTROID];
 }
 
-/* y = S^{-1} b over the multipliers that are on (kind), S the Schur complement: Gaussian
- * elimination with partial pivoting of the nc x nc block (at most 3). */
-static void SchurSolve(const Newton *nt, PetscInt nc, const PetscInt kind[3], const PetscReal b[3], PetscReal y[3])
+/* C_k v: the linearized constraint rows, <B_k, v> over the constraint's scale (<tau, v> as is). */
+static PetscErrorCode ConstraintRow(Newton *nt, PetscInt k, Vec v, PetscReal *cv)
 {
-  PetscReal a[3][4];
+  PetscFunctionBeginUser;
+  PetscCall(ModelInner(nt->ctx->em, Column(nt, k), v, cv));
+  if (k != NEWTON_TANGENT) *cv /= ConstraintsScale(&nt->im->con, k);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* y = S^{-1} b over the multipliers that are on (kind), S the Schur complement. */
+static void SchurSolve(const Newton *nt, PetscInt nc, const PetscInt kind[], const PetscReal b[], PetscReal y[])
+{
+  PetscReal a[NEWTON_SLOTS * NEWTON_SLOTS], x[NEWTON_SLOTS];
 
   for (PetscInt p = 0; p < nc; p++) {
-    for (PetscInt q = 0; q < nc; q++) a[p][q] = nt->S[kind[p]][kind[q]];
-    a[p][nc] = b[kind[p]];
+    for (PetscInt q = 0; q < nc; q++) a[p * nc + q] = nt->S[kind[p]][kind[q]];
+    x[p] = b[kind[p]];
   }
-  for (PetscInt c = 0; c < nc; c++) {
-    PetscInt piv = c;
-    for (PetscInt p = c + 1; p < nc; p++)
-      if (PetscAbsReal(a[p][c]) > PetscAbsReal(a[piv][c])) piv = p;
-    for (PetscInt q = 0; q <= nc; q++) {
-      PetscReal t = a[c][q];
-      a[c][q] = a[piv][q], a[piv][q] = t;
-    }
-    for (PetscInt p = c + 1; p < nc; p++) {
-      PetscReal m = a[p][c] / a[c][c];
-      for (PetscInt q = c; q <= nc; q++) a[p][q] -= m * a[c][q];
-    }
-  }
-  y[0] = y[1] = y[2] = 0;
-  for (PetscInt p = nc - 1; p >= 0; p--) {
-    PetscReal t = a[p][nc];
-    for (PetscInt q = p + 1; q < nc; q++) t -= a[p][q] * y[kind[q]];
-    y[kind[p]] = t / a[p][p];
-  }
+  (void)DenseSolve(nc, a, x); /* S is definite where the constraints are independent */
+  for (PetscInt k = 0; k < NEWTON_SLOTS; k++) y[k] = 0;
+  for (PetscInt p = 0; p < nc; p++) y[kind[p]] = x[p];
 }
 
 /* Block elimination with P in place of the phi block: u = P^{-1} r_phi, lam = S^{-1} (C u - r_lam),
@@ -305,8 +309,8 @@ static void SchurSolve(const Newton *nt, PetscInt nc, const PetscInt kind[3], co
 static PetscErrorCode PCApplyBordered(PC pc, Vec r, Vec y)
 {
   Newton   *nt;
-  PetscReal rl[3], cu[3] = {0, 0, 0}, yl[3];
-  PetscInt  kind[3], nc;
+  PetscReal rl[NEWTON_SLOTS], cu[NEWTON_SLOTS] = {0}, yl[NEWTON_SLOTS];
+  PetscInt  kind[NEWTON_SLOTS], nc;
 
   PetscFunctionBeginUser;
   PetscCall(PCShellGetContext(pc, &nt));
@@ -330,7 +334,7 @@ static PetscErrorCode PCApplyBordered(PC pc, Vec r, Vec y)
 static PetscErrorCode DeflationSetUp(Newton *nt)
 {
   Deflation      *d       = &nt->dfl;
-  const PetscReal zero[3] = {0, 0, 0}; /* the modes move phi only */
+  const PetscReal zero[NEWTON_SLOTS] = {0}; /* the modes move phi only */
   PetscInt        k;
   Vec            *modes;
 
@@ -368,8 +372,8 @@ static PetscErrorCode FormJacobian(SNES snes, Vec x, Mat J, Mat P, void *ptr)
 {
   Newton     *nt = (Newton *)ptr;
   StepContext *ctx = nt->ctx;
-  PetscReal   lam[3];
-  PetscInt    kind[3], nc = Slots(nt, kind);
+  PetscReal   lam[NEWTON_SLOTS];
+  PetscInt    kind[NEWTON_SLOTS], nc = Slots(nt, kind);
   Energies    e;
 
   PetscFunctionBeginUser;
@@ -379,12 +383,14 @@ static PetscErrorCode FormJacobian(SNES snes, Vec x, Mat J, Mat P, void *ptr)
   PetscCall(Unpack(nt, x, nt->phi, lam));
   PetscCall(DerivativesEvaluate(ctx->em, nt->phi, &ctx->dv, &e));
   PetscCall(VecCopy(ctx->dv.gA, nt->bA));
-  nt->lam[0] = lam[0], nt->lam[1] = lam[1], nt->lam[2] = lam[2];
+  for (PetscInt d = 0; d < 3; d++)
+    if (nt->im->con.centroid[d]) PetscCall(ConstraintsGradient(&nt->im->con, ctx->em, &ctx->dv, CON_CENTROID + d, nt->bX[d]));
+  PetscCall(PetscArraycpy(nt->lam, lam, NEWTON_SLOTS));
   nt->pshift = 0;
   if (nt->hyperplane && nt->mode == NEWTON_SPHERE) { /* the row and column of the base point, the shift mu/radius */
     PetscCall(VecWAXPY(nt->nsph, -1.0, nt->pivot, nt->phi));
     PetscCall(VecScale(nt->nsph, 1 / nt->radius));
-    nt->pshift = PetscMax(0, lam[2] / nt->radius);
+    nt->pshift = PetscMax(0, lam[NEWTON_TANGENT] / nt->radius);
   }
   if (nt->opt.jacobian == NEWTON_JACOBIAN_ANALYTIC) PetscCall(SecondVariationSetBase(&nt->sv, nt->phi));
   if (nt->opt.pc == NEWTON_PC_LINEARIZED) {
@@ -501,7 +507,7 @@ static PetscErrorCode LimitStep(SNESLineSearch ls, Vec x, Vec y, PetscBool *chan
  * shrinks dt at every such jump (measured: the R = 20 capsule cycled between dt 3e3 and 6e2). */
 static PetscErrorCode ControlNorm(Newton *nt, Vec f, PetscReal *norm)
 {
-  PetscReal lam[3], uu;
+  PetscReal lam[NEWTON_SLOTS], uu;
   PetscInt  its;
 
   PetscFunctionBeginUser;
@@ -510,17 +516,17 @@ static PetscErrorCode ControlNorm(Newton *nt, Vec f, PetscReal *norm)
   PetscCall(HelmholtzSolveP(&nt->H, nt->t1, nt->t2, &its));
   PetscCall(VecScale(nt->t2, 1 / (4 * MODEL_BENDING_C)));
   PetscCall(ModelInner(nt->ctx->em, nt->t2, nt->t2, &uu));
-  *norm = PetscSqrtReal(uu + lam[0] * lam[0] + lam[1] * lam[1] + lam[2] * lam[2]);
+  for (PetscInt k = 0; k < NEWTON_SLOTS; k++) uu += lam[k] * lam[k];
+  *norm = PetscSqrtReal(uu);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-/* The Lagrangian E + gamma (A - A0) + dp (V - V0) of energies e at the multipliers lam (relax's
- * augmented energy without penalties): its phi derivative is F's phi rows, so the merit of
- * -newton_merit energy. */
-static PetscReal Lagrangian(const Newton *nt, const Energies *e, const PetscReal lam[3])
+/* The Lagrangian E + gamma (A - A0) + dp (V - V0) + f . G of energies e at the multipliers lam
+ * (relax's augmented energy without penalties): its phi derivative is F's phi rows, so the merit
+ * of -newton_merit energy. */
+static PetscReal Lagrangian(const Newton *nt, const Energies *e, const PetscReal lam[NEWTON_SLOTS])
 {
-  Constraints c = nt->im->con;
-  c.gamma = lam[0], c.dp = lam[1], c.M1 = c.M2 = 0;
+  Constraints c = Exact(nt, lam);
   return ConstraintsAugmentedEnergy(&c, e);
 }
 
@@ -541,7 +547,7 @@ static PetscReal Lagrangian(const Newton *nt, const Energies *e, const PetscReal
 #define NEWTON_MERIT_MIN 1e-6
 static PetscErrorCode EnergySearch(Newton *nt, Vec x, Vec y, Vec w, PetscReal *lambda, PetscBool *done)
 {
-  PetscReal s, lam[3], L0, L1;
+  PetscReal s, lam[NEWTON_SLOTS], L0, L1;
 
   PetscFunctionBeginUser;
   *done = PETSC_FALSE;
@@ -610,7 +616,7 @@ static PetscErrorCode OneIteration(SNES snes, PetscInt it, PetscReal xnorm, Pets
 static PetscErrorCode CreateVectors(Newton *nt)
 {
   Vec         tmpl = nt->ctx->R;
-  PetscInt    n, kind[3];
+  PetscInt    n, kind[NEWTON_SLOTS];
   PetscMPIInt rank;
   MPI_Comm    comm = nt->ctx->em->grid->comm;
 
@@ -622,8 +628,11 @@ static PetscErrorCode CreateVectors(Newton *nt)
   PetscCall(VecDuplicate(nt->x, &nt->f));
   PetscCall(VecDuplicate(nt->x, &nt->f0));
   PetscCall(VecDuplicate(nt->x, &nt->xsave));
-  Vec *v[] = {&nt->phi, &nt->r, &nt->sqw, &nt->t1, &nt->t2, &nt->bA, &nt->half, &nt->Z[0], &nt->Z[1], &nt->Z[2], &nt->dgA, &nt->base, &nt->dphi, &nt->nsph};
+  Vec *v[] = {&nt->phi, &nt->r, &nt->sqw, &nt->t1, &nt->t2, &nt->bA, &nt->half, &nt->dgA, &nt->base, &nt->dphi, &nt->nsph};
   for (size_t i = 0; i < sizeof v / sizeof v[0]; i++) PetscCall(VecDuplicate(tmpl, v[i]));
+  for (PetscInt k = 0; k < nt->nc; k++) PetscCall(VecDuplicate(tmpl, &nt->Z[kind[k]]));
+  for (PetscInt d = 0; d < 3; d++)
+    if (nt->im->con.centroid[d]) PetscCall(VecDuplicate(tmpl, &nt->bX[d]));
   PetscCall(VecSet(nt->half, 0.5));
   PetscCall(ModelSqrtWeights(nt->ctx->em, nt->sqw));
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -723,8 +732,10 @@ PetscErrorCode NewtonDestroy(Newton *nt)
   PetscCall(SNESDestroy(&nt->snes));
   PetscCall(MatDestroy(&nt->J));
   PetscCall(MatDestroy(&nt->mffd));
-  Vec *v[] = {&nt->x, &nt->f, &nt->f0, &nt->xsave, &nt->phi, &nt->r, &nt->sqw, &nt->t1, &nt->t2, &nt->bA, &nt->half, &nt->Z[0], &nt->Z[1], &nt->Z[2], &nt->dgA, &nt->base, &nt->dphi, &nt->nsph};
+  Vec *v[] = {&nt->x, &nt->f, &nt->f0, &nt->xsave, &nt->phi, &nt->r, &nt->sqw, &nt->t1, &nt->t2, &nt->bA, &nt->half, &nt->dgA, &nt->base, &nt->dphi, &nt->nsph};
   for (size_t i = 0; i < sizeof v / sizeof v[0]; i++) PetscCall(VecDestroy(v[i]));
+  for (PetscInt k = 0; k < NEWTON_SLOTS; k++) PetscCall(VecDestroy(&nt->Z[k]));
+  for (PetscInt d = 0; d < 3; d++) PetscCall(VecDestroy(&nt->bX[d]));
   PetscCall(LinearizedDestroy(&nt->lin));
   PetscCall(FactoredDestroy(&nt->fac));
   PetscCall(DeflationDestroy(&nt->dfl));
@@ -739,10 +750,11 @@ PetscErrorCode NewtonDestroy(Newton *nt)
 static PetscErrorCode TangentStart(Newton *nt)
 {
   Image    *im = nt->im;
-  PetscReal lam[3] = {im->con.gamma, im->con.dp, 0}, mu, nn = 1;
+  PetscReal lam[NEWTON_SLOTS], mu, nn = 1;
   Vec       n = nt->tau;
 
   PetscFunctionBeginUser;
+  ImageMultipliers(im, lam);
   if (nt->mode == NEWTON_SPHERE) { /* n = (phi - pivot)/radius, not unit off the sphere: mu by least squares */
     PetscCall(VecWAXPY(nt->nsph, -1.0, nt->pivot, im->phi));
     PetscCall(VecScale(nt->nsph, 1 / nt->radius));
@@ -751,12 +763,12 @@ static PetscErrorCode TangentStart(Newton *nt)
   }
   PetscCall(VecPointwiseDivide(nt->dphi, nt->r, nt->sqw));
   PetscCall(ModelInner(nt->ctx->em, n, nt->dphi, &mu));
-  lam[2] = -mu / nn;
+  lam[NEWTON_TANGENT] = -mu / nn;
   PetscCall(VecPointwiseMult(nt->dphi, n, nt->sqw));
-  PetscCall(VecAXPY(nt->r, lam[2], nt->dphi));
+  PetscCall(VecAXPY(nt->r, lam[NEWTON_TANGENT], nt->dphi));
   PetscCall(Pack(nt, im->phi, lam, nt->x));
-  PetscCall(AddPhi(nt, lam[2], n, nt->f0));
-  nt->mu = lam[2];
+  PetscCall(AddPhi(nt, lam[NEWTON_TANGENT], n, nt->f0));
+  nt->mu = lam[NEWTON_TANGENT];
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -766,9 +778,10 @@ static PetscErrorCode TangentStart(Newton *nt)
 static PetscErrorCode Start(Newton *nt, PetscReal *fnorm)
 {
   Image    *im = nt->im;
-  PetscReal lam[3] = {im->con.gamma, im->con.dp, 0};
+  PetscReal lam[NEWTON_SLOTS];
 
   PetscFunctionBeginUser;
+  ImageMultipliers(im, lam);
   PetscCall(Pack(nt, im->phi, lam, nt->x));
   if (nt->hyperplane && nt->mode == NEWTON_HYPERPLANE) PetscCall(VecCopy(im->phi, nt->base));
   PetscCall(FormFunction(nt->snes, nt->x, nt->f0, nt));
@@ -810,7 +823,8 @@ PetscErrorCode NewtonTake(Newton *nt)
   Image              *im   = nt->im;
   MPI_Comm            comm = nt->ctx->em->grid->comm;
   SNESConvergedReason reason;
-  PetscReal           fnorm, fnew, lam[3];
+  PetscReal           fnorm, fnew, lam[NEWTON_SLOTS];
+  PetscInt            slot[CON_SLOTS], m;
   PetscInt            lits;
   Vec                 fvec;
   char                why[128];
@@ -844,8 +858,8 @@ PetscErrorCode NewtonTake(Newton *nt)
     nt->st.dt *= NEWTON_SHRINK;
   }
   PetscCall(Unpack(nt, nt->x, im->phi, lam));
-  if (im->con.area) im->con.gamma = lam[0];
-  if (im->con.volume) im->con.dp = lam[1];
+  m = ConstraintsOn(&im->con, slot);
+  for (PetscInt p = 0; p < m; p++) *ConstraintsMultiplier(&im->con, slot[p]) = lam[slot[p]];
   im->con.started = PETSC_TRUE;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -864,12 +878,13 @@ PetscErrorCode NewtonTakeImage(Newton *nt, Image *im, NewtonMode mode, Vec tau, 
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode NewtonMeasure(Newton *nt, PetscReal *resnorm, PetscReal g[3], PetscReal *mu)
+PetscErrorCode NewtonMeasure(Newton *nt, PetscReal *resnorm, PetscReal g[NEWTON_SLOTS], PetscReal *mu)
 {
   Image    *im = nt->im;
-  PetscReal lam[3] = {im->con.gamma, im->con.dp, 0}, r2;
+  PetscReal lam[NEWTON_SLOTS], r2;
 
   PetscFunctionBeginUser;
+  ImageMultipliers(im, lam);
   PetscCall(Pack(nt, im->phi, lam, nt->x));
   if (nt->hyperplane && nt->mode == NEWTON_HYPERPLANE) PetscCall(VecCopy(im->phi, nt->base));
   PetscCall(FormFunction(nt->snes, nt->x, nt->f0, nt));

@@ -158,7 +158,7 @@ static PetscErrorCode Take(StepContext *ctx, Image *im, const StepAsk *ask)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-static PetscErrorCode Measure(StepContext *ctx, Image *im, const StepAsk *ask, PetscReal cons[3])
+static PetscErrorCode Measure(StepContext *ctx, Image *im, const StepAsk *ask, PetscReal cons[STEP_ROWS])
 {
   Newton *nt;
 

@@ -2,6 +2,7 @@
  * context's method; the step keys; and what every method shares: evaluating an image, its
  * constrained residual, the least-squares constrained gradient, the penalties' scales. */
 #include "step/step.h"
+#include "base/dense.h"
 #include "step/flow.h"
 #include "step/newton_method.h"
 #include "step/newton.h"
@@ -83,10 +84,18 @@ PetscErrorCode StepContextCreate(EnergyModel *em, const StepOptions *o, const ch
   if (o->solver_auto) ctx->opt.solver = size == 1 ? SOLVER_FFT : SOLVER_PFMG;
   a = o->beta * o->dt * o->M * MODEL_BENDING_C;
   PetscCall(DerivativesCreate(em, &ctx->dv));
-  Vec *v[] = {&ctx->R, &ctx->delta, &ctx->deltaA, &ctx->deltaV, &ctx->work, &ctx->normal};
+  Vec *v[] = {&ctx->R, &ctx->delta, &ctx->corr[CON_AREA], &ctx->corr[CON_VOLUME], &ctx->work, &ctx->normal};
   for (size_t i = 0; i < sizeof v / sizeof v[0]; i++) PetscCall(VecDuplicate(ctx->dv.muE, v[i]));
   PetscCall(HelmholtzCreate(em->grid, PetscSqrtReal(a), ctx->opt.solver, o->solver_tol, 200, &ctx->H));
   PetscCall(o->method->create(ctx));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode StepCorrections(StepContext *ctx, const Constraints *c)
+{
+  PetscFunctionBeginUser;
+  for (PetscInt d = 0; d < 3; d++)
+    if (c->centroid[d] && !ctx->corr[CON_CENTROID + d]) PetscCall(VecDuplicate(ctx->R, &ctx->corr[CON_CENTROID + d]));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -95,8 +104,9 @@ PetscErrorCode StepContextDestroy(StepContext *ctx)
   PetscFunctionBeginUser;
   if (ctx->opt.method && ctx->data) PetscCall(ctx->opt.method->destroy(ctx));
   PetscCall(DerivativesDestroy(&ctx->dv));
-  Vec *v[] = {&ctx->R, &ctx->delta, &ctx->deltaA, &ctx->deltaV, &ctx->work, &ctx->normal};
+  Vec *v[] = {&ctx->R, &ctx->delta, &ctx->work, &ctx->normal};
   for (size_t i = 0; i < sizeof v / sizeof v[0]; i++) PetscCall(VecDestroy(v[i]));
+  for (PetscInt k = 0; k < CON_SLOTS; k++) PetscCall(VecDestroy(&ctx->corr[k]));
   PetscCall(HelmholtzDestroy(&ctx->H));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -165,7 +175,7 @@ PetscErrorCode StepNormal(StepContext *ctx, Vec tau, Vec v, Vec out)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode StepMeasureAsk(StepContext *ctx, Image *im, const StepAsk *ask, PetscReal cons[3])
+PetscErrorCode StepMeasureAsk(StepContext *ctx, Image *im, const StepAsk *ask, PetscReal cons[STEP_ROWS])
 {
   PetscFunctionBeginUser;
   if (ctx->opt.method->measure) {
@@ -174,9 +184,10 @@ PetscErrorCode StepMeasureAsk(StepContext *ctx, Image *im, const StepAsk *ask, P
   }
   PetscCheck(ask->role == STEP_FREE, ctx->em->grid->comm, PETSC_ERR_SUP, "-step %s measures a free image only, not a %s one", ctx->opt.method->name, StepRoleNames[ask->role]);
   PetscCall(StepMeasure(ctx, im));
-  cons[0] = im->con.area ? im->e.A / im->con.A0 - 1 : 0;
-  cons[1] = im->con.volume ? im->e.V / im->con.V0 - 1 : 0;
-  cons[2] = 0, im->mu = 0;
+  PetscInt slot[CON_SLOTS], m = ConstraintsOn(&im->con, slot);
+  for (PetscInt k = 0; k < STEP_ROWS; k++) cons[k] = 0;
+  for (PetscInt p = 0; p < m; p++) cons[slot[p]] = ConstraintsRelative(&im->con, &im->e, slot[p]);
+  im->mu = 0;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -185,7 +196,7 @@ PetscErrorCode StepResidual(StepContext *ctx, Image *im, Vec tau)
   PetscReal rr;
 
   PetscFunctionBeginUser;
-  PetscCall(ConstraintsResidual(&im->con, &im->e, &ctx->dv, ctx->R));
+  PetscCall(ConstraintsResidual(&im->con, ctx->em, &im->e, &ctx->dv, ctx->R));
   if (tau) PetscCall(StepNormal(ctx, tau, ctx->R, ctx->R));
   PetscCall(ModelInner(ctx->em, ctx->R, ctx->R, &rr));
   im->resnorm = PetscSqrtReal(rr);
@@ -215,37 +226,32 @@ static PetscErrorCode Project(StepContext *ctx, Vec tau, Vec v, Vec out)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode StepConstrainedGradient(StepContext *ctx, Image *im, Vec tau, Vec out, PetscReal mult[2], PetscReal *g)
+PetscErrorCode StepConstrainedGradient(StepContext *ctx, Image *im, Vec tau, Vec out, PetscReal mult[CON_SLOTS], PetscReal *g)
 {
   const Constraints *c = &im->con;
-  Vec                r = out ? out : ctx->R, a = ctx->normal, v = ctx->work;
-  PetscReal          G[2][2] = {{0, 0}, {0, 0}}, b[2] = {0, 0}, x[2] = {0, 0}, rr, det;
+  Vec                r = out ? out : ctx->R, d[CON_SLOTS];
+  PetscInt           slot[CON_SLOTS], m = ConstraintsOn(c, slot);
+  PetscReal          G[CON_SLOTS * CON_SLOTS], x[CON_SLOTS], rr;
 
   PetscFunctionBeginUser;
   PetscCall(StepEvaluate(ctx, im));
   PetscCall(Project(ctx, tau, ctx->dv.muE, r));
-  PetscCall(Project(ctx, tau, ctx->dv.gA, a));
-  PetscCall(VecSet(v, 0.5));
-  PetscCall(Project(ctx, tau, v, v));
+  PetscCall(StepCorrections(ctx, c)); /* their vectors as scratch: no step is under way */
+  for (PetscInt p = 0; p < m; p++) {
+    d[p] = ctx->corr[slot[p]];
+    PetscCall(ConstraintsGradient(c, ctx->em, &ctx->dv, slot[p], d[p]));
+    PetscCall(Project(ctx, tau, d[p], d[p]));
+  }
   /* the multipliers that minimise the projected residual: least squares over the directions on */
-  Vec      d[2] = {a, v};
-  PetscInt on[2] = {c->area, c->volume}, k[2], m = 0;
-  for (PetscInt j = 0; j < 2; j++)
-    if (on[j]) k[m++] = j;
   for (PetscInt p = 0; p < m; p++) {
-    PetscCall(ModelInner(ctx->em, d[k[p]], r, &b[p]));
-    for (PetscInt q = 0; q < m; q++) PetscCall(ModelInner(ctx->em, d[k[p]], d[k[q]], &G[p][q]));
+    PetscCall(ModelInner(ctx->em, d[p], r, &x[p]));
+    for (PetscInt q = 0; q < m; q++) PetscCall(ModelInner(ctx->em, d[p], d[q], &G[p * m + q]));
   }
-  if (m == 1) x[0] = b[0] / G[0][0];
-  if (m == 2) {
-    det  = G[0][0] * G[1][1] - G[0][1] * G[1][0];
-    x[0] = (b[0] * G[1][1] - b[1] * G[0][1]) / det;
-    x[1] = (G[0][0] * b[1] - G[1][0] * b[0]) / det;
-  }
-  mult[0] = mult[1] = 0;
+  PetscCheck(DenseSolve(m, G, x), ctx->em->grid->comm, PETSC_ERR_NOT_CONVERGED, "the constraints' gradients are dependent (no membrane left?)");
+  for (PetscInt k = 0; k < CON_SLOTS; k++) mult[k] = 0;
   for (PetscInt p = 0; p < m; p++) {
-    PetscCall(VecAXPY(r, -x[p], d[k[p]]));
-    mult[k[p]] = -x[p]; /* R = dE/dphi + gamma dA/dphi + dp dV/dphi */
+    PetscCall(VecAXPY(r, -x[p], d[p]));
+    mult[slot[p]] = -x[p];
   }
   PetscCall(ModelInner(ctx->em, r, r, &rr));
   *g = PetscSqrtReal(rr);
@@ -254,7 +260,7 @@ PetscErrorCode StepConstrainedGradient(StepContext *ctx, Image *im, Vec tau, Vec
 
 PetscErrorCode StepNormalGradient(StepContext *ctx, Image *im, Vec tau, PetscReal *g)
 {
-  PetscReal mult[2];
+  PetscReal mult[CON_SLOTS];
 
   PetscFunctionBeginUser;
   PetscCall(StepConstrainedGradient(ctx, im, tau, NULL, mult, g));
