@@ -147,3 +147,6 @@ foreach(t contrast:regression adhered:regression ranks:mpi string:mpi bad-input:
   add_test(NAME walls_${what} COMMAND ${WALLS} ${what})
   set_tests_properties(walls_${what} PROPERTIES LABELS ${label})
 endforeach()
+# the sharp-interface reference the adhesion is measured against: its known limits (tools/)
+add_test(NAME tools_sharp_adhesion COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tools/sharp_adhesion.py --check)
+set_tests_properties(tools_sharp_adhesion PROPERTIES LABELS regression)

@@ -37,7 +37,8 @@ def contrast(runs, check):
     its image (measured 2026-12-24: 16 iterations, E 0.809, euler 1.01, a cap on the wall); with
     both z walls solid it stays a sphere between them (55 iterations, E 0.99999, euler 2.0005) and
     no membrane is in the (W = 0) adhesive well, centred 4 eps from each wall. Both z walls: a sphere pushed off one solid wall
-    and nothing holding it drifts to the other face, which as a mirror it fuses with."""
+    and nothing holding it drifts to the other face, which as a mirror it fuses with; or its
+    centroid is held (-constrain ...,centroid)."""
     s, _ = runs.relax(NEAR_WALL + NEWTON)
     check(s["status"] == "converged" and abs(s["euler"] - 1) < 0.05 and s["E"] < 0.85,
           "contrast: mirror wall z = 0: %s after %d iterations, E = %.6f, euler %.4f (need converged, fused with its image: euler "
@@ -47,6 +48,15 @@ def contrast(runs, check):
           "contrast: solid walls z = 0, z = 30: %s after %d iterations, E = %.6f, euler %.4f, A_contact %.2f of A %.1f, E_W %.1e (need "
           "converged, a sphere: euler within 0.01 of 2, E within 1e-3 of 1; not stuck: the well's tails only, A_contact below 1 %% of A, "
           "0 <= E_W < 1e-6)" % (s["status"], s["steps"], s["E"], s["euler"], s["A_contact"], s["A"], s["E_W"]))
+    # z0 alone solid: Newton pushed the sphere off it to the mirror z = 30 and a fusion with its image
+    # (measured 2026-12-24); the centroid held where it was drawn keeps it a sphere, pressed against
+    # the wall's exclusion (E_W > 0 with W = 0) by the pull that holds it (towards the wall: -z)
+    s, _ = runs.relax(NEAR_WALL + NEWTON + ["-wall", "z0", "-constrain", "area,volume,centroid"])
+    c, f = s.get("centroid", [None, None]), s.get("centroid_force", [None, None])
+    check(s["status"] == "converged" and abs(s["euler"] - 2) < 0.01 and c[0] is None and abs(c[1] - 10) < 0.05 and f[1] < 0 and s["E_W"] > 0,
+          "contrast: solid wall z = 0 alone, the centroid held: %s after %d iterations, E = %.6f, euler %.4f, centroid z %.6f, "
+          "holding force %.4g (8 pi k / eps), E_W %.3g (need converged, a sphere: euler within 0.01 of 2; held along z only, near "
+          "the drawn 10; the force towards the wall, E_W > 0)" % (s["status"], s["steps"], s["E"], s["euler"], c[1], f[1], s["E_W"]))
 
 
 def adhered(runs, check):
@@ -93,6 +103,15 @@ def ranks(runs, check):
     check(one["status"] == two["status"] == "converged" and diff < 1e-8,
           "ranks: r-z sticky plate, 2 ranks split along z against 1: %s, %s after %d, %d iterations, E %.10f, %.10f, largest rel. "
           "difference of E, E_W, A_contact %.1e (need converged, < 1e-8)" % (one["status"], two["status"], one["steps"], two["steps"], one["E"], two["E"], diff))
+    # the held centroid's bordered row, its multiplier on rank 0, on a grid split along the held z
+    held = NEAR_WALL + NEWTON + ["-wall", "z0", "-constrain", "area,volume,centroid", "-rtol", "1e-8"]
+    one, _ = runs.relax(held)
+    two, _ = runs.relax(held + ["-da_processors_y", "2"], ranks=2)
+    diff = max([abs(two[k] / one[k] - 1) for k in ("E", "E_W")] + [abs(two["centroid_force"][1] / one["centroid_force"][1] - 1)])
+    check(one["status"] == two["status"] == "converged" and diff < 1e-8,
+          "ranks: r-z sphere by the wall z = 0, the centroid held, 2 ranks split along z against 1: %s, %s after %d, %d iterations, "
+          "holding force %.10g, %.10g; largest rel. difference of E, E_W and the force %.1e (need converged, < 1e-8)"
+          % (one["status"], two["status"], one["steps"], two["steps"], one["centroid_force"][1], two["centroid_force"][1], diff))
     flow = PLATE_3D + ["-solver", "pfmg", "-steps", "4", "-every", "0", "-progress", "0"]
     one, _ = runs.relax(flow)
     two, _ = runs.relax(flow + ["-da_processors_x", "2"], ranks=2)

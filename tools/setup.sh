@@ -2,7 +2,7 @@
 # Installs the Debian packages vesicle needs (as root, non-interactive); a no-op when all are there.
 set -euo pipefail
 pkgs=(build-essential cmake pkg-config petsc-dev libhypre-dev libhdf5-openmpi-dev openmpi-bin libfftw3-dev
-      python3 python3-numpy python3-h5py python3-matplotlib slepc-dev)
+      python3 python3-numpy python3-h5py python3-matplotlib python3-scipy slepc-dev)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
