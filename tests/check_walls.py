@@ -13,6 +13,7 @@ import shlex
 import subprocess
 
 import h5py
+import numpy as np
 
 from checks import Checks
 from check_energy import first_error
@@ -21,10 +22,23 @@ from check_relax import INPUT, Runs, own_lines
 NEWTON = ["-step", "newton", "-every", "0", "-progress", "0"]
 # A sphere of radius 8 whose membrane is 2 eps from the wall z = 0, k_G = 0 (the image's pull)
 NEAR_WALL = ["-domain", "16,30", "-cells", "32,60", "-shape0_type", "sphere", "-shape0_center", "0,10", "-shape0_radius", "8", "-kG", "0"]
+# the adhesive well's centre from a solid face: -wall_gap 1 plus WALL_OFFSET 5 (model/walls.h)
+WELL_CENTRE = 6.0
+
+
+def axis_extent(out):
+    """The membrane's zero crossings on the axis (the lowest and highest), from final.h5."""
+    with h5py.File(os.path.join(out, "final.h5")) as f:
+        phi, L = f["phi"][:, 0], float(f["phi"].attrs["domain1"])
+    z = (np.arange(len(phi)) + 0.5) * L / len(phi)
+    k = np.nonzero(np.diff(np.sign(phi)))[0]
+    cross = [z[i] - phi[i] * (z[i + 1] - z[i]) / (phi[i + 1] - phi[i]) for i in k]
+    return min(cross), max(cross), L
 # A capsule (v = 0.95 by the phase field's A and V) standing 3 eps over a sticky plate:
 # w = W R^2 / k = 4.6 with R = sqrt(A / 4 pi), the contact curvature's radius 3.2 eps. At W = 0.005
 # Newton's path from the drawn capsule is erratic (residual up to 3.5) and 2 ranks ended elsewhere
-# (E 4.26 against -1.03, tools/report/2026-12-24-walls.md); at 0.002 both take 30 iterations
+# (E 4.26 against -1.03, tools/report/2026-12-24-walls.md, with the well 3 eps beyond the gap); at
+# 0.002 both take 34 iterations
 PLATE_RZ = ["-domain", "20,34", "-cells", "40,68", "-wall", "z0", "-shape0_type", "capsule", "-shape0_center", "0,16",
             "-shape0_radius", "7", "-shape0_length", "12", "-adhesion", "0.002"]
 PLATE_3D = ["-geometry", "cartesian", "-domain", "30,16,16", "-cells", "60,32,32", "-symmetry", "y,z", "-wall", "x0",
@@ -35,19 +49,21 @@ PLATE_3D = ["-geometry", "cartesian", "-domain", "30,16,16", "-cells", "60,32,32
 def contrast(runs, check):
     """Newton from a sphere 2 eps off the wall z = 0: with the mirror wall (the default) it fuses with
     its image (measured 2026-12-24: 16 iterations, E 0.809, euler 1.01, a cap on the wall); with
-    both z walls solid it stays a sphere between them (55 iterations, E 0.99999, euler 2.0005) and
-    no membrane is in the (W = 0) adhesive well, centred 4 eps from each wall. Both z walls: a sphere pushed off one solid wall
+    both z walls solid it stays a sphere between them, pushed off z = 0 until the exclusion's push
+    falls below Newton's tolerance, its membrane beyond the (W = 0) adhesive well's centre 6 eps
+    from each wall. Both z walls: a sphere pushed off one solid wall
     and nothing holding it drifts to the other face, which as a mirror it fuses with; or its
     centroid is held (-constrain ...,centroid)."""
     s, _ = runs.relax(NEAR_WALL + NEWTON)
     check(s["status"] == "converged" and abs(s["euler"] - 1) < 0.05 and s["E"] < 0.85,
           "contrast: mirror wall z = 0: %s after %d iterations, E = %.6f, euler %.4f (need converged, fused with its image: euler "
           "within 0.05 of 1, E < 0.85)" % (s["status"], s["steps"], s["E"], s["euler"]))
-    s, _ = runs.relax(NEAR_WALL + NEWTON + ["-wall", "z0,z1"])
-    check(s["status"] == "converged" and abs(s["euler"] - 2) < 0.01 and abs(s["E"] - 1) < 1e-3 and s["A_contact"] < 0.01 * s["A"] and 0 <= s["E_W"] < 1e-6,
-          "contrast: solid walls z = 0, z = 30: %s after %d iterations, E = %.6f, euler %.4f, A_contact %.2f of A %.1f, E_W %.1e (need "
-          "converged, a sphere: euler within 0.01 of 2, E within 1e-3 of 1; not stuck: the well's tails only, A_contact below 1 %% of A, "
-          "0 <= E_W < 1e-6)" % (s["status"], s["steps"], s["E"], s["euler"], s["A_contact"], s["A"], s["E_W"]))
+    s, out = runs.relax(NEAR_WALL + NEWTON + ["-wall", "z0,z1"])
+    lo, hi, L = axis_extent(out)
+    check(s["status"] == "converged" and abs(s["euler"] - 2) < 0.01 and abs(s["E"] - 1) < 1e-3 and lo > WELL_CENTRE and hi < L - WELL_CENTRE and 0 <= s["E_W"] < 1e-6,
+          "contrast: solid walls z = 0, z = 30: %s after %d iterations, E = %.6f, euler %.4f, the membrane on the axis from z = %.2f to %.2f, "
+          "A_contact %.2f of A %.1f, E_W %.1e (need converged, a sphere: euler within 0.01 of 2, E within 1e-3 of 1; not stuck: the "
+          "membrane beyond both wells' centres, %.0f eps from each wall, 0 <= E_W < 1e-6)" % (s["status"], s["steps"], s["E"], s["euler"], lo, hi, s["A_contact"], s["A"], s["E_W"], WELL_CENTRE))
     # z0 alone solid: Newton pushed the sphere off it to the mirror z = 30 and a fusion with its image
     # (measured 2026-12-24); the centroid held where it was drawn keeps it a sphere, pressed against
     # the wall's exclusion (E_W > 0 with W = 0) by the pull that holds it (towards the wall: -z)
@@ -61,12 +77,13 @@ def contrast(runs, check):
 
 def adhered(runs, check):
     """A capsule on a sticky plate (r-z) relaxes by Newton to an adhered, stable state (measured
-    2026-12-24: 30 iterations, E 0.0631631, E_W -0.668147, A_contact 345.1 eps^2 of 1151.6, index 0,
-    euler 2.116: the phase-field E_G of a contact line 3 eps in radius is not the sharp one),
-    and the gap's penalty takes little of the adhesion: E_W + W A_contact is 3.2 % of W A_contact.
-    `vesicle forces` on it: f = 0 with the walls in Ebar (3.8e-15), force_wall in forces.h5, and the
-    walls' net force -0.00747 along z (8 pi k / eps), toward the plate: not 0, since the grid's
-    mirror at z = 0 is not translation-invariant and takes the rest."""
+    2026-12-24, the well 5 eps beyond the gap: 34 iterations, E 0.0301215, E_W -0.699529, A_contact
+    349.85 eps^2 of 1151.56, index 0, euler 2.1095: the phase-field E_G of a contact line 3 eps in
+    radius is not the sharp one), and the gap's penalty takes little of the adhesion: E_W + W
+    A_contact is 0.02 % of W A_contact. `vesicle forces` on it: f = 0 with the walls in Ebar
+    (3.3e-15), force_wall in forces.h5, and the walls' net force -0.00105 along z (8 pi k / eps),
+    toward the plate: not 0, since the grid's mirror at z = 0 is not translation-invariant and
+    takes the rest."""
     s, out = runs.relax(PLATE_RZ + NEWTON + ["-index", "3"])
     W = float(PLATE_RZ[PLATE_RZ.index("-adhesion") + 1])
     penalty = (s["E_W"] + W * s["A_contact"]) / (W * s["A_contact"])
@@ -95,7 +112,7 @@ def adhered(runs, check):
 def ranks(runs, check):
     """2 ranks land where 1 rank does: in r-z Newton's steady state (the preconditioner's solves
     differ, fft against PFMG); in 3D, with the wall a side face x = 0, four steps of the linearized
-    flow with PFMG on both (Newton to the 3D adhered state takes 48 iterations, half a minute on
+    flow with PFMG on both (Newton to the 3D adhered state takes 70 iterations, about a minute on
     one rank: tools/report/2026-12-24-walls.md), which must agree to round-off."""
     one, _ = runs.relax(PLATE_RZ + NEWTON + ["-rtol", "1e-8"])
     two, _ = runs.relax(PLATE_RZ + NEWTON + ["-rtol", "1e-8", "-da_processors_y", "2"], ranks=2)

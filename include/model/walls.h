@@ -8,9 +8,11 @@
 
 /* The gap's edge: h is a tanh step of this half-width (eps). */
 #define WALL_EDGE 0.5
-/* The well's centre lies this far beyond the gap (eps), where a bound profile's inside phase has
- * decayed to ((1 + phi)/2)^2 = 1.4e-4 at the gap's edge: the exclusion takes little of W. */
-#define WALL_OFFSET 3.0
+/* The well's centre lies this far beyond the gap (eps). The exclusion's cost per bound area is
+ * fixed in eps (the bound profile's tail, ((1 + phi)/2)^2 ~ exp(-2 sqrt(2) d)) while W at a fixed
+ * reduced adhesion falls like 1/R^2: at 3 eps it took 19 % of W A_contact at R = 80 and pushed
+ * the membrane out of the well; at 5, 0.6 % (tools/report/2026-12-24-walls.md). */
+#define WALL_OFFSET 5.0
 /* c_A (1 - phi^2)^2 integrates to 1 across a flat tanh profile: its area density. */
 #define WALL_AREA_C (3 / (4 * PETSC_SQRT2))
 
