@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """End-to-end checks of `vesicle string` through its command line and output folder.
 
-usage: check_string.py VESICLE fusion|ranks|restart|bad-input [--mpiexec "CMD -n"]
+usage: check_string.py VESICLE fusion|newton|ranks|restart|bad-input|unequal [--mpiexec "CMD -n"]
 Each check prints one line (ok/FAIL) and the run ends with 'N passed, N failed'.
 """
 import argparse
@@ -218,6 +218,39 @@ def max_rel(a, b, keys=("E", "E_B", "E_G", "A", "V")):
     return max(abs(x[k] - y[k]) / max(abs(y[k]), 1e-300) for x, y in zip(a, b) for k in keys)
 
 
+# input/fusion_unequal.opts reduced for CI: spheres R* = 10 and 7 (half the scene's 20 and 14), 2
+# eps apart, the walls 8 eps off, the same eps = 1.5 h (27 x 78 cells over [0,18] x [0,52]), 16
+# images; no symmetry plane, the centroid held (the scene's own keys)
+UNEQUAL = ["-options_file", os.path.join(INPUT, "fusion_unequal.opts"), "-domain", "18,52", "-cells", "27,78", "-shape0_center", "0,18",
+           "-shape0_radius", "10", "-shape1_center", "0,37", "-shape1_radius", "7", "-images", "16", "-progress", "0"]
+# its barriers, measured 2026-12-24 on 2 ranks (579 iterations, 131 s and 49 s for the first path
+# and the ends): the climbing image converged to a residual of 1.6e-13, so a build's round-off
+# moves them far less than the bound
+UNEQUAL_BARRIERS = (0.15587356787586693, 0.03839296073684095)
+
+
+def unequal(runs, check):
+    """The fusion of unequal spheres with no symmetry plane converges once the centroid is held:
+    every image's centroid is the first's, the climbing image is an index-1 saddle, the path the L2
+    minimal energy path. Its energy has an intermediate minimum (the fused pear) between the
+    climbing image's saddle and the end (the budded dumbbell the merge left), recorded in
+    tools/report/2026-12-24-walls.md."""
+    s, m, out = runs.string(UNEQUAL, ranks=2 if runs.mpi else None)
+    check(s["status"] == "converged" and s["saddle_index"] == 1 and s["climbing"],
+          "unequal pair, the centroid held: %s after %d iterations (%.0f s), climbing image %d, index %s (need converged, index 1)"
+          % (s["status"], s["iterations"], s["wall_s"], s["saddle_image"], s["saddle_index"]))
+    check(s["dG_rel"] < 1e-9 and s["dA_rel"] < 1e-6 and s["dV_rel"] < 1e-6 and s["centroid"][0] is None,
+          "every image holds the centroid z = %.6f: largest |G|/V0^(4/3) %.1e (need < 1e-9), |A/A0 - 1| %.1e, |V/V0 - 1| %.1e (need < 1e-6)"
+          % (s["centroid"][1], s["dG_rel"], s["dA_rel"], s["dV_rel"]))
+    comps = [int(r["components"]) for r in m]
+    check(comps[0] == 2 and comps[-1] == 1 and comps == sorted(comps, reverse=True) and s["E_saddle"] >= max(r["E"] for r in m) - 1e-12,
+          "two spheres to one vesicle, once: components %s; the climbing image's E %.8f the path's largest" % (comps, s["E_saddle"]))
+    fwd, bwd = s["barrier_forward"] - UNEQUAL_BARRIERS[0], s["barrier_backward"] - UNEQUAL_BARRIERS[1]
+    check(max(abs(fwd), abs(bwd)) < 1e-7 and s["normal_gradient_max"] < 1e-5,
+          "barriers %.10f (measured %.10f: %+.1e), %.10f (measured %.10f: %+.1e) (need within 1e-7); normal gradient %.1e (need < 1e-5)"
+          % (s["barrier_forward"], UNEQUAL_BARRIERS[0], fwd, s["barrier_backward"], UNEQUAL_BARRIERS[1], bwd, s["normal_gradient_max"]))
+
+
 def ranks(runs, check):
     """Images split over 2 ranks (one image group each) give the one-rank string."""
     apart(runs, check)
@@ -330,13 +363,13 @@ def bad_input(runs, check):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("vesicle")
-    ap.add_argument("what", choices=["fusion", "newton", "ranks", "restart", "bad-input"])
+    ap.add_argument("what", choices=["fusion", "newton", "ranks", "restart", "bad-input", "unequal"])
     ap.add_argument("--mpiexec", default="")
     a = ap.parse_args()
     runs = Runs(a.vesicle, shlex.split(a.mpiexec))
     check = Checks()
     try:
-        {"fusion": fusion, "newton": newton, "ranks": ranks, "restart": restart, "bad-input": bad_input}[a.what](runs, check)
+        {"fusion": fusion, "newton": newton, "ranks": ranks, "restart": restart, "bad-input": bad_input, "unequal": unequal}[a.what](runs, check)
     finally:
         runs.close()
     check.finish()
