@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """End-to-end checks of `vesicle energy` through its command line and JSON output.
 
-usage: check_energy.py VESICLE regression|gauss-bonnet|ranks|bad-input|plane [--mpiexec "CMD -n"]
+usage: check_energy.py VESICLE regression|gauss-bonnet|ranks|bad-input|plane|kg-field [--mpiexec "CMD -n"]
 Each check prints one line (ok/FAIL) and the run ends with 'N passed, N failed'.
 """
 import argparse
@@ -126,7 +126,11 @@ def ranks(vesicle, check, mpi):
     cases += [("r-z torus 40x40 c4", ["-domain", "40,40", "-cells", "40,40"] + SHAPES_RZ["torus"], 2),
               ("r-z sphere corrected m=0.1", ["-domain", "40,40", "-cells", "40,40", "-quadrature", "corrected", "-m", "0.1"] + SHAPES_RZ["sphere"], 2),
               ("3D octant sphere 20^3 c4", OCTANT + ["-cells", "20,20,20", "-symmetry", "x,y,z"], 3),
-              ("3D octant sphere 20^3 e2", OCTANT + ["-cells", "20,20,20", "-fd", "e2"], 3)]
+              ("3D octant sphere 20^3 e2", OCTANT + ["-cells", "20,20,20", "-fd", "e2"], 3),
+              ("r-z sphere k_G ball patch", ["-domain", "40,40", "-cells", "40,40", "-kG_patch0_type", "ball", "-kG_patch0_center", "0,28",
+                                             "-kG_patch0_dkG", "0.7", "-kG_patch0_radius", "4"] + SHAPES_RZ["sphere"], 2),
+              ("3D octant k_G cylinder patch", OCTANT + ["-cells", "20,20,20", "-symmetry", "x,y,z", "-kG_patch0_type", "cylinder",
+                                                        "-kG_patch0_center", "0,0,0", "-kG_patch0_axis", "x", "-kG_patch0_dkG", "0.7"], 3)]
     for name, args, dim in cases:
         one = energy(vesicle, args)
         for d in "xyz"[:dim]:
@@ -156,6 +160,54 @@ def plane(vesicle, check):
         check(min(orders) >= 3.8 and runs[-1]["E_B"] < 1e-5 and all(r["E_G"] == 0 for r in runs) and dv < 2e-6,
               "plane %-4s A against the cross-section %.2e %.2e %.2e, orders %.2f %.2f (need >= 3.8), E_B %.1e at the finest (need < 1e-5), "
               "E_G %g (need 0), V against the half-space %.1e (need < 2e-6)" % (name, errs[0], errs[1], errs[2], orders[0], orders[1], runs[-1]["E_B"], runs[-1]["E_G"], dv))
+
+
+# E_G of a diffuse tanh profile with k_G / k a field, in 8 pi k (eps = 1): the level-set averages
+# of the sharp integral (1/8 pi) int k K dA that the phase field converges to, computed
+# independently with spectral r-z grids (tools/report/2026-12-24-kG-field.md, section 3; the
+# session's refs.py, 10 digits, agreeing to 1e-9 on three grids). The sphere has R = 10.
+KG_REFS = [
+    ("sphere, k_G step -1 + 0.5 tanh((z - 3)/2)", -0.5751878064, SHAPES_RZ["sphere"],
+     ["-kG", "-1.5", "-kG_patch0_type", "slab", "-kG_patch0_center", "0,123", "-kG_patch0_radius", "100",
+      "-kG_patch0_width", "2", "-kG_patch0_dkG", "1"]),
+    ("sphere, polar cap pi/3 of -0.5 in -1, w 2", -0.4375792555, SHAPES_RZ["sphere"],
+     ["-kG", "-1", "-kG_patch0_type", "slab", "-kG_patch0_center", "0,125", "-kG_patch0_radius", "100",
+      "-kG_patch0_width", "2", "-kG_patch0_dkG", "0.5"]),
+    ("torus 10,5, -0.5 outside r = 10, -1 in, w 1", 0.2455336157,
+     ["-shape0_type", "torus", "-shape0_center", "0,20", "-shape0_radius", "10,5"],
+     ["-kG", "-0.5", "-kG_patch0_type", "cylinder", "-kG_patch0_radius", "10", "-kG_patch0_width", "1", "-kG_patch0_dkG", "-0.5"]),
+]
+
+
+def kg_field(vesicle, check):
+    """k_G / k as a field: E_G against the exact references at order 4 on three grids; a linear
+    k_G from a file, whose slope drops out of a sphere's E_G exactly (E_G = a/2 for every level set,
+    so the ratio to k_G = -1 is 0.8 to round-off); the same patch on 2 ranks is checked in ranks."""
+    dom = ["-domain", "20,40", "-quadrature", "corrected"]
+    for name, ref, shape, field in KG_REFS:
+        errs = [abs(energy(vesicle, dom + ["-cells", "%d,%d" % (n, 2 * n)] + shape + field)["E_G"] - ref) for n in (20, 40, 80)]
+        p = orders(errs)
+        check(min(p) >= 3.8 and errs[-1] < 1e-4,
+              "k_G field %-44s E_G -> %+.10f: errors %.2e %.2e %.2e at h = 1, 1/2, 1/4, orders %.2f %.2f (need >= 3.8, last < 1e-4)"
+              % (name, ref, errs[0], errs[1], errs[2], p[0], p[1]))
+    import h5py
+    import numpy
+    tmp = tempfile.mkdtemp(prefix="vesicle-kg-")
+    worst, said = 0.0, []
+    for n in (20, 40, 80):
+        grid = dom + ["-cells", "%d,%d" % (n, 2 * n)] + SHAPES_RZ["sphere"]
+        path = os.path.join(tmp, "k%d.h5" % n)
+        rc, _, err = run([vesicle, "energy"] + grid + ["-kG_patch0_type", "ball", "-kG_patch0_dkG", "0", "-save", path])
+        with h5py.File(path, "r+") as f:  # the saved /kG (natural order: z rows, r columns) made linear in z
+            z = (numpy.arange(2 * n) + 0.5) * 40.0 / (2 * n)
+            f["kG"][...] = (-0.8 + 0.05 * (z - 20))[:, None] * numpy.ones((1, n))
+        lin = energy(vesicle, grid + ["-kG_file", path])
+        const = energy(vesicle, grid)
+        said.append(lin["kG_field"])
+        worst = max(worst, abs(lin["E_G"] / const["E_G"] - 0.8))
+    check(said == ["file"] * 3, "k_G field from a file: the energy says so (%s)" % said)
+    check(worst < 1e-13, "k_G field from a file, linear -0.8 + 0.05 (z - z_c) on a sphere: E_G / E_G(-1) - 0.8 at most %.1e on 3 grids (need < 1e-13)" % worst)
+    shutil.rmtree(tmp)
 
 
 def first_error(err):
@@ -208,6 +260,16 @@ def bad_input(vesicle, check):
         ("-init with shapes", sphere + ["-init", good], "-init: the field comes either from -init or from shapes"),
         ("unreadable options file", ["-options_file", os.path.join(tmp, "none.opts")], "-options_file: cannot read"),
         ("unwritable -save", sphere + ["-save", os.path.join(tmp, "no", "dir.h5")], "-save: cannot write"),
+        ("patch without strength", sphere + ["-kG_patch0_type", "ball"], "-kG_patch0_dkG: missing"),
+        ("patch edge below h / 2", sphere + ["-kG_patch0_type", "ball", "-kG_patch0_dkG", "1", "-kG_patch0_width", "0.2"], "-kG_patch0_width: expected an edge at least half the grid spacing"),
+        ("patch radius <= 0", sphere + ["-kG_patch0_type", "ball", "-kG_patch0_dkG", "1", "-kG_patch0_radius", "0"], "-kG_patch0_radius: expected a positive radius"),
+        ("ball patch with an axis", sphere + ["-kG_patch0_type", "ball", "-kG_patch0_dkG", "1", "-kG_patch0_axis", "z"], "-kG_patch0_axis: a ball has no axis"),
+        ("r-z slab along x", sphere + ["-kG_patch0_type", "slab", "-kG_patch0_dkG", "1", "-kG_patch0_axis", "x"], "-kG_patch0_axis: axisymmetric patches have the z axis"),
+        ("patch cut by a mirror", sphere + ["-kG_patch0_type", "ball", "-kG_patch0_dkG", "1", "-kG_patch0_center", "0,3"], "-kG_patch0_center: the patch meets the mirror face z0 off its centre"),
+        ("patch key without type", sphere + ["-kG_patch2_dkG", "1"], "-kG_patch2_dkG: no -kG_patch2_type"),
+        ("k_G file and patches", sphere + ["-kG_patch0_type", "ball", "-kG_patch0_dkG", "1", "-kG_file", good], "-kG_file: the field comes either from a file or from patches"),
+        ("k_G file and -kG", sphere + ["-kG", "-1", "-kG_file", good], "-kG: the file -kG_file gives k_G / k everywhere"),
+        ("k_G file without /kG", sphere + ["-kG_file", good], "-kG_file: '%s' has no field /kG" % good),
     ]
     for name, args, want in cases:
         out_file = os.path.join(tmp, "out.h5")
@@ -236,12 +298,14 @@ def bad_input(vesicle, check):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("vesicle")
-    ap.add_argument("what", choices=["regression", "gauss-bonnet", "ranks", "bad-input", "plane"])
+    ap.add_argument("what", choices=["regression", "gauss-bonnet", "ranks", "bad-input", "plane", "kg-field"])
     ap.add_argument("--mpiexec", default="mpiexec --allow-run-as-root --oversubscribe -n")
     a = ap.parse_args()
     check = Checks()
     if a.what == "plane":
         plane(a.vesicle, check)
+    elif a.what == "kg-field":
+        kg_field(a.vesicle, check)
     elif a.what == "regression":
         regression(a.vesicle, check)
     elif a.what == "gauss-bonnet":

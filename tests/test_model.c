@@ -7,13 +7,17 @@
  * hessian checks the second variation (the Newton step's analytic Jacobian) against central
  * differences of mu and dA/dphi, at order 2 in the step, also with walls. walls checks the walls'
  * part of mu against the difference of the energy with and without them (pointwise: exact).
- * usage: test_model gradient | area_volume | energy_to_go | anderson | hessian | walls */
+ * kg_field does both for the Gaussian part with k_G as a field.
+ * usage: test_model gradient | area_volume | energy_to_go | anderson | hessian | walls | kg_field */
 #include "model/functional_derivative.h"
 #include "model/shapes.h"
 #include "run/energy_to_go.h"
 #include "solve/anderson.h"
 #include "base/dense.h"
 #include "model/model.h"
+#include "model/field_io.h"
+#include <stdio.h>
+#include <unistd.h>
 #include "checks.h"
 #include <math.h>
 #include <string.h>
@@ -31,25 +35,50 @@ typedef struct {
   PetscReal   L[3], center[3], radius[2], length, m, kG;
   PetscBool   sym[3];
   PetscInt    walls; /* 0: mirrors; 1: the last direction's lower face solid; 2: a ball substrate */
+  PetscInt    field; /* k_G's patches (KGPatches): 0 none */
 } Case;
 
 /* fields smooth under mirroring: shapes centred on a wall, or 12 eps or more from it */
 static const Case cases[] = {
-  {"r-z torus on the wall z = 0, m = 0", 2, SHAPE_TORUS, {30, 20, 0}, {0, 0, 0}, {12, 6}, 0, 0, -1, {0, 1, 0}, 0},
-  {"r-z sphere on the axis and wall z, m = 0.1", 2, SHAPE_SPHERE, {20, 20, 0}, {0, 0, 0}, {8, 0}, 0, 0.1, -1, {0, 1, 0}, 0},
-  {"r-z sphere, k_G = 0, m = -0.05", 2, SHAPE_SPHERE, {20, 44, 0}, {0, 22, 0}, {8, 0}, 0, -0.05, 0, {0, 0, 0}, 0},
-  {"3D sphere in a corner, m = 0.1", 3, SHAPE_SPHERE, {20, 20, 20}, {0, 0, 0}, {8, 0}, 0, 0.1, -1, {1, 1, 1}, 0},
-  {"3D torus in a corner, m = 0", 3, SHAPE_TORUS, {24, 24, 16}, {0, 0, 0}, {8, 4}, 0, 0, -1, {1, 1, 1}, 0},
-  {"3D sphere off the walls, k_G = -0.5", 3, SHAPE_SPHERE, {20, 20, 30}, {0, 0, 15}, {8, 0}, 0, 0, -0.5, {1, 1, 0}, 0},
+  {"r-z torus on the wall z = 0, m = 0", 2, SHAPE_TORUS, {30, 20, 0}, {0, 0, 0}, {12, 6}, 0, 0, -1, {0, 1, 0}, 0, 0},
+  {"r-z sphere on the axis and wall z, m = 0.1", 2, SHAPE_SPHERE, {20, 20, 0}, {0, 0, 0}, {8, 0}, 0, 0.1, -1, {0, 1, 0}, 0, 0},
+  {"r-z sphere, k_G = 0, m = -0.05", 2, SHAPE_SPHERE, {20, 44, 0}, {0, 22, 0}, {8, 0}, 0, -0.05, 0, {0, 0, 0}, 0, 0},
+  {"3D sphere in a corner, m = 0.1", 3, SHAPE_SPHERE, {20, 20, 20}, {0, 0, 0}, {8, 0}, 0, 0.1, -1, {1, 1, 1}, 0, 0},
+  {"3D torus in a corner, m = 0", 3, SHAPE_TORUS, {24, 24, 16}, {0, 0, 0}, {8, 4}, 0, 0, -1, {1, 1, 1}, 0, 0},
+  {"3D sphere off the walls, k_G = -0.5", 3, SHAPE_SPHERE, {20, 20, 30}, {0, 0, 15}, {8, 0}, 0, 0, -0.5, {1, 1, 0}, 0, 0},
 };
 
 /* Shapes in the adhesive band of a solid face or a ball substrate (W = 0.01): 3 eps from the face,
  * so the mirrored field has a kink that the gradient's order test would see (walls needs none). */
 static const Case wall_cases[] = {
-  {"r-z sphere 3 eps over a solid wall z = 0", 2, SHAPE_SPHERE, {20, 30, 0}, {0, 11, 0}, {8, 0}, 0, 0.05, -1, {0, 0, 0}, 1},
-  {"3D sphere over a solid wall z = 0", 3, SHAPE_SPHERE, {16, 16, 24}, {0, 0, 11}, {8, 0}, 0, 0, -1, {1, 1, 0}, 1},
-  {"3D sphere beside a ball substrate", 3, SHAPE_SPHERE, {16, 16, 24}, {0, 0, 12}, {8, 0}, 0, 0, -1, {1, 1, 0}, 2},
+  {"r-z sphere 3 eps over a solid wall z = 0", 2, SHAPE_SPHERE, {20, 30, 0}, {0, 11, 0}, {8, 0}, 0, 0.05, -1, {0, 0, 0}, 1, 0},
+  {"3D sphere over a solid wall z = 0", 3, SHAPE_SPHERE, {16, 16, 24}, {0, 0, 11}, {8, 0}, 0, 0, -1, {1, 1, 0}, 1, 0},
+  {"3D sphere beside a ball substrate", 3, SHAPE_SPHERE, {16, 16, 24}, {0, 0, 12}, {8, 0}, 0, 0, -1, {1, 1, 0}, 2, 0},
 };
+
+/* k_G / k varying across and along the membrane: a ball where the sphere meets the axis, a slab
+ * about the sphere's equator (r-z); in 3D also a slab normal to x and a cylinder along y, so every
+ * derivative of k is non-zero. All are even at the symmetry planes and 8 widths or more from the
+ * other faces where the membrane is. The last, a patch of strength 0, is a constant. */
+static const Case field_cases[] = {
+  {"r-z sphere, k_G ball and slab", 2, SHAPE_SPHERE, {20, 44, 0}, {0, 22, 0}, {8, 0}, 0, 0.05, -1, {0, 0, 0}, 0, 1},
+  {"3D sphere, k_G ball, slabs, cylinder", 3, SHAPE_SPHERE, {20, 20, 30}, {0, 0, 15}, {8, 0}, 0, 0, -1, {1, 1, 0}, 0, 2},
+};
+
+static void KGPatches(const Case *c, Scene *s)
+{
+  GaussModulus *f = &s->kG_field;
+  const KGPatch rz[2] = {{PATCH_BALL, {0, 29, 0}, 3, 1.5, 0.6, 1, 0}, {PATCH_SLAB, {0, 22, 0}, 4, 2, -0.5, 1, 1}};
+  const KGPatch cart[4] = {{PATCH_BALL, {0, 0, 21}, 3, 1.5, 0.6, 2, 0}, {PATCH_SLAB, {0, 0, 15}, 3, 1.5, -0.4, 2, 1}, {PATCH_SLAB, {0, 0, 0}, 4, 2, -0.5, 0, 2}, {PATCH_CYLINDER, {0, 0, 15}, 4, 1, 0.4, 1, 3}};
+  const KGPatch zero = {PATCH_BALL, {0, 22, 0}, 3, 1.5, 0, 1, 0};
+
+  if (!c->field) return;
+  f->on = PETSC_TRUE;
+  if (c->field == 1) f->npatch = 2, f->patch[0] = rz[0], f->patch[1] = rz[1];
+  else if (c->field == 2)
+    for (int i = 0; i < 4; i++) f->patch[f->npatch++] = cart[i];
+  else f->npatch = 1, f->patch[0] = zero;
+}
 
 /* A smooth mirror-even perturbation carried by the membrane: (1 - phi^2)^2 keeps it off the
  * bulk and off the centre of a shape, where the tanh of a distance has a kink of size
@@ -110,14 +139,14 @@ static PetscErrorCode SceneOfCase(const Case *c, PetscReal h, Scene *s)
       w->sub[0].body.type = SHAPE_SPHERE, w->sub[0].body.radius[0] = 2; /* centred at the origin */
     }
   }
+  KGPatches(c, s);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 /* M is not to be moved once created: its model points at its grid and differences. */
-static PetscErrorCode FixtureCreate(const Case *c, PetscReal h, Fixture *M)
+static PetscErrorCode FixtureCreateFrom(Fixture *M)
 {
   PetscFunctionBeginUser;
-  PetscCall(SceneOfCase(c, h, &M->s));
   for (int d = 0; d < 3; d++) M->s.layout[d] = world_layout[d];
   PetscCall(ModelCreate(PETSC_COMM_WORLD, &M->s, &M->m));
   PetscCall(DerivativesCreate(&M->m.em, &M->dv));
@@ -127,6 +156,15 @@ static PetscErrorCode FixtureCreate(const Case *c, PetscReal h, Fixture *M)
   PetscCall(ShapesFillField(&M->s, &M->m.g, M->phi));
   PetscCall(Perturbation(&M->m.g, M->phi, M->eta));
   PetscCall(DerivativesEvaluate(&M->m.em, M->phi, &M->dv, &M->e));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* The case's scene at spacing h. */
+static PetscErrorCode FixtureCreate(const Case *c, PetscReal h, Fixture *M)
+{
+  PetscFunctionBeginUser;
+  PetscCall(SceneOfCase(c, h, &M->s));
+  PetscCall(FixtureCreateFrom(M));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -772,6 +810,181 @@ static PetscErrorCode TestWalls(void)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+/* The Gaussian part of E, mu and the second variation with k_G's field: the model with the field
+ * minus the same model with k_G = 0, on the same field phi (E_B's sums are the same bits in both). */
+static PetscErrorCode GaussianPart(const Case *cs, PetscReal h, PetscReal *gap)
+{
+  Case      bare = *cs;
+  Fixture   M, M0;
+  Energies  d, d0;
+  Vec       muG;
+  PetscReal mueta;
+
+  PetscFunctionBeginUser;
+  bare.field = 0, bare.kG = 0;
+  PetscCall(FixtureCreate(cs, h, &M));
+  PetscCall(FixtureCreate(&bare, h, &M0));
+  PetscCall(VecDuplicate(M.phi, &muG));
+  PetscCall(VecWAXPY(muG, -1.0, M0.dv.muE, M.dv.muE));
+  PetscCall(ModelInner(&M.m.em, muG, M.eta, &mueta));
+  PetscCall(DirectionalDerivative(&M, 1e-3, &d));
+  PetscCall(DirectionalDerivative(&M0, 1e-3, &d0));
+  *gap = PetscAbsReal(d.E - d0.E - mueta) / PetscAbsReal(mueta);
+  PetscCall(VecDestroy(&muG));
+  PetscCall(FixtureDestroy(&M));
+  PetscCall(FixtureDestroy(&M0));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* The Gaussian part of the second variation against central differences of its mu (a cubic in e
+ * plus the linear part: order 2), at h = 1/2. */
+static PetscErrorCode GaussianHessian(const Case *cs, PetscReal hgap[3])
+{
+  Case            bare = *cs;
+  Fixture         M, M0;
+  SecondVariation sv, sv0;
+  Vec             HG, fd, t;
+  PetscReal       e[3] = {4e-3, 2e-3, 1e-3}, nn, dd;
+
+  PetscFunctionBeginUser;
+  bare.field = 0, bare.kG = 0;
+  PetscCall(FixtureCreate(cs, 0.5, &M));
+  PetscCall(FixtureCreate(&bare, 0.5, &M0));
+  PetscCall(SecondVariationCreate(&M.m.em, &sv));
+  PetscCall(SecondVariationCreate(&M0.m.em, &sv0));
+  PetscCall(VecDuplicate(M.phi, &HG));
+  PetscCall(VecDuplicate(M.phi, &fd));
+  PetscCall(VecDuplicate(M.phi, &t));
+  PetscCall(SecondVariationSetBase(&sv, M.phi));
+  PetscCall(SecondVariationSetBase(&sv0, M0.phi));
+  PetscCall(SecondVariationApply(&sv, M.eta, HG, NULL));
+  PetscCall(SecondVariationApply(&sv0, M0.eta, t, NULL));
+  PetscCall(VecAXPY(HG, -1.0, t));
+  for (int r = 0; r < 3; r++) {
+    Energies en;
+    PetscCall(VecSet(fd, 0));
+    for (int q = 0; q < 2; q++) {
+      PetscReal sgn = q ? -1 : 1;
+      PetscCall(VecWAXPY(M.tmp, sgn * e[r], M.eta, M.phi));
+      PetscCall(DerivativesEvaluate(&M.m.em, M.tmp, &M.dv, &en));
+      PetscCall(DerivativesEvaluate(&M0.m.em, M.tmp, &M0.dv, &en));
+      PetscCall(VecAXPY(fd, sgn / (2 * e[r]), M.dv.muE));
+      PetscCall(VecAXPY(fd, -sgn / (2 * e[r]), M0.dv.muE));
+    }
+    PetscCall(VecAXPY(fd, -1.0, HG));
+    PetscCall(ModelInner(&M.m.em, fd, fd, &dd));
+    PetscCall(ModelInner(&M.m.em, HG, HG, &nn));
+    hgap[r] = PetscSqrtReal(dd / nn);
+  }
+  PetscCall(VecDestroy(&HG));
+  PetscCall(VecDestroy(&fd));
+  PetscCall(VecDestroy(&t));
+  PetscCall(SecondVariationDestroy(&sv));
+  PetscCall(SecondVariationDestroy(&sv0));
+  PetscCall(FixtureDestroy(&M));
+  PetscCall(FixtureDestroy(&M0));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* A field of one patch of strength 0 against the constant: E, mu and H eta the same to round-off,
+ * through the field's own code (KGFieldTerm with grad k = 0 is -24 k det H). */
+static PetscErrorCode FieldConstant(void)
+{
+  Case            cf = field_cases[0], cc;
+  Fixture         M, Mc;
+  SecondVariation sv, svc;
+  Vec             H, Hc;
+  PetscReal       dmu, nmu, dH, nH;
+
+  PetscFunctionBeginUser;
+  cf.field = 3, cf.kG = -0.7, cc = cf, cc.field = 0;
+  PetscCall(FixtureCreate(&cf, 0.5, &M));
+  PetscCall(FixtureCreate(&cc, 0.5, &Mc));
+  PetscCall(SecondVariationCreate(&M.m.em, &sv));
+  PetscCall(SecondVariationCreate(&Mc.m.em, &svc));
+  PetscCall(VecDuplicate(M.phi, &H));
+  PetscCall(VecDuplicate(M.phi, &Hc));
+  PetscCall(SecondVariationSetBase(&sv, M.phi));
+  PetscCall(SecondVariationSetBase(&svc, Mc.phi));
+  PetscCall(SecondVariationApply(&sv, M.eta, H, NULL));
+  PetscCall(SecondVariationApply(&svc, Mc.eta, Hc, NULL));
+  PetscCall(VecNorm(Mc.dv.muE, NORM_INFINITY, &nmu));
+  PetscCall(VecAXPY(M.dv.muE, -1.0, Mc.dv.muE));
+  PetscCall(VecNorm(M.dv.muE, NORM_INFINITY, &dmu));
+  PetscCall(VecNorm(Hc, NORM_INFINITY, &nH));
+  PetscCall(VecAXPY(H, -1.0, Hc));
+  PetscCall(VecNorm(H, NORM_INFINITY, &dH));
+  PetscReal dE = PetscAbsReal(M.e.EG - Mc.e.EG) / PetscAbsReal(Mc.e.EG);
+  Check((PetscBool)(dE < 1e-14 && dmu < 1e-13 * nmu && dH < 1e-13 * nH), "k_G field of a constant (one patch of strength 0, k_G = -0.7) against the constant: E_G %.1e, mu %.1e, H eta %.1e relative (need < 1e-14, 1e-13, 1e-13)", (double)dE, (double)(dmu / nmu), (double)(dH / nH));
+  PetscCall(VecDestroy(&H));
+  PetscCall(VecDestroy(&Hc));
+  PetscCall(SecondVariationDestroy(&sv));
+  PetscCall(SecondVariationDestroy(&svc));
+  PetscCall(FixtureDestroy(&M));
+  PetscCall(FixtureDestroy(&Mc));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* The same patches from a file (the field's values alone, differenced by the scheme) against the
+ * exact derivatives: the Gaussian part of mu differs by the scheme's error, at order 4 in h. */
+static PetscErrorCode FieldFromFile(const Case *cs)
+{
+  PetscReal   gap[2];
+  char        path[PETSC_MAX_PATH_LEN];
+  int         pid = (int)getpid();
+  PetscMPIInt rank;
+
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(PETSC_COMM_WORLD, &rank));
+  PetscCallMPI(MPI_Bcast(&pid, 1, MPI_INT, 0, PETSC_COMM_WORLD)); /* one file name on every rank */
+  for (int r = 0; r < 2; r++) {
+    Case      bare = *cs;
+    Fixture   M, Mf, M0;
+    PetscReal nn, dd;
+    bare.field = 0, bare.kG = 0;
+    PetscCall(FixtureCreate(cs, 0.5 / (1 << r), &M));
+    PetscCall(PetscSNPrintf(path, sizeof path, "test_model_kG_%d.h5", pid)); /* in the working folder */
+    FieldData fd = {M.m.em.kf.k, "kG", NULL};
+    PetscCall(FieldWrite(&M.s, &M.m.g, path, 1, &fd));
+    PetscCall(SceneOfCase(cs, 0.5 / (1 << r), &Mf.s));
+    Mf.s.kG_field.npatch = 0;
+    PetscCall(PetscStrncpy(Mf.s.kG_field.file, path, sizeof Mf.s.kG_field.file));
+    PetscCall(FixtureCreateFrom(&Mf));
+    PetscCall(FixtureCreate(&bare, 0.5 / (1 << r), &M0));
+    PetscCall(VecAXPY(Mf.dv.muE, -1.0, M.dv.muE));
+    PetscCall(VecAXPY(M.dv.muE, -1.0, M0.dv.muE));
+    PetscCall(ModelInner(&M.m.em, Mf.dv.muE, Mf.dv.muE, &dd));
+    PetscCall(ModelInner(&M.m.em, M.dv.muE, M.dv.muE, &nn));
+    gap[r] = PetscSqrtReal(dd / nn);
+    if (!rank) remove(path);
+    PetscCall(FixtureDestroy(&M));
+    PetscCall(FixtureDestroy(&Mf));
+    PetscCall(FixtureDestroy(&M0));
+  }
+  PetscReal p = PetscLog2Real(gap[0] / gap[1]);
+  Check((PetscBool)(p >= 3.5 && gap[1] < 1e-3), "k_G field %-36s from a file: |mu_G(file) - mu_G(exact)| / |mu_G| = %.2e %.2e at h = 1/2, 1/4, order %.2f (need >= 3.5, last < 1e-3)", cs->name, (double)gap[0], (double)gap[1], (double)p);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* k_G's field: the Gaussian part's gradient at order 4 on three grids and its second variation at
+ * order 2 in the step, and a constant field against the constant. */
+static PetscErrorCode TestKGField(void)
+{
+  PetscFunctionBeginUser;
+  for (size_t c = 0; c < sizeof field_cases / sizeof field_cases[0]; c++) {
+    PetscReal gap[3], hgap[3];
+    for (int r = 0; r < 3; r++) PetscCall(GaussianPart(&field_cases[c], 0.5 / (1 << r), &gap[r]));
+    PetscReal p1 = PetscLog2Real(gap[0] / gap[1]), p2 = PetscLog2Real(gap[1] / gap[2]);
+    Check((PetscBool)(PetscMin(p1, p2) >= 3.8 && gap[2] < 1e-4), "k_G field %-36s mu_G: |dE_G - <mu_G,eta>| / |<mu_G,eta>| = %.2e %.2e %.2e at h = 1/2, 1/4, 1/8, orders %.2f %.2f (need >= 3.8, last < 1e-4)", field_cases[c].name, (double)gap[0], (double)gap[1], (double)gap[2], (double)p1, (double)p2);
+    PetscCall(GaussianHessian(&field_cases[c], hgap));
+    p1 = PetscLog2Real(hgap[0] / hgap[1]), p2 = PetscLog2Real(hgap[1] / hgap[2]);
+    Check((PetscBool)(PetscMin(p1, p2) >= 1.9 && hgap[2] < 1e-4), "k_G field %-36s d mu_G: |FD - H_G eta| / |H_G eta| = %.2e %.2e %.2e at e = 4e-3, 2e-3, 1e-3, orders %.2f %.2f (need >= 1.9, last < 1e-4)", field_cases[c].name, (double)hgap[0], (double)hgap[1], (double)hgap[2], (double)p1, (double)p2);
+  }
+  for (size_t c = 0; c < sizeof field_cases / sizeof field_cases[0]; c++) PetscCall(FieldFromFile(&field_cases[c]));
+  PetscCall(FieldConstant());
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 static PetscErrorCode TestAnderson(void)
 {
   PetscFunctionBeginUser;
@@ -794,7 +1007,8 @@ int main(int argc, char **argv)
   else if (!strcmp(what, "anderson")) PetscCall(TestAnderson());
   else if (!strcmp(what, "hessian")) PetscCall(TestHessian());
   else if (!strcmp(what, "walls")) PetscCall(TestWalls());
-  else SETERRQ(PETSC_COMM_WORLD, PETSC_ERR_ARG_WRONG, "usage: test_model gradient | area_volume | energy_to_go | anderson | hessian | walls");
+  else if (!strcmp(what, "kg_field")) PetscCall(TestKGField());
+  else SETERRQ(PETSC_COMM_WORLD, PETSC_ERR_ARG_WRONG, "usage: test_model gradient | area_volume | energy_to_go | anderson | hessian | walls | kg_field");
   PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%d passed, %d failed\n", counts.passed, counts.failed));
   PetscCall(PetscFinalize());
   return counts.failed ? 1 : 0;

@@ -5,6 +5,7 @@
 #include "base/grid.h"
 #include "model/differences.h"
 #include "model/walls.h"
+#include "model/gauss_modulus.h"
 
 /* c = k 3/(2 sqrt 2) eps in code units (k = 1/(8 pi)): the bending term's coefficient, the scale
  * of the biharmonic stiffness every step preconditions. */
@@ -34,6 +35,7 @@ typedef struct {
   Quadrature quadrature;
   PetscReal *wr;      /* quadrature weights along direction 0 (r in axisymmetric runs) */
   WallField  walls;   /* walls.h = NULL: no walls */
+  KGField    kf;      /* kf.k = NULL: k_G / k is the constant kG */
   Vec        d1[3], d2[3], mixed[3]; /* phi_d; phi_dd; phi_01, phi_02, phi_12 */
 } EnergyModel;
 

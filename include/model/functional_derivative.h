@@ -12,7 +12,8 @@ typedef struct {
 PetscErrorCode DerivativesCreate(EnergyModel *em, Derivatives *dv);
 PetscErrorCode DerivativesDestroy(Derivatives *dv);
 /* Energies and derivatives of phi in one pass over the derivatives of phi. With k_G = 0 the
- * Gaussian term of mu is not added; E_G is still evaluated (the topology diagnostic). */
+ * Gaussian term of mu is not added; E_G is still evaluated (the topology diagnostic). With k_G's
+ * field the Gaussian term has its gradient's terms (KGFieldTerm). */
 PetscErrorCode DerivativesEvaluate(EnergyModel *em, Vec phi, Derivatives *dv, Energies *e);
 /* The walls' part of dE/dphi alone into out (0 without walls), for the wall's force. */
 PetscErrorCode DerivativesWalls(EnergyModel *em, Vec phi, Vec out);
@@ -24,7 +25,7 @@ PetscErrorCode ModelSqrtWeights(EnergyModel *em, Vec sqw);
 /* The second variation: the exact linearization of DerivativesEvaluate's mu (mu_B + mu_G) and
  * dA/dphi about a base point, for the Newton step's Jacobian. d Psi_B = Lap v - W'' v,
  * d mu_B = c (Lap d Psi_B - W'' d Psi_B - W''' v Psi_B), d mu_G = -k_G c_G tr(adj(H) dH) (r-z:
- * det H = (phi_r / r)(phi_rr phi_zz - phi_rz^2)), d(dA/dphi) = c_A ((3 phi^2 - 1) v - Lap v). */
+ * det H = (phi_r / r)(phi_rr phi_zz - phi_rz^2)) or, with k_G's field, KGFieldTermVariation, d(dA/dphi) = c_A ((3 phi^2 - 1) v - Lap v). */
 typedef struct {
   EnergyModel *em;
   Vec          phi, psi;             /* the base point and its Psi_B */

@@ -54,6 +54,31 @@ typedef struct {
   PetscReal stiffness; /* the penalty per unit volume on the inside phase in that layer */
 } Walls;
 
+typedef enum { PATCH_BALL, PATCH_SLAB, PATCH_CYLINDER } PatchType;
+extern const char *const PatchTypeNames[];
+
+/* A patch of the Gaussian modulus (model/gauss_modulus.c): k_G / k changes by dkG inside a ball,
+ * a slab or a cylinder, through an edge 1/2 (tanh((t + R)/w) - tanh((t - R)/w)) even in t, the
+ * distance from the centre, the mid-plane or the axis. */
+typedef struct {
+  PatchType type;
+  PetscReal center[3]; /* axisymmetric: (0, z) */
+  PetscReal radius;    /* ball, cylinder: radius; slab: half-thickness */
+  PetscReal width;     /* the edge's width w */
+  PetscReal dkG;       /* the change of k_G / k inside */
+  PetscInt  axis;      /* slab: its normal; cylinder: its axis (grid direction) */
+  PetscInt  key;       /* N of its -kG_patch<N>_ keys */
+} KGPatch;
+
+/* k_G / k as a field: the constant -kG plus patches, or a file's values. Off (on = false): the
+ * constant alone, which the model takes by a path of its own. */
+typedef struct {
+  PetscBool on;
+  PetscInt  npatch;
+  KGPatch   patch[VESICLE_MAX_SHAPES];
+  char      file[PETSC_MAX_PATH_LEN]; /* -kG_file, or empty */
+} GaussModulus;
+
 typedef struct {
   Geometry   geometry;
   PetscInt   dim;       /* number of grid directions: 2 (r, z) or 3 (x, y, z) */
@@ -63,7 +88,8 @@ typedef struct {
   FDScheme   fd;
   Quadrature quadrature;
   PetscReal  skip_bulk; /* c4: lines whose input varies by less than this get derivative 0 */
-  PetscReal  kG;        /* k_G / k */
+  PetscReal  kG;        /* k_G / k (with a field: its constant part) */
+  GaussModulus kG_field;
   PetscReal  m;         /* spontaneous curvature m* = m eps */
   PetscBool  symmetry[3]; /* lower wall of this grid direction is a symmetry plane */
   PetscInt   nshapes;

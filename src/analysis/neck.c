@@ -10,6 +10,7 @@ typedef struct {
   PetscReal          h0, h1;
   const PetscScalar *phi, *g0, *g1;
   PetscReal         *r, *e; /* per row: contour radius (NAN: none), Gaussian density per unit z */
+  PetscReal         *ek;    /* the same times k_G's field, or NULL (a constant) */
 } Rows;
 
 /* The first crossing of phi = 0 going out from the axis, if the axis cell is inside. */
@@ -76,7 +77,7 @@ static void Analyse(Rows *w, PetscReal kG, PetscBool plane, Neck *nk)
   if ((jc = Waist(w)) < 0) return;
   for (lo = jc; lo > 0 && w->e[lo - 1] < 0; lo--) {}
   for (hi = jc; hi + 1 < N && w->e[hi + 1] < 0; hi++) {}
-  for (PetscInt j = lo; j <= hi; j++) sum += w->e[j] * h;
+  for (PetscInt j = lo; j <= hi; j++) sum += (w->ek ? w->ek[j] : w->e[j]) * h;
   /* the waist's vertex: the parabola through the row and its (mirrored) neighbours */
   PetscReal ym = w->r[Mirror(jc - 1, N)], y0 = w->r[jc], yp = w->r[Mirror(jc + 1, N)], den = ym - 2 * y0 + yp, dz = 0;
   nk->r = y0;
@@ -86,8 +87,9 @@ static void Analyse(Rows *w, PetscReal kG, PetscBool plane, Neck *nk)
   nk->Z[1] = hi + 1 < N ? (hi + 0.5) * h + h * w->e[hi] / (w->e[hi] - w->e[hi + 1]) : N * h;
   nk->Z[0] = mirrored ? -nk->Z[1] : lo > 0 ? (lo + 0.5) * h - h * w->e[lo] / (w->e[lo] - w->e[lo - 1]) : 0;
   PetscReal top = Slope(w, nk->Z[1]), bottom = mirrored ? -top : Slope(w, nk->Z[0]);
-  nk->EG      = kG * (mirrored ? 2 : 1) * sum;
-  nk->EGsharp = -kG / 4 * (top - bottom); /* k_G int G dA = -2 pi k_G [dr/ds], in 8 pi k */
+  nk->EG      = (w->ek ? 1 : kG) * (mirrored ? 2 : 1) * sum;
+  /* k_G int G dA = -2 pi k_G [dr/ds], in 8 pi k; a field of k_G has no such boundary form */
+  nk->EGsharp = w->ek ? (PetscReal)NAN : -kG / 4 * (top - bottom);
   nk->found   = PETSC_TRUE;
 }
 
@@ -107,8 +109,8 @@ static PetscErrorCode Gather(DM da, Vec v, Vec *nat, Vec *all, VecScatter *sc)
 PetscErrorCode NeckMeasure(EnergyModel *em, const Scene *s, Vec phi, Vec dens, Neck *nk)
 {
   Grid       *g = em->grid;
-  Vec         in[4], nat[4], all[4], wd;
-  VecScatter  sc[4];
+  Vec         in[5], nat[5], all[5], wd, wk = NULL;
+  VecScatter  sc[5];
   PetscMPIInt rank;
   PetscReal   res[7] = {0, 0, 0, 0, 0, 0, 0};
 
@@ -118,41 +120,55 @@ PetscErrorCode NeckMeasure(EnergyModel *em, const Scene *s, Vec phi, Vec dens, N
   PetscCallMPI(MPI_Comm_rank(g->comm, &rank));
   /* the density times the model's radial weights: its row sums are int 2 pi r psi dr */
   PetscCall(VecDuplicate(dens, &wd));
+  if (em->kf.k) PetscCall(VecDuplicate(dens, &wk));
   {
-    const PetscScalar *d;
-    PetscScalar       *o;
+    const PetscScalar *d, *k = NULL;
+    PetscScalar       *o, *ok = NULL;
     PetscCall(VecGetArrayRead(dens, &d));
     PetscCall(VecGetArray(wd, &o));
+    if (wk) PetscCall(VecGetArrayRead(em->kf.k, &k));
+    if (wk) PetscCall(VecGetArray(wk, &ok));
     for (PetscInt j = 0; j < g->xm[1]; j++)
-      for (PetscInt i = 0; i < g->xm[0]; i++) o[i + g->xm[0] * j] = em->wr[i] * d[i + g->xm[0] * j];
+      for (PetscInt i = 0; i < g->xm[0]; i++) {
+        PetscInt n = i + g->xm[0] * j;
+        o[n]       = em->wr[i] * d[n];
+        if (wk) ok[n] = k[n] * o[n];
+      }
+    if (wk) PetscCall(VecRestoreArray(wk, &ok));
+    if (wk) PetscCall(VecRestoreArrayRead(em->kf.k, &k));
     PetscCall(VecRestoreArray(wd, &o));
     PetscCall(VecRestoreArrayRead(dens, &d));
   }
-  in[0] = phi, in[1] = wd, in[2] = em->d1[0], in[3] = em->d1[1];
-  for (int k = 0; k < 4; k++) PetscCall(Gather(g->da, in[k], &nat[k], &all[k], &sc[k]));
+  PetscInt nin = wk ? 5 : 4;
+  in[0] = phi, in[1] = wd, in[2] = em->d1[0], in[3] = em->d1[1], in[4] = wk;
+  for (int k = 0; k < nin; k++) PetscCall(Gather(g->da, in[k], &nat[k], &all[k], &sc[k]));
   if (!rank) {
-    const PetscScalar *a[4];
-    Rows               w = {g->N[0], g->N[1], g->h[0], g->h[1], NULL, NULL, NULL, NULL, NULL};
+    const PetscScalar *a[5];
+    Rows               w = {g->N[0], g->N[1], g->h[0], g->h[1], NULL, NULL, NULL, NULL, NULL, NULL};
     Neck               loc = {PETSC_FALSE, 0, 0, {0, 0}, 0, 0};
-    for (int k = 0; k < 4; k++) PetscCall(VecGetArrayRead(all[k], &a[k]));
+    for (int k = 0; k < nin; k++) PetscCall(VecGetArrayRead(all[k], &a[k]));
     w.phi = a[0], w.g0 = a[2], w.g1 = a[3];
-    PetscCall(PetscMalloc2(w.N1, &w.r, w.N1, &w.e));
+    PetscCall(PetscMalloc3(w.N1, &w.r, w.N1, &w.e, w.N1, &w.ek));
     for (PetscInt j = 0; j < w.N1; j++) {
-      w.e[j] = 0;
+      w.e[j] = w.ek[j] = 0;
       for (PetscInt i = 0; i < w.N0; i++) w.e[j] += a[1][j * w.N0 + i];
+      for (PetscInt i = 0; wk && i < w.N0; i++) w.ek[j] += a[4][j * w.N0 + i];
     }
+    PetscReal *ek = w.ek;
+    if (!wk) w.ek = NULL;
     Analyse(&w, s->kG, s->symmetry[1], &loc);
     res[0] = loc.found, res[1] = loc.r, res[2] = loc.z, res[3] = loc.Z[0], res[4] = loc.Z[1], res[5] = loc.EG, res[6] = loc.EGsharp;
-    PetscCall(PetscFree2(w.r, w.e));
-    for (int k = 0; k < 4; k++) PetscCall(VecRestoreArrayRead(all[k], &a[k]));
+    PetscCall(PetscFree3(w.r, w.e, ek));
+    for (int k = 0; k < nin; k++) PetscCall(VecRestoreArrayRead(all[k], &a[k]));
   }
   PetscCallMPI(MPI_Bcast(res, 7, MPIU_REAL, 0, g->comm));
   nk->found = (PetscBool)(res[0] != 0), nk->r = res[1], nk->z = res[2], nk->Z[0] = res[3], nk->Z[1] = res[4], nk->EG = res[5], nk->EGsharp = res[6];
-  for (int k = 0; k < 4; k++) {
+  for (int k = 0; k < nin; k++) {
     PetscCall(VecScatterDestroy(&sc[k]));
     PetscCall(VecDestroy(&all[k]));
     PetscCall(VecDestroy(&nat[k]));
   }
   PetscCall(VecDestroy(&wd));
+  PetscCall(VecDestroy(&wk));
   PetscFunctionReturn(PETSC_SUCCESS);
 }

@@ -35,13 +35,17 @@ static PetscErrorCode Report(MPI_Comm comm, const Scene *s, const Energies *e, P
 {
   PetscMPIInt size, rank;
   const char *ax[2][3] = {{"r", "z", ""}, {"x", "y", "z"}};
-  char        out[2048], walls[512] = "";
+  char        out[2048], walls[512] = "", kg[64];
+  const char *field = s->kG_field.file[0] ? "file" : s->kG_field.npatch ? "patches" : "none";
 
   PetscFunctionBeginUser;
   PetscCallMPI(MPI_Comm_size(comm, &size));
   PetscCallMPI(MPI_Comm_rank(comm, &rank));
   if (s->walls.on && json) snprintf(walls, sizeof walls, "\"E_W\": %.17g, \"A_contact\": %.17g, \"adhesion\": %.17g, ", (double)e->EW, (double)e->Acontact, (double)s->walls.W);
   else if (s->walls.on) snprintf(walls, sizeof walls, "  E_W  %.10g  (8 pi k, walls: in E)\n  A_c  %.10g  (eps^2, in the adhesive band)\n", (double)e->EW, (double)e->Acontact);
+  if (json) snprintf(kg, sizeof kg, "\"kG_field\": \"%s\", ", field);
+  else if (s->kG_field.on) snprintf(kg, sizeof kg, "k_G/k a field of %s", field);
+  else snprintf(kg, sizeof kg, "k_G/k = %g", (double)s->kG);
   if (json) {
     char cells[128] = "", dom[128] = "", sym[64] = "", b[64];
     for (int d = 0; d < s->dim; d++) {
@@ -55,18 +59,18 @@ static PetscErrorCode Report(MPI_Comm comm, const Scene *s, const Energies *e, P
       }
     }
     snprintf(out, sizeof out,
-             "{\"command\": \"energy\", \"geometry\": \"%s\", \"fd\": \"%s\", \"quadrature\": \"%s\", \"kG\": %.17g, \"m\": %.17g, "
+             "{\"command\": \"energy\", \"geometry\": \"%s\", \"fd\": \"%s\", \"quadrature\": \"%s\", \"kG\": %.17g, %s\"m\": %.17g, "
              "\"cells\": [%s], \"domain\": [%s], \"symmetry\": [%s], \"ranks\": %d, "
              "\"E_B\": %.17g, \"E_G\": %.17g, \"E\": %.17g, \"A\": %.17g, \"V\": %.17g, \"v\": %.17g, %s\"wall_s\": %.6g, \"cells_per_s\": %.6g}\n",
-             GeometryNames[s->geometry], FDSchemeNames[s->fd], QuadratureNames[s->quadrature], (double)s->kG, (double)s->m, cells, dom, sym, size, (double)e->EB, (double)e->EG, (double)e->E, (double)e->A, (double)e->V, (double)e->v, walls, wall,
+             GeometryNames[s->geometry], FDSchemeNames[s->fd], QuadratureNames[s->quadrature], (double)s->kG, kg, (double)s->m, cells, dom, sym, size, (double)e->EB, (double)e->EG, (double)e->E, (double)e->A, (double)e->V, (double)e->v, walls, wall,
              ncells / wall);
   } else {
     snprintf(out, sizeof out,
              "vesicle energy: %s (%s), %d cells, %d rank%s, fd %s, quadrature %s\n"
-             "  E_B  %.10g  (8 pi k)\n  E_G  %.10g  (8 pi k, k_G/k = %g)\n%s  E    %.10g  (8 pi k)\n"
+             "  E_B  %.10g  (8 pi k)\n  E_G  %.10g  (8 pi k, %s)\n%s  E    %.10g  (8 pi k)\n"
              "  A    %.10g  (eps^2)\n  V    %.10g  (eps^3)\n  v    %.10g  (reduced volume)\n"
              "  time %.3g s per evaluation (%.3g cells/s)\n",
-             GeometryNames[s->geometry], s->dim == 2 ? "r, z" : "x, y, z", (int)ncells, size, size > 1 ? "s" : "", FDSchemeNames[s->fd], QuadratureNames[s->quadrature], (double)e->EB, (double)e->EG + 0.0, (double)s->kG, walls, (double)e->E,
+             GeometryNames[s->geometry], s->dim == 2 ? "r, z" : "x, y, z", (int)ncells, size, size > 1 ? "s" : "", FDSchemeNames[s->fd], QuadratureNames[s->quadrature], (double)e->EB, (double)e->EG + 0.0, kg, walls, (double)e->E,
              (double)e->A, (double)e->V, (double)e->v, wall, ncells / wall);
   }
   if (!rank) {
@@ -117,8 +121,8 @@ static PetscErrorCode Evaluate(MPI_Comm comm, EnergyRun *r)
   }
   PetscCall(Report(comm, &r->s, &e, json, best, r->m.g.N[0] * r->m.g.N[1] * r->m.g.N[2]));
   if (save) {
-    FieldData f = {r->phi, "phi", NULL};
-    PetscCall(FieldWrite(&r->s, &r->m.g, savepath, 1, &f));
+    FieldData f[2] = {{r->phi, "phi", NULL}, {r->m.em.kf.k, "kG", NULL}}; /* k_G's field, for -kG_file */
+    PetscCall(FieldWrite(&r->s, &r->m.g, savepath, r->m.em.kf.k ? 2 : 1, f));
   }
   PetscFunctionReturn(PETSC_SUCCESS);
 }

@@ -30,6 +30,13 @@ const KeyInfo VesicleKeys[] = {
   {"skip_bulk", "REAL", NULL, "1e-14", {{0}}, NULL, "", CMD_ALL, "c4: no solve on lines flatter than this (0: off)", NULL},
   {"quadrature", NULL, QuadratureNames, "midpoint", {{0}}, NULL, "", CMD_ALL, "midpoint rule, or with the axis end correction", NULL},
   {"kG", "REAL", NULL, "-1", {{0}}, NULL, "k", CMD_ALL, "Gaussian modulus k_G / k", NULL},
+  {"kG_patch<N>_type", NULL, PatchTypeNames, NULL, {{0}}, "none", "", CMD_ALL, "patch N = 0, 1, ... where k_G / k changes", NULL},
+  {"kG_patch<N>_center", "0,z|x,y,z", NULL, NULL, {{0}}, "domain centre", "eps", CMD_ALL, "its centre, a point of its mid-plane or axis", NULL},
+  {"kG_patch<N>_radius", "REAL", NULL, "5", {{0}}, NULL, "eps", CMD_ALL, "ball, cylinder: its radius; slab: its half-thickness", NULL},
+  {"kG_patch<N>_width", "REAL", NULL, "1", {{0}}, NULL, "eps", CMD_ALL, "the width of its tanh edge", NULL},
+  {"kG_patch<N>_dkG", "REAL", NULL, NULL, {{0}}, "none", "k", CMD_ALL, "the change of k_G / k inside it", NULL},
+  {"kG_patch<N>_axis", NULL, AxisNames, "z", {{0}}, NULL, "", CMD_ALL, "slab: its normal; cylinder: its axis", NULL},
+  {"kG_file", "FILE.h5", NULL, NULL, {{0}}, "none", "", CMD_ALL, "k_G / k on the grid: dataset /kG of a vesicle file", NULL},
   {"m", "REAL", NULL, "0", {{0}}, NULL, "1/eps", CMD_ALL, "spontaneous curvature m* = m eps", NULL},
   {"symmetry", "x,y,z|z", NULL, "none", {{0}}, NULL, "", CMD_ALL, "axes whose lower wall is a symmetry plane", NULL},
   {"shape<N>_type", NULL, ShapeTypeNames, NULL, {{0}}, "none", "", CMD_ALL, "shape N = 0, 1, ... of the initial field", NULL},
@@ -51,7 +58,7 @@ const KeyInfo VesicleKeys[] = {
   {"noise", "a[,seed]", NULL, NULL, {{0}}, "none", "", CMD_ALL, "a uniform perturbation in [-a, a]", NULL},
   {"init", "FILE.h5", NULL, NULL, {{0}}, "none", "", CMD_ALL, "the initial field, from a file vesicle wrote", NULL},
   /* energy */
-  {"save", "FILE.h5", NULL, NULL, {{0}}, "none", "", E, "also write the field to FILE.h5 (readable by -init)", NULL},
+  {"save", "FILE.h5", NULL, NULL, {{0}}, "none", "", E, "also write the field (and k_G's, /kG) to FILE.h5 (for -init)", NULL},
   {"json", NULL, NULL, "false", {{0}}, NULL, "", E, "print exactly one JSON object on stdout", NULL},
   {"repeat", "N", NULL, "1", {{0}}, NULL, "", E, "evaluate N times, report the fastest (benchmarks)", NULL},
   /* a run's folder */

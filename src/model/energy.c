@@ -38,6 +38,7 @@ PetscErrorCode EnergyModelCreate(Grid *g, Diff *D, const Scene *s, EnergyModel *
   em->quadrature = s->quadrature;
   PetscCall(RadialWeights(g, s->quadrature, &em->wr));
   PetscCall(WallFieldCreate(s, g, &em->walls));
+  PetscCall(KGFieldCreate(s, g, D, &em->kf));
   for (PetscInt d = 0; d < g->dim; d++) {
     PetscCall(DMCreateGlobalVector(g->da, &em->d1[d]));
     PetscCall(VecDuplicate(em->d1[d], &em->d2[d]));
@@ -51,6 +52,7 @@ PetscErrorCode EnergyModelDestroy(EnergyModel *em)
   PetscFunctionBeginUser;
   PetscCall(PetscFree(em->wr));
   PetscCall(WallFieldDestroy(&em->walls));
+  PetscCall(KGFieldDestroy(&em->kf));
   for (PetscInt d = 0; d < 3; d++) {
     PetscCall(VecDestroy(&em->d1[d]));
     PetscCall(VecDestroy(&em->d2[d]));
@@ -168,8 +170,8 @@ PetscErrorCode EnergyEvaluate(EnergyModel *em, Vec phi, Energies *e)
 {
   Grid           *g = em->grid;
   Arrays          a;
-  PetscReal       loc[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0}, tot[9];
-  const PetscScalar *wh = NULL, *wg = NULL; /* the walls' profiles, in the same pass */
+  PetscReal       loc[10] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0}, tot[10];
+  const PetscScalar *wh = NULL, *wg = NULL, *kg = NULL; /* the walls' profiles and k_G's field, in the same pass */
   const PetscReal cA = 3 / (4 * PETSC_SQRT2), sm = PETSC_SQRT2 * em->m;
   PetscBool       axi = g->axisymmetric;
 
@@ -180,6 +182,7 @@ PetscErrorCode EnergyEvaluate(EnergyModel *em, Vec phi, Energies *e)
     PetscCall(VecGetArrayRead(em->walls.h, &wh));
     PetscCall(VecGetArrayRead(em->walls.g, &wg));
   }
+  if (em->kf.k) PetscCall(VecGetArrayRead(em->kf.k, &kg));
   PetscReal wz = g->dim == 3 ? g->h[1] * g->h[2] : g->h[1];
   for (PetscInt k = 0; k < g->xm[2]; k++)
     for (PetscInt j = 0; j < g->xm[1]; j++)
@@ -190,6 +193,7 @@ PetscErrorCode EnergyEvaluate(EnergyModel *em, Vec phi, Energies *e)
         PetscReal psiB = lap - (p * p - 1) * (p + sm);
         loc[0] += W * psiB * psiB;
         loc[1] += W * psiG;
+        if (kg) loc[9] += W * kg[n] * psiG;
         loc[2] += W * (0.5 * (1 - p * p) * (1 - p * p) + grad2);
         loc[3] += W * 0.5 * (1 + p);
         FirstMoments(g, i, j, k, W * 0.5 * (1 + p), &loc[6]);
@@ -203,12 +207,13 @@ PetscErrorCode EnergyEvaluate(EnergyModel *em, Vec phi, Energies *e)
     PetscCall(VecRestoreArrayRead(em->walls.h, &wh));
     PetscCall(VecRestoreArrayRead(em->walls.g, &wg));
   }
+  if (kg) PetscCall(VecRestoreArrayRead(em->kf.k, &kg));
   PetscCall(ArraysRestore(em, phi, &a));
-  PetscCallMPI(MPI_Allreduce(loc, tot, 9, MPIU_REAL, MPIU_SUM, g->comm));
+  PetscCallMPI(MPI_Allreduce(loc, tot, 10, MPIU_REAL, MPIU_SUM, g->comm));
   const PetscReal unit = 8 * PETSC_PI; /* energies in 8 pi k, k = 1 */
   e->EB     = em->symfactor * cA * tot[0] / unit;
   e->EGunit = em->symfactor * MODEL_GAUSS_C * tot[1];
-  e->EG     = em->kG * e->EGunit;
+  e->EG     = em->kf.k ? em->symfactor * MODEL_GAUSS_C * tot[9] : em->kG * e->EGunit;
   e->EW       = em->symfactor * tot[4];
   e->Acontact = em->symfactor * tot[5];
   e->E        = e->EB + e->EG + e->EW;

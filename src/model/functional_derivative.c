@@ -59,7 +59,40 @@ PetscErrorCode ModelInner(EnergyModel *em, Vec a, Vec b, PetscReal *ab)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-/* Pointwise: Psi_B into psi, the Gaussian derivative (without k_G) into gG, dA/dphi into gA. */
+/* Read access to the derivative vectors d1, d2, mixed (em's, the base's copies or k_G's field). */
+static PetscErrorCode GetDerivatives(const Grid *g, Vec *d1, Vec *d2, Vec *mx, const PetscScalar *a1[3], const PetscScalar *a2[3], const PetscScalar *am[3], PetscBool get);
+
+/* The Gaussian derivative with k_G's field, KGFieldTerm times its constant, into gG. */
+static PetscErrorCode FieldTerms(EnergyModel *em, Vec gG)
+{
+  Grid              *g = em->grid;
+  KGField           *kf = &em->kf;
+  const PetscScalar *p1[3], *p2[3], *pm[3], *k1[3], *k2[3], *km[3], *k;
+  PetscScalar       *gg;
+
+  PetscFunctionBeginUser;
+  PetscCall(GetDerivatives(g, em->d1, em->d2, em->mixed, p1, p2, pm, PETSC_TRUE));
+  PetscCall(GetDerivatives(g, kf->d1, kf->d2, kf->mixed, k1, k2, km, PETSC_TRUE));
+  PetscCall(VecGetArrayRead(kf->k, &k));
+  PetscCall(VecGetArray(gG, &gg));
+  for (PetscInt c = 0; c < g->xm[2]; c++)
+    for (PetscInt b = 0; b < g->xm[1]; b++)
+      for (PetscInt a = 0; a < g->xm[0]; a++) {
+        PetscInt  n = a + g->xm[0] * (b + g->xm[1] * c);
+        PetscReal gp[3], H[6], gk[3], K[6];
+        KGFrame(g->axisymmetric, g->x[0][a], n, p1, p2, pm, gp, H);
+        KGFrame(g->axisymmetric, g->x[0][a], n, k1, k2, km, gk, K);
+        gg[n] = MODEL_GAUSS_C * KGFieldTerm(gp, H, k[n], gk, K);
+      }
+  PetscCall(VecRestoreArray(gG, &gg));
+  PetscCall(VecRestoreArrayRead(kf->k, &k));
+  PetscCall(GetDerivatives(g, kf->d1, kf->d2, kf->mixed, k1, k2, km, PETSC_FALSE));
+  PetscCall(GetDerivatives(g, em->d1, em->d2, em->mixed, p1, p2, pm, PETSC_FALSE));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* Pointwise: Psi_B into psi, the Gaussian derivative (without a constant k_G; with its field,
+ * all of it) into gG, dA/dphi into gA. */
 static PetscErrorCode PointTerms(EnergyModel *em, Vec phi, Vec psi, Vec gG, Vec gA)
 {
   Grid              *g = em->grid;
@@ -112,6 +145,7 @@ static PetscErrorCode PointTerms(EnergyModel *em, Vec phi, Vec psi, Vec gG, Vec 
     PetscCall(VecRestoreArrayRead(em->mixed[1], &h02));
     PetscCall(VecRestoreArrayRead(em->mixed[2], &h12));
   }
+  if (em->kf.k) PetscCall(FieldTerms(em, gG));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -196,7 +230,8 @@ PetscErrorCode DerivativesEvaluate(EnergyModel *em, Vec phi, Derivatives *dv, En
   PetscCall(VecRestoreArray(dv->muE, &mu));
   PetscCall(VecRestoreArrayRead(phi, &f));
   PetscCall(VecRestoreArrayRead(psi, &ps));
-  if (em->kG != 0) PetscCall(VecAXPY(dv->muE, em->kG, gG));
+  if (em->kf.k) PetscCall(VecAXPY(dv->muE, 1, gG));
+  else if (em->kG != 0) PetscCall(VecAXPY(dv->muE, em->kG, gG));
   PetscCall(WallTerms(em, phi, NULL, dv->muE, PETSC_FALSE));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -268,7 +303,6 @@ static inline PetscReal DetVariation(const Grid *g, PetscInt i, PetscInt n, cons
   return A00 * v2[0][n] + A11 * v2[1][n] + A22 * v2[2][n] + 2 * (A01 * vm[0][n] + A02 * vm[1][n] + A12 * vm[2][n]);
 }
 
-/* Read access to the derivative vectors d1, d2, mixed (em's or the base's copies). */
 static PetscErrorCode GetDerivatives(const Grid *g, Vec *d1, Vec *d2, Vec *mx, const PetscScalar *a1[3], const PetscScalar *a2[3], const PetscScalar *am[3], PetscBool get)
 {
   PetscFunctionBeginUser;
@@ -316,16 +350,37 @@ PetscErrorCode SecondVariationSetBase(SecondVariation *sv, Vec phi)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-/* d Psi_B, d det H and d(dA/dphi) of the direction whose derivatives are in em. */
+/* k_G's field and its derivatives, read. */
+typedef struct {
+  const PetscScalar *k, *d1[3], *d2[3], *mx[3];
+} KGArrays;
+
+/* The linearized KGFieldTerm (times its constant) at cell n: base b, direction v. */
+static inline PetscReal FieldVariation(const Grid *g, PetscInt i, PetscInt n, const PetscScalar *const b1[3], const PetscScalar *const b2[3], const PetscScalar *const bm[3], const PetscScalar *const v1[3], const PetscScalar *const v2[3], const PetscScalar *const vm[3], const KGArrays *ka)
+{
+  PetscReal gp[3], H[6], dg[3], dH[6], gk[3], K[6], r = g->x[0][i];
+  KGFrame(g->axisymmetric, r, n, b1, b2, bm, gp, H);
+  KGFrame(g->axisymmetric, r, n, v1, v2, vm, dg, dH);
+  KGFrame(g->axisymmetric, r, n, ka->d1, ka->d2, ka->mx, gk, K);
+  return MODEL_GAUSS_C * KGFieldTermVariation(gp, H, ka->k[n], gk, K, dg, dH);
+}
+
+/* d Psi_B, the Gaussian part of d mu and d(dA/dphi) of the direction whose derivatives are in em. */
 static PetscErrorCode PointVariations(SecondVariation *sv, Vec v, Vec ddet, Vec dgA)
 {
   EnergyModel       *em = sv->em;
   Grid              *g  = em->grid;
   const PetscScalar *b1[3], *b2[3], *bm[3], *v1[3], *v2[3], *vm[3], *f, *u;
   PetscScalar       *dp, *dd, *da = NULL;
-  const PetscReal    cA = 3 / (2 * PETSC_SQRT2);
+  const PetscReal    cA = 3 / (2 * PETSC_SQRT2), cG = 105 / (2 * PETSC_SQRT2) / (8 * PETSC_PI);
+  KGArrays           ka, *kf = NULL;
 
   PetscFunctionBeginUser;
+  if (em->kf.k) {
+    kf = &ka;
+    PetscCall(VecGetArrayRead(em->kf.k, &ka.k));
+    PetscCall(GetDerivatives(g, em->kf.d1, em->kf.d2, em->kf.mixed, ka.d1, ka.d2, ka.mx, PETSC_TRUE));
+  }
   PetscCall(GetDerivatives(g, sv->b1, sv->b2, sv->bm, b1, b2, bm, PETSC_TRUE));
   PetscCall(GetDerivatives(g, em->d1, em->d2, em->mixed, v1, v2, vm, PETSC_TRUE));
   PetscCall(VecGetArrayRead(sv->phi, &f));
@@ -339,7 +394,7 @@ static PetscErrorCode PointVariations(SecondVariation *sv, Vec v, Vec ddet, Vec 
         PetscInt  n    = i + g->xm[0] * (j + g->xm[1] * k);
         PetscReal lapv = PointLaplacian(g, i, n, v1, v2);
         dp[n]          = lapv - ModelWpp(f[n], em->m) * u[n];
-        dd[n]          = em->kG != 0 ? DetVariation(g, i, n, b1, b2, bm, v1, v2, vm) : 0;
+        dd[n]          = kf ? FieldVariation(g, i, n, b1, b2, bm, v1, v2, vm, kf) : em->kG != 0 ? -em->kG * cG * DetVariation(g, i, n, b1, b2, bm, v1, v2, vm) : 0;
         if (da) da[n] = cA * ((3 * f[n] * f[n] - 1) * u[n] - lapv);
       }
   if (dgA) PetscCall(VecRestoreArray(dgA, &da));
@@ -349,13 +404,17 @@ static PetscErrorCode PointVariations(SecondVariation *sv, Vec v, Vec ddet, Vec 
   PetscCall(VecRestoreArrayRead(sv->phi, &f));
   PetscCall(GetDerivatives(g, em->d1, em->d2, em->mixed, v1, v2, vm, PETSC_FALSE));
   PetscCall(GetDerivatives(g, sv->b1, sv->b2, sv->bm, b1, b2, bm, PETSC_FALSE));
+  if (kf) {
+    PetscCall(GetDerivatives(g, em->kf.d1, em->kf.d2, em->kf.mixed, ka.d1, ka.d2, ka.mx, PETSC_FALSE));
+    PetscCall(VecRestoreArrayRead(em->kf.k, &ka.k));
+  }
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 PetscErrorCode SecondVariationApply(SecondVariation *sv, Vec v, Vec dmu, Vec dgA)
 {
   EnergyModel       *em = sv->em;
-  const PetscReal    cB = MODEL_BENDING_C, cG = 105 / (2 * PETSC_SQRT2) / (8 * PETSC_PI), sm = PETSC_SQRT2 * em->m;
+  const PetscReal    cB = MODEL_BENDING_C, sm = PETSC_SQRT2 * em->m;
   const PetscScalar *f, *u, *ps, *dp, *dd;
   PetscScalar       *mu;
   PetscInt           n;
@@ -372,7 +431,7 @@ PetscErrorCode SecondVariationApply(SecondVariation *sv, Vec v, Vec dmu, Vec dgA
   PetscCall(VecGetArrayRead(sv->psi, &ps));
   PetscCall(VecGetArrayRead(sv->dpsi, &dp));
   PetscCall(VecGetArrayRead(ddet, &dd));
-  for (PetscInt i = 0; i < n; i++) mu[i] = cB * (mu[i] - ModelWpp(f[i], em->m) * dp[i] - (6 * f[i] + 2 * sm) * u[i] * ps[i]) - em->kG * cG * dd[i];
+  for (PetscInt i = 0; i < n; i++) mu[i] = cB * (mu[i] - ModelWpp(f[i], em->m) * dp[i] - (6 * f[i] + 2 * sm) * u[i] * ps[i]) + dd[i];
   PetscCall(VecRestoreArrayRead(ddet, &dd));
   PetscCall(VecRestoreArrayRead(sv->dpsi, &dp));
   PetscCall(VecRestoreArrayRead(sv->psi, &ps));

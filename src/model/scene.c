@@ -4,6 +4,7 @@
 #include "base/options.h"
 #include "base/grid.h"
 #include "model/walls.h"
+#include "model/gauss_modulus.h"
 #include <string.h>
 
 const char *const GeometryNames[]   = {"axisymmetric", "cartesian", NULL};
@@ -214,6 +215,7 @@ PetscErrorCode SceneFromOptions(MPI_Comm comm, Scene *s)
   USER_CHECK(s->init[0] || s->nshapes || set, "no initial field: give shapes (-shape0_type sphere ...) or -init FILE.h5 (string: -init_path)");
   if (!run) PetscCall(ReadNoise(comm, s));
   PetscCall(WallsFromOptions(comm, s));
+  PetscCall(GaussModulusFromOptions(comm, s));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

@@ -324,7 +324,7 @@ static PetscErrorCode FromMerge(MPI_Comm comm, const Scene *s, const StringOptio
 
   PetscFunctionBeginUser;
   /* one merge whatever the string's own step: the same first path for every step variant */
-  s0.kG = 0, mo.method = &StepLinearized, mo.dt = MERGE_DT, mo.anderson = 0;
+  s0.kG = 0, s0.kG_field.on = PETSC_FALSE, mo.method = &StepLinearized, mo.dt = MERGE_DT, mo.anderson = 0;
   PetscCall(ModelCreateOnGrid(g, &s0, &m));
   PetscCall(StepContextCreate(&m.em, &mo, "string", &ctx));
   PetscCall(ImageCreate(ctx.R, 0, &im));
