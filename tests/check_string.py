@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """End-to-end checks of `vesicle string` through its command line and output folder.
 
-usage: check_string.py VESICLE fusion|newton|ranks|restart|bad-input|unequal [--mpiexec "CMD -n"]
+usage: check_string.py VESICLE fusion|newton|ranks|restart|bad-input|unequal|protein [--mpiexec "CMD -n"]
 Each check prints one line (ok/FAIL) and the run ends with 'N passed, N failed'.
 """
 import argparse
@@ -251,6 +251,36 @@ def unequal(runs, check):
           % (s["barrier_forward"], UNEQUAL_BARRIERS[0], fwd, s["barrier_backward"], UNEQUAL_BARRIERS[1], bwd, s["normal_gradient_max"]))
 
 
+# input/fusion_protein.opts whole (42 x 90 cells, 2 ranks): its barriers measured 2026-12-24 (233
+# iterations, 21 s and 44 s for the first path and the ends; on 63 x 135 cells 0.167098, 0.001905,
+# tools/report/2026-12-24-kG-field.md); the demo's scene on the same grid without the patch
+# (measured then, 293 iterations): forward 0.197483, its saddle's neck r_0 3.70
+PROTEIN = ["-options_file", os.path.join(INPUT, "fusion_protein.opts"), "-progress", "0"]
+PROTEIN_BARRIERS = (0.16710679017858232, 0.0018997861806460126)
+PROTEIN_PLAIN_FORWARD = 0.197483
+
+
+def protein(runs, check):
+    """A ball of raised k_G where the membranes meet (the fusion proteins' scene): the string
+    converges through an index-1 saddle; the patch lowers the fusion barrier below the plain pair's
+    and holds the saddle's neck at its edge (radius 4, width 1), where the neck leaves the cheaper
+    Gaussian modulus; the fused state stays a minimum (a small backward barrier above 0)."""
+    s, m, out = runs.string(PROTEIN, ranks=2 if runs.mpi else None)
+    check(s["status"] == "converged" and s["saddle_index"] == 1 and s["climbing"] and s["kG_field"] == "patches",
+          "fusion with k_G's patch: %s after %d iterations (%.0f s), climbing image %d, index %s, kG_field %s (need converged, index 1, patches)"
+          % (s["status"], s["iterations"], s["wall_s"], s["saddle_image"], s["saddle_index"], s["kG_field"]))
+    comps = [int(r["components"]) for r in m]
+    check(comps[0] == 2 and comps[-1] == 1 and comps == sorted(comps, reverse=True) and s["E_saddle"] >= max(r["E"] for r in m) - 1e-12,
+          "two spheres to one vesicle, once: components %s; the climbing image's E %.8f the path's largest" % (comps, s["E_saddle"]))
+    fwd, bwd = s["barrier_forward"] - PROTEIN_BARRIERS[0], s["barrier_backward"] - PROTEIN_BARRIERS[1]
+    check(max(abs(fwd), abs(bwd)) < 1e-7 and s["normal_gradient_max"] < 1e-5,
+          "barriers %.10f (measured %.10f: %+.1e), %.10f (measured %.10f: %+.1e) (need within 1e-7); normal gradient %.1e (need < 1e-5)"
+          % (s["barrier_forward"], PROTEIN_BARRIERS[0], fwd, s["barrier_backward"], PROTEIN_BARRIERS[1], bwd, s["normal_gradient_max"]))
+    check(s["barrier_forward"] < PROTEIN_PLAIN_FORWARD - 0.01 and s["barrier_backward"] > 0 and 4 < s["neck_r0"] < 6,
+          "the patch lowers fusion's barrier to %.6f (the plain pair's %.6f) and keeps the fused minimum (backward %.6f > 0); the saddle's neck r_0 %.3f at the patch's edge (need 4 to 6; plain 3.70)"
+          % (s["barrier_forward"], PROTEIN_PLAIN_FORWARD, s["barrier_backward"], s["neck_r0"]))
+
+
 def ranks(runs, check):
     """Images split over 2 ranks (one image group each) give the one-rank string."""
     apart(runs, check)
@@ -363,13 +393,13 @@ def bad_input(runs, check):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("vesicle")
-    ap.add_argument("what", choices=["fusion", "newton", "ranks", "restart", "bad-input", "unequal"])
+    ap.add_argument("what", choices=["fusion", "newton", "ranks", "restart", "bad-input", "unequal", "protein"])
     ap.add_argument("--mpiexec", default="")
     a = ap.parse_args()
     runs = Runs(a.vesicle, shlex.split(a.mpiexec))
     check = Checks()
     try:
-        {"fusion": fusion, "newton": newton, "ranks": ranks, "restart": restart, "bad-input": bad_input, "unequal": unequal}[a.what](runs, check)
+        {"fusion": fusion, "newton": newton, "ranks": ranks, "restart": restart, "bad-input": bad_input, "unequal": unequal, "protein": protein}[a.what](runs, check)
     finally:
         runs.close()
     check.finish()

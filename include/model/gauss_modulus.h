@@ -9,6 +9,11 @@
 /* Read -kG_patch<N>_* and -kG_file into s->kG_field and check them against the scene (after its
  * grid and symmetry): a patch must be even across every mirror face, as the field's images are. */
 PetscErrorCode GaussModulusFromOptions(MPI_Comm comm, Scene *s);
+/* What k_G / k is, for the outputs: "none" (the constant -kG), "patches" or "file". */
+static inline const char *GaussModulusKind(const GaussModulus *f)
+{
+  return f->file[0] ? "file" : f->npatch ? "patches" : "none";
+}
 /* The patches' k_G / k at the point x of the grid (r-z: (r, z)) with its gradient and Hessian in
  * the 3D frame KGFrame uses. */
 void GaussModulusAt(const Scene *s, const PetscReal x[3], PetscReal *k, PetscReal gk[3], PetscReal K[6]);

@@ -36,7 +36,7 @@ static PetscErrorCode Report(MPI_Comm comm, const Scene *s, const Energies *e, P
   PetscMPIInt size, rank;
   const char *ax[2][3] = {{"r", "z", ""}, {"x", "y", "z"}};
   char        out[2048], walls[512] = "", kg[64];
-  const char *field = s->kG_field.file[0] ? "file" : s->kG_field.npatch ? "patches" : "none";
+  const char *field = GaussModulusKind(&s->kG_field);
 
   PetscFunctionBeginUser;
   PetscCallMPI(MPI_Comm_size(comm, &size));
