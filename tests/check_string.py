@@ -264,10 +264,15 @@ def protein(runs, check):
     """A ball of raised k_G where the membranes meet (the fusion proteins' scene): the string
     converges through an index-1 saddle; the patch lowers the fusion barrier below the plain pair's
     and holds the saddle's neck at its edge (radius 4, width 1), where the neck leaves the cheaper
-    Gaussian modulus; the fused state stays a minimum (a small backward barrier above 0)."""
-    s, m, out = runs.string(PROTEIN, ranks=2 if runs.mpi else None)
-    check(s["status"] == "converged" and s["saddle_index"] == 1 and s["climbing"] and s["kG_field"] == "patches",
-          "fusion with k_G's patch: %s after %d iterations (%.0f s), climbing image %d, index %s, kG_field %s (need converged, index 1, patches)"
+    Gaussian modulus; the fused state stays a minimum (a small backward barrier above 0). On a
+    patch of radius 5 it is none: the string warns that its end split again."""
+    out = runs.folder()
+    rc, _, err = runs.raw(PROTEIN + ["-out", out], 2 if runs.mpi else None)
+    if rc != 0:
+        raise RuntimeError("vesicle string failed (%d): %s" % (rc, err.strip()[-500:]))
+    s, m = summary(out), mep(out)
+    check(s["status"] == "converged" and s["saddle_index"] == 1 and s["climbing"] and s["kG_field"] == "patches" and "warning" not in err,
+          "fusion with k_G's patch: %s after %d iterations (%.0f s), climbing image %d, index %s, kG_field %s, no warning (need converged, index 1, patches)"
           % (s["status"], s["iterations"], s["wall_s"], s["saddle_image"], s["saddle_index"], s["kG_field"]))
     comps = [int(r["components"]) for r in m]
     check(comps[0] == 2 and comps[-1] == 1 and comps == sorted(comps, reverse=True) and s["E_saddle"] >= max(r["E"] for r in m) - 1e-12,
@@ -279,6 +284,14 @@ def protein(runs, check):
     check(s["barrier_forward"] < PROTEIN_PLAIN_FORWARD - 0.01 and s["barrier_backward"] > 0 and 4 < s["neck_r0"] < 6,
           "the patch lowers fusion's barrier to %.6f (the plain pair's %.6f) and keeps the fused minimum (backward %.6f > 0); the saddle's neck r_0 %.3f at the patch's edge (need 4 to 6; plain 3.70)"
           % (s["barrier_forward"], PROTEIN_PLAIN_FORWARD, s["barrier_backward"], s["neck_r0"]))
+    # a patch of radius 5: the fused state splits again as its end relaxes (the linearized flow
+    # from the plain pair's fused end does so too, tools/report/2026-12-24-kG-field.md), which the
+    # string says, once, before it iterates; on the demo's grid, one iteration
+    out = runs.folder()
+    rc, _, err = runs.raw(PROTEIN + ["-cells", "21,45", "-kG_patch0_radius", "5", "-steps", "1", "-out", out], 2 if runs.mpi else None)
+    warn = [line for line in err.splitlines() if "warning: the end image changed topology" in line]
+    check(rc == 0 and len(warn) == 1 and "(1 to 2 components)" in warn[0],
+          "a patch of radius 5: the fused end relaxes to two spheres, and the string warns once: %s" % (warn[0] if warn else "no warning (exit %d)" % rc))
 
 
 def ranks(runs, check):

@@ -697,11 +697,12 @@ static PetscErrorCode ShareKeep(Str *st, PetscInt i, StateKeep *k)
 /* One end relaxed alone, its states kept, until its residual is ends_rtol of its first. */
 static PetscErrorCode RelaxEnd(Str *st, StepContext *ctx, Image *im, const char *which, StateKeep *keep)
 {
-  PetscInt  k;
+  PetscInt  k, nc0, nc;
   PetscReal res0 = 0;
   double    t0 = MPI_Wtime(), last = t0;
 
   PetscFunctionBeginUser;
+  PetscCall(TopologyComponents(&st->s, &st->m.g, im->phi, &nc0));
   PetscCall(StepPrepare(ctx, NULL)); /* an image alone: its method starts afresh */
   PetscCall(StateKeepAdd(keep, 0, im->phi));
   for (k = 0; k < st->str.ends_steps; k++) {
@@ -720,6 +721,11 @@ static PetscErrorCode RelaxEnd(Str *st, StepContext *ctx, Image *im, const char 
   PetscCall(StateKeepEnd(keep, PetscMin(k + 1, st->str.ends_steps), im->phi));
   PetscCall(ImageResetState(im)); /* the string's steps of it start afresh */
   PetscCall(PetscFPrintf(st->gcomm, stderr, "string: the %s image relaxed in %d %s steps (%.1f s): E %.10f, residual %.2e of its first%s\n", which, (int)k, ctx->opt.method->name, MPI_Wtime() - t0, (double)im->e.E, (double)(im->resnorm / res0), k == st->str.ends_steps ? " (-string_ends_steps reached)" : ""));
+  /* an end that changes topology as it relaxes has left the first path's state for another
+   * basin: the scene has no minimum there (a fused state that splits again), and the path is not
+   * the topology change the user asked for */
+  PetscCall(TopologyComponents(&st->s, &st->m.g, im->phi, &nc));
+  if (nc != nc0) PetscCall(PetscFPrintf(st->gcomm, stderr, "string: warning: the %s image changed topology as it relaxed (%d to %d components): no minimum lies near the first path's %s, so the path's barriers are not its topology change's\n", which, (int)nc0, (int)nc, which));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
