@@ -3,7 +3,8 @@
 
 Reads each run folder's run.opts (-kG_patch0_radius, -kG_patch0_dkG, -kG_patch0_center) and
 summary.json, prints a Markdown table (8 pi k and k_BT at the runs' kappa), and draws both barriers
-against the change of k_G / k, one line per patch radius; a run without a patch (or of strength 0) is
+against the change of k_G / k, one line per patch radius (a run whose fused end split again as it
+relaxed has no fused minimum: an x at zero fission barrier); a run without a patch (or of strength 0) is
 the dkG = 0 point of every line.
 usage: /usr/bin/python3 tools/plot_kg_barriers.py RUN_DIR... [--out FIG.png]
 """
@@ -30,7 +31,9 @@ def run_row(folder):
             "width": float(o.get("-kG_patch0_width", "1")) if patch else None,
             "center": o.get("-kG_patch0_center", "") if patch else "", "dkG": float(o.get("-kG_patch0_dkG", "0")) if patch else 0.0,
             "kG": float(o.get("-kG", "-1")), "status": s["status"], "index": s["saddle_index"], "forward": s["barrier_forward"],
-            "backward": s["barrier_backward"], "kT": s["kappa_kT"], "neck_r0": s["neck_r0"], "iterations": s["iterations"]}
+            "backward": s["barrier_backward"], "kT": s["kappa_kT"], "neck_r0": s["neck_r0"], "iterations": s["iterations"],
+            # both ends of one topology: the fused end split again as it relaxed, no fused minimum
+            "fused": s["components_start"] != s["components_end"]}
 
 
 def table(rows):
@@ -40,9 +43,12 @@ def table(rows):
         kt = 8 * 3.141592653589793 * r["kT"]
         size = "%g, %g" % (r["radius"], r["width"]) if r["radius"] is not None else "none"
         r0 = "%.2f" % r["neck_r0"] if r["neck_r0"] is not None else ""
-        print("| %s | %s | %s | %+g (%g) | %.6f | %.6f | %.1f | %.1f | %s | %s | %d%s |" % (
-            r["run"], size, r["center"], r["dkG"], r["kG"] + r["dkG"], r["forward"], r["backward"], r["forward"] * kt,
-            r["backward"] * kt, r0, r["index"], r["iterations"], "" if r["status"] == "converged" else " (" + r["status"] + ")"))
+        if r["fused"]:
+            b = "%.6f | %.6f | %.1f | %.1f | %s | %s" % (r["forward"], r["backward"], r["forward"] * kt, r["backward"] * kt, r0, r["index"])
+        else:
+            b = "none: the fused end split again | | | | | "
+        print("| %s | %s | %s | %+g (%g) | %s | %d%s |" % (r["run"], size, r["center"], r["dkG"], r["kG"] + r["dkG"], b, r["iterations"],
+                                                         "" if r["status"] == "converged" else " (" + r["status"] + ")"))
 
 
 def figure(rows, out):
@@ -54,8 +60,12 @@ def figure(rows, out):
     fig, ax = plt.subplots(1, 2, figsize=(10, 4), sharex=True)
     for rad in radii:
         pts = sorted([r for r in rows if r["radius"] == rad and r["center"] in ("0,0", "0,0,0")] + plain, key=lambda r: r["dkG"])
+        fused = [r for r in pts if r["fused"]]
         for a, key in zip(ax, ("forward", "backward")):
-            a.plot([r["dkG"] for r in pts], [r[key] for r in pts], "o-", label="patch radius %g eps" % rad)
+            line = a.plot([r["dkG"] for r in fused], [r[key] for r in fused], "o-", label="patch radius %g eps" % rad)[0]
+            split = [r["dkG"] for r in pts if not r["fused"]]
+            if split and key == "backward":  # no fused minimum: no fission barrier
+                a.plot(split, [0] * len(split), "x", ms=9, color=line.get_color())
     for a, key in zip(ax, ("fusion (forward)", "fission (backward)")):
         a.set_xlabel("change of k_G / k in the patch")
         a.set_ylabel("barrier, 8 pi k")
@@ -63,6 +73,7 @@ def figure(rows, out):
         a.axhline(0, color="grey", lw=0.5)
         a.grid(alpha=0.3)
     ax[0].legend()
+    ax[1].text(0.02, 0.97, "x: no fused minimum (the fused end split again)", transform=ax[1].transAxes, va="top", fontsize=8)
     fig.tight_layout()
     fig.savefig(out, dpi=120)
     print("figure: %s" % out, file=sys.stderr)

@@ -725,7 +725,7 @@ static PetscErrorCode RelaxEnd(Str *st, StepContext *ctx, Image *im, const char 
    * basin: the scene has no minimum there (a fused state that splits again), and the path is not
    * the topology change the user asked for */
   PetscCall(TopologyComponents(&st->s, &st->m.g, im->phi, &nc));
-  if (nc != nc0) PetscCall(PetscFPrintf(st->gcomm, stderr, "string: warning: the %s image changed topology as it relaxed (%d to %d components): no minimum lies near the first path's %s, so the path's barriers are not its topology change's\n", which, (int)nc0, (int)nc, which));
+  if (nc != nc0) PetscCall(PetscFPrintf(st->gcomm, stderr, "string: warning: the %s image changed topology as it relaxed (%d to %d components): no minimum near the first path's %s, or its relaxation left it; the path's barriers are not its topology change's\n", which, (int)nc0, (int)nc, which));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
