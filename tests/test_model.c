@@ -739,18 +739,61 @@ static PetscErrorCode HessianCase(const Case *cs)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+/* A part of the second variation (the model M minus the same model M0 without that part, on the
+ * same phi) against central differences of that part of mu along eta, at e = 4e-3, 2e-3, 1e-3:
+ * the relative gaps, which fall at order 2 (mu's part is a cubic in e plus the linear part). */
+static PetscErrorCode PartHessianGaps(Fixture *M, Fixture *M0, PetscReal hgap[3])
+{
+  SecondVariation sv, sv0;
+  Vec             H, fd, t;
+  PetscReal       e[3] = {4e-3, 2e-3, 1e-3}, nn, dd;
+
+  PetscFunctionBeginUser;
+  PetscCall(SecondVariationCreate(&M->m.em, &sv));
+  PetscCall(SecondVariationCreate(&M0->m.em, &sv0));
+  PetscCall(VecDuplicate(M->phi, &H));
+  PetscCall(VecDuplicate(M->phi, &fd));
+  PetscCall(VecDuplicate(M->phi, &t));
+  PetscCall(SecondVariationSetBase(&sv, M->phi));
+  PetscCall(SecondVariationSetBase(&sv0, M0->phi));
+  PetscCall(SecondVariationApply(&sv, M->eta, H, NULL));
+  PetscCall(SecondVariationApply(&sv0, M0->eta, t, NULL));
+  PetscCall(VecAXPY(H, -1.0, t));
+  for (int r = 0; r < 3; r++) {
+    Energies en;
+    PetscCall(VecSet(fd, 0));
+    for (int q = 0; q < 2; q++) {
+      PetscReal sgn = q ? -1 : 1;
+      PetscCall(VecWAXPY(M->tmp, sgn * e[r], M->eta, M->phi));
+      PetscCall(DerivativesEvaluate(&M->m.em, M->tmp, &M->dv, &en));
+      PetscCall(DerivativesEvaluate(&M0->m.em, M->tmp, &M0->dv, &en));
+      PetscCall(VecAXPY(fd, sgn / (2 * e[r]), M->dv.muE));
+      PetscCall(VecAXPY(fd, -sgn / (2 * e[r]), M0->dv.muE));
+    }
+    PetscCall(VecAXPY(fd, -1.0, H));
+    PetscCall(ModelInner(&M->m.em, fd, fd, &dd));
+    PetscCall(ModelInner(&M->m.em, H, H, &nn));
+    hgap[r] = PetscSqrtReal(dd / nn);
+  }
+  PetscCall(VecDestroy(&H));
+  PetscCall(VecDestroy(&fd));
+  PetscCall(VecDestroy(&t));
+  PetscCall(SecondVariationDestroy(&sv));
+  PetscCall(SecondVariationDestroy(&sv0));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 /* The walls' part of E, mu and the second variation: the model with walls minus the same model
  * without them, on the same field. E_W is a quartic of phi at each cell, so its difference in e is
  * exact and <mu_W, eta> must match it to round-off; the central difference of mu_W (a cubic)
  * against the second variation's wall part falls at order 2. */
 static PetscErrorCode WallCase(const Case *cs)
 {
-  Case            bare = *cs;
-  Fixture         M, M0;
-  Energies        d, d0;
-  SecondVariation sv, sv0;
-  Vec             muW, HW, fd, t;
-  PetscReal       mueta, gap, eW, hgap[3], e[3] = {4e-3, 2e-3, 1e-3}, nn, dd;
+  Case      bare = *cs;
+  Fixture   M, M0;
+  Energies  d, d0;
+  Vec       muW;
+  PetscReal mueta, gap, eW, hgap[3];
 
   PetscFunctionBeginUser;
   bare.walls = 0;
@@ -764,40 +807,10 @@ static PetscErrorCode WallCase(const Case *cs)
   gap = PetscAbsReal(d.E - d0.E - mueta) / PetscAbsReal(mueta);
   eW  = PetscAbsReal(M.e.E - M0.e.E - M.e.EW) / PetscAbsReal(M.e.EW);
   Check((PetscBool)(gap < 1e-9 && eW < 1e-12 && M.e.Acontact > 1), "walls %-40s E_W %.6f, A_contact %.3f: |dE_W - <mu_W,eta>| / |<mu_W,eta>| = %.1e (need < 1e-9), E - E_bare against E_W %.1e (need < 1e-12)", cs->name, (double)M.e.EW, (double)M.e.Acontact, (double)gap, (double)eW);
-  PetscCall(SecondVariationCreate(&M.m.em, &sv));
-  PetscCall(SecondVariationCreate(&M0.m.em, &sv0));
-  PetscCall(VecDuplicate(M.phi, &HW));
-  PetscCall(VecDuplicate(M.phi, &fd));
-  PetscCall(VecDuplicate(M.phi, &t));
-  PetscCall(SecondVariationSetBase(&sv, M.phi));
-  PetscCall(SecondVariationSetBase(&sv0, M0.phi));
-  PetscCall(SecondVariationApply(&sv, M.eta, HW, NULL));
-  PetscCall(SecondVariationApply(&sv0, M0.eta, t, NULL));
-  PetscCall(VecAXPY(HW, -1.0, t));
-  for (int r = 0; r < 3; r++) {
-    Energies en;
-    PetscCall(VecSet(fd, 0));
-    for (int q = 0; q < 2; q++) {
-      PetscReal sgn = q ? -1 : 1;
-      PetscCall(VecWAXPY(M.tmp, sgn * e[r], M.eta, M.phi));
-      PetscCall(DerivativesEvaluate(&M.m.em, M.tmp, &M.dv, &en));
-      PetscCall(DerivativesEvaluate(&M0.m.em, M.tmp, &M0.dv, &en));
-      PetscCall(VecAXPY(fd, sgn / (2 * e[r]), M.dv.muE));
-      PetscCall(VecAXPY(fd, -sgn / (2 * e[r]), M0.dv.muE));
-    }
-    PetscCall(VecAXPY(fd, -1.0, HW));
-    PetscCall(ModelInner(&M.m.em, fd, fd, &dd));
-    PetscCall(ModelInner(&M.m.em, HW, HW, &nn));
-    hgap[r] = PetscSqrtReal(dd / nn);
-  }
+  PetscCall(PartHessianGaps(&M, &M0, hgap));
   PetscReal p1 = PetscLog2Real(hgap[0] / hgap[1]), p2 = PetscLog2Real(hgap[1] / hgap[2]);
   Check((PetscBool)(PetscMin(p1, p2) >= 1.9 && hgap[2] < 1e-4), "walls %-40s d mu_W: |FD - H_W eta| / |H_W eta| = %.2e %.2e %.2e at e = 4e-3, 2e-3, 1e-3, orders %.2f %.2f (need >= 1.9, last < 1e-4)", cs->name, (double)hgap[0], (double)hgap[1], (double)hgap[2], (double)p1, (double)p2);
   PetscCall(VecDestroy(&muW));
-  PetscCall(VecDestroy(&HW));
-  PetscCall(VecDestroy(&fd));
-  PetscCall(VecDestroy(&t));
-  PetscCall(SecondVariationDestroy(&sv));
-  PetscCall(SecondVariationDestroy(&sv0));
   PetscCall(FixtureDestroy(&M));
   PetscCall(FixtureDestroy(&M0));
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -840,47 +853,14 @@ static PetscErrorCode GaussianPart(const Case *cs, PetscReal h, PetscReal *gap)
  * plus the linear part: order 2), at h = 1/2. */
 static PetscErrorCode GaussianHessian(const Case *cs, PetscReal hgap[3])
 {
-  Case            bare = *cs;
-  Fixture         M, M0;
-  SecondVariation sv, sv0;
-  Vec             HG, fd, t;
-  PetscReal       e[3] = {4e-3, 2e-3, 1e-3}, nn, dd;
+  Case    bare = *cs;
+  Fixture M, M0;
 
   PetscFunctionBeginUser;
   bare.field = 0, bare.kG = 0;
   PetscCall(FixtureCreate(cs, 0.5, &M));
   PetscCall(FixtureCreate(&bare, 0.5, &M0));
-  PetscCall(SecondVariationCreate(&M.m.em, &sv));
-  PetscCall(SecondVariationCreate(&M0.m.em, &sv0));
-  PetscCall(VecDuplicate(M.phi, &HG));
-  PetscCall(VecDuplicate(M.phi, &fd));
-  PetscCall(VecDuplicate(M.phi, &t));
-  PetscCall(SecondVariationSetBase(&sv, M.phi));
-  PetscCall(SecondVariationSetBase(&sv0, M0.phi));
-  PetscCall(SecondVariationApply(&sv, M.eta, HG, NULL));
-  PetscCall(SecondVariationApply(&sv0, M0.eta, t, NULL));
-  PetscCall(VecAXPY(HG, -1.0, t));
-  for (int r = 0; r < 3; r++) {
-    Energies en;
-    PetscCall(VecSet(fd, 0));
-    for (int q = 0; q < 2; q++) {
-      PetscReal sgn = q ? -1 : 1;
-      PetscCall(VecWAXPY(M.tmp, sgn * e[r], M.eta, M.phi));
-      PetscCall(DerivativesEvaluate(&M.m.em, M.tmp, &M.dv, &en));
-      PetscCall(DerivativesEvaluate(&M0.m.em, M.tmp, &M0.dv, &en));
-      PetscCall(VecAXPY(fd, sgn / (2 * e[r]), M.dv.muE));
-      PetscCall(VecAXPY(fd, -sgn / (2 * e[r]), M0.dv.muE));
-    }
-    PetscCall(VecAXPY(fd, -1.0, HG));
-    PetscCall(ModelInner(&M.m.em, fd, fd, &dd));
-    PetscCall(ModelInner(&M.m.em, HG, HG, &nn));
-    hgap[r] = PetscSqrtReal(dd / nn);
-  }
-  PetscCall(VecDestroy(&HG));
-  PetscCall(VecDestroy(&fd));
-  PetscCall(VecDestroy(&t));
-  PetscCall(SecondVariationDestroy(&sv));
-  PetscCall(SecondVariationDestroy(&sv0));
+  PetscCall(PartHessianGaps(&M, &M0, hgap));
   PetscCall(FixtureDestroy(&M));
   PetscCall(FixtureDestroy(&M0));
   PetscFunctionReturn(PETSC_SUCCESS);
