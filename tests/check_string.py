@@ -258,14 +258,19 @@ def unequal(runs, check):
 PROTEIN = ["-options_file", os.path.join(INPUT, "fusion_protein.opts"), "-progress", "0"]
 PROTEIN_BARRIERS = (0.16710679017858232, 0.0018997861806460126)
 PROTEIN_PLAIN_FORWARD = 0.197483
+# input/fusion_demo.opts' barriers (the same pair on 21 x 45 cells with no patch), measured
+# 2026-12-24 on 1 rank (296 iterations); a patch at the spheres' centre (radius 2, its edge 8 eps
+# from the membrane) moved them by 2.4e-7 and 1.6e-7 then: its tanh tail there, exp(-16) = 1e-7
+DEMO_BARRIERS = (0.1973037316610553, 0.021423184756843794)
 
 
 def protein(runs, check):
     """A ball of raised k_G where the membranes meet (the fusion proteins' scene): the string
     converges through an index-1 saddle; the patch lowers the fusion barrier below the plain pair's
     and holds the saddle's neck at its edge (radius 4, width 1), where the neck leaves the cheaper
-    Gaussian modulus; the fused state stays a minimum (a small backward barrier above 0). On a
-    patch of radius 5 it is none: the string warns that its end split again."""
+    Gaussian modulus; the fused state stays a minimum (a small backward barrier above 0). A patch
+    far from the contact leaves the demo's barriers; on a patch of radius 5 the fused state is no
+    minimum: the string warns that its end split again."""
     out = runs.folder()
     rc, _, err = runs.raw(PROTEIN + ["-out", out], 2 if runs.mpi else None)
     if rc != 0:
@@ -284,6 +289,11 @@ def protein(runs, check):
     check(s["barrier_forward"] < PROTEIN_PLAIN_FORWARD - 0.01 and s["barrier_backward"] > 0 and 4 < s["neck_r0"] < 6,
           "the patch lowers fusion's barrier to %.6f (the plain pair's %.6f) and keeps the fused minimum (backward %.6f > 0); the saddle's neck r_0 %.3f at the patch's edge (need 4 to 6; plain 3.70)"
           % (s["barrier_forward"], PROTEIN_PLAIN_FORWARD, s["barrier_backward"], s["neck_r0"]))
+    far = runs.string(PROTEIN + ["-cells", "21,45", "-kG_patch0_center", "0,11", "-kG_patch0_radius", "2"], ranks=2 if runs.mpi else None)[0]
+    dfar = max(abs(far["barrier_forward"] - DEMO_BARRIERS[0]), abs(far["barrier_backward"] - DEMO_BARRIERS[1]))
+    check(far["status"] == "converged" and dfar < 1e-6,
+          "a patch far from the contact (the spheres' centre, 8 eps inside the membrane): barriers %.10f, %.10f, the demo's %.10f, %.10f to %.1e (need 1e-6)"
+          % (far["barrier_forward"], far["barrier_backward"], DEMO_BARRIERS[0], DEMO_BARRIERS[1], dfar))
     # a patch of radius 5: the fused state splits again as its end relaxes (the linearized flow
     # from the plain pair's fused end does so too, tools/report/2026-12-24-kG-field.md), which the
     # string says, once, before it iterates; on the demo's grid, one iteration
