@@ -208,6 +208,12 @@ def kg_field(vesicle, check):
     check(said == ["file"] * 3, "k_G field from a file: the energy says so (%s)" % said)
     check(worst < 1e-13, "k_G field from a file, linear -0.8 + 0.05 (z - z_c) on a sphere: E_G / E_G(-1) - 0.8 at most %.1e on 3 grids (need < 1e-13)" % worst)
     shutil.rmtree(tmp)
+    # an edge on fewer than 3 cells is warned, once, naming the key; on 3 it runs silent
+    rz = dom + SHAPES_RZ["sphere"] + ["-kG_patch1_type", "ball", "-kG_patch1_center", "0,20", "-kG_patch1_radius", "4", "-kG_patch1_dkG", "0.5"]
+    said = [run([vesicle, "energy"] + rz + ["-cells", cells])[1:] for cells in ("40,80", "60,120")]
+    warn = [line for line in said[0][1].splitlines() if line.startswith("warning:")]
+    check(len(warn) == 1 and "-kG_patch1_width" in warn[0] and "2 cells" in warn[0] and said[1][1] == "" and said[0][0] and said[1][0],
+          "k_G field: an edge of 1 eps on 2 cells warned once (%s); on 3 cells silent (%r)" % (warn[0] if warn else "no warning", said[1][1]))
 
 
 def first_error(err):

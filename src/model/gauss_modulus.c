@@ -57,6 +57,8 @@ void GaussModulusAt(const Scene *s, const PetscReal x[3], PetscReal *k, PetscRea
   for (PetscInt i = 0; i < s->kG_field.npatch; i++) PatchAt(&s->kG_field.patch[i], (PetscBool)(s->geometry == GEOM_AXISYMMETRIC), x, k, gk, K);
 }
 
+#define PATCH_EDGE_CELLS 3.0 /* cells across a patch's edge below which a path is under-resolved */
+
 static PetscErrorCode ReadPatch(MPI_Comm comm, const Scene *s, PetscInt i, PatchType type, KGPatch *p)
 {
   char      key[64];
@@ -118,6 +120,26 @@ static PetscErrorCode CheckEven(MPI_Comm comm, const Scene *s, const KGPatch *p)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+/* On fewer cells across an edge the scheme's mu and the gradient of its E differ by a few % of the
+ * Gaussian energy's change as a neck crosses the edge: a path's profile there is lost (measured,
+ * tools/report/2026-12-24-kG-field.md, sections 6 and 7). Warned once the keys are all good. */
+static PetscErrorCode WarnNarrowEdges(MPI_Comm comm, const Scene *s)
+{
+  PetscReal hmax = 0;
+
+  PetscFunctionBeginUser;
+  for (int d = 0; d < s->dim; d++) hmax = PetscMax(hmax, s->domain[d] / s->cells[d]);
+  for (PetscInt i = 0; i < s->kG_field.npatch; i++) {
+    const KGPatch *p = &s->kG_field.patch[i];
+    if (p->width < (PATCH_EDGE_CELLS - 1e-9) * hmax) {
+      char msg[320]; /* snprintf: PETSc's printf writes %g of 3 as "3." */
+      snprintf(msg, sizeof msg, "warning: -kG_patch%d_width: an edge of %g eps is %.2g cells; a path's energies across it need %g or more (finer -cells, or a wider edge)\n", (int)p->key, (double)p->width, (double)(p->width / hmax), PATCH_EDGE_CELLS);
+      PetscCall(PetscFPrintf(comm, stderr, "%s", msg));
+    }
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 PetscErrorCode GaussModulusFromOptions(MPI_Comm comm, Scene *s)
 {
   GaussModulus *f = &s->kG_field;
@@ -144,6 +166,7 @@ PetscErrorCode GaussModulusFromOptions(MPI_Comm comm, Scene *s)
     PetscCall(FieldCheck(comm, s, "-kG_file", f->file, "kG"));
   }
   f->on = (PetscBool)(f->npatch > 0 || f->file[0]);
+  PetscCall(WarnNarrowEdges(comm, s));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
