@@ -73,7 +73,7 @@ def figure(rows, out):
         a.axhline(0, color="grey", lw=0.5)
         a.grid(alpha=0.3)
     ax[0].legend()
-    ax[1].text(0.02, 0.97, "x: no fused minimum (the fused end split again)", transform=ax[1].transAxes, va="top", fontsize=8)
+    ax[1].text(0.98, 0.97, "x: no fused minimum (the fused end split again)", transform=ax[1].transAxes, va="top", ha="right", fontsize=8)
     fig.tight_layout()
     fig.savefig(out, dpi=120)
     print("figure: %s" % out, file=sys.stderr)
