@@ -182,7 +182,8 @@ KG_REFS = [
 def kg_field(vesicle, check):
     """k_G / k as a field: E_G against the exact references at order 4 on three grids; a linear
     k_G from a file, whose slope drops out of a sphere's E_G exactly (E_G = a/2 for every level set,
-    so the ratio to k_G = -1 is 0.8 to round-off); the same patch on 2 ranks is checked in ranks."""
+    so the ratio to k_G = -1 is 0.8 to round-off; this one sees the file read in its layout, not
+    grad k_G, which E_G does not use); a patch on 2 ranks is checked in ranks."""
     dom = ["-domain", "20,40", "-quadrature", "corrected"]
     for name, ref, shape, field in KG_REFS:
         errs = [abs(energy(vesicle, dom + ["-cells", "%d,%d" % (n, 2 * n)] + shape + field)["E_G"] - ref) for n in (20, 40, 80)]
@@ -198,6 +199,8 @@ def kg_field(vesicle, check):
         grid = dom + ["-cells", "%d,%d" % (n, 2 * n)] + SHAPES_RZ["sphere"]
         path = os.path.join(tmp, "k%d.h5" % n)
         rc, _, err = run([vesicle, "energy"] + grid + ["-kG_patch0_type", "ball", "-kG_patch0_dkG", "0", "-save", path])
+        if rc != 0:
+            raise RuntimeError("vesicle energy -save failed (%d): %s" % (rc, err.strip()[-300:]))
         with h5py.File(path, "r+") as f:  # the saved /kG (natural order: z rows, r columns) made linear in z
             z = (numpy.arange(2 * n) + 0.5) * 40.0 / (2 * n)
             f["kG"][...] = (-0.8 + 0.05 * (z - 20))[:, None] * numpy.ones((1, n))

@@ -291,7 +291,7 @@ def protein(runs, check):
           % (s["barrier_forward"], PROTEIN_PLAIN_FORWARD, s["barrier_backward"], s["neck_r0"]))
     far = runs.string(PROTEIN + ["-cells", "21,45", "-kG_patch0_center", "0,11", "-kG_patch0_radius", "2"], ranks=2 if runs.mpi else None)[0]
     dfar = max(abs(far["barrier_forward"] - DEMO_BARRIERS[0]), abs(far["barrier_backward"] - DEMO_BARRIERS[1]))
-    check(far["status"] == "converged" and dfar < 1e-6,
+    check(far["status"] == "converged" and far["kG_field"] == "patches" and dfar < 1e-6,
           "a patch far from the contact (the spheres' centre, 8 eps inside the membrane): barriers %.10f, %.10f, the demo's %.10f, %.10f to %.1e (need 1e-6)"
           % (far["barrier_forward"], far["barrier_backward"], DEMO_BARRIERS[0], DEMO_BARRIERS[1], dfar))
     # a patch of radius 5: the fused state splits again as its end relaxes (the linearized flow

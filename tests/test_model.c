@@ -58,8 +58,9 @@ static const Case wall_cases[] = {
 
 /* k_G / k varying across and along the membrane: a ball where the sphere meets the axis, a slab
  * about the sphere's equator (r-z); in 3D also a slab normal to x and a cylinder along y, so every
- * derivative of k is non-zero. All are even at the symmetry planes and 8 widths or more from the
- * other faces where the membrane is. The last, a patch of strength 0, is a constant. */
+ * derivative of k is non-zero. All are even at the symmetry planes; where one comes nearer the
+ * other faces than the command line's check allows (the 3D ball, 4 widths from z = 30), the
+ * membrane is far from that face. The last, a patch of strength 0, is a constant. */
 static const Case field_cases[] = {
   {"r-z sphere, k_G ball and slab", 2, SHAPE_SPHERE, {20, 44, 0}, {0, 22, 0}, {8, 0}, 0, 0.05, -1, {0, 0, 0}, 0, 1},
   {"3D sphere, k_G ball, slabs, cylinder", 3, SHAPE_SPHERE, {20, 20, 30}, {0, 0, 15}, {8, 0}, 0, 0, -1, {1, 1, 0}, 0, 2},

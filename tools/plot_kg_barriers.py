@@ -32,8 +32,9 @@ def run_row(folder):
             "center": o.get("-kG_patch0_center", "") if patch else "", "dkG": float(o.get("-kG_patch0_dkG", "0")) if patch else 0.0,
             "kG": float(o.get("-kG", "-1")), "status": s["status"], "index": s["saddle_index"], "forward": s["barrier_forward"],
             "backward": s["barrier_backward"], "kT": s["kappa_kT"], "neck_r0": s["neck_r0"], "iterations": s["iterations"],
-            # both ends of one topology: the fused end split again as it relaxed, no fused minimum
-            "fused": s["components_start"] != s["components_end"]}
+            # both ends of one topology: an end left its state as it relaxed (the fused end split
+            # again: both 2; the pair joined: both 1)
+            "fused": s["components_start"] != s["components_end"], "joined": s["components_start"] == 1}
 
 
 def table(rows):
@@ -46,7 +47,7 @@ def table(rows):
         if r["fused"]:
             b = "%.6f | %.6f | %.1f | %.1f | %s | %s" % (r["forward"], r["backward"], r["forward"] * kt, r["backward"] * kt, r0, r["index"])
         else:
-            b = "none: the fused end split again | | | | | "
+            b = "none: %s | | | | | " % ("the pair joined as it relaxed" if r["joined"] else "the fused end split again")
         print("| %s | %s | %s | %+g (%g) | %s | %d%s |" % (r["run"], size, r["center"], r["dkG"], r["kG"] + r["dkG"], b, r["iterations"],
                                                          "" if r["status"] == "converged" else " (" + r["status"] + ")"))
 
@@ -63,7 +64,7 @@ def figure(rows, out):
         fused = [r for r in pts if r["fused"]]
         for a, key in zip(ax, ("forward", "backward")):
             line = a.plot([r["dkG"] for r in fused], [r[key] for r in fused], "o-", label="patch radius %g eps" % rad)[0]
-            split = [r["dkG"] for r in pts if not r["fused"]]
+            split = [r["dkG"] for r in pts if not r["fused"] and not r["joined"]]
             if split and key == "backward":  # no fused minimum: no fission barrier
                 a.plot(split, [0] * len(split), "x", ms=9, color=line.get_color())
     for a, key in zip(ax, ("fusion (forward)", "fission (backward)")):

@@ -25,7 +25,8 @@ PetscErrorCode ModelSqrtWeights(EnergyModel *em, Vec sqw);
 /* The second variation: the exact linearization of DerivativesEvaluate's mu (mu_B + mu_G) and
  * dA/dphi about a base point, for the Newton step's Jacobian. d Psi_B = Lap v - W'' v,
  * d mu_B = c (Lap d Psi_B - W'' d Psi_B - W''' v Psi_B), d mu_G = -k_G c_G tr(adj(H) dH) (r-z:
- * det H = (phi_r / r)(phi_rr phi_zz - phi_rz^2)) or, with k_G's field, KGFieldTermVariation, d(dA/dphi) = c_A ((3 phi^2 - 1) v - Lap v). */
+ * det H = (phi_r / r)(phi_rr phi_zz - phi_rz^2)), d(dA/dphi) = c_A ((3 phi^2 - 1) v - Lap v).
+ * With k_G's field, d mu_G is KGFieldTermVariation's. */
 typedef struct {
   EnergyModel *em;
   Vec          phi, psi;             /* the base point and its Psi_B */

@@ -123,6 +123,8 @@ static PetscErrorCode StartString(Str *st, const char *dir, Scene *s0)
   PetscCall(PetscOptionsPop());
   PetscCall(PetscOptionsDestroy(&db));
   PetscCall(ierr);
+  /* the later stages are the scene's, with a constant k_G: a field here would mix the two */
+  PetscCheck(!s0->kG_field.on, comm, PETSC_ERR_USER_INPUT, "-ladder_start: its scene has k_G as a field, which the ladder does not carry to its stages; expected a constant -kG");
   PetscCall(PetscSNPrintf(sad, sizeof sad, "%s/saddle.h5", dir));
   PetscCall(StageDone(comm, dir, &done));
   PetscCheck(done, comm, PETSC_ERR_NOT_CONVERGED, "string: ladder: the first rung's string in %s did not converge", dir);

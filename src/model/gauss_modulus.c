@@ -91,7 +91,7 @@ static PetscErrorCode ReadPatch(MPI_Comm comm, const Scene *s, PetscInt i, Patch
 
 /* The mirror faces (all but the axis) reflect the field: a patch cut by one off its centre would
  * have a kink there that no derivative sees. The largest |dk/dn| over the face's points, times the
- * width over |dkG|, must be round-off: 1e-6 is 7.6 widths of the edge's tail. */
+ * width over |dkG|, must be round-off: 1e-6 is 7.25 widths of the edge's tail (2 exp(-2 d / w)). */
 static PetscErrorCode CheckEven(MPI_Comm comm, const Scene *s, const KGPatch *p)
 {
   const char *axes = s->dim == 2 ? "rz" : "xyz";
@@ -131,7 +131,7 @@ static PetscErrorCode WarnNarrowEdges(MPI_Comm comm, const Scene *s)
   for (int d = 0; d < s->dim; d++) hmax = PetscMax(hmax, s->domain[d] / s->cells[d]);
   for (PetscInt i = 0; i < s->kG_field.npatch; i++) {
     const KGPatch *p = &s->kG_field.patch[i];
-    if (p->width < (PATCH_EDGE_CELLS - 1e-9) * hmax) {
+    if (p->dkG != 0 && p->width < (PATCH_EDGE_CELLS - 1e-9) * hmax) {
       char msg[320]; /* snprintf: PETSc's printf writes %g of 3 as "3." */
       snprintf(msg, sizeof msg, "warning: -kG_patch%d_width: an edge of %g eps is %.2g cells; a path's energies across it need %g or more (finer -cells, or a wider edge)\n", (int)p->key, (double)p->width, (double)(p->width / hmax), PATCH_EDGE_CELLS);
       PetscCall(PetscFPrintf(comm, stderr, "%s", msg));
