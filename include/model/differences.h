@@ -49,3 +49,7 @@ PetscErrorCode DiffSetInput(Diff *D, Vec in, const PetscInt par[3]);
 PetscErrorCode DiffCompute(Diff *D, PetscInt dir, PetscInt order, Vec out);
 /* Both in one call. */
 PetscErrorCode DiffApply(Diff *D, Vec in, const PetscInt par[3], PetscInt dir, PetscInt order, Vec out);
+/* Every first and second derivative of u, even at every face (phi and k_G's field): d1, d2 along
+ * each of the dim directions and the mixed ones (1 in r-z, 3 in 3D) as D1 along one of D1 along
+ * another. */
+PetscErrorCode DiffAllDerivatives(Diff *D, PetscInt dim, Vec u, Vec d1[3], Vec d2[3], Vec mixed[3]);

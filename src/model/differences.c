@@ -438,6 +438,26 @@ static PetscErrorCode RightHandSideRuns(Diff *D, PetscInt d, PetscInt order, Pet
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+PetscErrorCode DiffAllDerivatives(Diff *D, PetscInt dim, Vec u, Vec d1[3], Vec d2[3], Vec mixed[3])
+{
+  const PetscInt even[3] = {1, 1, 1}, px[3] = {-1, 1, 1}, py[3] = {1, -1, 1};
+
+  PetscFunctionBeginUser;
+  PetscCall(DiffSetInput(D, u, even));
+  for (PetscInt d = 0; d < dim; d++) {
+    PetscCall(DiffCompute(D, d, 1, d1[d]));
+    PetscCall(DiffCompute(D, d, 2, d2[d]));
+  }
+  PetscCall(DiffSetInput(D, d1[0], px));
+  PetscCall(DiffCompute(D, 1, 1, mixed[0]));
+  if (dim == 3) {
+    PetscCall(DiffCompute(D, 2, 1, mixed[1]));
+    PetscCall(DiffSetInput(D, d1[1], py));
+    PetscCall(DiffCompute(D, 2, 1, mixed[2]));
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 PetscErrorCode DiffCompute(Diff *D, PetscInt dir, PetscInt order, Vec out)
 {
   PetscScalar *y;

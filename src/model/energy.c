@@ -64,24 +64,8 @@ PetscErrorCode EnergyModelDestroy(EnergyModel *em)
 /* phi_d, phi_dd and the mixed derivatives as D1 along one direction of D1 along another. */
 static PetscErrorCode ComputeDerivatives(EnergyModel *em, Vec phi)
 {
-  Grid          *g = em->grid;
-  Diff          *D = em->diff;
-  const PetscInt even[3] = {1, 1, 1};
-
   PetscFunctionBeginUser;
-  PetscCall(DiffSetInput(D, phi, even));
-  for (PetscInt d = 0; d < g->dim; d++) {
-    PetscCall(DiffCompute(D, d, 1, em->d1[d]));
-    PetscCall(DiffCompute(D, d, 2, em->d2[d]));
-  }
-  const PetscInt px[3] = {-1, 1, 1}, py[3] = {1, -1, 1};
-  PetscCall(DiffSetInput(D, em->d1[0], px));
-  PetscCall(DiffCompute(D, 1, 1, em->mixed[0]));
-  if (g->dim == 3) {
-    PetscCall(DiffCompute(D, 2, 1, em->mixed[1]));
-    PetscCall(DiffSetInput(D, em->d1[1], py));
-    PetscCall(DiffCompute(D, 2, 1, em->mixed[2]));
-  }
+  PetscCall(DiffAllDerivatives(em->diff, em->grid->dim, phi, em->d1, em->d2, em->mixed));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

@@ -204,22 +204,9 @@ static PetscErrorCode FromPatches(const Scene *s, Grid *g, KGField *kf)
 /* A file's field, differenced as phi is (even at every face): the mixed derivatives are D1 of D1. */
 static PetscErrorCode FromFile(const Scene *s, Grid *g, Diff *D, KGField *kf)
 {
-  const PetscInt even[3] = {1, 1, 1}, px[3] = {-1, 1, 1}, py[3] = {1, -1, 1};
-
   PetscFunctionBeginUser;
   PetscCall(FieldRead(g, s->kG_field.file, "kG", kf->k));
-  PetscCall(DiffSetInput(D, kf->k, even));
-  for (PetscInt d = 0; d < g->dim; d++) {
-    PetscCall(DiffCompute(D, d, 1, kf->d1[d]));
-    PetscCall(DiffCompute(D, d, 2, kf->d2[d]));
-  }
-  PetscCall(DiffSetInput(D, kf->d1[0], px));
-  PetscCall(DiffCompute(D, 1, 1, kf->mixed[0]));
-  if (g->dim == 3) {
-    PetscCall(DiffCompute(D, 2, 1, kf->mixed[1]));
-    PetscCall(DiffSetInput(D, kf->d1[1], py));
-    PetscCall(DiffCompute(D, 2, 1, kf->mixed[2]));
-  }
+  PetscCall(DiffAllDerivatives(D, g->dim, kf->k, kf->d1, kf->d2, kf->mixed));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
