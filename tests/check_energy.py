@@ -206,9 +206,9 @@ def kg_field(vesicle, check):
             f["kG"][...] = (-0.8 + 0.05 * (z - 20))[:, None] * numpy.ones((1, n))
         lin = energy(vesicle, grid + ["-kG_file", path])
         const = energy(vesicle, grid)
-        said.append(lin["kG_field"])
+        said.append((lin["kG_field"], lin["kG"]))
         worst = max(worst, abs(lin["E_G"] / const["E_G"] - 0.8))
-    check(said == ["file"] * 3, "k_G field from a file: the energy says so (%s)" % said)
+    check(said == [("file", None)] * 3, "k_G field from a file: the energy says so, and prints no constant k_G (%s)" % said)
     check(worst < 1e-13, "k_G field from a file, linear -0.8 + 0.05 (z - z_c) on a sphere: E_G / E_G(-1) - 0.8 at most %.1e on 3 grids (need < 1e-13)" % worst)
     shutil.rmtree(tmp)
     # an edge on fewer than 3 cells is warned, once, naming the key; on 3 it runs silent

@@ -253,7 +253,12 @@ def ladder(vesicle, mpi, top, check):
 
 def bad_input(vesicle, mpi, top, check):
     """Each mistake: one line naming the key, exit 2, and no output folder."""
+    patched = os.path.join(top, "patched.opts")  # the first rung's scene with a k_G patch: refused before it runs
+    with open(DEMO) as f, open(patched, "w") as g:
+        g.write(f.read() + "\n-kG_patch0_type ball\n-kG_patch0_radius 4\n-kG_patch0_dkG 0.5\n")
     cases = [
+        ("a first rung with a k_G field", TRACE[:TRACE.index("-ladder_start") + 1] + [patched] + TRACE[TRACE.index("-ladder_start") + 2:],
+         "-ladder_start: its scene has k_G as a field"),
         ("no first rung", ["-options_file", DEMO, "-path", "trace"], "-ladder_start: expected the scene file"),
         ("a missing start", ["-options_file", DEMO, "-path", "trace", "-ladder_start", "/no/such.opts"], "-ladder_start: cannot read"),
         ("a rung above the scene", TRACE + ["-ladder", "12"], "-ladder: expected radii below the scene's"),

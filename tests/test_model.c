@@ -868,41 +868,42 @@ static PetscErrorCode GaussianHessian(const Case *cs, PetscReal hgap[3])
 }
 
 /* A field of one patch of strength 0 against the constant: E, mu and H eta the same to round-off,
- * through the field's own code (KGFieldTerm with grad k = 0 is -24 k det H). */
-static PetscErrorCode FieldConstant(void)
+ * through the field's own code (KGFieldTerm with grad k = 0 is -24 k det H), measured against
+ * the Gaussian parts alone (the constant's less the k_G = 0 model's), r-z and 3D. E_G sums the
+ * rounded products k_i Psi_i over 1e5 cells (3D) where Psi changes sign: round-off of 1e-14. */
+static PetscErrorCode FieldConstant(const Case *cs)
 {
-  Case            cf = field_cases[0], cc;
-  Fixture         M, Mc;
-  SecondVariation sv, svc;
-  Vec             H, Hc;
+  Case            cf = *cs, cc, c0;
+  Fixture         M[3];
+  SecondVariation sv[3];
+  Vec             H[3];
   PetscReal       dmu, nmu, dH, nH;
 
   PetscFunctionBeginUser;
-  cf.field = 3, cf.kG = -0.7, cc = cf, cc.field = 0;
-  PetscCall(FixtureCreate(&cf, 0.5, &M));
-  PetscCall(FixtureCreate(&cc, 0.5, &Mc));
-  PetscCall(SecondVariationCreate(&M.m.em, &sv));
-  PetscCall(SecondVariationCreate(&Mc.m.em, &svc));
-  PetscCall(VecDuplicate(M.phi, &H));
-  PetscCall(VecDuplicate(M.phi, &Hc));
-  PetscCall(SecondVariationSetBase(&sv, M.phi));
-  PetscCall(SecondVariationSetBase(&svc, Mc.phi));
-  PetscCall(SecondVariationApply(&sv, M.eta, H, NULL));
-  PetscCall(SecondVariationApply(&svc, Mc.eta, Hc, NULL));
-  PetscCall(VecNorm(Mc.dv.muE, NORM_INFINITY, &nmu));
-  PetscCall(VecAXPY(M.dv.muE, -1.0, Mc.dv.muE));
-  PetscCall(VecNorm(M.dv.muE, NORM_INFINITY, &dmu));
-  PetscCall(VecNorm(Hc, NORM_INFINITY, &nH));
-  PetscCall(VecAXPY(H, -1.0, Hc));
-  PetscCall(VecNorm(H, NORM_INFINITY, &dH));
-  PetscReal dE = PetscAbsReal(M.e.EG - Mc.e.EG) / PetscAbsReal(Mc.e.EG);
-  Check((PetscBool)(dE < 1e-14 && dmu < 1e-13 * nmu && dH < 1e-13 * nH), "k_G field of a constant (one patch of strength 0, k_G = -0.7) against the constant: E_G %.1e, mu %.1e, H eta %.1e relative (need < 1e-14, 1e-13, 1e-13)", (double)dE, (double)(dmu / nmu), (double)(dH / nH));
-  PetscCall(VecDestroy(&H));
-  PetscCall(VecDestroy(&Hc));
-  PetscCall(SecondVariationDestroy(&sv));
-  PetscCall(SecondVariationDestroy(&svc));
-  PetscCall(FixtureDestroy(&M));
-  PetscCall(FixtureDestroy(&Mc));
+  cf.field = 3, cf.kG = -0.7, cc = cf, cc.field = 0, c0 = cc, c0.kG = 0;
+  const Case *which[3] = {&cf, &cc, &c0};
+  for (int k = 0; k < 3; k++) {
+    PetscCall(FixtureCreate(which[k], 0.5, &M[k]));
+    PetscCall(SecondVariationCreate(&M[k].m.em, &sv[k]));
+    PetscCall(VecDuplicate(M[k].phi, &H[k]));
+    PetscCall(SecondVariationSetBase(&sv[k], M[k].phi));
+    PetscCall(SecondVariationApply(&sv[k], M[k].eta, H[k], NULL));
+  }
+  PetscCall(VecAXPY(M[0].dv.muE, -1.0, M[1].dv.muE)); /* the field's against the constant's */
+  PetscCall(VecAXPY(H[0], -1.0, H[1]));
+  PetscCall(VecAXPY(M[1].dv.muE, -1.0, M[2].dv.muE)); /* the constant's Gaussian parts */
+  PetscCall(VecAXPY(H[1], -1.0, H[2]));
+  PetscCall(VecNorm(M[0].dv.muE, NORM_INFINITY, &dmu));
+  PetscCall(VecNorm(M[1].dv.muE, NORM_INFINITY, &nmu));
+  PetscCall(VecNorm(H[0], NORM_INFINITY, &dH));
+  PetscCall(VecNorm(H[1], NORM_INFINITY, &nH));
+  PetscReal dE = PetscAbsReal(M[0].e.EG - M[1].e.EG) / PetscAbsReal(M[1].e.EG);
+  Check((PetscBool)(dE < 1e-13 && dmu < 1e-13 * nmu && dH < 1e-13 * nH), "k_G field of a constant, %s (one patch of strength 0, k_G = -0.7) against the constant: E_G %.2e, mu_G %.2e, H_G eta %.2e relative (need < 1e-13)", cs->dim == 3 ? "3D" : "r-z", (double)dE, (double)(dmu / nmu), (double)(dH / nH));
+  for (int k = 0; k < 3; k++) {
+    PetscCall(VecDestroy(&H[k]));
+    PetscCall(SecondVariationDestroy(&sv[k]));
+    PetscCall(FixtureDestroy(&M[k]));
+  }
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -962,7 +963,7 @@ static PetscErrorCode TestKGField(void)
     Check((PetscBool)(PetscMin(p1, p2) >= 1.9 && hgap[2] < 1e-4), "k_G field %-36s d mu_G: |FD - H_G eta| / |H_G eta| = %.2e %.2e %.2e at e = 4e-3, 2e-3, 1e-3, orders %.2f %.2f (need >= 1.9, last < 1e-4)", field_cases[c].name, (double)hgap[0], (double)hgap[1], (double)hgap[2], (double)p1, (double)p2);
   }
   for (size_t c = 0; c < sizeof field_cases / sizeof field_cases[0]; c++) PetscCall(FieldFromFile(&field_cases[c]));
-  PetscCall(FieldConstant());
+  for (size_t c = 0; c < sizeof field_cases / sizeof field_cases[0]; c++) PetscCall(FieldConstant(&field_cases[c]));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

@@ -9,9 +9,15 @@ tanh(d / sqrt 2) encodes (in eps; |phi| clipped below 1), the new field is tanh(
 interface, so its bilinear interpolation is accurate where the profile matters. Only the start
 changes: the constraint targets are the caller's (-A0, -V0 of the larger vesicle's own start).
 
+With --scale 1 the same shape moves onto a finer grid. SRC may be a string's string.h5: then DST is
+a folder, each image_NNN becomes DST/image_NNN.h5, and the list -init_path takes is printed (a
+converged path refined as the first path of the finer grid's string).
+
 usage: /usr/bin/python3 tools/rescale_field.py SRC.h5 DST.h5 --scale 2 --cells NR,NZ --domain LR,LZ
+       /usr/bin/python3 tools/rescale_field.py RUN/string.h5 DIR --scale 1 --cells NR,NZ --domain LR,LZ
 The output holds /phi with the grid attributes -init checks (geometry, cellsN, domainN).
 """
+import os
 import argparse
 import sys
 
@@ -38,6 +44,28 @@ def bilinear(f, xs, ys, x, y):
             + a * b * f[j0 + 1, i0 + 1])
 
 
+def rescale(ds, scale, cells, domain):
+    """The field of dataset ds (with its grid attributes) on the target grid, and its geometry."""
+    if ds.ndim != 2:
+        sys.exit(f"rescale_field: {ds.file.filename}: {ds.name} is {ds.ndim}-dimensional; r-z (2D) fields only")
+    phi = ds[...]
+    src_cells = [int(ds.attrs[f"cells{d}"]) for d in range(2)]
+    src_domain = [float(ds.attrs[f"domain{d}"]) for d in range(2)]
+    d = np.sqrt(2) * np.arctanh(np.clip(phi, -CLIP, CLIP))
+    r, z = np.meshgrid(centers(cells[0], domain[0]), centers(cells[1], domain[1]))
+    ds_ = bilinear(d, centers(src_cells[0], src_domain[0]), centers(src_cells[1], src_domain[1]), r / scale, z / scale)
+    return np.tanh(scale * ds_ / np.sqrt(2)), ds.attrs["geometry"], src_cells
+
+
+def write(path, phi, geometry, cells, domain):
+    with h5py.File(path, "w") as f:
+        o = f.create_dataset("phi", data=phi)
+        o.attrs["geometry"] = np.bytes_(geometry)
+        for k in range(2):
+            o.attrs[f"cells{k}"] = cells[k]
+            o.attrs[f"domain{k}"] = domain[k]
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("src")
@@ -51,24 +79,22 @@ def main():
     if len(cells) != 2 or len(domain) != 2 or a.scale <= 0:
         sys.exit("rescale_field: expected --cells NR,NZ --domain LR,LZ (r-z fields) and --scale > 0")
     with h5py.File(a.src, "r") as f:
-        ds = f["phi"]
-        if ds.ndim != 2:
-            sys.exit(f"rescale_field: {a.src}: /phi is {ds.ndim}-dimensional; r-z (2D) fields only")
-        phi = ds[...]
-        geometry = ds.attrs["geometry"]
-        src_cells = [int(ds.attrs[f"cells{d}"]) for d in range(2)]
-        src_domain = [float(ds.attrs[f"domain{d}"]) for d in range(2)]
-    d = np.sqrt(2) * np.arctanh(np.clip(phi, -CLIP, CLIP))
-    r, z = np.meshgrid(centers(cells[0], domain[0]), centers(cells[1], domain[1]))
-    ds_ = bilinear(d, centers(src_cells[0], src_domain[0]), centers(src_cells[1], src_domain[1]), r / a.scale, z / a.scale)
-    out = np.tanh(a.scale * ds_ / np.sqrt(2))
-    with h5py.File(a.dst, "w") as f:
-        o = f.create_dataset("phi", data=out)
-        o.attrs["geometry"] = np.bytes_(geometry)
-        for k in range(2):
-            o.attrs[f"cells{k}"] = cells[k]
-            o.attrs[f"domain{k}"] = domain[k]
-    print(f"rescale_field: {a.src} ({src_cells[0]} x {src_cells[1]}) scaled {a.scale:g}-fold onto {cells[0]} x {cells[1]}: {a.dst}")
+        images = sorted(k for k in f if k.startswith("image_"))
+        if "phi" in f:
+            phi, geometry, src = rescale(f["phi"], a.scale, cells, domain)
+            write(a.dst, phi, geometry, cells, domain)
+            print(f"rescale_field: {a.src} ({src[0]} x {src[1]}) scaled {a.scale:g}-fold onto {cells[0]} x {cells[1]}: {a.dst}")
+            return
+        if not images:
+            sys.exit(f"rescale_field: {a.src}: expected /phi (a field) or image_NNN datasets (a string's string.h5)")
+        os.makedirs(a.dst, exist_ok=True)
+        paths = []
+        for name in images:
+            phi, geometry, src = rescale(f[name], a.scale, cells, domain)
+            paths.append(os.path.join(a.dst, name + ".h5"))
+            write(paths[-1], phi, geometry, cells, domain)
+    print(f"rescale_field: {a.src}: {len(images)} images ({src[0]} x {src[1]}) scaled {a.scale:g}-fold onto {cells[0]} x {cells[1]} in {a.dst}; for the string:")
+    print("  -init_path " + ",".join(paths))
 
 
 if __name__ == "__main__":

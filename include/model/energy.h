@@ -12,6 +12,8 @@
 #define MODEL_BENDING_C (3 / (2 * PETSC_SQRT2) / (8 * PETSC_PI))
 /* E_G = k_G / k times this times the quadrature of Psi_G = 2 g^T adj(H) g, in units of 8 pi k */
 #define MODEL_GAUSS_C (35 / (16 * PETSC_SQRT2) / (8 * PETSC_PI))
+/* and E_G's first variation: mu_G = -k_G / k times this times det H (src/README.md, "The model and its discretization") */
+#define MODEL_GAUSS_MU_C (105 / (2 * PETSC_SQRT2) / (8 * PETSC_PI))
 
 /* W''(phi) = 3 phi^2 - 1 + 2 sqrt 2 m phi: the bulk potential's curvature in Psi_B's derivative
  * and in the linearized step's operator. */

@@ -14,6 +14,12 @@ static inline const char *GaussModulusKind(const GaussModulus *f)
 {
   return f->file[0] ? "file" : f->npatch ? "patches" : "none";
 }
+/* The constant k_G / k the summaries print: the base the patches add to; NaN (JSON null) under a
+ * file, whose field replaces it. */
+static inline PetscReal GaussModulusConstant(const GaussModulus *f, PetscReal kG)
+{
+  return f->file[0] ? (PetscReal)NAN : kG;
+}
 /* The patches' k_G / k at the point x of the grid (r-z: (r, z)) with its gradient and Hessian in
  * the 3D frame KGFrame uses. */
 void GaussModulusAt(const Scene *s, const PetscReal x[3], PetscReal *k, PetscReal gk[3], PetscReal K[6]);

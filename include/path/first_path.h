@@ -31,6 +31,7 @@ typedef struct {
   ProteinUnits units;                       /* -kappa_kT, -eps_nm: the barriers in k_BT, the neck in nm */
   PetscInt   merge_steps;                   /* the built-in path's merge: largest number of steps */
   PetscReal  merge_rtol;                    /* and its residual, relative to its peak after the merge */
+  PetscReal  progress;                      /* seconds between the merge's progress lines (the caller's -progress; 0: none) */
   PetscInt   napart;                        /* -init_apart: separated pairs before the path, */
   PetscReal  apart[STRING_MAX_APART];        /* moved apart by these distances, largest first */
   PetscInt   nfiles;                        /* -init_path: the files, in path order (0: built in) */

@@ -148,17 +148,19 @@ PetscErrorCode NeckMeasure(EnergyModel *em, const Scene *s, Vec phi, Vec dens, N
     Neck               loc = {PETSC_FALSE, 0, 0, {0, 0}, 0, 0};
     for (int k = 0; k < nin; k++) PetscCall(VecGetArrayRead(all[k], &a[k]));
     w.phi = a[0], w.g0 = a[2], w.g1 = a[3];
-    PetscCall(PetscMalloc3(w.N1, &w.r, w.N1, &w.e, w.N1, &w.ek));
+    PetscCall(PetscMalloc2(w.N1, &w.r, w.N1, &w.e));
+    if (wk) PetscCall(PetscMalloc1(w.N1, &w.ek));
     for (PetscInt j = 0; j < w.N1; j++) {
-      w.e[j] = w.ek[j] = 0;
+      w.e[j] = 0;
       for (PetscInt i = 0; i < w.N0; i++) w.e[j] += a[1][j * w.N0 + i];
-      for (PetscInt i = 0; wk && i < w.N0; i++) w.ek[j] += a[4][j * w.N0 + i];
+      if (!wk) continue;
+      w.ek[j] = 0;
+      for (PetscInt i = 0; i < w.N0; i++) w.ek[j] += a[4][j * w.N0 + i];
     }
-    PetscReal *ek = w.ek;
-    if (!wk) w.ek = NULL;
     Analyse(&w, s->kG, s->symmetry[1], &loc);
     res[0] = loc.found, res[1] = loc.r, res[2] = loc.z, res[3] = loc.Z[0], res[4] = loc.Z[1], res[5] = loc.EG, res[6] = loc.EGsharp;
-    PetscCall(PetscFree3(w.r, w.e, ek));
+    PetscCall(PetscFree2(w.r, w.e));
+    PetscCall(PetscFree(w.ek));
     for (int k = 0; k < nin; k++) PetscCall(VecRestoreArrayRead(all[k], &a[k]));
   }
   PetscCallMPI(MPI_Bcast(res, 7, MPIU_REAL, 0, g->comm));

@@ -5,6 +5,7 @@
 #include "model/scene.h"
 #include "model/model.h"
 #include "model/shapes.h"
+#include "run/output.h"
 #include "model/field_io.h"
 #include <stdio.h>
 #include <unistd.h>
@@ -47,7 +48,7 @@ static PetscErrorCode Report(MPI_Comm comm, const Scene *s, const Energies *e, P
   else if (s->kG_field.on) snprintf(kg, sizeof kg, "k_G/k a field of %s", field);
   else snprintf(kg, sizeof kg, "k_G/k = %g", (double)s->kG);
   if (json) {
-    char cells[128] = "", dom[128] = "", sym[64] = "", b[64];
+    char cells[128] = "", dom[128] = "", sym[64] = "", b[64], kgc[32];
     for (int d = 0; d < s->dim; d++) {
       snprintf(b, sizeof b, "%s%d", d ? ", " : "", (int)s->cells[d]);
       PetscCall(PetscStrlcat(cells, b, sizeof cells));
@@ -59,10 +60,10 @@ static PetscErrorCode Report(MPI_Comm comm, const Scene *s, const Energies *e, P
       }
     }
     snprintf(out, sizeof out,
-             "{\"command\": \"energy\", \"geometry\": \"%s\", \"fd\": \"%s\", \"quadrature\": \"%s\", \"kG\": %.17g, %s\"m\": %.17g, "
+             "{\"command\": \"energy\", \"geometry\": \"%s\", \"fd\": \"%s\", \"quadrature\": \"%s\", \"kG\": %s, %s\"m\": %.17g, "
              "\"cells\": [%s], \"domain\": [%s], \"symmetry\": [%s], \"ranks\": %d, "
              "\"E_B\": %.17g, \"E_G\": %.17g, \"E\": %.17g, \"A\": %.17g, \"V\": %.17g, \"v\": %.17g, %s\"wall_s\": %.6g, \"cells_per_s\": %.6g}\n",
-             GeometryNames[s->geometry], FDSchemeNames[s->fd], QuadratureNames[s->quadrature], (double)s->kG, kg, (double)s->m, cells, dom, sym, size, (double)e->EB, (double)e->EG, (double)e->E, (double)e->A, (double)e->V, (double)e->v, walls, wall,
+             GeometryNames[s->geometry], FDSchemeNames[s->fd], QuadratureNames[s->quadrature], JsonNumber(kgc, sizeof kgc, GaussModulusConstant(&s->kG_field, s->kG)), kg, (double)s->m, cells, dom, sym, size, (double)e->EB, (double)e->EG, (double)e->E, (double)e->A, (double)e->V, (double)e->v, walls, wall,
              ncells / wall);
   } else {
     snprintf(out, sizeof out,

@@ -244,7 +244,7 @@ static PetscErrorCode WriteSummary(Relax *rx, const char *status)
   const Constraints *c = &rx->im.con;
   const RunState    *rs = &rx->run.rs;
   PetscInt           ncomp;
-  char               text[8192], cells[64], b[17][32], index[2048], walls[256] = "", hold[256];
+  char               text[8192], cells[64], b[18][32], index[2048], walls[256] = "", hold[256];
   PetscReal          togo, tau;
 
   PetscFunctionBeginUser;
@@ -258,12 +258,12 @@ static PetscErrorCode WriteSummary(Relax *rx, const char *status)
            "%s%s \"A0\": %.17g, \"V0\": %.17g, \"dA_rel\": %s, \"dV_rel\": %s, \"gamma\": %s, \"dp\": %s,\n"
            " \"euler\": %s, \"components\": %d, \"residual\": %s, \"steps\": %d, \"t\": %.17g, \"wall_s\": %.3f,\n"
            " \"solver_its_per_step\": %.3f, \"energy_increases\": %d, \"projection_misses\": %d, \"step\": \"%s\", \"constraint_method\": \"%s\", \"dt\": %.17g, \"mobility\": %.17g, \"beta\": %.17g, \"M1\": %.17g, \"M2\": %.17g,\n"
-           " \"geometry\": \"%s\", \"cells\": [%s], \"fd\": \"%s\", \"kG\": %.17g, \"kG_field\": \"%s\", \"m\": %.17g, \"solver\": \"%s\",\n"
+           " \"geometry\": \"%s\", \"cells\": [%s], \"fd\": \"%s\", \"kG\": %s, \"kG_field\": \"%s\", \"m\": %.17g, \"solver\": \"%s\",\n"
            " \"anderson\": %d, \"anderson_restarts\": %d, \"model_s\": %.3f, \"solve_s\": %.3f, \"E_to_go\": %s, \"tau_to_go\": %s%s}\n",
            status, JsonNumber(b[0], 32, e->E), JsonNumber(b[1], 32, rx->im.Eaug), JsonNumber(b[2], 32, e->EB), JsonNumber(b[3], 32, e->EG), JsonNumber(b[4], 32, e->A), JsonNumber(b[5], 32, e->V), JsonNumber(b[6], 32, e->v), walls, JsonCentroid(hold, sizeof hold, c, rx->s.dim, c->f), (double)c->A0, (double)c->V0, JsonNumber(b[7], 32, c->area ? e->A / c->A0 - 1 : 0),
            JsonNumber(b[8], 32, c->volume ? e->V / c->V0 - 1 : 0), JsonNumber(b[9], 32, c->gamma), JsonNumber(b[10], 32, c->dp), JsonNumber(b[11], 32, TopologyEuler(e->EGunit)), (int)ncomp, JsonNumber(b[12], 32, rx->im.resnorm), (int)rs->step, (double)rs->t, RunWall(&rx->run),
            rs->step ? (double)rs->its_total / rs->step : 0.0, (int)rs->increases, (int)rs->misses, rx->so.method->name, ConstraintMethodNames[c->method], (double)rx->so.dt, (double)rx->so.M, (double)rx->so.beta, (double)c->M1, (double)c->M2, GeometryNames[rx->s.geometry], cells,
-           FDSchemeNames[rx->s.fd], (double)rx->s.kG, GaussModulusKind(&rx->s.kG_field), (double)rx->s.m, HelmholtzSolverNames[rx->ctx.opt.solver], (int)rx->so.anderson, (int)rx->im.acc.restarts, rx->ctx.t_model, rx->ctx.t_solve, JsonNumber(b[13], 32, togo), JsonNumber(b[14], 32, tau), index);
+           FDSchemeNames[rx->s.fd], JsonNumber(b[17], 32, GaussModulusConstant(&rx->s.kG_field, rx->s.kG)), GaussModulusKind(&rx->s.kG_field), (double)rx->s.m, HelmholtzSolverNames[rx->ctx.opt.solver], (int)rx->so.anderson, (int)rx->im.acc.restarts, rx->ctx.t_model, rx->ctx.t_solve, JsonNumber(b[13], 32, togo), JsonNumber(b[14], 32, tau), index);
   PetscCall(OutputWriteText(&rx->run.out, "summary.json", text));
   PetscFunctionReturn(PETSC_SUCCESS);
 }

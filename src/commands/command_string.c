@@ -424,7 +424,7 @@ static PetscErrorCode WriteSummary(Str *st, const char *status)
   PetscInt            n = st->n, img = 0;
   PetscReal           ng = 0, Es = 0, as = 0, rs = 0, dA, dV, dG, kT = 8 * PETSC_PI * st->str.units.kappa_kT;
   PetscReal           E0 = st->im[0].e.E, E1 = st->im[n - 1].e.E;
-  char                text[8192], b[25][32], kappa[32], cells[64], lam[1536] = "", hold[256], dg[64] = "";
+  char                text[8192], b[26][32], kappa[32], cells[64], lam[1536] = "", hold[256], dg[64] = "";
   const PathAnalysis *pa = &st->pa;
   PetscReal           none = (PetscReal)NAN, eps = st->str.units.eps_nm;
   /* the separated pair: a string's first image with -init_apart, a traced path's drawn pair */
@@ -447,13 +447,13 @@ static PetscErrorCode WriteSummary(Str *st, const char *status)
            " \"components_start\": %d, \"components_end\": %d, \"dA_rel\": %s, \"dV_rel\": %s, \"A0\": %.17g, \"V0\": %.17g,\n"
            "%s%s \"iterations\": %d, \"t\": %.17g, \"normal_gradient_max\": %s, \"residual\": %s, \"motion\": %s, \"length\": %s, \"wall_s\": %.3f, \"setup_s\": %.3f, \"projection_misses\": %d,\n"
            " \"images\": %d, \"rank_groups\": %d, \"reparam\": \"%s\", \"ends\": \"%s\", \"step\": \"%s\", \"constraint_method\": \"%s\", \"dt\": %.17g, \"mobility\": %.17g,\n"
-           " \"geometry\": \"%s\", \"cells\": [%s], \"kG\": %.17g, \"kG_field\": \"%s\", \"m\": %.17g, \"solver\": \"%s\", \"model_s\": %.3f, \"solve_s\": %.3f,\n"
+           " \"geometry\": \"%s\", \"cells\": [%s], \"kG\": %s, \"kG_field\": \"%s\", \"m\": %.17g, \"solver\": \"%s\", \"model_s\": %.3f, \"solve_s\": %.3f,\n"
            " \"eps_nm\": %.17g, \"E_G_neck_max\": %s, \"neck_r0\": %s, \"neck_r_max\": %s, \"delta_r_nm\": %s, \"f_p_pN\": %s,\n"
            " \"saddle_index\": %s, \"saddle_eigenvalues\": [%s], \"path\": \"%s\", \"path_s\": %.3f, \"E_separated\": %s, \"barrier_forward_separated\": %s}\n",
            status, JsonNumber(b[0], 32, E0), JsonNumber(b[1], 32, E1), JsonNumber(b[2], 32, Es), JsonNumber(b[3], 32, as), (int)img, JsonNumber(b[4], 32, rs), sm->climber >= 0 ? "true" : "false", JsonNumber(b[5], 32, Es - E0), JsonNumber(b[6], 32, Es - E1), (double)st->str.units.kappa_kT,
            JsonNumber(b[7], 32, (Es - E0) * kT), JsonNumber(b[8], 32, (Es - E1) * kT), (int)Fig(st, F_COMPONENTS, 0), (int)Fig(st, F_COMPONENTS, n - 1), JsonNumber(b[9], 32, dA), JsonNumber(b[10], 32, dV), (double)st->im[0].con.A0, (double)st->im[0].con.V0, dg, JsonCentroid(hold, sizeof hold, &st->im[img].con, st->s.dim, st->im[img].con.f), (int)st->run.rs.step,
            (double)st->run.rs.t, JsonNumber(b[14], 32, ng), JsonNumber(b[11], 32, sm->res_max), JsonNumber(b[12], 32, sm->motion), JsonNumber(b[13], 32, sm->length), RunWall(&st->run), st->setup_s, (int)st->run.rs.misses, (int)n, (int)st->ngroups, PathInterpNames[st->str.interp], StringEndsNames[st->str.ends],
-           st->so.method->name, ConstraintMethodNames[st->co.method], (double)st->so.dt, (double)st->so.M, GeometryNames[st->s.geometry], cells, (double)st->s.kG, GaussModulusKind(&st->s.kG_field), (double)st->s.m, HelmholtzSolverNames[st->ctx.opt.solver], st->ctx.t_model,
+           st->so.method->name, ConstraintMethodNames[st->co.method], (double)st->so.dt, (double)st->so.M, GeometryNames[st->s.geometry], cells, JsonNumber(b[25], 32, GaussModulusConstant(&st->s.kG_field, st->s.kG)), GaussModulusKind(&st->s.kG_field), (double)st->s.m, HelmholtzSolverNames[st->ctx.opt.solver], st->ctx.t_model,
            st->ctx.t_solve, (double)eps, JsonNumber(b[15], 32, pa->neck ? pa->EGneck_max : none), JsonNumber(b[16], 32, pa->neck ? pa->pc.r0_nm / eps : none), JsonNumber(b[17], 32, pa->neck ? pa->pc.rmax_nm / eps : none), JsonNumber(b[18], 32, pa->neck ? pa->pc.delta_r_nm : none),
            JsonNumber(b[19], 32, pa->neck ? pa->pc.fp_mean_pN : none), st->index_k && sm->climber >= 0 && st->ix.nconv ? JsonNumber(b[20], 32, (PetscReal)st->ix.index) : "null", lam, StringPathNames[st->tp.kind], st->path_s, JsonNumber(b[22], 32, Esep), JsonNumber(b[23], 32, Es - Esep));
   PetscCall(OutputWriteText(&st->run.out, "summary.json", text));
@@ -819,6 +819,7 @@ static PetscErrorCode SetUp(MPI_Comm comm, Str *st)
   if (st->tp.kind == STRING_PATH_TRACE) PetscFunctionReturn(SetUpTrace(comm, st, &ro));
   if (ro.restart) PetscCall(ReadCheckpoint(st));
   else { /* its ends first: the constraints' targets are the start's, the ends relax from them */
+    st->str.progress = ro.progress;
     PetscCall(StringFirstStates(comm, &st->s, &st->str, &st->so, &st->m.g, &st->pm, st->phi[0], &first));
     PetscCall(VecCopy(first.v[0], st->phi[0]));
     PetscCall(VecCopy(first.v[first.n - 1], st->phi[st->n - 1]));

@@ -25,6 +25,26 @@ const char *const StringPathNames[] = {"string", "trace", NULL};
  * moves the field by less than this fraction of its norm: Newton's last steps are quadratic */
 #define STAGE_RTOL   1e-6
 #define STAGE_MOTION 1e-9
+/* The later stages are the scene's, with a constant k_G: a field in the first rung's scene would
+ * mix the two. Read from the file's keys before anything runs (the rung's scene itself is read
+ * only after its string, which records the keys it has not yet read). */
+static PetscErrorCode RefuseStartField(MPI_Comm comm, const char *file)
+{
+  PetscOptions db;
+  char        *all;
+  PetscBool    field;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscOptionsCreate(&db));
+  PetscCall(PetscOptionsInsertFile(comm, db, file, PETSC_TRUE));
+  PetscCall(PetscOptionsGetAll(db, &all));
+  field = (PetscBool)(strstr(all, "-kG_patch") || strstr(all, "-kG_file"));
+  PetscCall(PetscFree(all));
+  PetscCall(PetscOptionsDestroy(&db));
+  USER_CHECK(!field, "-ladder_start: its scene has k_G as a field (-kG_patch or -kG_file), which the ladder does not carry to its stages; expected a constant -kG");
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 /* a traced point's Newton: each point is started near its answer, so its first pseudo-time step
  * is Newton's own */
 #define TRACE_POINT_DT 1e10
@@ -47,6 +67,7 @@ PetscErrorCode TracePathOptionsFromOptions(MPI_Comm comm, const Scene *s, TraceP
     USER_CHECK(fp, "-ladder_start: cannot read '%s'", o->start);
     fclose(fp);
   }
+  PetscCall(RefuseStartField(comm, o->start));
   PetscCall(OptGetRealList(comm, "-ladder", LADDER_MAX, o->ladder, &o->nladder, NULL));
   for (PetscInt k = 0; k < o->nladder; k++) {
     USER_CHECK(o->ladder[k] > 0 && o->ladder[k] < s->shapes[0].radius[0], "-ladder: expected radii below the scene's (%g), got %g", (double)s->shapes[0].radius[0], (double)o->ladder[k]);
@@ -123,8 +144,6 @@ static PetscErrorCode StartString(Str *st, const char *dir, Scene *s0)
   PetscCall(PetscOptionsPop());
   PetscCall(PetscOptionsDestroy(&db));
   PetscCall(ierr);
-  /* the later stages are the scene's, with a constant k_G: a field here would mix the two */
-  PetscCheck(!s0->kG_field.on, comm, PETSC_ERR_USER_INPUT, "-ladder_start: its scene has k_G as a field, which the ladder does not carry to its stages; expected a constant -kG");
   PetscCall(PetscSNPrintf(sad, sizeof sad, "%s/saddle.h5", dir));
   PetscCall(StageDone(comm, dir, &done));
   PetscCheck(done, comm, PETSC_ERR_NOT_CONVERGED, "string: ladder: the first rung's string in %s did not converge", dir);

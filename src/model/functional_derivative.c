@@ -98,7 +98,7 @@ static PetscErrorCode PointTerms(EnergyModel *em, Vec phi, Vec psi, Vec gG, Vec 
   Grid              *g = em->grid;
   const PetscScalar *f, *g0, *h00, *h11, *h22 = NULL, *h01, *h02 = NULL, *h12 = NULL;
   PetscScalar       *ps, *gg, *ga;
-  const PetscReal    cA = 3 / (2 * PETSC_SQRT2), sm = PETSC_SQRT2 * em->m, cG = 105 / (2 * PETSC_SQRT2) / (8 * PETSC_PI);
+  const PetscReal    cA = 3 / (2 * PETSC_SQRT2), sm = PETSC_SQRT2 * em->m, cG = MODEL_GAUSS_MU_C;
 
   PetscFunctionBeginUser;
   PetscCall(VecGetArrayRead(phi, &f));
@@ -372,7 +372,7 @@ static PetscErrorCode PointVariations(SecondVariation *sv, Vec v, Vec ddet, Vec 
   Grid              *g  = em->grid;
   const PetscScalar *b1[3], *b2[3], *bm[3], *v1[3], *v2[3], *vm[3], *f, *u;
   PetscScalar       *dp, *dd, *da = NULL;
-  const PetscReal    cA = 3 / (2 * PETSC_SQRT2), cG = 105 / (2 * PETSC_SQRT2) / (8 * PETSC_PI);
+  const PetscReal    cA = 3 / (2 * PETSC_SQRT2), cG = MODEL_GAUSS_MU_C;
   KGArrays           ka, *kf = NULL;
 
   PetscFunctionBeginUser;

@@ -344,7 +344,7 @@ static PetscErrorCode FromMerge(MPI_Comm comm, const Scene *s, const StringOptio
     /* the neck opens fast and then widens slowly: the residual peaks after the merge */
     if (ncomp == 1) peak = PetscMax(peak, im.resnorm);
     if (ncomp == 1 && im.resnorm <= o->merge_rtol * peak) break;
-    if (MPI_Wtime() - last > 5) {
+    if (o->progress > 0 && MPI_Wtime() - last > o->progress) {
       last = MPI_Wtime();
       PetscCall(PetscFPrintf(comm, stderr, "string: built-in path: the k_G = 0 merge, step %d/%d, %d component%s, residual %.2e, %.0f s\n", (int)step, (int)o->merge_steps, (int)ncomp, ncomp == 1 ? "" : "s", (double)im.resnorm, MPI_Wtime() - t0));
     }
