@@ -45,6 +45,16 @@ R14 = ["-domain", "20,42", "-cells", "30,63", "-shape0_center", "0,15", "-shape0
 STRING14 = {"E_saddle": 1.1771291878168721, "E_start": 0.9437647208435918, "E_end": 1.1064764438405794,
             "barrier_forward": 0.2333644669732804, "barrier_backward": 0.07065274397629273}
 
+# a k_G patch at the contact point, fixed in eps through the ladder (its edge on 1.5 cells: the
+# scene is warned of, and both paths below share the grid's error); `vesicle string -options_file
+# input/fusion_demo.opts` + R14 + PATCH + `-string_dt_max 2000` (2026-12-25: 176 iterations,
+# converged to -tol 1e-7; its saddle's residual 2e-13, index 1)
+PATCH = ["-kG_patch0_type", "ball", "-kG_patch0_center", "0,0", "-kG_patch0_radius", "4", "-kG_patch0_width", "1", "-kG_patch0_dkG", "0.25"]
+STRING14_PATCH = {"E_saddle": 1.1631976807141067, "E_start": 0.94666166478968, "E_end": 1.1064754810591988,
+                  "barrier_forward": 0.21653601592442673, "barrier_backward": 0.05672219965490788}
+# the demo's string with the same patch (the first rung), 2026-12-25
+STRING10_PATCH = {"barrier_forward": 0.17723758423239544, "barrier_backward": 0.006434153705130674}
+
 
 def run(vesicle, mpi, args, ranks=None, cwd=None):
     cmd = (mpi + [str(ranks)] if ranks and mpi else []) + [vesicle, "string"] + args
@@ -251,14 +261,45 @@ def ladder(vesicle, mpi, top, check):
     check(abs(st["rho"] / lam - 1) <= 5e-4, "the stage's rho %.6e against Davidson's lowest eigenvalue %.6e (need within 5e-4 of it)" % (st["rho"], lam))
 
 
+def ladder_field(vesicle, mpi, top, check):
+    """The same stage with a k_G patch: the first rung runs with the scene's patch, the stage keeps
+    it fixed in eps, and the traced path at R* 14 is the string's with the patch."""
+    out = os.path.join(top, "ladder-field")
+    rc, err = run(vesicle, mpi, TRACE + R14 + PATCH + ["-out", out])
+    check(rc == 0, "string -path trace at R* 14 with a k_G patch: exit %d %s" % (rc, err.strip().splitlines()[-1][:120] if rc else ""))
+    if rc:
+        return
+    rung, st, s = summary(os.path.join(out, "stage_00")), summary(os.path.join(out, "stage_01")), summary(out)
+    said = [l for l in err.splitlines() if "first rung's string" in l]
+    check(rung["kG_field"] == "patches" and said and "with the scene's k_G patches" in said[0],
+          "the first rung ran with the scene's patch: kG_field %s, '%s'" % (rung["kG_field"], said[0][len("string: ladder: "):] if said else "no line"))
+    for k in ("barrier_forward", "barrier_backward"):
+        check(abs(rung[k] - STRING10_PATCH[k]) <= 1e-6, "the first rung's %s %.10f against the demo's string with the patch, %.10f (need within 1e-6)" % (k, rung[k], STRING10_PATCH[k]))
+    check(st["status"] == "converged" and st["iterations"] <= 15, "the stage 10 -> 14 with the patch: %s in %d iterations (need <= 15)" % (st["status"], st["iterations"]))
+    for k, tol in (("E_saddle", 1e-8), ("E_start", 1e-8), ("E_end", 1e-8), ("barrier_forward", 1e-6), ("barrier_backward", 1e-6)):
+        check(abs(s[k] - STRING14_PATCH[k]) <= tol, "%s %.10f against the string at R* 14 with the patch, %.10f (need within %.0e)" % (k, s[k], STRING14_PATCH[k], tol))
+    check(s["saddle_index"] == 1 and s["kG_field"] == "patches", "the traced saddle's index %s (need 1), kG_field %s" % (s["saddle_index"], s["kG_field"]))
+
+
 def bad_input(vesicle, mpi, top, check):
     """Each mistake: one line naming the key, exit 2, and no output folder."""
-    patched = os.path.join(top, "patched.opts")  # the first rung's scene with a k_G patch: refused before it runs
-    with open(DEMO) as f, open(patched, "w") as g:
-        g.write(f.read() + "\n-kG_patch0_type ball\n-kG_patch0_radius 4\n-kG_patch0_dkG 0.5\n")
+    # the demo's scene with k_G from a file (a constant -0.8 on its grid): refused as a first rung
+    # or as the scene, before anything runs
+    kg, plain, filed = (os.path.join(top, n) for n in ("kG.h5", "no_kG.opts", "kG_file.opts"))
+    with h5py.File(kg, "w") as f:
+        d = f.create_dataset("kG", data=-0.8 * np.ones((45, 21)))
+        for k, v in (("cells0", 21), ("cells1", 45), ("domain0", 14.0), ("domain1", 30.0), ("geometry", np.bytes_("axisymmetric"))):
+            d.attrs[k] = v
+    with open(DEMO) as f:
+        text = "\n".join(l for l in f.read().splitlines() if not l.startswith("-kG "))
+    open(plain, "w").write(text + "\n")
+    open(filed, "w").write(text + "\n-kG_file %s\n" % kg)
     cases = [
-        ("a first rung with a k_G field", TRACE[:TRACE.index("-ladder_start") + 1] + [patched] + TRACE[TRACE.index("-ladder_start") + 2:],
-         "-ladder_start: its scene has k_G as a field"),
+        ("a first rung with a k_G file", TRACE[:TRACE.index("-ladder_start") + 1] + [filed] + TRACE[TRACE.index("-ladder_start") + 2:],
+         "-ladder_start: its scene gives k_G from a file"),
+        ("a k_G file", ["-options_file", filed] + TRACE[2:], "-kG_file: not with -path trace"),
+        ("a patch the first rung's box cuts", TRACE + R14 + PATCH[:4] + ["-kG_patch0_radius", "4", "-kG_patch0_width", "2", "-kG_patch0_dkG", "0.5"],
+         "in the first rung's box (-ladder_start)"),
         ("no first rung", ["-options_file", DEMO, "-path", "trace"], "-ladder_start: expected the scene file"),
         ("a missing start", ["-options_file", DEMO, "-path", "trace", "-ladder_start", "/no/such.opts"], "-ladder_start: cannot read"),
         ("a rung above the scene", TRACE + ["-ladder", "12"], "-ladder: expected radii below the scene's"),
@@ -279,14 +320,14 @@ def bad_input(vesicle, mpi, top, check):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("vesicle")
-    ap.add_argument("what", choices=["demo", "ladder", "bad-input"])
+    ap.add_argument("what", choices=["demo", "ladder", "ladder-field", "bad-input"])
     ap.add_argument("--mpiexec", default="")
     a = ap.parse_args()
     mpi = shlex.split(a.mpiexec)
     top = tempfile.mkdtemp(prefix="vesicle-trace-")
     check = Checks()
     try:
-        {"demo": demo, "ladder": ladder, "bad-input": bad_input}[a.what](a.vesicle, mpi, top, check)
+        {"demo": demo, "ladder": ladder, "ladder-field": ladder_field, "bad-input": bad_input}[a.what](a.vesicle, mpi, top, check)
     finally:
         shutil.rmtree(top, ignore_errors=True)
     check.finish()

@@ -9,6 +9,8 @@
 /* Read -kG_patch<N>_* and -kG_file into s->kG_field and check them against the scene (after its
  * grid and symmetry): a patch must be even across every mirror face, as the field's images are. */
 PetscErrorCode GaussModulusFromOptions(MPI_Comm comm, Scene *s);
+/* The same check of s's patches on another box (a ladder's stage: where, " in ...", says which). */
+PetscErrorCode GaussModulusCheckBox(MPI_Comm comm, const Scene *s, const char *where);
 /* What k_G / k is, for the outputs: "none" (the constant -kG), "patches" or "file". */
 static inline const char *GaussModulusKind(const GaussModulus *f)
 {

@@ -25,25 +25,54 @@ const char *const StringPathNames[] = {"string", "trace", NULL};
  * moves the field by less than this fraction of its norm: Newton's last steps are quadratic */
 #define STAGE_RTOL   1e-6
 #define STAGE_MOTION 1e-9
-/* The later stages are the scene's, with a constant k_G: a field in the first rung's scene would
- * mix the two. Read from the file's keys before anything runs (the rung's scene itself is read
- * only after its string, which records the keys it has not yet read). */
-static PetscErrorCode RefuseStartField(MPI_Comm comm, const char *file)
+/* k_G's patches stay fixed in eps through the ladder (a protein's size is its own, not the
+ * vesicle's), and the first rung runs with the scene's, whatever its file gives; a file's field,
+ * on one grid, has no place on the others. Each stage's box must hold the patches as the scene's
+ * does; the first rung's box is read from its file, before anything runs. */
+static PetscErrorCode CheckStartField(MPI_Comm comm, const Scene *s, const char *file)
 {
   PetscOptions db;
   char        *all;
-  PetscBool    field;
+  PetscBool    kfile, set;
+  PetscInt     n = s->dim;
+  Scene        one = *s;
 
   PetscFunctionBeginUser;
   PetscCall(PetscOptionsCreate(&db));
   PetscCall(PetscOptionsInsertFile(comm, db, file, PETSC_TRUE));
   PetscCall(PetscOptionsGetAll(db, &all));
-  field = (PetscBool)(strstr(all, "-kG_patch") || strstr(all, "-kG_file"));
+  kfile = (PetscBool)!!strstr(all, "-kG_file");
   PetscCall(PetscFree(all));
+  if (s->kG_field.npatch) {
+    PetscCall(PetscOptionsGetRealArray(db, NULL, "-domain", one.domain, &n, &set));
+    n = s->dim;
+    if (set) PetscCall(PetscOptionsGetIntArray(db, NULL, "-cells", one.cells, &n, NULL));
+  }
   PetscCall(PetscOptionsDestroy(&db));
-  USER_CHECK(!field, "-ladder_start: its scene has k_G as a field (-kG_patch or -kG_file), which the ladder does not carry to its stages; expected a constant -kG");
+  USER_CHECK(!kfile, "-ladder_start: its scene gives k_G from a file (-kG_file), which has no place on the ladder's other grids; expected -kG_patch<N> keys in the scene, or none");
+  PetscCall(GaussModulusCheckBox(comm, &one, " in the first rung's box (-ladder_start)"));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
+
+/* The rung's -kG_patch<N>_* keys replaced by the scene's, as the user gave them. */
+static PetscErrorCode CopyPatchKeys(PetscOptions db)
+{
+  const char *part[] = {"type", "center", "radius", "width", "dkG", "axis"};
+  char        key[64], value[256];
+  PetscBool   set;
+
+  PetscFunctionBeginUser;
+  for (int i = 0; i < VESICLE_MAX_SHAPES; i++)
+    for (size_t k = 0; k < sizeof part / sizeof part[0]; k++) {
+      snprintf(key, sizeof key, "-kG_patch%d_%s", i, part[k]);
+      PetscCall(PetscOptionsClearValue(db, key));
+      PetscCall(PetscOptionsGetString(NULL, NULL, key, value, sizeof value, &set));
+      if (set) PetscCall(PetscOptionsSetValue(db, key, value));
+    }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static void StageScene(const Scene *s, PetscReal R, const TracePathOptions *tp, Scene *sk);
 
 /* a traced point's Newton: each point is started near its answer, so its first pseudo-time step
  * is Newton's own */
@@ -67,7 +96,7 @@ PetscErrorCode TracePathOptionsFromOptions(MPI_Comm comm, const Scene *s, TraceP
     USER_CHECK(fp, "-ladder_start: cannot read '%s'", o->start);
     fclose(fp);
   }
-  PetscCall(RefuseStartField(comm, o->start));
+  PetscCall(CheckStartField(comm, s, o->start));
   PetscCall(OptGetRealList(comm, "-ladder", LADDER_MAX, o->ladder, &o->nladder, NULL));
   for (PetscInt k = 0; k < o->nladder; k++) {
     USER_CHECK(o->ladder[k] > 0 && o->ladder[k] < s->shapes[0].radius[0], "-ladder: expected radii below the scene's (%g), got %g", (double)s->shapes[0].radius[0], (double)o->ladder[k]);
@@ -76,6 +105,13 @@ PetscErrorCode TracePathOptionsFromOptions(MPI_Comm comm, const Scene *s, TraceP
   PetscCall(OptGetRealList(comm, "-ladder_box", 3, o->box, &o->nbox, NULL));
   USER_CHECK(!o->nbox || o->nbox == s->dim, "-ladder_box: expected %d multiples of a stage's radius, got %d", (int)s->dim, (int)o->nbox);
   for (PetscInt d = 0; d < o->nbox; d++) USER_CHECK(o->box[d] > 0, "-ladder_box: expected positive multiples, got %g", (double)o->box[d]);
+  for (PetscInt k = 0; k < o->nladder && s->kG_field.npatch; k++) {
+    Scene sk;
+    char  where[96];
+    StageScene(s, o->ladder[k], o, &sk);
+    snprintf(where, sizeof where, " in the ladder's box at R* = %g", (double)o->ladder[k]);
+    PetscCall(GaussModulusCheckBox(comm, &sk, where));
+  }
   PetscCall(OptGetReal(comm, "-saddle_dt", &o->saddle_dt, NULL));
   USER_CHECK(o->saddle_dt > 0, "-saddle_dt: expected a positive first pseudo-time step, got %g", (double)o->saddle_dt);
   PetscCall(OptGetInt(comm, "-saddle_its", &o->saddle_its, NULL));
@@ -132,12 +168,13 @@ static PetscErrorCode StartString(Str *st, const char *dir, Scene *s0)
   restart = (PetscBool)(!done && Exists(ck) && Exists(ropts));
   PetscCall(PetscOptionsCreate(&db));
   PetscCall(PetscOptionsInsertFile(comm, db, restart || done ? ropts : st->tp.start, PETSC_TRUE));
+  if (!restart && !done) PetscCall(CopyPatchKeys(db));
   PetscCall(PetscOptionsSetValue(db, restart ? "-restart" : "-out", dir));
   PetscCall(PetscOptionsPush(db));
   /* the string first: its run.opts records the options not yet read, so the scene is read after */
   PetscErrorCode ierr = PETSC_SUCCESS;
   if (!done) {
-    PetscCall(PetscFPrintf(comm, stderr, "string: ladder: the first rung's string (%s) in %s\n", restart ? ropts : st->tp.start, dir));
+    PetscCall(PetscFPrintf(comm, stderr, "string: ladder: the first rung's string (%s%s) in %s\n", restart ? ropts : st->tp.start, st->s.kG_field.npatch ? ", with the scene's k_G patches" : "", dir));
     ierr = CommandString(comm);
   }
   if (!ierr) ierr = SceneFromOptions(comm, s0);

@@ -92,7 +92,7 @@ static PetscErrorCode ReadPatch(MPI_Comm comm, const Scene *s, PetscInt i, Patch
 /* The mirror faces (all but the axis) reflect the field: a patch cut by one off its centre would
  * have a kink there that no derivative sees. The largest |dk/dn| over the face's points, times the
  * width over |dkG|, must be round-off: 1e-6 is 7.25 widths of the edge's tail (2 exp(-2 d / w)). */
-static PetscErrorCode CheckEven(MPI_Comm comm, const Scene *s, const KGPatch *p)
+static PetscErrorCode CheckEven(MPI_Comm comm, const Scene *s, const KGPatch *p, const char *where)
 {
   const char *axes = s->dim == 2 ? "rz" : "xyz";
   Scene       one  = *s;
@@ -115,7 +115,7 @@ static PetscErrorCode CheckEven(MPI_Comm comm, const Scene *s, const KGPatch *p)
           worst = PetscMax(worst, PetscAbsReal(gk[s->dim == 2 ? 2 * d : d]));
         }
       worst *= p->width / PetscAbsReal(p->dkG);
-      USER_CHECK(worst <= 1e-6, "-kG_patch%" PetscInt_FMT "_center: the patch meets the mirror face %c%d off its centre (|dk/dn| w / |dkG| = %.1e): centre it on the face or keep it 8 widths off", p->key, axes[d], hi, (double)worst);
+      USER_CHECK(worst <= 1e-6, "-kG_patch%" PetscInt_FMT "_center: the patch meets the mirror face %c%d off its centre%s (|dk/dn| w / |dkG| = %.1e): centre it on the face or keep it 8 widths off", p->key, axes[d], hi, where, (double)worst);
     }
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -154,7 +154,7 @@ PetscErrorCode GaussModulusFromOptions(MPI_Comm comm, Scene *s)
     PetscCall(OptGetChoice(comm, key, &idx, &set));
     if (!set) continue;
     PetscCall(ReadPatch(comm, s, i, (PatchType)idx, &f->patch[f->npatch]));
-    PetscCall(CheckEven(comm, s, &f->patch[f->npatch]));
+    PetscCall(CheckEven(comm, s, &f->patch[f->npatch], ""));
     f->npatch++;
   }
   PetscCall(OptGetString(comm, "-kG_file", f->file, sizeof f->file, &set));
@@ -167,6 +167,13 @@ PetscErrorCode GaussModulusFromOptions(MPI_Comm comm, Scene *s)
   }
   f->on = (PetscBool)(f->npatch > 0 || f->file[0]);
   PetscCall(WarnNarrowEdges(comm, s));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode GaussModulusCheckBox(MPI_Comm comm, const Scene *s, const char *where)
+{
+  PetscFunctionBeginUser;
+  for (PetscInt i = 0; i < s->kG_field.npatch; i++) PetscCall(CheckEven(comm, s, &s->kG_field.patch[i], where));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
