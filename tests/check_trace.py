@@ -47,12 +47,12 @@ STRING14 = {"E_saddle": 1.1771291878168721, "E_start": 0.9437647208435918, "E_en
 
 # a k_G patch at the contact point, fixed in eps through the ladder (its edge on 1.5 cells: the
 # scene is warned of, and both paths below share the grid's error); `vesicle string -options_file
-# input/fusion_demo.opts` + R14 + PATCH + `-string_dt_max 2000` (2026-12-25: 176 iterations,
+# input/fusion_demo.opts` + R14 + PATCH + `-string_dt_max 2000` (2026-12-24: 176 iterations,
 # converged to -tol 1e-7; its saddle's residual 2e-13, index 1)
 PATCH = ["-kG_patch0_type", "ball", "-kG_patch0_center", "0,0", "-kG_patch0_radius", "4", "-kG_patch0_width", "1", "-kG_patch0_dkG", "0.25"]
 STRING14_PATCH = {"E_saddle": 1.1631976807141067, "E_start": 0.94666166478968, "E_end": 1.1064754810591988,
                   "barrier_forward": 0.21653601592442673, "barrier_backward": 0.05672219965490788}
-# the demo's string with the same patch (the first rung), 2026-12-25
+# the demo's string with the same patch (the first rung), 2026-12-24
 STRING10_PATCH = {"barrier_forward": 0.17723758423239544, "barrier_backward": 0.006434153705130674}
 
 
