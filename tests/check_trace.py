@@ -262,17 +262,23 @@ def ladder(vesicle, mpi, top, check):
 
 
 def ladder_field(vesicle, mpi, top, check):
-    """The same stage with a k_G patch: the first rung runs with the scene's patch, the stage keeps
-    it fixed in eps, and the traced path at R* 14 is the string's with the patch."""
-    out = os.path.join(top, "ladder-field")
-    rc, err = run(vesicle, mpi, TRACE + R14 + PATCH + ["-out", out])
+    """The same stage with a k_G patch: the first rung runs with the scene's patch in place of its
+    file's own (one that would change its barriers), the stage keeps it fixed in eps, and the
+    traced path at R* 14 is the string's with the patch."""
+    out, rung_file = os.path.join(top, "ladder-field"), os.path.join(top, "rung.opts")
+    with open(DEMO) as f, open(rung_file, "w") as g:
+        g.write(f.read() + "\n-kG_patch1_type ball\n-kG_patch1_center 0,20\n-kG_patch1_radius 2\n-kG_patch1_width 1\n-kG_patch1_dkG 0.9\n")
+    at = TRACE.index("-ladder_start") + 1
+    rc, err = run(vesicle, mpi, TRACE[:at] + [rung_file] + TRACE[at + 1:] + R14 + PATCH + ["-out", out])
     check(rc == 0, "string -path trace at R* 14 with a k_G patch: exit %d %s" % (rc, err.strip().splitlines()[-1][:120] if rc else ""))
     if rc:
         return
     rung, st, s = summary(os.path.join(out, "stage_00")), summary(os.path.join(out, "stage_01")), summary(out)
     said = [l for l in err.splitlines() if "first rung's string" in l]
-    check(rung["kG_field"] == "patches" and said and "with the scene's k_G patches" in said[0],
-          "the first rung ran with the scene's patch: kG_field %s, '%s'" % (rung["kG_field"], said[0][len("string: ladder: "):] if said else "no line"))
+    dropped = [l for l in err.splitlines() if "are replaced by the scene's" in l]
+    check(rung["kG_field"] == "patches" and said and "with the scene's k_G patches" in said[0] and len(dropped) == 1,
+          "the first rung ran with the scene's patch: kG_field %s, '%s'; its file's patch dropped with a warning: %s"
+          % (rung["kG_field"], said[0][len("string: ladder: "):] if said else "no line", "yes" if dropped else "no"))
     for k in ("barrier_forward", "barrier_backward"):
         check(abs(rung[k] - STRING10_PATCH[k]) <= 1e-6, "the first rung's %s %.10f against the demo's string with the patch, %.10f (need within 1e-6)" % (k, rung[k], STRING10_PATCH[k]))
     check(st["status"] == "converged" and st["iterations"] <= 15, "the stage 10 -> 14 with the patch: %s in %d iterations (need <= 15)" % (st["status"], st["iterations"]))
@@ -294,12 +300,16 @@ def bad_input(vesicle, mpi, top, check):
         text = "\n".join(l for l in f.read().splitlines() if not l.startswith("-kG "))
     open(plain, "w").write(text + "\n")
     open(filed, "w").write(text + "\n-kG_file %s\n" % kg)
+    wide = os.path.join(top, "wide.opts")  # the demo in a box 24 eps wide: room for a patch of r 4, w 2
+    open(wide, "w").write(text + "\n-kG -1\n-domain 24,30\n-cells 36,45\n")
+    at = TRACE.index("-ladder_start") + 1
+    patch42 = PATCH[:4] + ["-kG_patch0_radius", "4", "-kG_patch0_width", "2", "-kG_patch0_dkG", "0.5"]
     cases = [
         ("a first rung with a k_G file", TRACE[:TRACE.index("-ladder_start") + 1] + [filed] + TRACE[TRACE.index("-ladder_start") + 2:],
          "-ladder_start: its scene gives k_G from a file"),
         ("a k_G file", ["-options_file", filed] + TRACE[2:], "-kG_file: not with -path trace"),
-        ("a patch the first rung's box cuts", TRACE + R14 + PATCH[:4] + ["-kG_patch0_radius", "4", "-kG_patch0_width", "2", "-kG_patch0_dkG", "0.5"],
-         "in the first rung's box (-ladder_start)"),
+        ("a patch the first rung's box cuts", TRACE + R14 + patch42, "in the first rung's box (-ladder_start)"),
+        ("a patch a stage's box cuts", TRACE[:at] + [wide] + TRACE[at + 1:] + R14 + ["-ladder", "12"] + patch42, "in the ladder's box at R* = 12"),
         ("no first rung", ["-options_file", DEMO, "-path", "trace"], "-ladder_start: expected the scene file"),
         ("a missing start", ["-options_file", DEMO, "-path", "trace", "-ladder_start", "/no/such.opts"], "-ladder_start: cannot read"),
         ("a rung above the scene", TRACE + ["-ladder", "12"], "-ladder: expected radii below the scene's"),

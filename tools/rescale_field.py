@@ -10,8 +10,9 @@ interface, so its bilinear interpolation is accurate where the profile matters. 
 changes: the constraint targets are the caller's (-A0, -V0 of the larger vesicle's own start).
 
 With --scale 1 the same shape moves onto a finer grid. SRC may be a string's string.h5: then DST is
-a folder, each image_NNN becomes DST/image_NNN.h5, and the list -init_path takes is printed (a
-converged path refined as the first path of the finer grid's string).
+a folder, each image_NNN becomes DST/snap_NNN.h5 (the names a relax folder's snapshots have), and
+`-init_path DST` takes them in order (a converged path refined as the first path of the finer
+grid's string).
 
 usage: /usr/bin/python3 tools/rescale_field.py SRC.h5 DST.h5 --scale 2 --cells NR,NZ --domain LR,LZ
        /usr/bin/python3 tools/rescale_field.py RUN/string.h5 DIR --scale 1 --cells NR,NZ --domain LR,LZ
@@ -91,10 +92,9 @@ def main():
         paths = []
         for name in images:
             phi, geometry, src = rescale(f[name], a.scale, cells, domain)
-            paths.append(os.path.join(a.dst, name + ".h5"))
+            paths.append(os.path.join(a.dst, "snap_" + name[len("image_"):] + ".h5"))
             write(paths[-1], phi, geometry, cells, domain)
-    print(f"rescale_field: {a.src}: {len(images)} images ({src[0]} x {src[1]}) scaled {a.scale:g}-fold onto {cells[0]} x {cells[1]} in {a.dst}; for the string:")
-    print("  -init_path " + ",".join(paths))
+    print(f"rescale_field: {a.src}: {len(images)} images ({src[0]} x {src[1]}) scaled {a.scale:g}-fold onto {cells[0]} x {cells[1]}: {paths[0]} to {paths[-1]}; for the string: -init_path {a.dst}")
 
 
 if __name__ == "__main__":

@@ -103,6 +103,8 @@ typedef struct {
 /* The point of key (-shape<N>_center, -substrate<N>_center) into c: the domain's centre unless
  * given (r-z: on the axis, which a given point must be on); what names the object in errors. */
 PetscErrorCode SceneReadCenter(MPI_Comm comm, const Scene *s, const char *key, const char *what, PetscReal c[3]);
+/* -geometry, -domain and -cells alone (defaults included) into s: a ladder's first rung's box. */
+PetscErrorCode SceneGridFromOptions(MPI_Comm comm, Scene *s);
 /* Read and check the scene keys; any bad value is a one-line user-input error. */
 PetscErrorCode SceneFromOptions(MPI_Comm comm, Scene *s);
 /* 2^(number of declared symmetry planes): reported integrals are those of the whole vesicle. */

@@ -28,47 +28,79 @@ const char *const StringPathNames[] = {"string", "trace", NULL};
 /* k_G's patches stay fixed in eps through the ladder (a protein's size is its own, not the
  * vesicle's), and the first rung runs with the scene's, whatever its file gives; a file's field,
  * on one grid, has no place on the others. Each stage's box must hold the patches as the scene's
- * does; the first rung's box is read from its file, before anything runs. */
+ * does; the first rung's box is read from its file (its grid keys, defaults included) before
+ * anything runs. */
 static PetscErrorCode CheckStartField(MPI_Comm comm, const Scene *s, const char *file)
 {
   PetscOptions db;
-  char        *all;
-  PetscBool    kfile, set;
-  PetscInt     n = s->dim;
+  PetscBool    kfile;
   Scene        one = *s;
 
   PetscFunctionBeginUser;
   PetscCall(PetscOptionsCreate(&db));
   PetscCall(PetscOptionsInsertFile(comm, db, file, PETSC_TRUE));
-  PetscCall(PetscOptionsGetAll(db, &all));
-  kfile = (PetscBool)!!strstr(all, "-kG_file");
-  PetscCall(PetscFree(all));
-  if (s->kG_field.npatch) {
-    PetscCall(PetscOptionsGetRealArray(db, NULL, "-domain", one.domain, &n, &set));
-    n = s->dim;
-    if (set) PetscCall(PetscOptionsGetIntArray(db, NULL, "-cells", one.cells, &n, NULL));
-  }
+  PetscCall(PetscOptionsHasName(db, NULL, "-kG_file", &kfile));
+  PetscCall(PetscOptionsPush(db));
+  PetscErrorCode ierr = s->kG_field.npatch ? SceneGridFromOptions(comm, &one) : PETSC_SUCCESS;
+  PetscCall(PetscOptionsPop());
   PetscCall(PetscOptionsDestroy(&db));
+  PetscCall(ierr);
   USER_CHECK(!kfile, "-ladder_start: its scene gives k_G from a file (-kG_file), which has no place on the ladder's other grids; expected -kG_patch<N> keys in the scene, or none");
   PetscCall(GaussModulusCheckBox(comm, &one, " in the first rung's box (-ladder_start)"));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-/* The rung's -kG_patch<N>_* keys replaced by the scene's, as the user gave them. */
-static PetscErrorCode CopyPatchKeys(PetscOptions db)
+static const char *const PatchKeyParts[] = {"type", "center", "radius", "width", "dkG", "axis"};
+
+/* The rung's -kG_patch<N>_* keys replaced by the scene's patches as read (defaults resolved, so
+ * a centre left to its default is the scene's, not the rung box's). *dropped: the file had some. */
+static PetscErrorCode CopyPatchKeys(const Scene *s, PetscOptions db, PetscBool *dropped)
 {
-  const char *part[] = {"type", "center", "radius", "width", "dkG", "axis"};
-  char        key[64], value[256];
-  PetscBool   set;
+  char key[64], value[256];
 
   PetscFunctionBeginUser;
+  *dropped = PETSC_FALSE;
   for (int i = 0; i < VESICLE_MAX_SHAPES; i++)
-    for (size_t k = 0; k < sizeof part / sizeof part[0]; k++) {
-      snprintf(key, sizeof key, "-kG_patch%d_%s", i, part[k]);
+    for (size_t k = 0; k < sizeof PatchKeyParts / sizeof PatchKeyParts[0]; k++) {
+      PetscBool had;
+      snprintf(key, sizeof key, "-kG_patch%d_%s", i, PatchKeyParts[k]);
+      PetscCall(PetscOptionsHasName(db, NULL, key, &had));
+      if (!had) continue;
+      *dropped = PETSC_TRUE;
       PetscCall(PetscOptionsClearValue(db, key));
-      PetscCall(PetscOptionsGetString(NULL, NULL, key, value, sizeof value, &set));
-      if (set) PetscCall(PetscOptionsSetValue(db, key, value));
     }
+  for (PetscInt i = 0; i < s->kG_field.npatch; i++) {
+    const KGPatch *p = &s->kG_field.patch[i];
+    for (size_t k = 0; k < sizeof PatchKeyParts / sizeof PatchKeyParts[0]; k++) {
+      if (k == 5 && p->type == PATCH_BALL) continue; /* a ball has no axis */
+      if (k == 0) snprintf(value, sizeof value, "%s", PatchTypeNames[p->type]);
+      else if (k == 1 && s->dim == 2) snprintf(value, sizeof value, "%.17g,%.17g", (double)p->center[0], (double)p->center[1]);
+      else if (k == 1) snprintf(value, sizeof value, "%.17g,%.17g,%.17g", (double)p->center[0], (double)p->center[1], (double)p->center[2]);
+      else if (k == 2) snprintf(value, sizeof value, "%.17g", (double)p->radius);
+      else if (k == 3) snprintf(value, sizeof value, "%.17g", (double)p->width);
+      else if (k == 4) snprintf(value, sizeof value, "%.17g", (double)p->dkG);
+      else snprintf(value, sizeof value, "%s", AxisNames[s->dim == 2 ? 2 : p->axis]);
+      snprintf(key, sizeof key, "-kG_patch%d_%s", (int)p->key, PatchKeyParts[k]);
+      PetscCall(PetscOptionsSetValue(db, key, value));
+    }
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/* The first rung's scene, as it ran, against the ladder's: the same patches (a restart reads the
+ * rung's from its run.opts, which an edited scene would contradict). */
+static PetscErrorCode CheckRungPatches(MPI_Comm comm, const Scene *s, const Scene *s0, const char *dir)
+{
+  const GaussModulus *a = &s->kG_field, *b = &s0->kG_field;
+  PetscBool           same = (PetscBool)(a->npatch == b->npatch);
+
+  PetscFunctionBeginUser;
+  for (PetscInt i = 0; same && i < a->npatch; i++) {
+    const KGPatch *p = &a->patch[i], *q = &b->patch[i];
+    same = (PetscBool)(p->type == q->type && p->key == q->key && p->radius == q->radius && p->width == q->width && p->dkG == q->dkG && p->axis == q->axis);
+    for (int d = 0; d < 3; d++) same = (PetscBool)(same && p->center[d] == q->center[d]);
+  }
+  USER_CHECK(same, "-kG_patch<N>: the first rung in %s ran with other k_G patches than the scene's (its run.opts); expected the patches the run began with", dir);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -105,11 +137,13 @@ PetscErrorCode TracePathOptionsFromOptions(MPI_Comm comm, const Scene *s, TraceP
   PetscCall(OptGetRealList(comm, "-ladder_box", 3, o->box, &o->nbox, NULL));
   USER_CHECK(!o->nbox || o->nbox == s->dim, "-ladder_box: expected %d multiples of a stage's radius, got %d", (int)s->dim, (int)o->nbox);
   for (PetscInt d = 0; d < o->nbox; d++) USER_CHECK(o->box[d] > 0, "-ladder_box: expected positive multiples, got %g", (double)o->box[d]);
-  for (PetscInt k = 0; k < o->nladder && s->kG_field.npatch; k++) {
-    Scene sk;
-    char  where[96];
-    StageScene(s, o->ladder[k], o, &sk);
-    snprintf(where, sizeof where, " in the ladder's box at R* = %g", (double)o->ladder[k]);
+  /* the stages' boxes, and with -ladder_box the scene's radius in the ladder's box */
+  for (PetscInt k = 0; k < o->nladder + (o->nbox ? 1 : 0) && s->kG_field.npatch; k++) {
+    Scene     sk;
+    char      where[96];
+    PetscReal R = k < o->nladder ? o->ladder[k] : s->shapes[0].radius[0];
+    StageScene(s, R, o, &sk);
+    snprintf(where, sizeof where, " in the ladder's box at R* = %g", (double)R);
     PetscCall(GaussModulusCheckBox(comm, &sk, where));
   }
   PetscCall(OptGetReal(comm, "-saddle_dt", &o->saddle_dt, NULL));
@@ -168,19 +202,22 @@ static PetscErrorCode StartString(Str *st, const char *dir, Scene *s0)
   restart = (PetscBool)(!done && Exists(ck) && Exists(ropts));
   PetscCall(PetscOptionsCreate(&db));
   PetscCall(PetscOptionsInsertFile(comm, db, restart || done ? ropts : st->tp.start, PETSC_TRUE));
-  if (!restart && !done) PetscCall(CopyPatchKeys(db));
+  PetscBool dropped = PETSC_FALSE;
+  if (!restart && !done) PetscCall(CopyPatchKeys(&st->s, db, &dropped));
+  if (dropped) PetscCall(PetscFPrintf(comm, stderr, "string: ladder: warning: the first rung's -kG_patch keys (%s) are replaced by the scene's: the ladder keeps one set of patches\n", st->tp.start));
   PetscCall(PetscOptionsSetValue(db, restart ? "-restart" : "-out", dir));
   PetscCall(PetscOptionsPush(db));
   /* the string first: its run.opts records the options not yet read, so the scene is read after */
   PetscErrorCode ierr = PETSC_SUCCESS;
   if (!done) {
-    PetscCall(PetscFPrintf(comm, stderr, "string: ladder: the first rung's string (%s%s) in %s\n", restart ? ropts : st->tp.start, st->s.kG_field.npatch ? ", with the scene's k_G patches" : "", dir));
+    PetscCall(PetscFPrintf(comm, stderr, "string: ladder: the first rung's string (%s%s) in %s\n", restart ? ropts : st->tp.start, !st->s.kG_field.npatch ? "" : restart ? ", its k_G patches from it" : ", with the scene's k_G patches", dir));
     ierr = CommandString(comm);
   }
   if (!ierr) ierr = SceneFromOptions(comm, s0);
   PetscCall(PetscOptionsPop());
   PetscCall(PetscOptionsDestroy(&db));
   PetscCall(ierr);
+  PetscCall(CheckRungPatches(comm, &st->s, s0, dir));
   PetscCall(PetscSNPrintf(sad, sizeof sad, "%s/saddle.h5", dir));
   PetscCall(StageDone(comm, dir, &done));
   PetscCheck(done, comm, PETSC_ERR_NOT_CONVERGED, "string: ladder: the first rung's string in %s did not converge", dir);

@@ -15,7 +15,7 @@ const char *const AxisNames[]       = {"x", "y", "z", NULL};
 
 #define USER_CHECK(cond, ...) PetscCheck(cond, comm, PETSC_ERR_USER_INPUT, __VA_ARGS__)
 
-static PetscErrorCode ReadGrid(MPI_Comm comm, Scene *s)
+PetscErrorCode SceneGridFromOptions(MPI_Comm comm, Scene *s)
 {
   PetscInt  idx, n;
   PetscReal v[3];
@@ -196,7 +196,7 @@ PetscErrorCode SceneFromOptions(MPI_Comm comm, Scene *s)
 
   PetscFunctionBeginUser;
   PetscCall(PetscMemzero(s, sizeof *s));
-  PetscCall(ReadGrid(comm, s));
+  PetscCall(SceneGridFromOptions(comm, s));
   PetscCall(GridLayoutFromOptions(s->layout));
   PetscCall(ReadModel(comm, s));
   for (PetscInt i = 0; i < VESICLE_MAX_SHAPES; i++) {
