@@ -15,6 +15,7 @@
 #include <errno.h>
 #include <math.h>
 #include <string.h>
+#include <strings.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
 
@@ -52,36 +53,62 @@ static PetscErrorCode CheckStartField(MPI_Comm comm, const Scene *s, const char 
 
 static const char *const PatchKeyParts[] = {"type", "center", "radius", "width", "dkG", "axis"};
 
-/* The rung's -kG_patch<N>_* keys replaced by the scene's patches as read (defaults resolved, so
- * a centre left to its default is the scene's, not the rung box's). *dropped: the file had some. */
-static PetscErrorCode CopyPatchKeys(const Scene *s, PetscOptions db, PetscBool *dropped)
+/* Key part k of the scene's patch N as the rung's options take it (defaults resolved); false:
+ * the scene has no such key. */
+static PetscBool PatchValue(const Scene *s, int n, size_t k, char *value, size_t len)
 {
-  char key[64], value[256];
-
-  PetscFunctionBeginUser;
-  *dropped = PETSC_FALSE;
-  for (int i = 0; i < VESICLE_MAX_SHAPES; i++)
-    for (size_t k = 0; k < sizeof PatchKeyParts / sizeof PatchKeyParts[0]; k++) {
-      PetscBool had;
-      snprintf(key, sizeof key, "-kG_patch%d_%s", i, PatchKeyParts[k]);
-      PetscCall(PetscOptionsHasName(db, NULL, key, &had));
-      if (!had) continue;
-      *dropped = PETSC_TRUE;
-      PetscCall(PetscOptionsClearValue(db, key));
-    }
   for (PetscInt i = 0; i < s->kG_field.npatch; i++) {
     const KGPatch *p = &s->kG_field.patch[i];
-    for (size_t k = 0; k < sizeof PatchKeyParts / sizeof PatchKeyParts[0]; k++) {
-      if (k == 5 && p->type == PATCH_BALL) continue; /* a ball has no axis */
-      if (k == 0) snprintf(value, sizeof value, "%s", PatchTypeNames[p->type]);
-      else if (k == 1 && s->dim == 2) snprintf(value, sizeof value, "%.17g,%.17g", (double)p->center[0], (double)p->center[1]);
-      else if (k == 1) snprintf(value, sizeof value, "%.17g,%.17g,%.17g", (double)p->center[0], (double)p->center[1], (double)p->center[2]);
-      else if (k == 2) snprintf(value, sizeof value, "%.17g", (double)p->radius);
-      else if (k == 3) snprintf(value, sizeof value, "%.17g", (double)p->width);
-      else if (k == 4) snprintf(value, sizeof value, "%.17g", (double)p->dkG);
-      else snprintf(value, sizeof value, "%s", AxisNames[s->dim == 2 ? 2 : p->axis]);
-      snprintf(key, sizeof key, "-kG_patch%d_%s", (int)p->key, PatchKeyParts[k]);
-      PetscCall(PetscOptionsSetValue(db, key, value));
+    if (p->key != n) continue;
+    if (k == 5 && p->type == PATCH_BALL) return PETSC_FALSE; /* a ball has no axis */
+    if (k == 0) snprintf(value, len, "%s", PatchTypeNames[p->type]);
+    else if (k == 1 && s->dim == 2) snprintf(value, len, "%.17g,%.17g", (double)p->center[0], (double)p->center[1]);
+    else if (k == 1) snprintf(value, len, "%.17g,%.17g,%.17g", (double)p->center[0], (double)p->center[1], (double)p->center[2]);
+    else if (k == 2) snprintf(value, len, "%.17g", (double)p->radius);
+    else if (k == 3) snprintf(value, len, "%.17g", (double)p->width);
+    else if (k == 4) snprintf(value, len, "%.17g", (double)p->dkG);
+    else snprintf(value, len, "%s", AxisNames[s->dim == 2 ? 2 : p->axis]);
+    return PETSC_TRUE;
+  }
+  return PETSC_FALSE;
+}
+
+/* Two values of a key alike: the same numbers (comma lists), or the same word. */
+static PetscBool SameValue(const char *a, const char *b)
+{
+  char *ea, *eb;
+  if (!strcasecmp(a, b)) return PETSC_TRUE;
+  for (;;) {
+    double x = strtod(a, &ea), y = strtod(b, &eb);
+    if (ea == a || eb == b || x != y) return PETSC_FALSE;
+    if (*ea != *eb) return PETSC_FALSE;
+    if (!*ea) return PETSC_TRUE;
+    if (*ea != ',') return PETSC_FALSE;
+    a = ea + 1, b = eb + 1;
+  }
+}
+
+/* The rung's -kG_patch<N>_* keys replaced by the scene's patches as read (defaults resolved, so
+ * a centre left to its default is the scene's, not the rung box's). *changed: the file gave a
+ * patch key the scene's replace with another value, or a patch of its own. */
+static PetscErrorCode CopyPatchKeys(const Scene *s, PetscOptions db, PetscBool *changed)
+{
+  const size_t nparts = sizeof PatchKeyParts / sizeof PatchKeyParts[0];
+  char         key[64], value[256], given[256];
+
+  PetscFunctionBeginUser;
+  *changed = PETSC_FALSE;
+  for (int n = 0; n < VESICLE_MAX_SHAPES; n++) {
+    PetscBool patch;
+    snprintf(key, sizeof key, "-kG_patch%d_type", n);
+    PetscCall(PetscOptionsHasName(db, NULL, key, &patch)); /* the file has a patch N */
+    for (size_t k = 0; k < nparts; k++) {
+      PetscBool had, in = PatchValue(s, n, k, value, sizeof value);
+      snprintf(key, sizeof key, "-kG_patch%d_%s", n, PatchKeyParts[k]);
+      PetscCall(PetscOptionsGetString(db, NULL, key, given, sizeof given, &had));
+      if (had ? !in || !SameValue(given, value) : patch && in) *changed = PETSC_TRUE;
+      if (had) PetscCall(PetscOptionsClearValue(db, key));
+      if (in) PetscCall(PetscOptionsSetValue(db, key, value));
     }
   }
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -202,9 +229,9 @@ static PetscErrorCode StartString(Str *st, const char *dir, Scene *s0)
   restart = (PetscBool)(!done && Exists(ck) && Exists(ropts));
   PetscCall(PetscOptionsCreate(&db));
   PetscCall(PetscOptionsInsertFile(comm, db, restart || done ? ropts : st->tp.start, PETSC_TRUE));
-  PetscBool dropped = PETSC_FALSE;
-  if (!restart && !done) PetscCall(CopyPatchKeys(&st->s, db, &dropped));
-  if (dropped) PetscCall(PetscFPrintf(comm, stderr, "string: ladder: warning: the first rung's -kG_patch keys (%s) are replaced by the scene's: the ladder keeps one set of patches\n", st->tp.start));
+  PetscBool changed = PETSC_FALSE;
+  if (!restart && !done) PetscCall(CopyPatchKeys(&st->s, db, &changed));
+  if (changed) PetscCall(PetscFPrintf(comm, stderr, "string: ladder: warning: the first rung's -kG_patch keys (%s) are replaced by the scene's: the ladder keeps one set of patches\n", st->tp.start));
   PetscCall(PetscOptionsSetValue(db, restart ? "-restart" : "-out", dir));
   PetscCall(PetscOptionsPush(db));
   /* the string first: its run.opts records the options not yet read, so the scene is read after */
