@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """End-to-end checks of `vesicle energy` through its command line and JSON output.
 
-usage: check_energy.py VESICLE regression|gauss-bonnet|ranks|bad-input|plane|kg-field [--mpiexec "CMD -n"]
+usage: check_energy.py VESICLE regression|gauss-bonnet|ranks|bad-input|plane|blend|kg-field [--mpiexec "CMD -n"]
 Each check prints one line (ok/FAIL) and the run ends with 'N passed, N failed'.
 """
 import argparse
@@ -162,6 +162,38 @@ def plane(vesicle, check):
               "E_G %g (need 0), V against the half-space %.1e (need < 2e-6)" % (name, errs[0], errs[1], errs[2], orders[0], orders[1], runs[-1]["E_B"], runs[-1]["E_G"], dv))
 
 
+def blend(vesicle, check):
+    """-shapes_blend K: the saved field of a sphere (R 10 at z 20) and the plane z = 8 is the tanh of
+    the smooth union of their exact distances at every cell centre (to round-off), and the neck it
+    draws on the axis joins them exactly when K exceeds twice the gap (2 eps): the mid-gap value
+    tanh((K/4 - 1)/sqrt 2) changes sign at K = 4."""
+    import h5py
+    import numpy as np
+    tmp = tempfile.mkdtemp(prefix="vesicle-blend-")
+    scene = ["-domain", "16,36", "-cells", "24,54", "-shape0_type", "sphere", "-shape0_center", "0,20", "-shape0_radius", "10",
+             "-shape1_type", "plane", "-shape1_center", "0,8"]
+    r, z = np.meshgrid((np.arange(24) + 0.5) * 16 / 24, (np.arange(54) + 0.5) * 36 / 54)
+    a, b = 10 - np.hypot(r, z - 20), 8 - z
+    try:
+        for K in (0.0, 3.0, 6.0, 12.0):
+            path = os.path.join(tmp, "k%g.h5" % K)
+            rc, _, err = run([vesicle, "energy"] + scene + ["-shapes_blend", repr(K), "-save", path])
+            if rc:
+                check(False, "-shapes_blend %g: exit %d %s" % (K, rc, err.strip()[:100]))
+                continue
+            with h5py.File(path, "r") as f:
+                phi = f["phi"][...]
+            t = np.maximum(K - np.abs(a - b), 0)
+            want = np.tanh((np.maximum(a, b) + (t * t / (4 * K) if K else 0)) / np.sqrt(2))
+            # on the axis at mid-gap (z = 9, between cell centres 8.67 and 9.33): the neck's sign
+            mid = np.interp(9.0, z[:, 0], phi[:, 0])
+            check(np.max(np.abs(phi - want)) <= 1e-14 and (mid > 0) == (K > 4),
+                  "-shapes_blend %-4g the field against the smooth union of the exact distances %.1e (need 1e-14); mid-gap on the axis %+.3f (need > 0 only for K > 4)"
+                  % (K, np.max(np.abs(phi - want)), mid))
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
 # E_G of a diffuse tanh profile with k_G / k a field, in 8 pi k (eps = 1): the level-set averages
 # of the sharp integral (1/8 pi) int k K dA that the phase field converges to, computed
 # independently with spectral r-z grids (tools/report/2026-12-24-kG-field.md, section 3; the
@@ -254,6 +286,8 @@ def bad_input(vesicle, check):
         ("negative radius", ["-shape0_type", "sphere", "-shape0_radius", "-3"], "-shape0_radius: expected positive radii"),
         ("torus radius count", ["-shape0_type", "torus", "-shape0_radius", "10"], "-shape0_radius: expected R,r"),
         ("shape key without type", sphere + ["-shape1_radius", "5"], "-shape1_radius: no -shape1_type"),
+        ("a blend of one shape", sphere + ["-shapes_blend", "4"], "-shapes_blend: joins shapes, expected two or more"),
+        ("a negative blend", sphere + ["-shape1_type", "plane", "-shapes_blend", "-1"], "-shapes_blend: expected a width >= 0"),
         ("modulated sphere", ["-shape0_type", "sphere", "-shape0_modulation", "0.1,10"], "-shape0_modulation: only a cylinder or a capsule"),
         ("modulation amplitude", ["-shape0_type", "capsule", "-shape0_modulation", "1.5,10"], "-shape0_modulation: expected amplitude,wavelength"),
         ("off-axis r-z centre", ["-shape0_type", "sphere", "-shape0_center", "5,20"], "-shape0_center: axisymmetric shapes are centred on the axis"),
@@ -307,12 +341,14 @@ def bad_input(vesicle, check):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("vesicle")
-    ap.add_argument("what", choices=["regression", "gauss-bonnet", "ranks", "bad-input", "plane", "kg-field"])
+    ap.add_argument("what", choices=["regression", "gauss-bonnet", "ranks", "bad-input", "plane", "blend", "kg-field"])
     ap.add_argument("--mpiexec", default="mpiexec --allow-run-as-root --oversubscribe -n")
     a = ap.parse_args()
     check = Checks()
     if a.what == "plane":
         plane(a.vesicle, check)
+    elif a.what == "blend":
+        blend(a.vesicle, check)
     elif a.what == "kg-field":
         kg_field(a.vesicle, check)
     elif a.what == "regression":

@@ -94,6 +94,7 @@ typedef struct {
   PetscBool  symmetry[3]; /* lower wall of this grid direction is a symmetry plane */
   PetscInt   nshapes;
   Shape      shapes[VESICLE_MAX_SHAPES];
+  PetscReal  blend;      /* the shapes joined by a smooth union of this width (0: their plain union) */
   char       init[PETSC_MAX_PATH_LEN]; /* -init file, or empty */
   PetscReal  noise;      /* amplitude of the -noise perturbation of a field from shapes (0: off) */
   PetscInt64 noise_seed;

@@ -145,6 +145,21 @@ static PetscErrorCode ReadShape(MPI_Comm comm, Scene *s, PetscInt i, ShapeType t
 
 /* -noise a[,seed]: only for a field from shapes, since a restart or an -init file already holds
  * whatever perturbation its run started from (a restart reads -noise back from run.opts). */
+/* -shapes_blend K: a neck of the smooth union drawn where shapes come within K of each other, a
+ * start for a path that has no merge to find it (a vesicle and a flat membrane). */
+static PetscErrorCode ReadBlend(MPI_Comm comm, Scene *s)
+{
+  PetscBool set;
+
+  PetscFunctionBeginUser;
+  s->blend = 0;
+  PetscCall(OptGetReal(comm, "-shapes_blend", &s->blend, &set));
+  if (!set) PetscFunctionReturn(PETSC_SUCCESS);
+  USER_CHECK(s->blend >= 0 && s->blend < PETSC_MAX_REAL, "-shapes_blend: expected a width >= 0 (eps), got %g", (double)s->blend);
+  USER_CHECK(s->nshapes >= 2, "-shapes_blend: joins shapes, expected two or more (-shape1_type ...)");
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 static PetscErrorCode ReadNoise(MPI_Comm comm, Scene *s)
 {
   PetscReal v[2];
@@ -213,6 +228,7 @@ PetscErrorCode SceneFromOptions(MPI_Comm comm, Scene *s)
   /* a string's first path may come from its own files instead (path/first_path.c reads them) */
   PetscCall(PetscOptionsHasName(NULL, NULL, "-init_path", &set));
   USER_CHECK(s->init[0] || s->nshapes || set, "no initial field: give shapes (-shape0_type sphere ...) or -init FILE.h5 (string: -init_path)");
+  if (!run) PetscCall(ReadBlend(comm, s));
   if (!run) PetscCall(ReadNoise(comm, s));
   PetscCall(WallsFromOptions(comm, s));
   PetscCall(GaussModulusFromOptions(comm, s));

@@ -115,6 +115,14 @@ PetscErrorCode ShapesCheckInside(MPI_Comm comm, const Scene *sc)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+/* The union of the shapes: the largest signed distance, or with a blend k the smooth maximum
+ * max(a, b) + max(k - |a - b|, 0)^2 / (4 k), which fills a neck where two come within k. */
+static PetscReal Union(PetscReal a, PetscReal b, PetscReal k)
+{
+  PetscReal m = PetscMax(a, b), t = PetscMax(k - PetscAbsReal(a - b), 0);
+  return k > 0 ? m + t * t / (4 * k) : m;
+}
+
 PetscErrorCode ShapesFillField(const Scene *sc, Grid *g, Vec phi)
 {
   PetscScalar *f;
@@ -126,7 +134,10 @@ PetscErrorCode ShapesFillField(const Scene *sc, Grid *g, Vec phi)
     for (PetscInt j = 0; j < g->xm[1]; j++)
       for (PetscInt i = 0; i < g->xm[0]; i++) {
         PetscReal x[3] = {g->x[0][i], g->x[1][j], g->dim == 3 ? g->x[2][k] : 0}, dmax = PETSC_MIN_REAL;
-        for (PetscInt s = 0; s < sc->nshapes; s++) dmax = PetscMax(dmax, ShapeDistance(&sc->shapes[s], axi, x));
+        for (PetscInt s = 0; s < sc->nshapes; s++) {
+          PetscReal d = ShapeDistance(&sc->shapes[s], axi, x);
+          dmax        = s ? Union(dmax, d, sc->blend) : d;
+        }
         f[i + g->xm[0] * (j + g->xm[1] * k)] = PetscTanhReal(dmax / PETSC_SQRT2);
       }
   PetscCall(VecRestoreArray(phi, &f));
