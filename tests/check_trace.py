@@ -2,7 +2,7 @@
 """End-to-end checks of `vesicle string -path trace`: the saddle by continuation in R* and the
 path traced down from it.
 
-usage: check_trace.py VESICLE demo|ladder|bad-input [--mpiexec "CMD -n"]
+usage: check_trace.py VESICLE demo|ladder|ladder-field|plane|bad-input [--mpiexec "CMD -n"]
   demo:    the demo's scene traced from its own string's saddle (the ladder's first rung is the
            scene itself): the same saddle and barriers as the string, the string's images on the
            traced path where the string is accurate, the branches' Newton iterations per point;
@@ -11,6 +11,10 @@ usage: check_trace.py VESICLE demo|ladder|bad-input [--mpiexec "CMD -n"]
   ladder:  one stage up the ladder, R* 10 -> 14: the saddle and barriers of the string at R* 14
            (reference values below, measured once: that string takes minutes), the stage's
            unstable mode's curvature against Davidson's;
+  plane:   the vesicle and the flat membrane, whose path no merge finds: the edge between the
+           basins by tools/edge_state.py, the saddle searched from it (-trace_from) and the path
+           traced down; its ends the minima Newton finds alone, its saddle of index 1 (reference
+           value below), the same on 2 ranks;
   bad-input: each mistake one line naming the key, exit 2, no folder.
 Each check prints one line (ok/FAIL); the run ends with 'N passed, N failed'.
 """
@@ -287,6 +291,54 @@ def ladder_field(vesicle, mpi, top, check):
     check(s["saddle_index"] == 1 and s["kG_field"] == "patches", "the traced saddle's index %s (need 1), kG_field %s" % (s["saddle_index"], s["kG_field"]))
 
 
+# `vesicle string -options_file input/fusion_plane.opts -path trace -trace_from EDGE.h5` from the
+# edge of `tools/edge_state.py --blend 11,12 --tol 0.02` (2026-12-25, 1 rank; 20 iterations of the
+# saddle search, residual 1.7e-13, index 1)
+PLANE = os.path.join(INPUT, "fusion_plane.opts")
+PLANE_SADDLE = 0.7612867612
+
+
+def relax_min(vesicle, top, name, run_dir):
+    """The minimum Newton finds alone from a relax run's final state, at that run's targets (its
+    -A0, -V0): its summary, or None."""
+    out = os.path.join(top, name)
+    p = subprocess.run([vesicle, "relax", "-run", run_dir, "-step", "newton", "-rtol", "1e-10", "-steps", "200", "-every", "0",
+                        "-index", "1", "-out", out], capture_output=True, text=True)
+    return summary(out) if p.returncode == 0 else None
+
+
+def plane(vesicle, mpi, top, check):
+    """The vesicle and the flat membrane: edge, saddle search, traced path, and its ends."""
+    edge = os.path.join(top, "edge")
+    p = subprocess.run([sys.executable, os.path.join(os.path.dirname(HERE), "tools", "edge_state.py"), "--binary", vesicle,
+                        "--scene", PLANE, "--blend", "11.4,11.5", "--tol", "0.05", "--steps", "2000", "--out", edge], capture_output=True, text=True)
+    check(p.returncode == 0 and os.path.exists(os.path.join(edge, "edge.h5")), "tools/edge_state.py: exit %d %s" % (p.returncode, (p.stdout + p.stderr).strip().splitlines()[-1][:140]))
+    if p.returncode:
+        return
+    e = json.load(open(os.path.join(edge, "edge.json")))
+    out = os.path.join(top, "plane")
+    rc, err = run(vesicle, mpi, ["-options_file", PLANE, "-path", "trace", "-trace_from", os.path.join(edge, "edge.h5"), "-progress", "0", "-out", out])
+    check(rc == 0, "string -path trace -trace_from the edge: exit %d %s" % (rc, err.strip().splitlines()[-1][:120] if rc else ""))
+    if rc:
+        return
+    st, s = summary(os.path.join(out, "stage_01")), summary(out)
+    check(st["status"] == "converged" and st["iterations"] <= 40, "the saddle search from the edge (blend %.4f to %.4f): %s in %d iterations (need <= 40), residual %.1e"
+          % (e["bracket"][0], e["bracket"][1], st["status"], st["iterations"], st["residual"]))
+    check(abs(s["E_saddle"] - PLANE_SADDLE) <= 1e-8 and s["saddle_index"] == 1, "the saddle E %.10f against %.10f (need within 1e-8), index %s (need 1)"
+          % (s["E_saddle"], PLANE_SADDLE, s["saddle_index"]))
+    check(s["components_start"] == 2 and s["components_end"] == 1, "the path joins the vesicle to the plane: components %d to %d (need 2 to 1)" % (s["components_start"], s["components_end"]))
+    # each end against the minimum Newton finds alone from that side's flow
+    for end, side, name in (("E_start", "blend_%.4f" % e["bracket"][0], "apart"), ("E_end", "blend_%.4f" % e["bracket"][1], "joined")):
+        m = relax_min(vesicle, top, "min_" + name, os.path.join(edge, side))
+        check(m is not None and abs(s[end] - m["E"]) <= 1e-8 and m["index"] == 0, "%s %.10f against the %s minimum by Newton alone, %s, index %s (need within 1e-8, index 0)"
+              % (end, s[end], name, "%.10f" % m["E"] if m else "failed", m["index"] if m else "-"))
+    out2 = os.path.join(top, "plane2")
+    rc, err = run(vesicle, mpi, ["-options_file", PLANE, "-path", "trace", "-trace_from", os.path.join(edge, "edge.h5"), "-progress", "0", "-out", out2], ranks=2)
+    s2 = summary(out2) if rc == 0 else {}
+    worst = max(abs(s2[k] - s[k]) for k in ("E_saddle", "E_start", "E_end")) if s2 else float("nan")
+    check(rc == 0 and worst <= 1e-9, "2 ranks: the saddle and the ends within %.1e of 1 rank's (need 1e-9)" % worst)
+
+
 def bad_input(vesicle, mpi, top, check):
     """Each mistake: one line naming the key, exit 2, and no output folder."""
     # the demo's scene with k_G from a file (a constant -0.8 on its grid): refused as a first rung
@@ -302,6 +354,12 @@ def bad_input(vesicle, mpi, top, check):
     open(filed, "w").write(text + "\n-kG_file %s\n" % kg)
     wide = os.path.join(top, "wide.opts")  # the demo in a box 24 eps wide: room for a patch of r 4, w 2
     open(wide, "w").write(text + "\n-kG -1\n-domain 24,30\n-cells 36,45\n")
+    nomode = os.path.join(top, "no_mode.h5")  # a field on the demo's grid without its mode
+    with h5py.File(nomode, "w") as f:
+        d = f.create_dataset("phi", data=-np.ones((45, 21)))
+        for k, v in (("cells0", 21), ("cells1", 45), ("domain0", 14.0), ("domain1", 30.0), ("geometry", np.bytes_("axisymmetric"))):
+            d.attrs[k] = v
+    FROM = ["-options_file", DEMO, "-path", "trace", "-trace_from"]
     at = TRACE.index("-ladder_start") + 1
     patch42 = PATCH[:4] + ["-kG_patch0_radius", "4", "-kG_patch0_width", "2", "-kG_patch0_dkG", "0.5"]
     cases = [
@@ -311,6 +369,9 @@ def bad_input(vesicle, mpi, top, check):
         ("a patch the first rung's box cuts", TRACE + R14 + patch42, "in the first rung's box (-ladder_start)"),
         ("a patch a stage's box cuts", TRACE[:at] + [wide] + TRACE[at + 1:] + R14 + ["-ladder", "12"] + patch42, "in the ladder's box at R* = 12"),
         ("no first rung", ["-options_file", DEMO, "-path", "trace"], "-ladder_start: expected the scene file"),
+        ("a saddle's field and a ladder", FROM + [nomode, "-ladder_start", DEMO], "-trace_from: the saddle search starts from this file"),
+        ("a missing saddle's field", FROM + ["/no/such.h5"], "-trace_from: cannot read"),
+        ("a saddle's field without its mode", FROM + [nomode], "has no field /mode"),
         ("a missing start", ["-options_file", DEMO, "-path", "trace", "-ladder_start", "/no/such.opts"], "-ladder_start: cannot read"),
         ("a rung above the scene", TRACE + ["-ladder", "12"], "-ladder: expected radii below the scene's"),
         ("rungs out of order", TRACE + R14 + ["-ladder", "13,12"], "-ladder: expected increasing radii"),
@@ -330,14 +391,14 @@ def bad_input(vesicle, mpi, top, check):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("vesicle")
-    ap.add_argument("what", choices=["demo", "ladder", "ladder-field", "bad-input"])
+    ap.add_argument("what", choices=["demo", "ladder", "ladder-field", "plane", "bad-input"])
     ap.add_argument("--mpiexec", default="")
     a = ap.parse_args()
     mpi = shlex.split(a.mpiexec)
     top = tempfile.mkdtemp(prefix="vesicle-trace-")
     check = Checks()
     try:
-        {"demo": demo, "ladder": ladder, "ladder-field": ladder_field, "bad-input": bad_input}[a.what](a.vesicle, mpi, top, check)
+        {"demo": demo, "ladder": ladder, "ladder-field": ladder_field, "plane": plane, "bad-input": bad_input}[a.what](a.vesicle, mpi, top, check)
     finally:
         shutil.rmtree(top, ignore_errors=True)
     check.finish()

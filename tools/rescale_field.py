@@ -16,7 +16,8 @@ grid's string).
 
 usage: /usr/bin/python3 tools/rescale_field.py SRC.h5 DST.h5 --scale 2 --cells NR,NZ --domain LR,LZ
        /usr/bin/python3 tools/rescale_field.py RUN/string.h5 DIR --scale 1 --cells NR,NZ --domain LR,LZ
-The output holds /phi with the grid attributes -init checks (geometry, cellsN, domainN).
+The output holds /phi with the grid attributes -init checks (geometry, cellsN, domainN), and a
+source's /mode (a saddle's unstable mode) interpolated as it is: a start for `-trace_from`.
 """
 import os
 import argparse
@@ -58,13 +59,24 @@ def rescale(ds, scale, cells, domain):
     return np.tanh(scale * ds_ / np.sqrt(2)), ds.attrs["geometry"], src_cells
 
 
-def write(path, phi, geometry, cells, domain):
+def interpolated(ds, scale, cells, domain):
+    """A field that is no profile (a saddle's unstable mode): interpolated as it is, at x / scale."""
+    src_cells = [int(ds.attrs[f"cells{d}"]) for d in range(2)]
+    src_domain = [float(ds.attrs[f"domain{d}"]) for d in range(2)]
+    r, z = np.meshgrid(centers(cells[0], domain[0]), centers(cells[1], domain[1]))
+    return bilinear(ds[...], centers(src_cells[0], src_domain[0]), centers(src_cells[1], src_domain[1]), r / scale, z / scale)
+
+
+def write(path, phi, geometry, cells, domain, mode=None):
     with h5py.File(path, "w") as f:
-        o = f.create_dataset("phi", data=phi)
-        o.attrs["geometry"] = np.bytes_(geometry)
-        for k in range(2):
-            o.attrs[f"cells{k}"] = cells[k]
-            o.attrs[f"domain{k}"] = domain[k]
+        for name, data in (("phi", phi), ("mode", mode)):
+            if data is None:
+                continue
+            o = f.create_dataset(name, data=data)
+            o.attrs["geometry"] = np.bytes_(geometry)
+            for k in range(2):
+                o.attrs[f"cells{k}"] = cells[k]
+                o.attrs[f"domain{k}"] = domain[k]
 
 
 def main():
@@ -83,7 +95,8 @@ def main():
         images = sorted(k for k in f if k.startswith("image_"))
         if "phi" in f:
             phi, geometry, src = rescale(f["phi"], a.scale, cells, domain)
-            write(a.dst, phi, geometry, cells, domain)
+            mode = interpolated(f["mode"], a.scale, cells, domain) if "mode" in f else None
+            write(a.dst, phi, geometry, cells, domain, mode)
             print(f"rescale_field: {a.src} ({src[0]} x {src[1]}) scaled {a.scale:g}-fold onto {cells[0]} x {cells[1]}: {a.dst}")
             return
         if not images:

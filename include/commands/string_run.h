@@ -22,6 +22,7 @@ extern const char *const StringPathNames[];
 typedef struct {
   StringPathKind kind;
   char           start[PETSC_MAX_PATH_LEN]; /* -ladder_start: the scene file of the first rung's string */
+  char           from[PETSC_MAX_PATH_LEN];  /* -trace_from: a near-saddle field and mode instead of a ladder */
   PetscInt       nladder;                    /* -ladder: the radii of the stages between it and the scene */
   PetscReal      ladder[LADDER_MAX];
   PetscInt       nbox;                       /* -ladder_box: the stages' box in multiples of their radius */

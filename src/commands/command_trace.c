@@ -140,7 +140,7 @@ static void StageScene(const Scene *s, PetscReal R, const TracePathOptions *tp, 
 PetscErrorCode TracePathOptionsFromOptions(MPI_Comm comm, const Scene *s, TracePathOptions *o)
 {
   PetscInt  idx;
-  PetscBool set;
+  PetscBool set, from;
 
   PetscFunctionBeginUser;
   PetscCall(PetscMemzero(o, sizeof *o));
@@ -148,14 +148,22 @@ PetscErrorCode TracePathOptionsFromOptions(MPI_Comm comm, const Scene *s, TraceP
   o->kind = (StringPathKind)idx;
   if (o->kind != STRING_PATH_TRACE) PetscFunctionReturn(PETSC_SUCCESS);
   USER_CHECK(s->geometry == GEOM_AXISYMMETRIC && s->nshapes >= 1, "-path trace: expected an axisymmetric scene of shapes (the ladder scales shape 0's radius)");
+  PetscCall(OptGetString(comm, "-trace_from", o->from, sizeof o->from, &from));
   PetscCall(OptGetString(comm, "-ladder_start", o->start, sizeof o->start, &set));
-  USER_CHECK(set && o->start[0], "-ladder_start: expected the scene file of the ladder's first rung (a climbing string with -index: its saddle and unstable mode)");
-  {
+  if (from) {
+    PetscBool ladder;
+    PetscCall(PetscOptionsHasName(NULL, NULL, "-ladder", &ladder));
+    USER_CHECK(o->from[0], "-trace_from: missing value, expected FILE.h5 (phi and mode)");
+    USER_CHECK(!set && !ladder, "-trace_from: the saddle search starts from this file on the scene's grid; -ladder_start and -ladder are for a ladder of sizes: give one or the other");
+    PetscCall(FieldCheck(comm, s, "-trace_from", o->from, "phi"));
+    PetscCall(FieldCheck(comm, s, "-trace_from", o->from, "mode"));
+  } else {
+    USER_CHECK(set && o->start[0], "-ladder_start: expected the scene file of the ladder's first rung (a climbing string with -index: its saddle and unstable mode), or -trace_from FILE.h5");
     FILE *fp = fopen(o->start, "r");
     USER_CHECK(fp, "-ladder_start: cannot read '%s'", o->start);
     fclose(fp);
+    PetscCall(CheckStartField(comm, s, o->start));
   }
-  PetscCall(CheckStartField(comm, s, o->start));
   PetscCall(OptGetRealList(comm, "-ladder", LADDER_MAX, o->ladder, &o->nladder, NULL));
   for (PetscInt k = 0; k < o->nladder; k++) {
     USER_CHECK(o->ladder[k] > 0 && o->ladder[k] < s->shapes[0].radius[0], "-ladder: expected radii below the scene's (%g), got %g", (double)s->shapes[0].radius[0], (double)o->ladder[k]);
@@ -384,7 +392,7 @@ static PetscErrorCode StageProgress(void *ctx, Run *run, char *buf, size_t len)
 
 /* Its start: the stage below's saddle and mode (on their scene's grid, from its saddle.h5) scaled
  * onto this one's; its targets: the drawn scene's A and V (those of the string's first image). */
-static PetscErrorCode StageStart(Stage *sg, const Scene *below, const char *src)
+static PetscErrorCode StageStart(Stage *sg, const Scene *below, const char *src, const char *key)
 {
   MPI_Comm  comm = sg->st->comm;
   Model     mb;
@@ -392,7 +400,7 @@ static PetscErrorCode StageStart(Stage *sg, const Scene *below, const char *src)
   PetscReal s = sg->s.shapes[0].radius[0] / below->shapes[0].radius[0];
 
   PetscFunctionBeginUser;
-  PetscCall(FieldCheck(comm, below, "-ladder", src, "mode"));
+  PetscCall(FieldCheck(comm, below, key, src, "mode"));
   PetscCall(ModelCreate(comm, below, &mb));
   PetscCall(DMCreateGlobalVector(mb.g.da, &phi));
   PetscCall(VecDuplicate(phi, &mode));
@@ -468,7 +476,7 @@ static PetscErrorCode RunStage(Str *st, PetscInt k, const Scene *sk, const Scene
   ro.steps = st->tp.saddle_its, ro.has_t_end = PETSC_FALSE, ro.rtol = STAGE_RTOL, ro.tol = STAGE_MOTION, ro.every = 0, ro.ckpt_every = 1, ro.restart = restart;
   PetscCall(PetscStrncpy(ro.dir, dir, sizeof ro.dir));
   RunInit(&sg.run, comm, &ro, 1, PETSC_FALSE);
-  PetscCall(StageStart(&sg, below, src)); /* the targets, and the start when it is new */
+  PetscCall(StageStart(&sg, below, src, st->tp.from[0] ? "-trace_from" : "-ladder")); /* the targets, and the start when it is new */
   if (restart) {
     StateAttrs t;
     PetscCall(StageAttrs(&sg, &t));
@@ -513,6 +521,12 @@ static PetscErrorCode Ladder(Str *st, char saddle[PETSC_MAX_PATH_LEN])
   PetscReal R = st->s.shapes[0].radius[0];
 
   PetscFunctionBeginUser;
+  if (st->tp.from[0]) { /* one stage: the saddle search on the scene's grid from the given field */
+    PetscCall(PetscSNPrintf(dir, sizeof dir, "%s/stage_01", st->run.o.dir));
+    PetscCall(RunStage(st, 1, &st->s, &st->s, st->tp.from, dir));
+    PetscCall(PetscSNPrintf(saddle, PETSC_MAX_PATH_LEN, "%s/saddle.h5", dir));
+    PetscFunctionReturn(PETSC_SUCCESS);
+  }
   PetscCall(PetscSNPrintf(dir, sizeof dir, "%s/stage_00", st->run.o.dir));
   PetscCall(StartString(st, dir, &below));
   PetscCall(PetscSNPrintf(saddle, PETSC_MAX_PATH_LEN, "%s/saddle.h5", dir));

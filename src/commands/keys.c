@@ -55,6 +55,7 @@ const KeyInfo VesicleKeys[] = {
   {"adhesion_range", "REAL", NULL, "1", {{0}}, NULL, "eps", CMD_ALL, "walls: width of the adhesive well beyond the gap", NULL},
   {"wall_gap", "REAL", NULL, "1", {{0}}, NULL, "eps", CMD_ALL, "walls: the layer kept free of the inside phase", NULL},
   {"wall_stiffness", "REAL", NULL, "0.3", {{0}}, NULL, "8 pi k / eps^3", CMD_ALL, "walls: penalty on the inside phase in that layer", NULL},
+  {"shapes_blend", "K", NULL, "0", {{0}}, NULL, "eps", CMD_ALL, "the shapes joined by a smooth union of width K: a neck", NULL},
   {"noise", "a[,seed]", NULL, NULL, {{0}}, "none", "", CMD_ALL, "a uniform perturbation in [-a, a]", NULL},
   {"init", "FILE.h5", NULL, NULL, {{0}}, "none", "", CMD_ALL, "the initial field, from a file vesicle wrote", NULL},
   /* energy */
@@ -119,6 +120,7 @@ const KeyInfo VesicleKeys[] = {
   /* -path trace */
   {"path", NULL, StringPathNames, "string", {{0}}, NULL, "", S, "the string method, or the path traced down from its saddle", NULL},
   {"ladder_start", "FILE", NULL, NULL, {{0}}, "none", "", S, "trace: the scene file of the ladder's first string", NULL},
+  {"trace_from", "FILE.h5", NULL, NULL, {{0}}, "none", "", S, "trace: a near-saddle field and its mode, not a ladder", NULL},
   {"ladder", "R1,R2,...", NULL, NULL, {{0}}, "none", "eps", S, "trace: the radii of the saddle's stages up to the scene's", NULL},
   {"ladder_box", "a,b", NULL, NULL, {{0}}, "the scene's", "", S, "trace: a stage's box in multiples of its radius", NULL},
   {"saddle_dt", "REAL", NULL, "1e3", {{0}}, NULL, "tau", S, "trace: a saddle search's first pseudo-time step", NULL},
