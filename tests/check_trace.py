@@ -360,6 +360,8 @@ def bad_input(vesicle, mpi, top, check):
         for k, v in (("cells0", 21), ("cells1", 45), ("domain0", 14.0), ("domain1", 30.0), ("geometry", np.bytes_("axisymmetric"))):
             d.attrs[k] = v
     FROM = ["-options_file", DEMO, "-path", "trace", "-trace_from"]
+    nested = os.path.join(top, "nested.opts")  # names a file relative to its own folder, not the cwd
+    open(nested, "w").write("-options_file fusion_demo.opts\n")
     at = TRACE.index("-ladder_start") + 1
     patch42 = PATCH[:4] + ["-kG_patch0_radius", "4", "-kG_patch0_width", "2", "-kG_patch0_dkG", "0.5"]
     cases = [
@@ -369,6 +371,7 @@ def bad_input(vesicle, mpi, top, check):
         ("a patch the first rung's box cuts", TRACE + R14 + patch42, "in the first rung's box (-ladder_start)"),
         ("a patch a stage's box cuts", TRACE[:at] + [wide] + TRACE[at + 1:] + R14 + ["-ladder", "12"] + patch42, "in the ladder's box at R* = 12"),
         ("no first rung", ["-options_file", DEMO, "-path", "trace"], "-ladder_start: expected the scene file"),
+        ("a first rung naming a file it cannot reach", TRACE[:at] + [nested] + TRACE[at + 1:], "-ladder_start: cannot read the options of"),
         ("a saddle's field and a ladder", FROM + [nomode, "-ladder_start", DEMO], "-trace_from: the saddle search starts from this file"),
         ("a missing saddle's field", FROM + ["/no/such.h5"], "-trace_from: cannot read"),
         ("a saddle's field without its mode", FROM + [nomode], "has no field /mode"),

@@ -31,6 +31,22 @@ const char *const StringPathNames[] = {"string", "trace", NULL};
  * on one grid, has no place on the others. Each stage's box must hold the patches as the scene's
  * does; the first rung's box is read from its file (its grid keys, defaults included) before
  * anything runs. */
+/* A database of the first rung's options file, with PETSc's traceback on a nested file it cannot
+ * open (an -options_file inside it is read from the working directory) said in one line. */
+static PetscErrorCode RungOptions(MPI_Comm comm, const char *file, PetscOptions *db)
+{
+  PetscErrorCode ierr;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscOptionsCreate(db));
+  PetscCall(PetscPushErrorHandler(PetscReturnErrorHandler, NULL));
+  ierr = PetscOptionsInsertFile(comm, *db, file, PETSC_TRUE);
+  PetscCall(PetscPopErrorHandler());
+  if (ierr) PetscCall(PetscOptionsDestroy(db));
+  USER_CHECK(!ierr, "-ladder_start: cannot read the options of '%s' or of a file it names (a nested -options_file is read from the working directory, not from the file's own)", file);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 static PetscErrorCode CheckStartField(MPI_Comm comm, const Scene *s, const char *file)
 {
   PetscOptions db;
@@ -38,8 +54,7 @@ static PetscErrorCode CheckStartField(MPI_Comm comm, const Scene *s, const char 
   Scene        one = *s;
 
   PetscFunctionBeginUser;
-  PetscCall(PetscOptionsCreate(&db));
-  PetscCall(PetscOptionsInsertFile(comm, db, file, PETSC_TRUE));
+  PetscCall(RungOptions(comm, file, &db));
   PetscCall(PetscOptionsHasName(db, NULL, "-kG_file", &kfile));
   PetscCall(PetscOptionsPush(db));
   PetscErrorCode ierr = s->kG_field.npatch ? SceneGridFromOptions(comm, &one) : PETSC_SUCCESS;
@@ -235,8 +250,7 @@ static PetscErrorCode StartString(Str *st, const char *dir, Scene *s0)
   PetscCall(PetscSNPrintf(ck, sizeof ck, "%s/checkpoint.h5", dir));
   PetscCall(PetscSNPrintf(ropts, sizeof ropts, "%s/run.opts", dir));
   restart = (PetscBool)(!done && Exists(ck) && Exists(ropts));
-  PetscCall(PetscOptionsCreate(&db));
-  PetscCall(PetscOptionsInsertFile(comm, db, restart || done ? ropts : st->tp.start, PETSC_TRUE));
+  PetscCall(RungOptions(comm, restart || done ? ropts : st->tp.start, &db));
   PetscBool changed = PETSC_FALSE;
   if (!restart && !done) PetscCall(CopyPatchKeys(&st->s, db, &changed));
   if (changed) PetscCall(PetscFPrintf(comm, stderr, "string: ladder: warning: the first rung's -kG_patch keys (%s) are replaced by the scene's: the ladder keeps one set of patches\n", st->tp.start));
