@@ -43,6 +43,13 @@ def mirrored(z, a, plane, odd=False):
     return np.concatenate([-z[::-1], z]), np.concatenate([(-a if odd else a)[::-1], a], axis=0)
 
 
+def symmetric(d):
+    """The run's lower z wall is a symmetry plane (`-symmetry z` in its run.opts): only then is the
+    field the upper half of the shapes, mirrored below z = 0 to draw them whole."""
+    words = open(os.path.join(d, "run.opts")).read().split()
+    return any(w == "-symmetry" and i + 1 < len(words) and "z" in words[i + 1].split(",") for i, w in enumerate(words))
+
+
 def traced_points(d, s):
     """A traced path's points (its branch_B.csv), alpha and E, the saddle between the branches:
     denser than the images where the path is short in L2 and steep in E (the neck's pinch). The
@@ -85,7 +92,7 @@ def energy(d, m, s):
 
 
 def shapes(d, m, s):
-    plane = True
+    plane = symmetric(d)
     with h5py.File(os.path.join(d, "string.h5"), "r") as f:
         n = len(m["image"])
         r, z = grid(f["image_000"])
