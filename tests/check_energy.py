@@ -165,8 +165,9 @@ def plane(vesicle, check):
 def blend(vesicle, check):
     """-shapes_blend K: the saved field of a sphere (R 10 at z 20) and the plane z = 8 is the tanh of
     the smooth union of their exact distances at every cell centre (to round-off), and the neck it
-    draws on the axis joins them exactly when K exceeds twice the gap (2 eps): the mid-gap value
-    tanh((K/4 - 1)/sqrt 2) changes sign at K = 4."""
+    draws on the axis joins them once K exceeds twice the gap (2 eps): the mid-gap value
+    tanh((K/4 - 1)/sqrt 2) changes sign at K = 4, read between the cell centres 2/3 eps apart
+    (K = 3.5 and 4.5 on either side)."""
     import h5py
     import numpy as np
     tmp = tempfile.mkdtemp(prefix="vesicle-blend-")
@@ -175,7 +176,7 @@ def blend(vesicle, check):
     r, z = np.meshgrid((np.arange(24) + 0.5) * 16 / 24, (np.arange(54) + 0.5) * 36 / 54)
     a, b = 10 - np.hypot(r, z - 20), 8 - z
     try:
-        for K in (0.0, 3.0, 6.0, 12.0):
+        for K in (0.0, 3.5, 4.5, 12.0):
             path = os.path.join(tmp, "k%g.h5" % K)
             rc, _, err = run([vesicle, "energy"] + scene + ["-shapes_blend", repr(K), "-save", path])
             if rc:

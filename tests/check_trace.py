@@ -312,12 +312,14 @@ def plane(vesicle, mpi, top, check):
     edge = os.path.join(top, "edge")
     p = subprocess.run([sys.executable, os.path.join(os.path.dirname(HERE), "tools", "edge_state.py"), "--binary", vesicle,
                         "--scene", PLANE, "--blend", "11.4,11.5", "--tol", "0.05", "--steps", "2000", "--out", edge], capture_output=True, text=True)
-    check(p.returncode == 0 and os.path.exists(os.path.join(edge, "edge.h5")), "tools/edge_state.py: exit %d %s" % (p.returncode, (p.stdout + p.stderr).strip().splitlines()[-1][:140]))
+    said = (p.stdout + p.stderr).strip().splitlines() or ["(nothing printed)"]
+    check(p.returncode == 0 and os.path.exists(os.path.join(edge, "edge.h5")), "tools/edge_state.py: exit %d %s" % (p.returncode, said[-1][:140]))
     if p.returncode:
         return
     e = json.load(open(os.path.join(edge, "edge.json")))
     out = os.path.join(top, "plane")
-    rc, err = run(vesicle, mpi, ["-options_file", PLANE, "-path", "trace", "-trace_from", os.path.join(edge, "edge.h5"), "-progress", "0", "-out", out])
+    # the file named relative to the run's folder: run.opts must keep it from anywhere
+    rc, err = run(vesicle, mpi, ["-options_file", PLANE, "-path", "trace", "-trace_from", "edge/edge.h5", "-progress", "0", "-out", out], cwd=top)
     check(rc == 0, "string -path trace -trace_from the edge: exit %d %s" % (rc, err.strip().splitlines()[-1][:120] if rc else ""))
     if rc:
         return
@@ -328,10 +330,21 @@ def plane(vesicle, mpi, top, check):
           % (s["E_saddle"], PLANE_SADDLE, s["saddle_index"]))
     check(s["components_start"] == 2 and s["components_end"] == 1, "the path joins the vesicle to the plane: components %d to %d (need 2 to 1)" % (s["components_start"], s["components_end"]))
     # each end against the minimum Newton finds alone from that side's flow
-    for end, side, name in (("E_start", "blend_%.4f" % e["bracket"][0], "apart"), ("E_end", "blend_%.4f" % e["bracket"][1], "joined")):
-        m = relax_min(vesicle, top, "min_" + name, os.path.join(edge, side))
+    for end, side, name in (("E_start", e["runs"][0], "apart"), ("E_end", e["runs"][1], "joined")):
+        m = relax_min(vesicle, top, "min_" + name, side)
         check(m is not None and abs(s[end] - m["E"]) <= 1e-8 and m["index"] == 0, "%s %.10f against the %s minimum by Newton alone, %s, index %s (need within 1e-8, index 0)"
               % (end, s[end], name, "%.10f" % m["E"] if m else "failed", m["index"] if m else "-"))
+    # a restart from another folder, the edge's file gone: the run's stage holds what it needs
+    # (run.opts names the file by its absolute path; a restart does not read it)
+    elsewhere = os.path.join(top, "elsewhere")
+    os.makedirs(elsewhere)
+    os.rename(os.path.join(edge, "edge.h5"), os.path.join(edge, "edge.moved.h5"))
+    p = subprocess.run([vesicle, "string", "-restart", out], capture_output=True, text=True, cwd=elsewhere)
+    os.rename(os.path.join(edge, "edge.moved.h5"), os.path.join(edge, "edge.h5"))
+    r = summary(out) if p.returncode == 0 else {}
+    check(p.returncode == 0 and r.get("E_saddle") == s["E_saddle"] and r.get("barrier_forward") == s["barrier_forward"],
+          "a restart of the finished run from another folder without the edge's file: exit %d, the same saddle and barriers: %s"
+          % (p.returncode, "yes" if r.get("E_saddle") == s["E_saddle"] else (p.stderr.strip().splitlines() or ["no"])[-1][:100]))
     out2 = os.path.join(top, "plane2")
     rc, err = run(vesicle, mpi, ["-options_file", PLANE, "-path", "trace", "-trace_from", os.path.join(edge, "edge.h5"), "-progress", "0", "-out", out2], ranks=2)
     s2 = summary(out2) if rc == 0 else {}
@@ -373,6 +386,8 @@ def bad_input(vesicle, mpi, top, check):
         ("no first rung", ["-options_file", DEMO, "-path", "trace"], "-ladder_start: expected the scene file"),
         ("a first rung naming a file it cannot reach", TRACE[:at] + [nested] + TRACE[at + 1:], "-ladder_start: cannot read the options of"),
         ("a saddle's field and a ladder", FROM + [nomode, "-ladder_start", DEMO], "-trace_from: the saddle search starts from this file"),
+        ("a saddle's field and rungs", FROM + [nomode, "-ladder", "8"], "-trace_from: the saddle search starts from this file"),
+        ("a saddle's field and a ladder's box", FROM + [nomode, "-ladder_box", "1.4,3"], "-trace_from: the saddle search starts from this file"),
         ("a missing saddle's field", FROM + ["/no/such.h5"], "-trace_from: cannot read"),
         ("a saddle's field without its mode", FROM + [nomode], "has no field /mode"),
         ("a missing start", ["-options_file", DEMO, "-path", "trace", "-ladder_start", "/no/such.opts"], "-ladder_start: cannot read"),

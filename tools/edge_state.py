@@ -4,10 +4,11 @@
 A neck drawn between two shapes (`-shapes_blend K`) relaxes back to the shapes apart when K is
 small and into the joined state when K is large. Bisection in K, each drawn state holding the
 scene's area and volume (shape 0's radius sets A, shape 1's centre along its axis sets V: a sphere
-above a plane), finds the K where the flow turns. The two relaxations from either side of it
-follow each other to near the saddle and part there; the joined side's state where the residual
-is least is written with the unit difference of the two states as its mode: EDGE.h5 holds /phi
-and /mode, what `vesicle string -path trace -trace_from EDGE.h5` starts from.
+above a plane), finds the K where the flow turns. The two flows from either side of it follow
+each other towards the saddle and part near it; before they part, the joined side's state where
+the larger of their residuals is least is written with the unit difference of the two states as
+its mode: DIR/edge.h5 holds /phi and /mode, what `vesicle string -path trace -trace_from` starts
+from (the search refreshes the mode, so a rough one serves).
 
 usage: /usr/bin/python3 tools/edge_state.py --binary build/vesicle --scene input/fusion_plane.opts
            --blend 10,20 --out DIR [--tol 0.1] [--steps N] [--ranks 1] [-- extra vesicle keys]
@@ -27,7 +28,6 @@ import numpy as np
 class Vesicle:
     def __init__(self, args, extra):
         self.binary, self.scene, self.ranks, self.extra = args.binary, args.scene, args.ranks, extra
-        self.axis = 1  # r-z: the plane's centre is 0,z
 
     def run(self, command, keys, out=None):
         cmd = [self.binary, command, "-options_file", self.scene] + self.extra + keys
@@ -76,7 +76,11 @@ def draw(v, K, R, zc, A0, V0):
             y[j] += hj
             ej = v.energy(draw_keys(K, *y))
             J[:, j] = (np.array([ej["A"] / A0 - 1, ej["V"] / V0 - 1]) - f) / hj
-        x = x - np.linalg.solve(J, f)
+        try:
+            x = x - np.linalg.solve(J, f)
+        except np.linalg.LinAlgError:
+            sys.exit(f"edge_state: blend {K}: A and V do not move independently with shape 0's radius and "
+                     "shape 1's height (expected a sphere and a plane)")
     sys.exit(f"edge_state: the drawn state of blend {K} does not reach A0 and V0")
 
 
@@ -101,7 +105,9 @@ def edge(lo_run, hi_run, out):
     characteristics differ by a whole component), the step where the larger of their residuals is
     least; its mode, the unit difference from the apart side's snapshot of that step."""
     hi, lo = ({int(r["step"]): r for r in log_rows(run)} for run in (hi_run, lo_run))
-    part = min((s for s in hi if s in lo and abs(hi[s]["euler"] - lo[s]["euler"]) > 0.5), default=max(hi))
+    part = min((s for s in hi if s in lo and abs(hi[s]["euler"] - lo[s]["euler"]) > 0.5), default=None)
+    if part is None:
+        sys.exit(f"edge_state: the bracket's two flows never part ({lo_run}, {hi_run}): raise --steps")
     def snaps(run):
         return set(int(n[5:-3]) for n in os.listdir(run) if n.startswith("snap_") and n.endswith(".h5"))
     both = [s for s in snaps(hi_run) & snaps(lo_run) if s < part and s in hi and s in lo]
@@ -112,6 +118,8 @@ def edge(lo_run, hi_run, out):
     with h5py.File(os.path.join(hi_run, f"snap_{best:06d}.h5")) as a, h5py.File(os.path.join(lo_run, f"snap_{best:06d}.h5")) as b:
         phi, other, attrs = a["phi"][...], b["phi"][...], dict(a["phi"].attrs)
     mode = phi - other
+    if not np.linalg.norm(mode) > 0:
+        sys.exit(f"edge_state: the bracket's two states at step {best} are the same: no mode")
     mode /= np.linalg.norm(mode)
     tmp = out + ".part"
     with h5py.File(tmp, "w") as f:
@@ -138,12 +146,19 @@ def main():
                     "enough that the apart side has come apart")
     ap.add_argument("--out", required=True)
     args = ap.parse_args(argv)
+    try:
+        lo, hi = map(float, args.blend.split(","))
+    except ValueError:
+        sys.exit(f"edge_state: --blend {args.blend}: expected K_apart,K_joined")
+    if not 0 <= lo < hi or args.tol < 1e-3:
+        sys.exit(f"edge_state: --blend {args.blend} --tol {args.tol}: expected 0 <= K_apart < K_joined and a width >= 1e-3")
+    if os.path.exists(args.out):
+        sys.exit(f"edge_state: --out {args.out}: exists; expected a new folder")
     v = Vesicle(args, extra)
-    os.makedirs(args.out, exist_ok=True)
     start = v.energy([])
+    os.makedirs(args.out)
     A0, V0 = start["A"], start["V"]
     apart = None  # the components the low blend relaxes to
-    lo, hi = map(float, args.blend.split(","))
     x = np.array(scene_values(args.scene, extra))
     tries, runs = [], {}
 
@@ -153,15 +168,19 @@ def main():
         run = os.path.join(args.out, f"blend_{K:.4f}")
         s = relax(v, K, x, A0, V0, run, args.every, args.steps)
         apart = s["components"] if apart is None else apart
-        joined = s["components"] != apart
+        joined = s["components"] < apart
         tries.append({"blend": K, "radius": x[0], "plane": x[1], "E": s["E"], "components": s["components"], "status": s["status"], "steps": s["steps"]})
-        print(f"edge_state: blend {K:.4f} (radius {x[0]:.6f}, plane at {x[1]:.6f}): {'joined' if joined else 'apart'}, E {s['E']:.10f} after {s['steps']} steps", flush=True)
+        # a joined flow cut off by --steps has not come apart so far; one whose edge is that near
+        # lingers by the saddle, which is what the edge is for
+        print(f"edge_state: blend {K:.4f} (radius {x[0]:.6f}, plane at {x[1]:.6f}): {'joined' if joined else 'apart'}, "
+              f"E {s['E']:.10f} after {s['steps']} steps{'' if s['status'] == 'converged' else ' (at --steps)'}", flush=True)
         runs[K] = run
         return joined
 
     side(lo)
     if not side(hi):
-        sys.exit(f"edge_state: --blend {args.blend}: both relax to {apart} components; expected the second to join them")
+        sys.exit(f"edge_state: --blend {args.blend}: the second did not relax to fewer components than the first "
+                 f"({tries[0]['components']}, {tries[1]['components']}); expected a bracket across the edge, apart then joined")
     while hi - lo > args.tol:
         mid = 0.5 * (lo + hi)
         if side(mid):
@@ -170,7 +189,7 @@ def main():
             lo = mid
     step, res = edge(runs[lo], runs[hi], os.path.join(args.out, "edge.h5"))
     with open(os.path.join(args.out, "edge.json"), "w") as f:
-        json.dump({"A0": A0, "V0": V0, "bracket": [lo, hi], "edge_step": step, "edge_residual": res, "tries": tries}, f, indent=1)
+        json.dump({"A0": A0, "V0": V0, "bracket": [lo, hi], "runs": [runs[lo], runs[hi]], "edge_step": step, "edge_residual": res, "tries": tries}, f, indent=1)
     for K, run in runs.items():  # only the bracket's two runs are wanted
         if K not in (lo, hi):
             shutil.rmtree(run)

@@ -392,7 +392,7 @@ PetscErrorCode OptionsRecord(MPI_Comm comm, char *given, size_t len)
     const KeyInfo *k = FindKey(names[i], &num);
     /* a FILE a key names, absolute when it is there: a run folder's options then read the same
      * from any directory (a restart from elsewhere) */
-    if (k && k->arg && !strcmp(k->arg, "FILE") && v[0] && v[0] != '/' && !access(v, R_OK) && getcwd(full, sizeof full) && strlen(full) + strlen(v) + 2 <= sizeof full) {
+    if (k && k->arg && (!strcmp(k->arg, "FILE") || !strcmp(k->arg, "FILE.h5")) && v[0] && v[0] != '/' && !access(v, R_OK) && getcwd(full, sizeof full) && strlen(full) + strlen(v) + 2 <= sizeof full) {
       PetscCall(PetscStrlcat(full, "/", sizeof full));
       PetscCall(PetscStrlcat(full, v, sizeof full));
       v = full;

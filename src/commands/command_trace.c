@@ -26,11 +26,6 @@ const char *const StringPathNames[] = {"string", "trace", NULL};
  * moves the field by less than this fraction of its norm: Newton's last steps are quadratic */
 #define STAGE_RTOL   1e-6
 #define STAGE_MOTION 1e-9
-/* k_G's patches stay fixed in eps through the ladder (a protein's size is its own, not the
- * vesicle's), and the first rung runs with the scene's, whatever its file gives; a file's field,
- * on one grid, has no place on the others. Each stage's box must hold the patches as the scene's
- * does; the first rung's box is read from its file (its grid keys, defaults included) before
- * anything runs. */
 /* A database of the first rung's options file, with PETSc's traceback on a nested file it cannot
  * open (an -options_file inside it is read from the working directory) said in one line. */
 static PetscErrorCode RungOptions(MPI_Comm comm, const char *file, PetscOptions *db)
@@ -47,6 +42,11 @@ static PetscErrorCode RungOptions(MPI_Comm comm, const char *file, PetscOptions 
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+/* k_G's patches stay fixed in eps through the ladder (a protein's size is its own, not the
+ * vesicle's), and the first rung runs with the scene's, whatever its file gives; a file's field,
+ * on one grid, has no place on the others. Each stage's box must hold the patches as the scene's
+ * does; the first rung's box is read from its file (its grid keys, defaults included) before
+ * anything runs. */
 static PetscErrorCode CheckStartField(MPI_Comm comm, const Scene *s, const char *file)
 {
   PetscOptions db;
@@ -166,12 +166,16 @@ PetscErrorCode TracePathOptionsFromOptions(MPI_Comm comm, const Scene *s, TraceP
   PetscCall(OptGetString(comm, "-trace_from", o->from, sizeof o->from, &from));
   PetscCall(OptGetString(comm, "-ladder_start", o->start, sizeof o->start, &set));
   if (from) {
-    PetscBool ladder;
+    PetscBool ladder, box, restart;
     PetscCall(PetscOptionsHasName(NULL, NULL, "-ladder", &ladder));
     USER_CHECK(o->from[0], "-trace_from: missing value, expected FILE.h5 (phi and mode)");
-    USER_CHECK(!set && !ladder, "-trace_from: the saddle search starts from this file on the scene's grid; -ladder_start and -ladder are for a ladder of sizes: give one or the other");
-    PetscCall(FieldCheck(comm, s, "-trace_from", o->from, "phi"));
-    PetscCall(FieldCheck(comm, s, "-trace_from", o->from, "mode"));
+    PetscCall(PetscOptionsHasName(NULL, NULL, "-ladder_box", &box));
+    PetscCall(PetscOptionsHasName(NULL, NULL, "-restart", &restart));
+    USER_CHECK(!set && !ladder && !box, "-trace_from: the saddle search starts from this file on the scene's grid; -ladder_start, -ladder and -ladder_box are for a ladder of sizes: give one or the other");
+    if (!restart) { /* a restart starts from its own stage's checkpoint */
+      PetscCall(FieldCheck(comm, s, "-trace_from", o->from, "phi"));
+      PetscCall(FieldCheck(comm, s, "-trace_from", o->from, "mode"));
+    }
   } else {
     USER_CHECK(set && o->start[0], "-ladder_start: expected the scene file of the ladder's first rung (a climbing string with -index: its saddle and unstable mode), or -trace_from FILE.h5");
     FILE *fp = fopen(o->start, "r");
@@ -404,9 +408,11 @@ static PetscErrorCode StageProgress(void *ctx, Run *run, char *buf, size_t len)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-/* Its start: the stage below's saddle and mode (on their scene's grid, from its saddle.h5) scaled
- * onto this one's; its targets: the drawn scene's A and V (those of the string's first image). */
-static PetscErrorCode StageStart(Stage *sg, const Scene *below, const char *src, const char *key)
+/* Its targets: the drawn scene's A and V (those of the string's first image), or for the scene's
+ * own stage those the traced path holds (the string's, -A0 and -V0 included); and when it is new,
+ * its start: the stage below's saddle and mode (on their scene's grid, from src) scaled onto this
+ * one's grid. A restart starts from its checkpoint and needs nothing of src. */
+static PetscErrorCode StageStart(Stage *sg, const Scene *below, const char *src, const char *key, PetscBool fresh, const Constraints *own)
 {
   MPI_Comm  comm = sg->st->comm;
   Model     mb;
@@ -414,15 +420,16 @@ static PetscErrorCode StageStart(Stage *sg, const Scene *below, const char *src,
   PetscReal s = sg->s.shapes[0].radius[0] / below->shapes[0].radius[0];
 
   PetscFunctionBeginUser;
+  PetscCall(ShapesFillField(&sg->s, &sg->m.g, sg->im.phi));
+  PetscCall(StepEvaluate(&sg->ctx, &sg->im));
+  sg->im.con.A0 = own ? own->A0 : sg->im.e.A, sg->im.con.V0 = own ? own->V0 : sg->im.e.V;
+  if (!fresh) PetscFunctionReturn(PETSC_SUCCESS);
   PetscCall(FieldCheck(comm, below, key, src, "mode"));
   PetscCall(ModelCreate(comm, below, &mb));
   PetscCall(DMCreateGlobalVector(mb.g.da, &phi));
   PetscCall(VecDuplicate(phi, &mode));
   PetscCall(FieldRead(&mb.g, src, "phi", phi));
   PetscCall(FieldRead(&mb.g, src, "mode", mode));
-  PetscCall(ShapesFillField(&sg->s, &sg->m.g, sg->im.phi));
-  PetscCall(StepEvaluate(&sg->ctx, &sg->im));
-  sg->im.con.A0 = sg->im.e.A, sg->im.con.V0 = sg->im.e.V;
   PetscCall(FieldMapScaled(&mb.g, phi, s, &sg->m.g, PETSC_TRUE, sg->im.phi));
   PetscCall(FieldMapScaled(&mb.g, mode, s, &sg->m.g, PETSC_FALSE, sg->ss.tau));
   PetscCall(VecDestroy(&phi));
@@ -460,8 +467,8 @@ static PetscErrorCode StageSummary(Stage *sg, const char *status)
 }
 
 /* One stage in dir from the saddle.h5 of the stage below (scene below): new, restarted from its
- * checkpoint, or done already. */
-static PetscErrorCode RunStage(Str *st, PetscInt k, const Scene *sk, const Scene *below, const char *src, const char *dir)
+ * checkpoint, or done already; own: the scene's own stage, whose saddle the path is traced from. */
+static PetscErrorCode RunStage(Str *st, PetscInt k, const Scene *sk, const Scene *below, const char *src, const char *dir, PetscBool own)
 {
   MPI_Comm    comm = st->comm;
   Stage       sg;
@@ -490,7 +497,7 @@ static PetscErrorCode RunStage(Str *st, PetscInt k, const Scene *sk, const Scene
   ro.steps = st->tp.saddle_its, ro.has_t_end = PETSC_FALSE, ro.rtol = STAGE_RTOL, ro.tol = STAGE_MOTION, ro.every = 0, ro.ckpt_every = 1, ro.restart = restart;
   PetscCall(PetscStrncpy(ro.dir, dir, sizeof ro.dir));
   RunInit(&sg.run, comm, &ro, 1, PETSC_FALSE);
-  PetscCall(StageStart(&sg, below, src, st->tp.from[0] ? "-trace_from" : "-ladder")); /* the targets, and the start when it is new */
+  PetscCall(StageStart(&sg, below, src, st->tp.from[0] ? "-trace_from" : "-ladder", (PetscBool)!restart, own ? &st->im[0].con : NULL));
   if (restart) {
     StateAttrs t;
     PetscCall(StageAttrs(&sg, &t));
@@ -537,7 +544,7 @@ static PetscErrorCode Ladder(Str *st, char saddle[PETSC_MAX_PATH_LEN])
   PetscFunctionBeginUser;
   if (st->tp.from[0]) { /* one stage: the saddle search on the scene's grid from the given field */
     PetscCall(PetscSNPrintf(dir, sizeof dir, "%s/stage_01", st->run.o.dir));
-    PetscCall(RunStage(st, 1, &st->s, &st->s, st->tp.from, dir));
+    PetscCall(RunStage(st, 1, &st->s, &st->s, st->tp.from, dir, PETSC_TRUE));
     PetscCall(PetscSNPrintf(saddle, PETSC_MAX_PATH_LEN, "%s/saddle.h5", dir));
     PetscFunctionReturn(PETSC_SUCCESS);
   }
@@ -557,7 +564,7 @@ static PetscErrorCode Ladder(Str *st, char saddle[PETSC_MAX_PATH_LEN])
     if (SameGrid(&sk, &below)) continue;
     if (!own && i == n - 1 && !st->tp.nbox) continue; /* the scene's radius in its own box: the last stage */
     PetscCall(PetscSNPrintf(dir, sizeof dir, "%s/stage_%02d", st->run.o.dir, (int)++k));
-    PetscCall(RunStage(st, k, &sk, &below, saddle, dir));
+    PetscCall(RunStage(st, k, &sk, &below, saddle, dir, own));
     PetscCall(PetscSNPrintf(saddle, PETSC_MAX_PATH_LEN, "%s/saddle.h5", dir));
     below = sk;
   }

@@ -143,8 +143,6 @@ static PetscErrorCode ReadShape(MPI_Comm comm, Scene *s, PetscInt i, ShapeType t
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-/* -noise a[,seed]: only for a field from shapes, since a restart or an -init file already holds
- * whatever perturbation its run started from (a restart reads -noise back from run.opts). */
 /* -shapes_blend K: a neck of the smooth union drawn where shapes come within K of each other, a
  * start for a path that has no merge to find it (a vesicle and a flat membrane). */
 static PetscErrorCode ReadBlend(MPI_Comm comm, Scene *s)
@@ -160,6 +158,8 @@ static PetscErrorCode ReadBlend(MPI_Comm comm, Scene *s)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+/* -noise a[,seed]: only for a field from shapes, since a restart or an -init file already holds
+ * whatever perturbation its run started from (a restart reads -noise back from run.opts). */
 static PetscErrorCode ReadNoise(MPI_Comm comm, Scene *s)
 {
   PetscReal v[2];

@@ -219,6 +219,7 @@ PetscErrorCode StringApartState(const Scene *s, PetscReal distance, Grid *g, Vec
   Scene t = *s;
 
   PetscFunctionBeginUser;
+  t.blend = 0; /* the pair apart, not joined by a drawn neck */
   for (PetscInt k = 0; k < s->nshapes; k++) {
     PetscReal dir[3];
     ApartDirection(s, k, dir);
