@@ -116,6 +116,7 @@ def forces(d, m, s):
     n, k = len(m["image"]), s["saddle_image"]
     picks = [i for i in (k - 2, k - 1, k + 1, k + 3) if 0 <= i < n]
     fig, ax = plt.subplots(1, len(picks), figsize=(3.4 * len(picks), 5.5))
+    half = symmetric(d)  # the upper half above its mirror (phi drawn there); else the whole field
     with h5py.File(os.path.join(d, "string.h5"), "r") as fs, h5py.File(os.path.join(d, "forces.h5"), "r") as ff:
         r, z = grid(fs["image_000"])
         for a, i in zip(np.atleast_1d(ax), picks):
@@ -124,8 +125,10 @@ def forces(d, m, s):
             _, fnm = mirrored(z, fn, True)
             _, fr = mirrored(z, fv[..., 0], True)
             _, fz = mirrored(z, fv[..., 1], True, odd=True)
+            if not half:
+                zz, phim, fnm, fr, fz = z, phi, fn, fv[..., 0], fv[..., 1]
             R, Z = np.meshgrid(r, zz)
-            top, bot = Z >= 0, Z < 0
+            top, bot = (Z >= 0, Z < 0) if half else (Z == Z, Z != Z)
             lim = np.max(np.abs(fnm)) or 1
             c = a.contourf(R, np.where(top, Z, np.nan), np.where(top, fnm, np.nan), levels=np.linspace(-lim, lim, 21), cmap="RdBu_r")
             a.contourf(R, np.where(bot, Z, np.nan), np.where(bot, phim, np.nan), levels=np.linspace(-1, 1, 11), cmap="Greys", extend="both")
@@ -148,7 +151,7 @@ def forces(d, m, s):
             cb = fig.colorbar(c, ax=a, orientation="horizontal", pad=0.12, label="f . n (8 pi k / eps^4)", ticks=[-lim, 0, lim], format="%.1e")
             cb.ax.tick_params(labelsize=8)
         np.atleast_1d(ax)[0].set_ylabel("z (eps)")
-    fig.suptitle("force field f = -(dEbar/dphi) grad phi on the membrane (arrows); its normal component above, phi below", fontsize=10)
+    fig.suptitle("force field f = -(dEbar/dphi) grad phi on the membrane (arrows); its normal component" + (" above, phi below" if half else ""), fontsize=10)
     fig.tight_layout()
     return fig
 
