@@ -28,7 +28,7 @@ const char *const StringPathNames[] = {"string", "trace", NULL};
 #define STAGE_MOTION 1e-9
 /* A database of the first rung's options file, with PETSc's traceback on a nested file it cannot
  * open (an -options_file inside it is read from the working directory) said in one line. */
-static PetscErrorCode RungOptions(MPI_Comm comm, const char *file, PetscOptions *db)
+static PetscErrorCode RungOptions(MPI_Comm comm, const char *key, const char *file, PetscOptions *db)
 {
   PetscErrorCode ierr;
 
@@ -38,7 +38,7 @@ static PetscErrorCode RungOptions(MPI_Comm comm, const char *file, PetscOptions 
   ierr = PetscOptionsInsertFile(comm, *db, file, PETSC_TRUE);
   PetscCall(PetscPopErrorHandler());
   if (ierr) PetscCall(PetscOptionsDestroy(db));
-  USER_CHECK(!ierr, "-ladder_start: cannot read the options of '%s' or of a file it names (a nested -options_file is read from the working directory, not from the file's own)", file);
+  USER_CHECK(!ierr, "%s: cannot read the options of '%s' or of a file it names (a nested -options_file is read from the working directory, not from the file's own)", key, file);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -54,7 +54,7 @@ static PetscErrorCode CheckStartField(MPI_Comm comm, const Scene *s, const char 
   Scene        one = *s;
 
   PetscFunctionBeginUser;
-  PetscCall(RungOptions(comm, file, &db));
+  PetscCall(RungOptions(comm, "-ladder_start", file, &db));
   PetscCall(PetscOptionsHasName(db, NULL, "-kG_file", &kfile));
   PetscCall(PetscOptionsPush(db));
   PetscErrorCode ierr = s->kG_field.npatch ? SceneGridFromOptions(comm, &one) : PETSC_SUCCESS;
@@ -254,7 +254,7 @@ static PetscErrorCode StartString(Str *st, const char *dir, Scene *s0)
   PetscCall(PetscSNPrintf(ck, sizeof ck, "%s/checkpoint.h5", dir));
   PetscCall(PetscSNPrintf(ropts, sizeof ropts, "%s/run.opts", dir));
   restart = (PetscBool)(!done && Exists(ck) && Exists(ropts));
-  PetscCall(RungOptions(comm, restart || done ? ropts : st->tp.start, &db));
+  PetscCall(RungOptions(comm, restart || done ? "-restart" : "-ladder_start", restart || done ? ropts : st->tp.start, &db));
   PetscBool changed = PETSC_FALSE;
   if (!restart && !done) PetscCall(CopyPatchKeys(&st->s, db, &changed));
   if (changed) PetscCall(PetscFPrintf(comm, stderr, "string: ladder: warning: the first rung's -kG_patch keys (%s) are replaced by the scene's: the ladder keeps one set of patches\n", st->tp.start));
@@ -508,7 +508,8 @@ static PetscErrorCode RunStage(Str *st, PetscInt k, const Scene *sk, const Scene
   }
   PetscCall(OutputOpen(comm, dir, (PetscBool)(restart || Exists(dir)), &sg.run.out));
   PetscCall(OutputLogOpen(&sg.run.out, "log.csv", StageLogHeader, restart, sg.run.rs.step));
-  PetscCall(PetscFPrintf(comm, stderr, "string: ladder: stage %d, the saddle at R* %g (%d x %d cells) from %s%s\n", (int)k, (double)sk->shapes[0].radius[0], (int)sk->cells[0], (int)sk->cells[1], src, restart ? " (restarted)" : ""));
+  const char *what = st->tp.from[0] ? "trace: stage" : "ladder: stage"; /* -trace_from has no ladder */
+  PetscCall(PetscFPrintf(comm, stderr, "string: %s %d, the saddle at R* %g (%d x %d cells) from %s%s\n", what, (int)k, (double)sk->shapes[0].radius[0], (int)sk->cells[0], (int)sk->cells[1], src, restart ? " (restarted)" : ""));
   sg.run.rs.t0 = MPI_Wtime();
   PetscErrorCode ierr = RunLoop(&sg.run, &p, &status);
   if (!ierr && !strcmp(status, "converged")) PetscCall(SaddleModeRefine(&sg.ctx, &sg.im, &sg.ss));
@@ -517,7 +518,7 @@ static PetscErrorCode RunStage(Str *st, PetscInt k, const Scene *sk, const Scene
     PetscCall(StageWrite(&sg, "checkpoint", PETSC_FALSE));
     PetscCall(StageWrite(&sg, "saddle", PETSC_TRUE));
     PetscCall(StageSummary(&sg, status));
-    PetscCall(PetscFPrintf(comm, stderr, "string: ladder: stage %d %s after %d iterations: E %.10f, residual %.2e, rho %.3e, %.1f s\n", (int)k, status, (int)sg.run.rs.step, (double)sg.im.e.E, (double)sg.im.resnorm, (double)sg.ss.rho, RunWall(&sg.run)));
+    PetscCall(PetscFPrintf(comm, stderr, "string: %s %d %s after %d iterations: E %.10f, residual %.2e, rho %.3e, %.1f s\n", what, (int)k, status, (int)sg.run.rs.step, (double)sg.im.e.E, (double)sg.im.resnorm, (double)sg.ss.rho, RunWall(&sg.run)));
     st->path_s += RunWall(&sg.run);
   }
   PetscCall(OutputClose(&sg.run.out));
@@ -528,7 +529,7 @@ static PetscErrorCode RunStage(Str *st, PetscInt k, const Scene *sk, const Scene
   PetscCall(StepContextDestroy(&sg.ctx));
   PetscCall(ModelDestroy(&sg.m));
   PetscCall(ierr);
-  PetscCheck(!strcmp(status, "converged"), comm, PETSC_ERR_NOT_CONVERGED, "string: ladder: stage %d (R* %g) did not converge in -saddle_its %d iterations; its state is in %s/checkpoint.h5", (int)k, (double)sk->shapes[0].radius[0], (int)st->tp.saddle_its, dir);
+  PetscCheck(!strcmp(status, "converged"), comm, PETSC_ERR_NOT_CONVERGED, "string: %s %d (R* %g) did not converge in -saddle_its %d iterations; its state is in %s/checkpoint.h5", what, (int)k, (double)sk->shapes[0].radius[0], (int)st->tp.saddle_its, dir);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
