@@ -384,7 +384,7 @@ def bad_input(vesicle, mpi, top, check):
         ("a patch the first rung's box cuts", TRACE + R14 + patch42, "in the first rung's box (-ladder_start)"),
         ("a patch a stage's box cuts", TRACE[:at] + [wide] + TRACE[at + 1:] + R14 + ["-ladder", "12"] + patch42, "in the ladder's box at R* = 12"),
         ("no first rung", ["-options_file", DEMO, "-path", "trace"], "-ladder_start: expected the scene file"),
-        ("a first rung naming a file it cannot reach", TRACE[:at] + [nested] + TRACE[at + 1:], "-ladder_start: cannot read the options of"),
+        ("a first rung naming a file it cannot reach", TRACE[:at] + [nested] + TRACE[at + 1:], "which its options name"),
         ("a saddle's field and a ladder", FROM + [nomode, "-ladder_start", DEMO], "-trace_from: the saddle search starts from this file"),
         ("a saddle's field and rungs", FROM + [nomode, "-ladder", "8"], "-trace_from: the saddle search starts from this file"),
         ("a saddle's field and a ladder's box", FROM + [nomode, "-ladder_box", "1.4,3"], "-trace_from: the saddle search starts from this file"),

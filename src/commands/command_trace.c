@@ -26,19 +26,39 @@ const char *const StringPathNames[] = {"string", "trace", NULL};
  * moves the field by less than this fraction of its norm: Newton's last steps are quadratic */
 #define STAGE_RTOL   1e-6
 #define STAGE_MOTION 1e-9
-/* A database of the first rung's options file, with PETSc's traceback on a nested file it cannot
- * open (an -options_file inside it is read from the working directory) said in one line. */
+/* The first file that `file` or an -options_file nested in it names and cannot be opened, into
+ * bad (empty: every one opens). PETSc reads a nested file from the working directory, and its own
+ * failure there is a traceback (and leaks its tokenizer). */
+static void UnreadableNested(const char *file, int depth, char *bad, size_t len)
+{
+  FILE *fp = fopen(file, "r");
+  char  line[PETSC_MAX_PATH_LEN + 64];
+
+  if (!fp) {
+    snprintf(bad, len, "%s", file);
+    return;
+  }
+  bad[0] = 0;
+  while (!bad[0] && depth < 8 && fgets(line, sizeof line, fp)) {
+    char *hash = strchr(line, '#'), *save = NULL, *tok;
+    if (hash) *hash = 0;
+    for (tok = strtok_r(line, " \t\r\n", &save); tok && !bad[0]; tok = strtok_r(NULL, " \t\r\n", &save))
+      if (!strcmp(tok, "-options_file") && (tok = strtok_r(NULL, " \t\r\n", &save))) UnreadableNested(tok, depth + 1, bad, len);
+  }
+  fclose(fp);
+}
+
+/* A database of the first rung's options file; a file it cannot open, nested ones included, is
+ * one line naming key. */
 static PetscErrorCode RungOptions(MPI_Comm comm, const char *key, const char *file, PetscOptions *db)
 {
-  PetscErrorCode ierr;
+  char bad[PETSC_MAX_PATH_LEN];
 
   PetscFunctionBeginUser;
+  UnreadableNested(file, 0, bad, sizeof bad);
+  USER_CHECK(!bad[0], "%s: cannot read '%s'%s", key, bad, strcmp(bad, file) ? ", which its options name (a nested -options_file is read from the working directory, not from the file's own)" : "");
   PetscCall(PetscOptionsCreate(db));
-  PetscCall(PetscPushErrorHandler(PetscReturnErrorHandler, NULL));
-  ierr = PetscOptionsInsertFile(comm, *db, file, PETSC_TRUE);
-  PetscCall(PetscPopErrorHandler());
-  if (ierr) PetscCall(PetscOptionsDestroy(db));
-  USER_CHECK(!ierr, "%s: cannot read the options of '%s' or of a file it names (a nested -options_file is read from the working directory, not from the file's own)", key, file);
+  PetscCall(PetscOptionsInsertFile(comm, *db, file, PETSC_TRUE));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
