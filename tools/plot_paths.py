@@ -18,16 +18,13 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from plot_string import symmetric  # noqa: E402  (a run with the symmetry plane z = 0)
+
 
 def path_energy(run):
     rows = list(csv.DictReader(open(os.path.join(run, "mep.csv"))))
     return np.array([float(r["alpha"]) for r in rows]), np.array([float(r["E"]) for r in rows])
-
-
-def symmetric(run):
-    """The run's lower z wall is a symmetry plane: its fields are the upper half."""
-    words = open(os.path.join(run, "run.opts")).read().split()
-    return any(w == "-symmetry" and i + 1 < len(words) and "z" in words[i + 1].split(",") for i, w in enumerate(words))
 
 
 def saddle_field(run):
