@@ -61,6 +61,9 @@ def draw_keys(K, R, zc):
     return ["-shapes_blend", repr(K), "-shape0_radius", repr(R), "-shape1_center", f"0,{zc!r}"]
 
 
+H = 1e-4  # eps: the difference step of draw()'s derivatives
+
+
 def draw(v, K, R, zc, A0, V0):
     """Shape 0's radius and shape 1's height that give the drawn state of blend K the area A0 and
     volume V0 (Newton on the two, derivatives by differences)."""
@@ -71,11 +74,11 @@ def draw(v, K, R, zc, A0, V0):
         if np.max(np.abs(f)) < 1e-10:
             return x
         J = np.empty((2, 2))
-        for j, hj in enumerate([1e-4, 1e-4]):
+        for j in range(2):
             y = x.copy()
-            y[j] += hj
+            y[j] += H
             ej = v.energy(draw_keys(K, *y))
-            J[:, j] = (np.array([ej["A"] / A0 - 1, ej["V"] / V0 - 1]) - f) / hj
+            J[:, j] = (np.array([ej["A"] / A0 - 1, ej["V"] / V0 - 1]) - f) / H
         try:
             x = x - np.linalg.solve(J, f)
         except np.linalg.LinAlgError:
@@ -114,7 +117,6 @@ def edge(lo_run, hi_run, out):
     if not both:
         sys.exit(f"edge_state: the runs part at step {part}, before their first common snapshot: use a smaller --every")
     best = min(both, key=lambda s: max(hi[s]["residual"], lo[s]["residual"]))
-    res = {best: hi[best]["residual"]}
     with h5py.File(os.path.join(hi_run, f"snap_{best:06d}.h5")) as a, h5py.File(os.path.join(lo_run, f"snap_{best:06d}.h5")) as b:
         phi, other, attrs = a["phi"][...], b["phi"][...], dict(a["phi"].attrs)
     mode = phi - other
@@ -128,7 +130,7 @@ def edge(lo_run, hi_run, out):
             for k, val in attrs.items():
                 d.attrs[k] = val
     os.replace(tmp, out)
-    return best, res[best]
+    return best, hi[best]["residual"]
 
 
 def main():
