@@ -1,16 +1,20 @@
 #!/usr/bin/python3
 """End-to-end checks of solid walls and adhesion (`-wall`, `-substrate<N>_*`, `-adhesion`): a
 vesicle by a solid wall does not fuse with its mirror image (a mirror wall lets it), an adhered
-vesicle is a stable steady state that 2 ranks reproduce, and bad input is refused.
+vesicle is a stable steady state that 2 ranks reproduce and tends to the sharp one as lambda falls,
+and bad input is refused.
 
-usage: check_walls.py VESICLE contrast|adhered|ranks|string|bad-input [--mpiexec "CMD -n"]
+usage: check_walls.py VESICLE contrast|adhered|contact|ranks|string|bad-input [--mpiexec "CMD -n"]
 Each check prints one line (ok/FAIL) and the run ends with 'N passed, N failed'.
 """
 import argparse
 import json
+import math
 import os
+import pathlib
 import shlex
 import subprocess
+import sys
 
 import h5py
 import numpy as np
@@ -24,6 +28,7 @@ NEWTON = ["-step", "newton", "-every", "0", "-progress", "0"]
 NEAR_WALL = ["-domain", "16,30", "-cells", "32,60", "-shape0_type", "sphere", "-shape0_center", "0,10", "-shape0_radius", "8", "-kG", "0"]
 # the adhesive well's centre from a solid face: -wall_gap 1 plus WALL_OFFSET 5 (model/walls.h)
 WELL_CENTRE = 6.0
+TOOLS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tools")
 
 
 def axis_extent(out):
@@ -109,6 +114,34 @@ def adhered(runs, check):
     check(rows[-2:] == ["E_W", "A_contact"], "adhered: log.csv has the walls' columns: %s" % ",".join(rows[-3:]))
 
 
+def contact(runs, check):
+    """The adhered vesicle against the sharp one (v = 0.9, w = 6, R = 10 and 20, Newton from the
+    sharp shape): E_pf - E_sharp is the contact line's layer (tools/contact_layer.py), which falls
+    like lambda^(1/2), plus a rest of order lambda. Measured 2026-12-25: dE -0.498605, -0.333623
+    (ratio 1.49, order 0.58), the layer -0.394156, -0.278710, the rest -0.104449, -0.054913
+    (ratio 1.90, order 0.93); the meridian's peak curvature 0.815, 0.843 of sqrt(2 W / k)."""
+    sys.path.insert(0, TOOLS)
+    import sharp_adhesion
+    got = []
+    for R in (10, 20):
+        A, V, W = 4 * math.pi * R**2, 0.9 * 4 * math.pi * R**3 / 3, 6 / (8 * math.pi * R**2)
+        Lr, Lz = math.ceil(1.3 * R + 10), math.ceil(WELL_CENTRE + 1.3 * R + 10)
+        start = os.path.join(runs.top, "sharp%d.h5" % R)
+        sharp_adhesion.write_field(sharp_adhesion.continue_to(0.9, 6), start, (Lr, Lz, 2 * Lr, 2 * Lz), R, WELL_CENTRE)
+        s, out = runs.relax(NEWTON + ["-domain", "%d,%d" % (Lr, Lz), "-cells", "%d,%d" % (2 * Lr, 2 * Lz), "-wall", "z0",
+                                      "-adhesion", repr(W), "-A0", repr(A), "-V0", repr(V), "-init", start])
+        got.append(sharp_adhesion.compare(pathlib.Path(out), quiet=True)[0])
+    a, b = got
+    order = lambda key: math.log2(a[key] / b[key])
+    check(all(g["status"] == "converged" for g in got) and order("dE") < 0.7 and order("dE_rest") > 0.85,
+          "contact: E_pf - E_sharp %.6f, %.6f at R 10, 20 (order %.2f, need < 0.7: the layer's lambda^(1/2)); less the layer's "
+          "%.6f, %.6f: %.6f, %.6f (order %.2f, need > 0.85: what is left is of order lambda)"
+          % (a["dE"], b["dE"], order("dE"), a["dE_layer"], b["dE_layer"], a["dE_rest"], b["dE_rest"], order("dE_rest")))
+    check(0.75 < a["peak_ratio"] < b["peak_ratio"] < 1 and a["peak_ratio_layer"] < b["peak_ratio_layer"] < 1,
+          "contact: the meridian's peak curvature over sqrt(2 W / k): %.4f, %.4f (need rising, within (0.75, 1)); the layer's "
+          "%.4f, %.4f (rising below 1)" % (a["peak_ratio"], b["peak_ratio"], a["peak_ratio_layer"], b["peak_ratio_layer"]))
+
+
 def ranks(runs, check):
     """2 ranks land where 1 rank does: in r-z Newton's steady state (the preconditioner's solves
     differ, fft against PFMG); in 3D, with the wall a side face x = 0, four steps of the linearized
@@ -184,6 +217,11 @@ def bad_input(runs, check):
         ("plane off the axis", ["-substrate0_type", "plane", "-substrate0_normal", "1,0"], "-substrate0_normal: an axisymmetric plane is normal to the axis"),
         ("radius of a plane", ["-substrate0_type", "plane", "-substrate0_radius", "2"], "-substrate0_radius: a plane has no radius"),
         ("key without its type", ["-substrate1_radius", "3"], "-substrate1_radius: no -substrate1_type is given"),
+        # two spheres of radius 6 off the wall r = 20 whose blended neck (K / 4 = 15 eps wide at
+        # the middle) reaches it
+        ("blend into a wall", ["-wall", "r1", "-shape0_radius", "6", "-shape0_center", "0,7", "-shape1_type", "sphere",
+                               "-shape1_center", "0,23", "-shape1_radius", "6", "-shapes_blend", "60"],
+         "-shapes_blend: the neck it draws between the shapes reaches a wall"),
     ]
     for name, args, want in cases:
         out = runs.folder()
@@ -196,12 +234,12 @@ def bad_input(runs, check):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("vesicle")
-    ap.add_argument("what", choices=["contrast", "adhered", "ranks", "string", "bad-input"])
+    ap.add_argument("what", choices=["contrast", "adhered", "contact", "ranks", "string", "bad-input"])
     ap.add_argument("--mpiexec", default="mpiexec -n")
     a = ap.parse_args()
     check, runs = Checks(), Runs(os.path.abspath(a.vesicle), shlex.split(a.mpiexec))
     try:
-        {"contrast": contrast, "adhered": adhered, "ranks": ranks, "string": string, "bad-input": bad_input}[a.what](runs, check)
+        {"contrast": contrast, "adhered": adhered, "contact": contact, "ranks": ranks, "string": string, "bad-input": bad_input}[a.what](runs, check)
     finally:
         runs.close()
     check.finish()

@@ -84,6 +84,50 @@ static PetscErrorCode WarnNearWalls(MPI_Comm comm, const Scene *sc)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+/* The union of the shapes: the largest signed distance, or with a blend k the smooth maximum
+ * max(a, b) + max(k - |a - b|, 0)^2 / (4 k), which fills a neck where two come within k. */
+static PetscReal Union(PetscReal a, PetscReal b, PetscReal k)
+{
+  PetscReal m = PetscMax(a, b), t = PetscMax(k - PetscAbsReal(a - b), 0);
+  return k > 0 ? m + t * t / (4 * k) : m;
+}
+
+static PetscReal UnionDistance(const Scene *sc, PetscBool axi, const PetscReal x[3])
+{
+  PetscReal dmax = PETSC_MIN_REAL;
+  for (PetscInt s = 0; s < sc->nshapes; s++) {
+    PetscReal d = ShapeDistance(&sc->shapes[s], axi, x);
+    dmax        = s ? Union(dmax, d, sc->blend) : d;
+  }
+  return dmax;
+}
+
+/* A blend fills a neck no single shape covers, so the neck is checked against the walls' gaps
+ * apart from the shapes (each shape's own check names it first). */
+static PetscErrorCode CheckBlendOffWalls(MPI_Comm comm, const Scene *sc, const PetscReal h[3])
+{
+  PetscMPIInt rank, size;
+  int         flag = 0;
+  PetscBool   axi  = (PetscBool)(sc->geometry == GEOM_AXISYMMETRIC);
+
+  PetscFunctionBeginUser;
+  if (sc->blend <= 0 || !sc->walls.on || sc->nshapes < 2) PetscFunctionReturn(PETSC_SUCCESS);
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  PetscCallMPI(MPI_Comm_size(comm, &size));
+  for (PetscInt k = rank; k < sc->cells[sc->dim - 1] && !flag; k += size)
+    for (PetscInt j = 0; j < (sc->dim == 3 ? sc->cells[1] : 1); j++)
+      for (PetscInt i = 0; i < sc->cells[0]; i++) {
+        PetscReal x[3] = {(i + 0.5) * h[0], (j + 0.5) * h[1], (k + 0.5) * h[2]};
+        if (sc->dim == 2) x[1] = (k + 0.5) * h[1], x[2] = 0;
+        if (UnionDistance(sc, axi, x) > 0 && WallsDistance(sc, x) < sc->walls.gap) flag = 1;
+      }
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &flag, 1, MPI_INT, MPI_MAX, comm));
+  char gap[32]; /* snprintf: PETSc's printf writes %g of 1 as "1." */
+  snprintf(gap, sizeof gap, "%g", (double)sc->walls.gap);
+  PetscCheck(!flag, comm, PETSC_ERR_USER_INPUT, "-shapes_blend: the neck it draws between the shapes reaches a wall or its gap (-wall_gap %s eps): lower the blend or move the shapes off the wall", gap);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 PetscErrorCode ShapesCheckInside(MPI_Comm comm, const Scene *sc)
 {
   PetscMPIInt rank, size;
@@ -111,17 +155,11 @@ PetscErrorCode ShapesCheckInside(MPI_Comm comm, const Scene *sc)
     snprintf(gap, sizeof gap, "%g", (double)sc->walls.gap);
     PetscCheck(!flag[1], comm, PETSC_ERR_USER_INPUT, "-shape%" PetscInt_FMT "_center: this %s starts inside a wall or within its gap (-wall_gap %s eps): move it off the wall", sc->shapes[s].key, ShapeTypeNames[sc->shapes[s].type], gap);
   }
+  PetscCall(CheckBlendOffWalls(comm, sc, h));
   PetscCall(WarnNearWalls(comm, sc));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-/* The union of the shapes: the largest signed distance, or with a blend k the smooth maximum
- * max(a, b) + max(k - |a - b|, 0)^2 / (4 k), which fills a neck where two come within k. */
-static PetscReal Union(PetscReal a, PetscReal b, PetscReal k)
-{
-  PetscReal m = PetscMax(a, b), t = PetscMax(k - PetscAbsReal(a - b), 0);
-  return k > 0 ? m + t * t / (4 * k) : m;
-}
 
 PetscErrorCode ShapesFillField(const Scene *sc, Grid *g, Vec phi)
 {
@@ -133,12 +171,8 @@ PetscErrorCode ShapesFillField(const Scene *sc, Grid *g, Vec phi)
   for (PetscInt k = 0; k < g->xm[2]; k++)
     for (PetscInt j = 0; j < g->xm[1]; j++)
       for (PetscInt i = 0; i < g->xm[0]; i++) {
-        PetscReal x[3] = {g->x[0][i], g->x[1][j], g->dim == 3 ? g->x[2][k] : 0}, dmax = PETSC_MIN_REAL;
-        for (PetscInt s = 0; s < sc->nshapes; s++) {
-          PetscReal d = ShapeDistance(&sc->shapes[s], axi, x);
-          dmax        = s ? Union(dmax, d, sc->blend) : d;
-        }
-        f[i + g->xm[0] * (j + g->xm[1] * k)] = PetscTanhReal(dmax / PETSC_SQRT2);
+        PetscReal x[3] = {g->x[0][i], g->x[1][j], g->dim == 3 ? g->x[2][k] : 0};
+        f[i + g->xm[0] * (j + g->xm[1] * k)] = PetscTanhReal(UnionDistance(sc, axi, x) / PETSC_SQRT2);
       }
   PetscCall(VecRestoreArray(phi, &f));
   PetscCall(NoiseAdd(sc, g, phi));
