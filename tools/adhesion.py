@@ -3,10 +3,11 @@
 meridian's curvature, read off the phi = 0 contour of a relax run's final.h5 (or any r-z field).
 
 The bound part is the run of the contour, from the axis, that stays within `--band` eps of its
-height at the axis; its edge is the contact line. The meridian's curvature comes from a smoothing
-spline through the contour; its peak beyond the contact line is the contact curvature, which the
-sharp-interface theory puts at sqrt(2 W / k) = sqrt(16 pi W) (Seifert and Lipowsky 1990), W read
-from the run's run.opts. `--plot FILE.png` draws the contour and the curvature along it.
+height at the axis; its edge is the contact line. The meridian's curvature is the curvature of
+the field's level set, from a quintic spline of phi, at the contour's points (a smoothing spline
+through the contour itself flattens the peak); its peak beyond the contact line is the contact
+curvature, which the sharp-interface theory puts at sqrt(2 W / k) = sqrt(16 pi W) (Seifert and
+Lipowsky 1990), W read from the run's run.opts. `--plot FILE.png` draws the contour and the curvature along it.
 usage: /usr/bin/python3 tools/adhesion.py RUN_DIR [--band 0.5] [--plot FILE.png]
 """
 import argparse
@@ -31,8 +32,8 @@ def run_key(run, key):
     return None
 
 
-def contour(path):
-    """The phi = 0 contour (r, z), ordered from the axis, of the field in path."""
+def read_field(path):
+    """phi and its cell centres r, z of an r-z field."""
     with h5py.File(path) as f:
         d = f["phi"]
         if d.attrs["geometry"] != b"axisymmetric":
@@ -40,10 +41,28 @@ def contour(path):
         phi = d[:]
         L = (float(d.attrs["domain0"]), float(d.attrs["domain1"]))
     nz, nr = phi.shape
-    r = (np.arange(nr) + 0.5) * L[0] / nr
-    z = (np.arange(nz) + 0.5) * L[1] / nz
-    cs = plt.contour(r, z, phi, levels=[0.0])
-    plt.close()
+    return phi, (np.arange(nr) + 0.5) * L[0] / nr, (np.arange(nz) + 0.5) * L[1] / nz
+
+
+def level_set_curvature(path, r, z):
+    """The curvature in the r-z plane of phi's level set through each point (r, z): the
+    meridian's, positive where the membrane bends toward the inside (phi > 0). phi is mirrored
+    across the axis, where it is even."""
+    from scipy.interpolate import RectBivariateSpline
+    phi, rc, zc = read_field(path)
+    m = 6
+    sp = RectBivariateSpline(zc, np.r_[-rc[:m][::-1], rc], np.hstack([phi[:, :m][:, ::-1], phi]), kx=5, ky=5)
+    pz, pr = sp.ev(z, r, dx=1), sp.ev(z, r, dy=1)
+    pzz, prr, prz = sp.ev(z, r, dx=2), sp.ev(z, r, dy=2), sp.ev(z, r, dx=1, dy=1)
+    return -(pz * pz * prr - 2 * pr * pz * prz + pr * pr * pzz) / (pr * pr + pz * pz) ** 1.5
+
+
+def contour(path):
+    """The phi = 0 contour (r, z), ordered from the axis, of the field in path."""
+    phi, r, z = read_field(path)
+    fig, ax = plt.subplots()  # its own figure: a caller's current axes stay clean
+    cs = ax.contour(r, z, phi, levels=[0.0])
+    plt.close(fig)
     seg = max(cs.allsegs[0], key=len)
     if seg[0][0] > seg[-1][0] or (abs(seg[0][0] - seg[-1][0]) < 1e-9 and seg[0][1] > seg[-1][1]):
         seg = seg[::-1]
@@ -65,8 +84,7 @@ def main():
     tck, _ = splprep([r, z], s=len(r) * 1e-4)
     u = np.linspace(0, 1, 4000)
     x, y = splev(u, tck)
-    d1, d2 = splev(u, tck, der=1), splev(u, tck, der=2)
-    kappa = (d1[0] * d2[1] - d1[1] * d2[0]) / (d1[0] ** 2 + d1[1] ** 2) ** 1.5
+    kappa = level_set_curvature(field, x, y)
     bound = np.abs(y - y[0]) < a.band
     edge = int(np.argmin(bound)) if not bound.all() else len(bound) - 1
     rc = x[edge]
