@@ -312,14 +312,16 @@ def read_run(run):
     return summ, W, r[i0:], z[i0:]
 
 
-def curvature_of(r, z, smooth=1e-4, n=4000):
-    """A smoothing spline's (s, r, z, psi, curvature) along a contour (as tools/adhesion.py)."""
+def curvature_of(field, r, z, smooth=1e-4, n=4000):
+    """(s, r, z, psi, curvature) along a contour: a smoothing spline's points and tangent, the
+    field's level-set curvature there (as tools/adhesion.py)."""
+    import adhesion
     from scipy.interpolate import splev, splprep
     tck, _ = splprep([r, z], s=len(r) * smooth)
     uu = np.linspace(0, 1, n)
     x, y = splev(uu, tck)
-    d1, d2 = splev(uu, tck, der=1), splev(uu, tck, der=2)
-    kap = (d1[0] * d2[1] - d1[1] * d2[0]) / (d1[0] ** 2 + d1[1] ** 2) ** 1.5
+    d1 = splev(uu, tck, der=1)
+    kap = adhesion.level_set_curvature(field, x, y)
     s = np.concatenate([[0], np.cumsum(np.hypot(np.diff(x), np.diff(y)))])
     psi = np.unwrap(np.arctan2(d1[1], d1[0]))
     return s, x, y, psi, kap
@@ -331,7 +333,7 @@ def distance(r1, z1, r2, z2):
     return float(cKDTree(np.column_stack([r2, z2])).query(np.column_stack([r1, z1]))[0].max())
 
 
-def compare(run, plot=None, band=0.5):
+def compare(run, plot=None, band=0.5, quiet=False):
     summ, W, r, z = read_run(run)
     A, V = summ["A"], summ["V"]
     R = math.sqrt(A / (4 * math.pi))
@@ -342,7 +344,7 @@ def compare(run, plot=None, band=0.5):
     z0 = z[0]  # the bound membrane's height in the well (phi = 0 at the axis)
     s_sh, r_sh, z_sh, psi_sh, k_sh = sh.meridian(20000)
     dmax = distance(r, z, r_sh * R, z_sh * R + z0)
-    s_pf, x, y, psi_pf, k_pf = curvature_of(r, z)
+    s_pf, x, y, psi_pf, k_pf = curvature_of(run / "final.h5", r, z)
     bound = np.abs(y - y[0]) < band
     edge = int(np.argmin(bound)) if not bound.all() else len(bound) - 1
     top = edge + int(np.argmax(y[edge:]))
@@ -360,6 +362,17 @@ def compare(run, plot=None, band=0.5):
         "peak_ratio": float(k_pf[peak]) / (math.sqrt(2 * w) / R),
         "residual": summ.get("residual"), "status": summ.get("status"),
     }
+    # The contact line's layer (tools/contact_layer.py): the leading, lambda^(1/2) part of dE.
+    import adhesion, contact_layer  # on the path since read_run
+    rng = float(adhesion.run_key(run, "-adhesion_range") or 1.0)
+    out["range"] = rng
+    out["j1_layer"] = contact_layer.layer_j1(rng)
+    out["dE_layer"] = contact_layer.energy_correction(sh.rc * R, math.sqrt(2 * w) / R, out["j1_layer"])
+    out["dE_rest"] = out["dE"] - out["dE_layer"]
+    C = math.sqrt(2 * w) / R
+    sq = np.linspace(sh.rc * R - 4 / math.sqrt(C), sh.rc * R + R / math.sqrt(2 * w), 800)
+    k_layer = contact_layer.composite_curvature(sq, s_sh * R, k_sh / R, sh.rc * R, C, rng)
+    out["peak_ratio_layer"] = float(k_layer.max() / C)
     # The turning angle, not the curvature, is what a smeared contact keeps: psi at the arc length
     # one R1 past the sharp contact line, phase field against sharp (both from the axis).
     R1 = R / math.sqrt(2 * w)
@@ -367,7 +380,7 @@ def compare(run, plot=None, band=0.5):
         sq = sh.rc * R + f * R1
         out["psi_at_rc+%gR1_sharp" % f] = float(np.interp(sq, s_sh * R, psi_sh))
         out["psi_at_rc+%gR1_pf" % f] = float(np.interp(sq, s_pf, psi_pf))
-    for k_, val in out.items():
+    for k_, val in out.items() if not quiet else ():
         print("compare: %s %s" % (k_, "%.6g" % val if isinstance(val, float) else val))
     if plot:
         draw(plot, (r, z), (s_pf, k_pf, psi_pf), sh, R, z0)
