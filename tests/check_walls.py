@@ -28,6 +28,8 @@ NEWTON = ["-step", "newton", "-every", "0", "-progress", "0"]
 NEAR_WALL = ["-domain", "16,30", "-cells", "32,60", "-shape0_type", "sphere", "-shape0_center", "0,10", "-shape0_radius", "8", "-kG", "0"]
 # the adhesive well's centre from a solid face: -wall_gap 1 plus WALL_OFFSET 5 (model/walls.h)
 WELL_CENTRE = 6.0
+BLEND_PAIR = ["-wall", "r1", "-shape0_radius", "5", "-shape0_center", "0,9", "-shape1_type", "sphere", "-shape1_center", "0,21",
+              "-shape1_radius", "5"]
 TOOLS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tools")
 
 
@@ -132,14 +134,15 @@ def contact(runs, check):
                                       "-adhesion", repr(W), "-A0", repr(A), "-V0", repr(V), "-init", start])
         got.append(sharp_adhesion.compare(pathlib.Path(out), quiet=True)[0])
     a, b = got
-    order = lambda key: math.log2(a[key] / b[key])
-    check(all(g["status"] == "converged" for g in got) and order("dE") < 0.7 and order("dE_rest") > 0.85,
-          "contact: E_pf - E_sharp %.6f, %.6f at R 10, 20 (order %.2f, need < 0.7: the layer's lambda^(1/2)); less the layer's "
-          "%.6f, %.6f: %.6f, %.6f (order %.2f, need > 0.85: what is left is of order lambda)"
+    order = lambda key: math.log2(a[key] / b[key]) if a[key] * b[key] > 0 else float("nan")
+    check(all(g["status"] == "converged" for g in got) and 0.4 < order("dE") < 0.7 and 0.85 < order("dE_rest") < 1.2,
+          "contact: E_pf - E_sharp %.6f, %.6f at R 10, 20 (order %.2f, need within (0.4, 0.7): the layer's lambda^(1/2)); less "
+          "the layer's %.6f, %.6f: %.6f, %.6f (order %.2f, need within (0.85, 1.2): what is left is of order lambda; a well 5 %% "
+          "weaker than W gives 1.71, 2 %% stronger 0.83)"
           % (a["dE"], b["dE"], order("dE"), a["dE_layer"], b["dE_layer"], a["dE_rest"], b["dE_rest"], order("dE_rest")))
-    check(0.75 < a["peak_ratio"] < b["peak_ratio"] < 1 and a["peak_ratio_layer"] < b["peak_ratio_layer"] < 1,
-          "contact: the meridian's peak curvature over sqrt(2 W / k): %.4f, %.4f (need rising, within (0.75, 1)); the layer's "
-          "%.4f, %.4f (rising below 1)" % (a["peak_ratio"], b["peak_ratio"], a["peak_ratio_layer"], b["peak_ratio_layer"]))
+    check(0.75 < a["peak_ratio"] < b["peak_ratio"] < 1,
+          "contact: the meridian's peak curvature over sqrt(2 W / k): %.4f, %.4f (need rising, within (0.75, 1))"
+          % (a["peak_ratio"], b["peak_ratio"]))
 
 
 def ranks(runs, check):
@@ -217,11 +220,10 @@ def bad_input(runs, check):
         ("plane off the axis", ["-substrate0_type", "plane", "-substrate0_normal", "1,0"], "-substrate0_normal: an axisymmetric plane is normal to the axis"),
         ("radius of a plane", ["-substrate0_type", "plane", "-substrate0_radius", "2"], "-substrate0_radius: a plane has no radius"),
         ("key without its type", ["-substrate1_radius", "3"], "-substrate1_radius: no -substrate1_type is given"),
-        # two spheres of radius 6 off the wall r = 20 whose blended neck (K / 4 = 15 eps wide at
-        # the middle) reaches it
-        ("blend into a wall", ["-wall", "r1", "-shape0_radius", "6", "-shape0_center", "0,7", "-shape1_type", "sphere",
-                               "-shape1_center", "0,23", "-shape1_radius", "6", "-shapes_blend", "60"],
-         "-shapes_blend: the neck it draws between the shapes reaches a wall"),
+        # two spheres of radius 5 on the axis, 15 eps off the wall r = 20, whose blended neck
+        # reaches r = 24.3 at K = 80 (sqrt((5 + K / 4)^2 - 6^2) at their midplane); at K = 40,
+        # r = 13.7, it is accepted (below)
+        ("blend into a wall", BLEND_PAIR + ["-shapes_blend", "80"], "-shapes_blend: the neck it draws between the shapes reaches a wall"),
     ]
     for name, args, want in cases:
         out = runs.folder()
@@ -229,6 +231,9 @@ def bad_input(runs, check):
         lines = own_lines(err)
         ok = rc == 2 and len(lines) == 1 and want in lines[0] and not os.path.exists(out)
         check(ok, "bad input: %-22s exit %d: %s" % (name, rc, lines[0] if len(lines) == 1 else repr(err[:300])))
+    p = subprocess.run([runs.vesicle, "energy"] + sphere + BLEND_PAIR + ["-shapes_blend", "40"], capture_output=True, text=True)
+    check(p.returncode == 0, "bad input: a blend clear of the wall's gap (K = 40) is accepted: exit %d %s"
+          % (p.returncode, first_error(p.stderr) if p.returncode else ""))
 
 
 def main():

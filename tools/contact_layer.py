@@ -5,11 +5,12 @@ the leading difference between the phase-field energy of an adhered vesicle and 
 Where the sharp membrane leaves the plate (contact curvature C = sqrt(2 W / k)) the phase field's
 well, of width delta of a few eps, still binds it over a strip of width l = sqrt(delta / C). In
 that strip, small slopes and k = 1, the membrane's height z(x) above the well's centre minimises
-    j[z] = int ( z''^2 / 2 - (C^2 / 2) G(z) ) dx + x0,    z -> 0 (bound) as x -> -inf,
+    j[z] = int ( z''^2 / 2 - (C^2 / 2) G(z) ) dx + C^2 x0,    z -> 0 (bound) as x -> -inf,
 with z -> C (x - x0)^2 / 2 + b outside, x0 the effective contact line; G(z) is the overlap of
 the well, sech^2(d / range), with the area density 3/(4 sqrt 2) (1 - phi^2)^2 of a tanh profile
-at height z, G(0) = 1 (model/walls.c). The term + x0 takes away the sharp energy's own, which the
-outer shape balances. With x = X / sqrt(C), j = C^(3/2) j1 and j1 a number of the well alone, so
+at height z, G(0) = 1 (model/walls.c). The term C^2 x0 takes away the sharp energy's own, which
+the outer shape balances, so j does not change as the layer moves along x: it is solved with x0
+held at 0. With x = X / sqrt(C), j = C^(3/2) j1 and j1 a number of the well alone, so
 the energy per unit length of contact line is k C^(3/2) j1 and, around the contact circle,
     E_pf - E_sharp = 2 pi r_c C^(3/2) j1 k = r_c C^(3/2) j1 / 4   (8 pi k),
 which falls like lambda^(1/2) at fixed w, v (r_c ~ R, C ~ 1/R); what is left is of order lambda.
@@ -32,7 +33,7 @@ import scipy.sparse.linalg as sla
 from scipy.interpolate import CubicSpline
 
 AREA_C = 3 / (4 * math.sqrt(2))  # WALL_AREA_C of model/walls.h
-ZMAX = 40.0  # G is below 1e-30 beyond this height for any range up to 2 eps
+ZMAX = 40.0  # G is below 1e-16 beyond this height for any range up to 2 eps
 
 
 def well_overlap(rng):
@@ -47,7 +48,7 @@ def well_overlap(rng):
     Gs /= np.sum(sech2(u / rng) * rho) * du
     G = CubicSpline(zs, Gs)
     dG, d2G = G.derivative(), G.derivative(2)
-    cut = lambda f: (lambda z: np.where(z < ZMAX, f(np.minimum(z, ZMAX)), 0.0))
+    cut = lambda f: (lambda z: np.where(z < ZMAX, f(np.clip(z, zs[0], ZMAX)), 0.0))
     return cut(G), cut(dG), cut(d2G)
 
 
@@ -60,43 +61,53 @@ def sharp_integral(rng):
 
 @functools.lru_cache(maxsize=8)
 def solve_layer(rng=1.0, L=40.0, n=4000):
-    """The layer at C = 1 on [-L, L] (n cells, clamped at -L, free at L) by Newton: j1, j1 of
-    the sharp membrane on the same grid, and the solution (X, Z)."""
+    """The layer at C = 1 on [-L, L] (n cells) by Newton: j1, j1 of the sharp membrane on the
+    same grid, and the solution (X, Z). Clamped at -L (Z = Z' = 0); at L, Z' = L - h/2 between
+    the last two points holds x0 at 0 (the far field Z = X^2 / 2 + b), and Z itself is free.
+    With x0 = 0, j is the integral alone: the sum over the interior points misses h/2 at each
+    end, where the integrand is -1/2 (bound) and +1/2 (free), which cancel."""
     G, dG, d2G = well_overlap(rng)
     x = np.linspace(-L, L, n + 1)
     h = x[1] - x[0]
     D2 = sp.diags([1.0, -2.0, 1.0], [0, 1, 2], shape=(n - 1, n + 1)) / h**2
-    e = np.zeros(n + 1)
-    e[-1], e[-2] = 1 / h, -1 / h  # Z'(L)
-    free = np.arange(2, n + 1)
+    # z = P y + c: y the points 2 .. n-1, z_n = z_{n-1} + h (L - h/2)
+    rows = np.r_[np.arange(2, n), n]
+    P = sp.csr_matrix((np.ones(n - 1), (rows, np.r_[np.arange(n - 2), n - 3])), shape=(n + 1, n - 2))
+    c = np.zeros(n + 1)
+    c[n] = h * (L - h / 2)
 
-    def j(z):  # + x0 = L - Z'(L)
+    def j(z):
         d = D2 @ z
-        return 0.5 * h * d @ d - 0.5 * h * np.sum(G(z)) - e @ z + L
+        return 0.5 * h * d @ d - 0.5 * h * np.sum(G(z[1:-1]))
 
     def grad(z):
-        return h * (D2.T @ (D2 @ z)) - 0.5 * h * dG(z) - e
+        g = h * (D2.T @ (D2 @ z))
+        g[1:-1] -= 0.5 * h * dG(z[1:-1])
+        return P.T @ g
 
-    K = (h * (D2.T @ D2)).tocsr()
-    z = np.where(x > 0, 0.5 * x * x, 0.0)
-    j_sharp = j(z)
-    for _ in range(100):
-        g = grad(z)[free]
-        H = (K - 0.5 * h * sp.diags(d2G(z)))[free][:, free].tocsc()
-        dz = -sla.spsolve(H, g)
-        if g @ dz >= 0:  # not a descent direction: fall back on the gradient
-            dz = -g
-        t, j0 = 1.0, j(z)
-        while t > 1e-12:
-            zn = z.copy()
-            zn[free] += t * dz
-            if j(zn) <= j0 + 1e-4 * t * (g @ dz):
-                break
-            t *= 0.5
-        z = zn
-        if abs(j0 - j(z)) < 1e-14:
+    def hess(z):
+        w = np.zeros(n + 1)
+        w[1:-1] = 0.5 * h * d2G(z[1:-1])
+        return (P.T @ (h * (D2.T @ D2) - sp.diags(w)) @ P).tocsc()
+
+    y = np.where(x > 0, 0.5 * x * x, 0.0)[2:n]
+    j_sharp = j(P @ y + c)
+    for it in range(60):
+        z = P @ y + c
+        g = grad(z)
+        dy = -sla.spsolve(hess(z), g)
+        decrement = -(g @ dy)
+        if decrement < 1e-15:  # j is within 1e-15 of its minimum: round-off (the Hessian goes as h^-4)
             break
-    return j(z), j_sharp, x, z
+        if decrement < 0:  # not a descent direction: the gradient instead
+            dy = -g
+        t = 1.0
+        while j(P @ (y + t * dy) + c) > j(z) - 1e-4 * t * abs(g @ dy) and t > 1e-8:
+            t *= 0.5
+        y = y + t * dy
+    else:
+        raise RuntimeError("contact_layer: Newton did not converge (range %g, n %d)" % (rng, n))
+    return j(P @ y + c), j_sharp, x, P @ y + c
 
 
 def first_integral(x, z, rng):
@@ -118,12 +129,17 @@ def composite_curvature(s, s_sharp, k_sharp, sc, C, rng):
     """The meridian's curvature near the contact line to leading order: the sharp one (arc length
     s_sharp from the axis, contact line at sc) plus the layer's C (Z''(X) - H(X)), X = (s - sc)
     sqrt(C), lengths in eps. Its peak tends to C like (C delta)^(1/2) (the layer's width over R1)."""
-    _, _, X, Z = solve_layer(rng)
-    h = X[1] - X[0]
-    Zxx = np.gradient(np.gradient(Z, h), h)
+    X, Zxx = layer_curvature(rng)
     X_s = (s - sc) * math.sqrt(C)
     outer = np.where(X_s > 0, np.interp(s, s_sharp, k_sharp), 0.0)  # the jump at sc exactly
-    return outer + C * (np.interp(X_s, X, Zxx) - (X_s > 0))
+    return outer + C * (np.interp(X_s, X, Zxx, left=0.0, right=1.0) - (X_s > 0))
+
+
+def layer_curvature(rng):
+    """X and Z''(X) at the layer's interior points (Z'' is the curvature over C)."""
+    _, _, X, Z = solve_layer(rng)
+    h = X[1] - X[0]
+    return X[1:-1], (Z[2:] - 2 * Z[1:-1] + Z[:-2]) / h**2
 
 
 def layer_j1(rng):
@@ -141,13 +157,17 @@ def check():
         ok &= bool(cond)
         print("check: %-52s %s  %s" % (name, "ok" if cond else "FAIL", text))
 
+    j0 = solve_layer(1.0, n=1000)[0]
     jc, jsc, _, _ = solve_layer(1.0, n=2000)
     jf, jsf, x, z = solve_layer(1.0, n=4000)
-    jl, _, _, _ = solve_layer(1.0, L=60.0, n=6000)
+    jl = solve_layer(1.0, L=60.0, n=6000)[0]
     exact = -sharp_integral(1.0) / (2 * math.sqrt(2))
+    # the sharp membrane's kink at X = 0 makes its grid value first order
     verdict("the sharp membrane's j1 on the grid -> -I / (2 sqrt 2)", abs(jsf - exact) < 5e-3
             and abs(jsf - exact) < 0.6 * abs(jsc - exact), "%.6f, %.6f (h 0.04, 0.02); -I / (2 sqrt 2) %.6f" % (jsc, jsf, exact))
-    verdict("j1 converges at order 2 in h", abs(jf - jc) < 1e-4, "%.7f, %.7f; L 60: %.7f" % (jc, jf, jl))
+    order = math.log2((j0 - jc) / (jc - jf)) if (j0 - jc) * (jc - jf) > 0 else float("nan")
+    verdict("j1 converges at order 2 in h", 1.8 < order < 2.2 and abs(jl - jf) < 1e-7,
+            "%.7f, %.7f, %.7f at h 0.08, 0.04, 0.02 (order %.2f); L 60: %.7f" % (j0, jc, jf, order, jl))
     verdict("the relaxed layer binds more than the sharp one", jf < jsf - 0.1, "j1 %.6f < %.6f" % (jf, jsf))
     xs, H = first_integral(x, z, 1.0)
     inner = np.abs(xs) < 30

@@ -301,6 +301,13 @@ def write_field(sh, path, grid, R, z0):
 
 # ---------- the phase-field comparison ----------
 
+def adhesion_W(run):
+    """The run's -adhesion (0 if not set)."""
+    sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+    import adhesion
+    return float(adhesion.run_key(run, "-adhesion") or 0.0)
+
+
 def read_run(run):
     """A relax run's A, V, W, E terms and its phi = 0 contour from the axis outwards."""
     sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
@@ -370,7 +377,7 @@ def compare(run, plot=None, band=0.5, quiet=False):
     out["dE_layer"] = contact_layer.energy_correction(sh.rc * R, math.sqrt(2 * w) / R, out["j1_layer"])
     out["dE_rest"] = out["dE"] - out["dE_layer"]
     C = math.sqrt(2 * w) / R
-    sq = np.linspace(sh.rc * R - 4 / math.sqrt(C), sh.rc * R + R / math.sqrt(2 * w), 800)
+    sq = np.linspace(sh.rc * R - 4 / math.sqrt(C), sh.rc * R + 3 / C, 1200)  # the peak is within R1 of it
     k_layer = contact_layer.composite_curvature(sq, s_sh * R, k_sh / R, sh.rc * R, C, rng)
     out["peak_ratio_layer"] = float(k_layer.max() / C)
     # The turning angle, not the curvature, is what a smeared contact keeps: psi at the arc length
