@@ -29,8 +29,12 @@ def main():
     ap.add_argument("--out", type=pathlib.Path, required=True)
     a = ap.parse_args()
     for run in a.runs:
-        if not (run / "final.h5").exists():
-            sys.exit("plot_contact.py: %s: no final.h5 (expected a relax run)" % run)
+        if not (run / "final.h5").exists() or not (run / "summary.json").exists():
+            sys.exit("plot_contact.py: %s: no final.h5 or summary.json (expected a finished relax run)" % run)
+        if not float(sharp_adhesion.adhesion_W(run)) > 0:
+            sys.exit("plot_contact.py: %s: -adhesion is 0 or not set (expected an adhered run)" % run)
+    if not a.out.parent.is_dir():
+        sys.exit("plot_contact.py: --out: %s is not a folder" % a.out.parent)
     fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
     lam, dE, rest = [], [], []
     for run in sorted(a.runs, key=lambda r: sharp_adhesion.read_run(r)[0]["A"]):
@@ -46,11 +50,13 @@ def main():
         k_l = contact_layer.composite_curvature(s, s_sh * R, k_sh / R, rc, C, out["range"])
         ax[0].plot(x, k_l / C, "--", color=line.get_color(), lw=1)
         lam.append(1 / R), dE.append(-out["dE"]), rest.append(-out["dE_rest"])
-    ax[0].plot(x, np.where(x > 0, np.interp(s, s_sh * R, k_sh / R) / C, 0), "k-", lw=1, label="sharp (last R)")
+    ax[0].plot(x, np.where(x > 0, np.interp(s, s_sh * R, k_sh / R) / C, 0), "k-", lw=1, label="sharp (the last run's v, w)")
     ax[0].set_xlabel("(s - s_c) / R1, R1 = (2 W / k)^(-1/2)")
     ax[0].set_ylabel("meridian curvature / sqrt(2 W / k)")
     ax[0].set_title("phase field (solid), sharp + layer (dashed)")
     ax[0].legend(fontsize=8)
+    if min(dE + rest) <= 0:
+        print("plot_contact: a run's E_sharp - E_pf or its rest is not positive: left off the log-log plot", file=sys.stderr)
     ax[1].loglog(lam, dE, "o-", label="E_sharp - E_pf")
     ax[1].loglog(lam, rest, "s-", label="less the layer's lambda^(1/2) term")
     ref = np.array(lam)
