@@ -227,6 +227,9 @@ UNEQUAL = ["-options_file", os.path.join(INPUT, "fusion_unequal.opts"), "-domain
 # and the ends): the climbing image converged to a residual of 1.6e-13, so a build's round-off
 # moves them far less than the bound
 UNEQUAL_BARRIERS = (0.15587356787586693, 0.03839296073684095)
+# the pear's fission barrier by the path traced from that saddle (-path trace -trace_from), 2 ranks,
+# measured 2026-12-25 (7.8 s; its points converged to the trace's -trace_rtol)
+UNEQUAL_TRACED_BACKWARD = 0.08516362366555208
 
 
 def unequal(runs, check):
@@ -234,7 +237,8 @@ def unequal(runs, check):
     every image's centroid is the first's, the climbing image is an index-1 saddle, the path the L2
     minimal energy path. Its energy has an intermediate minimum (the fused pear) between the
     climbing image's saddle and the end (the budded dumbbell the merge left), recorded in
-    tools/report/2026-12-24-walls.md."""
+    tools/report/2026-12-24-walls.md; the path traced down from the saddle, the centroid held,
+    ends on the pear."""
     s, m, out = runs.string(UNEQUAL, ranks=2 if runs.mpi else None)
     check(s["status"] == "converged" and s["saddle_index"] == 1 and s["climbing"],
           "unequal pair, the centroid held: %s after %d iterations (%.0f s), climbing image %d, index %s (need converged, index 1)"
@@ -249,6 +253,19 @@ def unequal(runs, check):
     check(max(abs(fwd), abs(bwd)) < 1e-7 and s["normal_gradient_max"] < 1e-5,
           "barriers %.10f (measured %.10f: %+.1e), %.10f (measured %.10f: %+.1e) (need within 1e-7); normal gradient %.1e (need < 1e-5)"
           % (s["barrier_forward"], UNEQUAL_BARRIERS[0], fwd, s["barrier_backward"], UNEQUAL_BARRIERS[1], bwd, s["normal_gradient_max"]))
+    # The path traced down from that saddle, the centroid held (-trace_from): the same saddle and
+    # start, and past the bud the string ends on, the fused pear (tools/report/2026-12-25-contact-line.md)
+    t, tm, _ = runs.string(UNEQUAL + ["-path", "trace", "-trace_from", os.path.join(out, "saddle.h5")], ranks=2 if runs.mpi else None)
+    check(t["status"] == "converged" and t["saddle_index"] == 1 and abs(t["E_saddle"] - s["E_saddle"]) < 1e-8
+          and abs(t["E_start"] - s["E_start"]) < 1e-8 and t["dG_rel"] < 1e-9 and t["centroid"][1] == s["centroid"][1],
+          "traced from its saddle: %s, index %s, E_saddle %.10f (the string's %+.1e), E_start %+.1e off (need 1e-8), |G|/V0^(4/3) %.1e "
+          "(need < 1e-9) at the string's centroid z %.6f" % (t["status"], t["saddle_index"], t["E_saddle"], t["E_saddle"] - s["E_saddle"],
+                                                            t["E_start"] - s["E_start"], t["dG_rel"], t["centroid"][1]))
+    bwd = t["barrier_backward"] - UNEQUAL_TRACED_BACKWARD
+    check(tm[-1]["components"] == 1 and t["E_end"] < s["E_end"] - 0.04 and abs(bwd) < 1e-6,
+          "the traced end, the fused pear: E %.8f, one component (%d), below the string's bud %.8f by more than 0.04; its fission barrier "
+          "%.8f (measured %.8f: %+.1e, need within 1e-6)" % (t["E_end"], tm[-1]["components"], s["E_end"], t["barrier_backward"],
+                                                              UNEQUAL_TRACED_BACKWARD, bwd))
 
 
 # input/fusion_protein.opts whole (42 x 90 cells, 2 ranks): its barriers measured 2026-12-24 (233

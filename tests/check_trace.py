@@ -397,6 +397,7 @@ def bad_input(vesicle, mpi, top, check):
         ("a turn too large", TRACE + ["-trace_theta", "2"], "-trace_theta: expected a turn per step in (0, 1)"),
         ("penalties", TRACE + ["-constraint_method", "augmented"], "-constraint_method: -step newton solves for the exact multipliers"),
         ("a step of no length", TRACE + ["-trace_ell", "0"], "-trace_ell: expected a largest arc step > 0"),
+        ("a held centroid up a ladder", TRACE + ["-constrain", "area,volume,centroid"], "-constrain centroid: with -path trace only from -trace_from"),
     ]
     for name, args, want in cases:
         out = os.path.join(top, "bad")

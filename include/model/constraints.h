@@ -49,6 +49,15 @@ PetscReal ConstraintsScale(const Constraints *c, PetscInt slot);
 PetscReal ConstraintsRelative(const Constraints *c, const Energies *e, PetscInt slot);
 /* A slot's multiplier (gamma, dp, f_d). */
 PetscReal *ConstraintsMultiplier(Constraints *c, PetscInt slot);
+/* Every slot's multiplier, kept to put back: a retried solve starts from the old point's. */
+typedef struct {
+  PetscReal m[CON_SLOTS];
+} Multipliers;
+void ConstraintsMultipliersGet(Constraints *c, Multipliers *m);
+void ConstraintsMultipliersSet(Constraints *c, const Multipliers *m);
+/* m as checkpoint attributes: gamma, dp, and f_d of each direction c holds (named as
+ * ConstraintsCentroidAttrs names them). */
+void ConstraintsMultipliersAttrs(const Constraints *c, PetscBool axisymmetric, Multipliers *m, StateAttrs *t);
 /* A slot's derivative in phi (dA/dphi, 1/2, (x_d - c_d)/2) into out. */
 PetscErrorCode ConstraintsGradient(const Constraints *c, EnergyModel *em, const Derivatives *dv, PetscInt slot, Vec out);
 /* A held centroid's state as checkpoint attributes (c0_z, f_z per held direction, named by its

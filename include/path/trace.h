@@ -38,7 +38,7 @@ typedef struct {
  * records. */
 typedef struct {
   PetscReal ellk;      /* the next step */
-  PetscReal gamma, dp; /* the last point's multipliers */
+  Multipliers mult;    /* the last point's */
   PetscInt  resumes;   /* how often the branch went on from another saddle */
   Vec       t;         /* the downhill direction at the last point, unit */
 } TraceState;

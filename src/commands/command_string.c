@@ -598,9 +598,8 @@ static PetscErrorCode ReadInput(MPI_Comm comm, Str *st, RunOptions *ro)
   USER_CHECK(!st->index_k || st->str.climb || trace, "-index: the index is the climbing image's; expected -climb");
   USER_CHECK(!st->str.ends_newton || st->co.method == CONSTRAINT_PROJECTION, "-string_ends_newton: Newton solves for the exact multipliers; expected -constraint_method projection");
   USER_CHECK(!trace || st->co.method == CONSTRAINT_PROJECTION, "-path trace: the saddle and the traced points are solved for the exact multipliers; expected -constraint_method projection");
-  /* its ladder rescales the scene stage by stage, and a held centroid's target with it: not built */
   USER_CHECK(!trace || !st->s.kG_field.file[0], "-kG_file: not with -path trace (a file's field is on one grid, the ladder's stages on others); expected -kG_patch<N> keys, which the ladder keeps fixed in eps");
-  USER_CHECK(!trace || !st->co.centroid, "-constrain centroid: not with -path trace (its scenes have a symmetry plane); expected area,volume");
+  USER_CHECK(!trace || !st->co.centroid || st->tp.from[0], "-constrain centroid: with -path trace only from -trace_from (a ladder rescales the scene, and the centroid's target would move with it: not built); expected area,volume");
   PetscCall(GridCheckLayout(comm, st->s.dim, st->s.cells, st->s.layout));
   /* a traced path restarts from its stages' folders, its run.opts the sign of a run */
   PetscCall(OutputCheckFolder(comm, ro->dir, ro->restart, trace ? "run.opts" : "checkpoint.h5", "string"));

@@ -383,6 +383,7 @@ static PetscErrorCode StageAttrs(Stage *sg, StateAttrs *t)
   StateAttrsReal(t, "gamma", &c->gamma);
   StateAttrsReal(t, "dp", &c->dp);
   StateAttrsBool(t, "started", &c->started);
+  ConstraintsCentroidAttrs(c, (PetscBool)(sg->s.geometry == GEOM_AXISYMMETRIC), t);
   StateAttrsReal(t, "rho", &sg->ss.rho);
   PetscCall(StepImageAttrs(&sg->ctx, &sg->im, t));
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -429,7 +430,8 @@ static PetscErrorCode StageProgress(void *ctx, Run *run, char *buf, size_t len)
 }
 
 /* Its targets: the drawn scene's A and V (those of the string's first image), or for the scene's
- * own stage those the traced path holds (the string's, -A0 and -V0 included); and when it is new,
+ * own stage those the traced path holds (the string's, -A0 and -V0 included, and a held
+ * centroid's, which only -trace_from's single stage can have); and when it is new,
  * its start: the stage below's saddle and mode (on their scene's grid, from src) scaled onto this
  * one's grid. A restart starts from its checkpoint and needs nothing of src. */
 static PetscErrorCode StageStart(Stage *sg, const Scene *below, const char *src, const char *key, PetscBool fresh, const Constraints *own)
@@ -443,6 +445,7 @@ static PetscErrorCode StageStart(Stage *sg, const Scene *below, const char *src,
   PetscCall(ShapesFillField(&sg->s, &sg->m.g, sg->im.phi));
   PetscCall(StepEvaluate(&sg->ctx, &sg->im));
   sg->im.con.A0 = own ? own->A0 : sg->im.e.A, sg->im.con.V0 = own ? own->V0 : sg->im.e.V;
+  for (PetscInt d = 0; d < 3 && own; d++) sg->im.con.centroid[d] = own->centroid[d], sg->im.con.c0[d] = own->c0[d];
   if (!fresh) PetscFunctionReturn(PETSC_SUCCESS);
   PetscCall(FieldCheck(comm, below, key, src, "mode"));
   PetscCall(ModelCreate(comm, below, &mb));
@@ -707,14 +710,13 @@ static void PointAttrs(StateAttrs *t, TracePoint *p, PetscReal *wall)
 
 /* The branch's state after its last point as the attributes of its dataset t, with the energy of
  * the saddle it was traced from (a kept branch of another saddle is refused). */
-static void BranchAttrs(StateAttrs *t, TraceBranch *br, PetscInt *n, PetscReal *Esaddle)
+static void BranchAttrs(Str *st, StateAttrs *t, TraceBranch *br, PetscInt *n, PetscReal *Esaddle)
 {
   t->n = 0;
   StateAttrsInt(t, "points", n);
   StateAttrsReal(t, "E_saddle", Esaddle);
   StateAttrsReal(t, "ellk", &br->s.ellk);
-  StateAttrsReal(t, "gamma", &br->s.gamma);
-  StateAttrsReal(t, "dp", &br->s.dp);
+  ConstraintsMultipliersAttrs(&st->im[0].con, (PetscBool)(st->s.geometry == GEOM_AXISYMMETRIC), &br->s.mult, t);
   StateAttrsInt(t, "resumes", &br->s.resumes);
 }
 
@@ -771,7 +773,7 @@ static PetscErrorCode KeepBranch(void *ctx, const TraceBranch *cbr, PetscBool la
     f[i] = (FieldData){br->x[i], names[i], &t[i]};
   }
   PetscReal Es = st->im[0].e.E;
-  BranchAttrs(&t[n], br, &n, &Es);
+  BranchAttrs(st, &t[n], br, &n, &Es);
   f[n] = (FieldData){br->s.t, "t", &t[n]};
   PetscCall(KeptPath(st, bk->b, path));
   PetscCall(FieldWrite(&st->s, &st->m.g, path, n + 1, f));
@@ -792,7 +794,7 @@ static PetscErrorCode ReadKept(Str *st, PetscInt b, TraceBranch *br)
   PetscCall(KeptPath(st, b, path));
   if (!Exists(path)) PetscFunctionReturn(PETSC_SUCCESS);
   PetscCall(FieldCheck(st->gcomm, &st->s, "-restart", path, "t"));
-  BranchAttrs(&t, br, &n, &Es);
+  BranchAttrs(st, &t, br, &n, &Es);
   PetscCall(FieldReadState(&st->m.g, "-restart", path, "t", &t));
   /* the same saddle to round-off (a restart may run on other ranks) */
   PetscCheck(PetscAbsReal(Es - st->im[0].e.E) <= 1e-10 * PetscAbsReal(st->im[0].e.E), st->gcomm, PETSC_ERR_USER_INPUT, "-restart: %s was traced from another saddle (E %.10f, this run's %.10f); remove it to trace the branch afresh", path, (double)Es, (double)st->im[0].e.E);

@@ -61,9 +61,11 @@ PetscErrorCode ConstraintsSetCentroid(MPI_Comm comm, Constraints *c, const Const
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+static const char *const CentroidForceNames[2][3] = {{"f_x", "f_y", "f_z"}, {"f_r", "f_z", ""}};
+
 void ConstraintsCentroidAttrs(Constraints *c, PetscBool axisymmetric, StateAttrs *t)
 {
-  static const char *const c0[2][3] = {{"c0_x", "c0_y", "c0_z"}, {"c0_r", "c0_z", ""}}, *const f[2][3] = {{"f_x", "f_y", "f_z"}, {"f_r", "f_z", ""}};
+  static const char *const c0[2][3] = {{"c0_x", "c0_y", "c0_z"}, {"c0_r", "c0_z", ""}}, *const (*f)[3] = CentroidForceNames;
 
   for (PetscInt d = 0; d < 3; d++)
     if (c->centroid[d]) {
@@ -109,6 +111,24 @@ PetscReal *ConstraintsMultiplier(Constraints *c, PetscInt slot)
   if (slot == CON_AREA) return &c->gamma;
   if (slot == CON_VOLUME) return &c->dp;
   return &c->f[slot - CON_CENTROID];
+}
+
+void ConstraintsMultipliersGet(Constraints *c, Multipliers *m)
+{
+  for (PetscInt k = 0; k < CON_SLOTS; k++) m->m[k] = *ConstraintsMultiplier(c, k);
+}
+
+void ConstraintsMultipliersSet(Constraints *c, const Multipliers *m)
+{
+  for (PetscInt k = 0; k < CON_SLOTS; k++) *ConstraintsMultiplier(c, k) = m->m[k];
+}
+
+void ConstraintsMultipliersAttrs(const Constraints *c, PetscBool axisymmetric, Multipliers *m, StateAttrs *t)
+{
+  StateAttrsReal(t, "gamma", &m->m[CON_AREA]);
+  StateAttrsReal(t, "dp", &m->m[CON_VOLUME]);
+  for (PetscInt d = 0; d < 3; d++)
+    if (c->centroid[d]) StateAttrsReal(t, CentroidForceNames[axisymmetric][d], &m->m[CON_CENTROID + d]);
 }
 
 /* out += sum_d a_d (x_d - c_d)/2 over the held directions */

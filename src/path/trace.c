@@ -212,18 +212,20 @@ static PetscErrorCode FreeMinimum(StepContext *ends, Image *im, Vec xcur, PetscR
 static PetscErrorCode DownhillMode(StepContext *ctx, Image *im, Vec downhill, Vec t, PetscReal *rho)
 {
   HessianModeResult hm;
-  PetscReal         along, n, gamma = im->con.gamma, dp = im->con.dp;
+  PetscReal         along, n;
   PetscInt          its, kits;
   PetscBool         ok;
   Vec               x;
+  Multipliers       m0;
 
   PetscFunctionBeginUser;
+  ConstraintsMultipliersGet(&im->con, &m0);
   PetscCall(VecDuplicate(im->phi, &x));
   PetscCall(VecCopy(im->phi, x));
   PetscCall(SolvePoint(ctx, im, &(StepAsk){.role = STEP_FREE}, 0, 1, &ok, &its, &kits));
   PetscCall(VecWAXPY(t, -1.0, x, im->phi));
   PetscCall(VecCopy(x, im->phi));
-  im->con.gamma = gamma, im->con.dp = dp;
+  ConstraintsMultipliersSet(&im->con, &m0);
   PetscCall(Norm(ctx->em, t, &n));
   if (!(n > 0)) PetscCall(VecCopy(downhill, t)); /* the Newton step failed */
   PetscCall(HessianModeLOBPCG(ctx, im, t, PETSC_TRUE, TRACE_MODE_STEPS, 0, 0, &hm));
@@ -251,7 +253,7 @@ typedef struct {
   PetscInt     far_at; /* the free Newton from this point landed beyond a step: */
   TracePoint   far;    /* its end, kept */
   Vec          farx;
-  PetscReal    far_gamma, far_dp;
+  Multipliers  far_mult;
 } Walk;
 
 /* what an attempt at the next point found */
@@ -272,7 +274,8 @@ static PetscErrorCode WalkStart(EnergyModel *em, Image *im, Vec saddle, Vec mode
     for (PetscInt i = 0; i < k; i++) w->gmax = PetscMax(w->gmax, br->pt[i].g);
     w->gcur = br->pt[k - 1].g, w->dcur = br->pt[k - 1].chord, w->dprev = k > 1 ? br->pt[k - 2].chord : 0;
     w->xcur = br->x[k - 1], w->xprev = k > 1 ? br->x[k - 2] : saddle, w->xprev2 = k > 2 ? br->x[k - 3] : k > 1 ? saddle : NULL;
-    w->ellk = br->s.ellk, w->resumes = br->s.resumes, im->con.gamma = br->s.gamma, im->con.dp = br->s.dp;
+    w->ellk = br->s.ellk, w->resumes = br->s.resumes;
+    ConstraintsMultipliersSet(&im->con, &br->s.mult);
   } else {
     PetscCall(Norm(em, mode, &nm));
     PetscCall(VecAXPBY(w->sc.t, sign / nm, 0, mode)); /* off the saddle: its unstable mode */
@@ -300,9 +303,10 @@ static PetscErrorCode Attempt(StepContext *points, Image *im, const TraceOptions
   PetscReal    step = w->ellk, radius = step / 2, gn, cth, th, chord;
   PetscInt     its, kits;
   PetscBool    ok;
-  PetscReal    gamma = im->con.gamma, dp = im->con.dp; /* a retry starts from the old point's */
+  Multipliers  m0; /* a retry starts from the old point's */
 
   PetscFunctionBeginUser;
+  ConstraintsMultipliersGet(&im->con, &m0);
   PetscCall(VecWAXPY(sc->pivot, radius, sc->t, w->xcur));
   PetscCall(Predict(em, w->xprev2, w->xprev, w->xcur, w->dprev, w->dcur, step, radius, sc, im->phi));
   /* converged at rtol of the gradient being left; off the saddle, whose gradient is round-off,
@@ -315,7 +319,7 @@ static PetscErrorCode Attempt(StepContext *points, Image *im, const TraceOptions
   if (!ok) {
     w->fits += its, w->fkits += kits;
     PetscCall(Predict(em, w->xprev2, w->xprev, w->xcur, w->dprev, w->dcur, step, radius, sc, im->phi));
-    im->con.gamma = gamma, im->con.dp = dp;
+    ConstraintsMultipliersSet(&im->con, &m0);
     PetscCall(SolvePoint(points, im, &(StepAsk){.role = STEP_SPHERE, .pivot = sc->pivot, .radius = radius}, tol, o->its, &ok, &its, &kits));
   }
   PetscReal mu = im->mu;
@@ -345,7 +349,7 @@ static PetscErrorCode Attempt(StepContext *points, Image *im, const TraceOptions
     PetscFunctionReturn(PETSC_SUCCESS);
   }
   PetscCall(VecCopy(w->xcur, im->phi));
-  im->con.gamma = gamma, im->con.dp = dp;
+  ConstraintsMultipliersSet(&im->con, &m0);
   if (minimum) {
     PetscCall(PetscSNPrintf(br->why, sizeof br->why, "the minimum within the step after %d points (along its lowest mode the energy rises)", (int)k));
     *next = NEXT_MINIMUM;
@@ -373,7 +377,8 @@ static PetscErrorCode Advance(Image *im, const TraceOptions *o, TracePoint *p, T
   w->dprev = w->dcur, w->dcur = p->chord;
   PetscCall(VecAXPBY(w->sc.t, -1 / p->g, 0, w->sc.g));
   w->ellk = PetscMin(o->ell, w->ellk * PetscMin(2, PetscMax(0.5, o->theta / PetscMax(p->turn, 1e-12))));
-  br->s.ellk = w->ellk, br->s.resumes = w->resumes, br->s.gamma = im->con.gamma, br->s.dp = im->con.dp;
+  br->s.ellk = w->ellk, br->s.resumes = w->resumes;
+  ConstraintsMultipliersGet(&im->con, &br->s.mult);
   if (br->keep) PetscCall(br->keep(br->keep_ctx, br, k == o->points));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -386,9 +391,11 @@ static PetscErrorCode Advance(Image *im, const TraceOptions *o, TracePoint *p, T
  * mode (w->sc.t); otherwise im->phi is the minimum and *end its record. */
 static PetscErrorCode LowestModeDecides(StepContext *points, StepContext *ends, Image *im, const TraceOptions *o, PetscInt k, TraceBranch *br, Walk *w, PetscBool *on, TracePoint *end)
 {
-  PetscReal rho, gamma = im->con.gamma, dp = im->con.dp;
+  PetscReal   rho;
+  Multipliers m0;
 
   PetscFunctionBeginUser;
+  ConstraintsMultipliersGet(&im->con, &m0);
   PetscCall(DownhillMode(points, im, w->sc.t, w->sc.d, &rho));
   *on = (PetscBool)!(rho > 0);
   if (!*on) {
@@ -397,10 +404,11 @@ static PetscErrorCode LowestModeDecides(StepContext *points, StepContext *ends, 
     if (*on) { /* kept: should the branch end at this point after all, this is its end */
       if (!w->farx) PetscCall(VecDuplicate(w->xcur, &w->farx));
       PetscCall(VecCopy(im->phi, w->farx));
-      w->far = *end, w->far_at = k, w->far_gamma = im->con.gamma, w->far_dp = im->con.dp;
+      w->far = *end, w->far_at = k;
+      ConstraintsMultipliersGet(&im->con, &w->far_mult);
       PetscCall(PetscInfo(NULL, "trace: the free Newton from point %d landed %.4g away, beyond the largest step\n", (int)k, (double)end->chord));
       PetscCall(VecCopy(w->xcur, im->phi));
-      im->con.gamma = gamma, im->con.dp = dp;
+      ConstraintsMultipliersSet(&im->con, &m0);
     }
   }
   PetscCall(PetscInfo(NULL, "trace: after point %d the stop rule fired; the lowest curvature there %.3e%s\n", (int)k, (double)rho, *on ? ", the branch goes on along it" : ""));
@@ -413,12 +421,13 @@ static PetscErrorCode LowestModeDecides(StepContext *points, StepContext *ends, 
 
 PetscErrorCode TraceDown(StepContext *points, StepContext *ends, Image *im, Vec saddle, Vec mode, PetscReal sign, const TraceOptions *o, TraceBranch *br)
 {
-  MPI_Comm  comm = points->em->grid->comm;
-  PetscReal gamma0 = im->con.gamma, dp0 = im->con.dp;
-  PetscInt  k = br->n;
-  Walk      w;
+  MPI_Comm    comm = points->em->grid->comm;
+  PetscInt    k    = br->n;
+  Walk        w;
+  Multipliers m0;
 
   PetscFunctionBeginUser;
+  ConstraintsMultipliersGet(&im->con, &m0);
   PetscCall(WalkStart(points->em, im, saddle, mode, sign, o, br, &w));
   for (;;) {
     Next       next = NEXT_POINT;
@@ -433,7 +442,7 @@ PetscErrorCode TraceDown(StepContext *points, StepContext *ends, Image *im, Vec 
       PetscCall(Advance(im, o, &p, br, &w));
       k++;
     }
-    im->con.gamma = k ? im->con.gamma : gamma0, im->con.dp = k ? im->con.dp : dp0;
+    if (!k) ConstraintsMultipliersSet(&im->con, &m0);
     PetscCheck(k > 0, comm, PETSC_ERR_NOT_CONVERGED, "trace: no point found off the saddle (%s); a shorter -trace_ell?", br->why);
     PetscCheck(next != NEXT_POINT, comm, PETSC_ERR_NOT_CONVERGED, "trace: -trace_points %d reached at E %.10f, |g| %.3e, short of the minimum; the branch is kept: restart with a larger -trace_points", (int)o->points, (double)br->pt[k - 1].E, (double)w.gcur);
     if (next == NEXT_INSIDE && w.resumes < TRACE_RESUMES) {
@@ -441,7 +450,8 @@ PetscErrorCode TraceDown(StepContext *points, StepContext *ends, Image *im, Vec 
       if (on) continue;
     } else if (w.far_at == k) { /* the free Newton from here is known */
       PetscCall(VecCopy(w.farx, im->phi));
-      end = w.far, im->con.gamma = w.far_gamma, im->con.dp = w.far_dp;
+      end = w.far;
+      ConstraintsMultipliersSet(&im->con, &w.far_mult);
     } else PetscCall(FreeMinimum(ends, im, w.xcur, w.gmax, o, w.sc.d, &end));
     PetscCall(TraceBranchAppend(br, im->phi, &end));
     break;
