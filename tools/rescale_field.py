@@ -2,12 +2,14 @@
 """A solved phase field scaled up in size, as the first guess of a larger vesicle (continuation in R).
 
 Reads phi from SRC.h5 (a vesicle field or checkpoint), stretches it by --scale about the origin
-(the axis and the symmetry planes stay put) onto the grid --cells / --domain, and redraws the
-interface at the new size: with d = sqrt(2) atanh(phi) the signed distance the source profile
-tanh(d / sqrt 2) encodes (in eps; |phi| clipped below 1), the new field is tanh(scale d(x / scale)
-/ sqrt 2), so the interface keeps its width eps while the shape grows. d is linear across the
-interface, so its bilinear interpolation is accurate where the profile matters. Only the start
-changes: the constraint targets are the caller's (-A0, -V0 of the larger vesicle's own start).
+(the axis and the symmetry planes stay put; --pin ZS,ZD about the axis point z = ZS instead,
+which lands at z = ZD: a pair's contact point, with no symmetry plane) onto the grid --cells /
+--domain, and redraws the interface at the new size: with d = sqrt(2) atanh(phi) the signed
+distance the source profile tanh(d / sqrt 2) encodes (in eps; |phi| clipped below 1), the new
+field is tanh(scale d(x / scale) / sqrt 2), so the interface keeps its width eps while the shape
+grows. d is linear across the interface, so its bilinear interpolation is accurate where the
+profile matters. Only the start changes: the constraint targets are the caller's (-A0, -V0 of the
+larger vesicle's own start).
 
 With --scale 1 the same shape moves onto a finer grid. SRC may be a string's string.h5: then DST is
 a folder, each image_NNN becomes DST/snap_NNN.h5 (the names a relax folder's snapshots have), and
@@ -46,7 +48,7 @@ def bilinear(f, xs, ys, x, y):
             + a * b * f[j0 + 1, i0 + 1])
 
 
-def rescale(ds, scale, cells, domain):
+def rescale(ds, scale, cells, domain, pin=(0.0, 0.0)):
     """The field of dataset ds (with its grid attributes) on the target grid, and its geometry."""
     if ds.ndim != 2:
         sys.exit(f"rescale_field: {ds.file.filename}: {ds.name} is {ds.ndim}-dimensional; r-z (2D) fields only")
@@ -55,16 +57,16 @@ def rescale(ds, scale, cells, domain):
     src_domain = [float(ds.attrs[f"domain{d}"]) for d in range(2)]
     d = np.sqrt(2) * np.arctanh(np.clip(phi, -CLIP, CLIP))
     r, z = np.meshgrid(centers(cells[0], domain[0]), centers(cells[1], domain[1]))
-    ds_ = bilinear(d, centers(src_cells[0], src_domain[0]), centers(src_cells[1], src_domain[1]), r / scale, z / scale)
+    ds_ = bilinear(d, centers(src_cells[0], src_domain[0]), centers(src_cells[1], src_domain[1]), r / scale, (z - pin[1]) / scale + pin[0])
     return np.tanh(scale * ds_ / np.sqrt(2)), ds.attrs["geometry"], src_cells
 
 
-def interpolated(ds, scale, cells, domain):
+def interpolated(ds, scale, cells, domain, pin=(0.0, 0.0)):
     """A field that is no profile (a saddle's unstable mode): interpolated as it is, at x / scale."""
     src_cells = [int(ds.attrs[f"cells{d}"]) for d in range(2)]
     src_domain = [float(ds.attrs[f"domain{d}"]) for d in range(2)]
     r, z = np.meshgrid(centers(cells[0], domain[0]), centers(cells[1], domain[1]))
-    return bilinear(ds[...], centers(src_cells[0], src_domain[0]), centers(src_cells[1], src_domain[1]), r / scale, z / scale)
+    return bilinear(ds[...], centers(src_cells[0], src_domain[0]), centers(src_cells[1], src_domain[1]), r / scale, (z - pin[1]) / scale + pin[0])
 
 
 def write(path, phi, geometry, cells, domain, mode=None):
@@ -86,7 +88,14 @@ def main():
     ap.add_argument("--scale", type=float, required=True)
     ap.add_argument("--cells", required=True, help="NR,NZ of the target grid")
     ap.add_argument("--domain", required=True, help="LR,LZ of the target grid")
+    ap.add_argument("--pin", default="0,0", help="ZS,ZD: the axis point z = ZS of the source lands at z = ZD (default 0,0)")
     a = ap.parse_args()
+    try:
+        pin = tuple(float(c) for c in a.pin.split(","))
+    except ValueError:
+        pin = ()
+    if len(pin) != 2:
+        sys.exit("rescale_field: --pin: expected ZS,ZD (two heights on the axis, eps), got '%s'" % a.pin)
     cells = [int(c) for c in a.cells.split(",")]
     domain = [float(c) for c in a.domain.split(",")]
     if len(cells) != 2 or len(domain) != 2 or a.scale <= 0:
@@ -94,8 +103,8 @@ def main():
     with h5py.File(a.src, "r") as f:
         images = sorted(k for k in f if k.startswith("image_"))
         if "phi" in f:
-            phi, geometry, src = rescale(f["phi"], a.scale, cells, domain)
-            mode = interpolated(f["mode"], a.scale, cells, domain) if "mode" in f else None
+            phi, geometry, src = rescale(f["phi"], a.scale, cells, domain, pin)
+            mode = interpolated(f["mode"], a.scale, cells, domain, pin) if "mode" in f else None
             write(a.dst, phi, geometry, cells, domain, mode)
             print(f"rescale_field: {a.src} ({src[0]} x {src[1]}) scaled {a.scale:g}-fold onto {cells[0]} x {cells[1]}: {a.dst}")
             return
@@ -104,7 +113,7 @@ def main():
         os.makedirs(a.dst, exist_ok=True)
         paths = []
         for name in images:
-            phi, geometry, src = rescale(f[name], a.scale, cells, domain)
+            phi, geometry, src = rescale(f[name], a.scale, cells, domain, pin)
             paths.append(os.path.join(a.dst, "snap_" + name[len("image_"):] + ".h5"))
             write(paths[-1], phi, geometry, cells, domain)
     print(f"rescale_field: {a.src}: {len(images)} images ({src[0]} x {src[1]}) scaled {a.scale:g}-fold onto {cells[0]} x {cells[1]}: {paths[0]} to {paths[-1]}; for the string: -init_path {a.dst}")
