@@ -238,7 +238,7 @@ def unequal(runs, check):
     minimal energy path. Its energy has an intermediate minimum (the fused pear) between the
     climbing image's saddle and the end (the budded dumbbell the merge left), recorded in
     tools/report/2026-12-24-walls.md; the path traced down from the saddle, the centroid held,
-    ends on the pear."""
+    ends on the pear. Both fused ends reach the box's mirror face z = 0 (the same record)."""
     s, m, out = runs.string(UNEQUAL, ranks=2 if runs.mpi else None)
     check(s["status"] == "converged" and s["saddle_index"] == 1 and s["climbing"],
           "unequal pair, the centroid held: %s after %d iterations (%.0f s), climbing image %d, index %s (need converged, index 1)"
@@ -254,8 +254,10 @@ def unequal(runs, check):
           "barriers %.10f (measured %.10f: %+.1e), %.10f (measured %.10f: %+.1e) (need within 1e-7); normal gradient %.1e (need < 1e-5)"
           % (s["barrier_forward"], UNEQUAL_BARRIERS[0], fwd, s["barrier_backward"], UNEQUAL_BARRIERS[1], bwd, s["normal_gradient_max"]))
     # The path traced down from that saddle, the centroid held (-trace_from): the same saddle and
-    # start, and past the bud the string ends on, the fused pear (tools/report/2026-12-25-contact-line.md)
-    t, tm, _ = runs.string(UNEQUAL + ["-path", "trace", "-trace_from", os.path.join(out, "saddle.h5")], ranks=2 if runs.mpi else None)
+    # start, and a fused end below the string's. In this box both fused ends reach the mirror face
+    # z = 0 (tools/report/2026-12-24-walls.md): the check is of the trace, not of the pair's physics
+    traced = UNEQUAL + ["-path", "trace", "-trace_from", os.path.join(out, "saddle.h5")]
+    t, tm, _ = runs.string(traced, ranks=2 if runs.mpi else None)
     check(t["status"] == "converged" and t["saddle_index"] == 1 and abs(t["E_saddle"] - s["E_saddle"]) < 1e-8
           and abs(t["E_start"] - s["E_start"]) < 1e-8 and t["dG_rel"] < 1e-9 and t["centroid"][1] == s["centroid"][1],
           "traced from its saddle: %s, index %s, E_saddle %.10f (the string's %+.1e), E_start %+.1e off (need 1e-8), |G|/V0^(4/3) %.1e "
@@ -263,9 +265,20 @@ def unequal(runs, check):
                                                             t["E_start"] - s["E_start"], t["dG_rel"], t["centroid"][1]))
     bwd = t["barrier_backward"] - UNEQUAL_TRACED_BACKWARD
     check(tm[-1]["components"] == 1 and t["E_end"] < s["E_end"] - 0.04 and abs(bwd) < 1e-6,
-          "the traced end, the fused pear: E %.8f, one component (%d), below the string's bud %.8f by more than 0.04; its fission barrier "
+          "the traced end: E %.8f, one component (%d), below the string's end %.8f by more than 0.04; its fission barrier "
           "%.8f (measured %.8f: %+.1e, need within 1e-6)" % (t["E_end"], tm[-1]["components"], s["E_end"], t["barrier_backward"],
                                                               UNEQUAL_TRACED_BACKWARD, bwd))
+    # stopped after 30 points a branch (both kept with their multipliers, the centroid's among
+    # them), then restarted: the same path
+    cut = runs.folder()
+    rc, _, err = runs.raw(traced + ["-trace_points", "30", "-out", cut], ranks=2 if runs.mpi else None)
+    rc2, _, err2 = runs.raw(["-restart", cut, "-trace_points", "1000"], ranks=2 if runs.mpi else None)
+    r = summary(cut) if rc2 == 0 else {}
+    same = rc != 0 and "-trace_points 30 reached" in err and rc2 == 0 and all(r.get(k) == t[k] for k in ("E_start", "E_end", "barrier_forward", "barrier_backward", "centroid_force"))
+    check(same, "stopped at 30 points a branch (exit %d) and restarted (exit %d): E_end %s, barriers %s, %s, the centroid's force %s "
+          "(need the uninterrupted trace's to every digit: %s, %s, %s, %s) %s" % (
+              rc, rc2, r.get("E_end"), r.get("barrier_forward"), r.get("barrier_backward"), r.get("centroid_force"), t["E_end"],
+              t["barrier_forward"], t["barrier_backward"], t.get("centroid_force"), next((l for l in err2.splitlines() if "error" in l), "") if rc2 else ""))
 
 
 # input/fusion_protein.opts whole (42 x 90 cells, 2 ranks): its barriers measured 2026-12-24 (233

@@ -445,7 +445,11 @@ static PetscErrorCode StageStart(Stage *sg, const Scene *below, const char *src,
   PetscCall(ShapesFillField(&sg->s, &sg->m.g, sg->im.phi));
   PetscCall(StepEvaluate(&sg->ctx, &sg->im));
   sg->im.con.A0 = own ? own->A0 : sg->im.e.A, sg->im.con.V0 = own ? own->V0 : sg->im.e.V;
-  for (PetscInt d = 0; d < 3 && own; d++) sg->im.con.centroid[d] = own->centroid[d], sg->im.con.c0[d] = own->c0[d];
+  for (PetscInt d = 0; d < 3 && own; d++) {
+    /* a ladder would move the target: only -trace_from's single stage holds one (ReadInput) */
+    PetscCheck(!own->centroid[d] || sg->st->tp.from[0], comm, PETSC_ERR_PLIB, "a held centroid in a ladder's stage");
+    sg->im.con.centroid[d] = own->centroid[d], sg->im.con.c0[d] = own->c0[d];
+  }
   if (!fresh) PetscFunctionReturn(PETSC_SUCCESS);
   PetscCall(FieldCheck(comm, below, key, src, "mode"));
   PetscCall(ModelCreate(comm, below, &mb));
