@@ -150,12 +150,8 @@ def layer_j1(rng):
 
 
 def check():
-    ok = True
-
-    def verdict(name, cond, text):
-        nonlocal ok
-        ok &= bool(cond)
-        print("check: %-52s %s  %s" % (name, "ok" if cond else "FAIL", text))
+    from sharp_adhesion import Verdicts  # the tools' check lines
+    verdict = Verdicts()
 
     j0 = solve_layer(1.0, n=1000)[0]
     jc, jsc, _, _ = solve_layer(1.0, n=2000)
@@ -173,7 +169,7 @@ def check():
     inner = np.abs(xs) < 30
     dev = float(np.max(np.abs(H[inner] - 0.5)))
     verdict("first integral = 1/2 across the layer", dev < 1e-3, "max |H - 1/2| %.2e over |X| < 30" % dev)
-    return ok
+    return verdict.ok
 
 
 def main():

@@ -434,13 +434,19 @@ def draw(path, contour, prof, sh, R, z0):
 
 # ---------- the checks ----------
 
-def check():
-    ok = True
+class Verdicts:
+    """One line per check (ok or FAIL, its figures); ok: all passed so far."""
 
-    def verdict(name, cond, text):
-        nonlocal ok
-        ok &= bool(cond)
+    def __init__(self):
+        self.ok = True
+
+    def __call__(self, name, cond, text):
+        self.ok &= bool(cond)
         print("check: %-52s %s  %s" % (name, "ok" if cond else "FAIL", text))
+
+
+def check():
+    verdict = Verdicts()
 
     f1 = solve(0.999, 0, bound=False)
     verdict("free v = 0.999 is nearly the sphere (E_B -> 1)", abs(f1.EB - 1) < 5e-3, "E_B %.6f" % f1.EB)
@@ -477,7 +483,7 @@ def check():
     m = e[1]
     verdict("H = 0: gamma at the pole = -sigma delta", abs(m.sol.y[3, -1] + m.sigma * DELTA) < 1e-5,
             "gamma(end) %.3g" % m.sol.y[3, -1])
-    return ok
+    return verdict.ok
 
 
 def main():
